@@ -108,6 +108,12 @@ build_tree() {
   debootstrap --variant=minbase trixie "$tmp" "$mirror" >"$cache/debootstrap-$key.log" 2>&1 \
     || { tail -5 "$cache/debootstrap-$key.log" >&2; die "tree: debootstrap failed (log: $cache/debootstrap-$key.log)"; }
   cp /etc/resolv.conf "$tmp/etc/resolv.conf"
+  # Site-local CAs of the host (e.g. a TLS-inspecting egress proxy to PyPI) are trusted inside too;
+  # install.sh's ca-certificates step folds them into the tree's bundle.
+  if compgen -G "/usr/local/share/ca-certificates/*.crt" >/dev/null; then
+    mkdir -p "$tmp/usr/local/share/ca-certificates"
+    cp /usr/local/share/ca-certificates/*.crt "$tmp/usr/local/share/ca-certificates/"
+  fi
   mkdir -p "$tmp/mnt/src" "$tmp/opt/gipsy-docker"
   cp docker/packages.txt docker/install.sh "$tmp/opt/gipsy-docker/"
   unshare --mount --propagation private bash -c '

@@ -14,6 +14,7 @@ mapfile -t pip_pkgs < <(awk '$1 == "pip" {print $2}' "$list")
 export DEBIAN_FRONTEND=noninteractive
 apt-get update -q
 apt-get install -y -q --no-install-recommends "${apt_pkgs[@]}"
+update-ca-certificates >/dev/null 2>&1 || true
 apt-get clean
 rm -rf /var/lib/apt/lists/*
 

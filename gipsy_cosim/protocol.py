@@ -7,15 +7,11 @@ every MPI rank), never views into engine memory, which LIGGGHTS reorders at each
 Data are addressed as (mesh, field), as in preCICE: the mesh is the name of a structure.
 Field names and units (SI):
 
-=========================  ==========  ======================================================
-field                      shape       meaning
-=========================  ==========  ======================================================
-``surface_position``       (n, 3)      coupling points of a structure's contact surface [m]
-``surface_velocity``       (n, 3)      their velocities [m/s]
-``surface_angular_velocity`` (n, 3)    their spins (beams) [rad/s]
-``contact_force``          (n, 3)      force *on the structure* at each coupling point [N]
-``contact_moment``         (n, 3)      moment on the structure at each coupling point [N m]
-=========================  ==========  ======================================================
+- ``surface_position`` (n, 3): coupling points of a structure's contact surface [m];
+- ``surface_velocity`` (n, 3): their velocities [m/s];
+- ``surface_angular_velocity`` (n, 3): their spins (beams) [rad/s];
+- ``contact_force`` (n, 3): force *on the structure* at each coupling point [N];
+- ``contact_moment`` (n, 3): moment on the structure at each coupling point [N m].
 
 Forces read from a DEM engine after ``advance(dt)`` are averaged over that interval
 (impulse / dt), so that momentum passes the interface exactly. For a beam the coupling points are the centres of its contact spheres (points on the axis); for
