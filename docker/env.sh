@@ -138,7 +138,7 @@ say "path: tree $tree; not native: ${why[0]#native: }; not docker: ${why[1]#dock
 pass=(PATH="$venv/bin:/usr/local/bin:/usr/bin:/bin:/usr/sbin:/sbin" HOME=/root LANG=C.UTF-8
       OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_btl=self,vader
       OMPI_MCA_rmaps_base_oversubscribe=1 GIPSY_ENV_PATH=tree)
-for v in CI TERM GIPSY_KEEP_TMP PYTEST_ADDOPTS OMP_NUM_THREADS; do
+for v in CI TERM GIPSY_KEEP_TMP GIPSY_DEBUG PYTEST_ADDOPTS OMP_NUM_THREADS PYTHONDONTWRITEBYTECODE; do
   [ -n "${!v:-}" ] && pass+=("$v=${!v}")
 done
 

@@ -14,7 +14,8 @@ Field names and units (SI):
 - ``contact_moment`` (n, 3): moment on the structure at each coupling point [N m].
 
 Forces read from a DEM engine after ``advance(dt)`` are averaged over that interval
-(impulse / dt), so that momentum passes the interface exactly. For a beam the coupling points are the centres of its contact spheres (points on the axis); for
+(impulse / dt), so that momentum passes the interface exactly. For a beam the coupling points
+are the centres of its contact spheres (points on the axis); for
 a shell they are the nodes of its contact triangulation, and the forces are consistent nodal
 forces. All calls are collective: every rank calls them in the same order.
 """
