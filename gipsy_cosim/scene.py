@@ -24,6 +24,7 @@ from typing import Annotated, Any, Literal
 import yaml
 from pydantic import (
     BaseModel,
+    BeforeValidator,
     ConfigDict,
     Discriminator,
     Field,
@@ -53,8 +54,19 @@ Name = Annotated[str, Field(pattern=NAME_PATTERN)]
 Pos = Annotated[float, Field(gt=0, allow_inf_nan=False)]
 NonNeg = Annotated[float, Field(ge=0, allow_inf_nan=False)]
 Real = Annotated[float, Field(allow_inf_nan=False)]
-Vec3 = tuple[Real, Real, Real]
-Box = tuple[Vec3, Vec3]
+
+
+def _n_items(n: int, what: str) -> Any:
+    def check(v: Any) -> Any:
+        if not isinstance(v, list | tuple) or len(v) != n:
+            raise ValueError(f"given {_short(v)}, expected {what}")
+        return v
+
+    return BeforeValidator(check)
+
+
+Vec3 = Annotated[tuple[Real, Real, Real], _n_items(3, "a list of 3 numbers [x, y, z]")]
+Box = Annotated[tuple[Vec3, Vec3], _n_items(2, "two corners [[x0, y0, z0], [x1, y1, z1]]")]
 
 
 class Strict(BaseModel):
@@ -72,10 +84,9 @@ class Strict(BaseModel):
             if key not in known:
                 close = difflib.get_close_matches(str(key), sorted(known), n=1, cutoff=0.6)
                 hint = f"; did you mean {close[0]!r}?" if close else ""
+                text = f"given unknown key {str(key)!r}{hint} (expected one of: {', '.join(sorted(known))})"
                 raise PydanticCustomError(
-                    "unknown_key",
-                    "unknown key {key!r}{hint} (expected one of: {known})",
-                    {"key": str(key), "hint": hint, "known": ", ".join(sorted(known))},
+                    "unknown_key", text.replace("{", "(").replace("}", ")"), {"key": str(key)}
                 )
         return data
 
@@ -820,6 +831,10 @@ def _convert(exc: ValidationError) -> ConfigError:
             key = err["ctx"]["key"]
             path = f"{path}.{key}" if path else key
             msg = err["msg"]
+        elif t == "union_tag_invalid":
+            key = str(err["ctx"].get("discriminator", "")).strip("'")
+            path = f"{path}.{key}" if key else path
+            msg = f"given {_short(err['ctx'].get('tag'))}, expected one of {err['ctx'].get('expected_tags')}"
         elif t == "missing":
             msg = "missing, expected this key"
         elif t == "value_error":
