@@ -23,6 +23,7 @@ fi
 
 say() { echo "[env.sh] $*" >&2; }
 die() { echo "[env.sh] error: $*" >&2; exit 3; }
+joined() { local IFS=';'; echo "${why[*]}" | sed 's/;/; /g'; }
 
 key=$(cat docker/packages.txt docker/install.sh | sha256sum | cut -c1-16)
 forced=${GIPSY_ENV:-}
@@ -73,7 +74,7 @@ if [ -z "$forced" ] || [ "$forced" = docker ]; then
       say "docker: building image $image"
       docker build -q -t "$image" -f docker/Dockerfile . >&2
     fi
-    say "path: docker (image $image); not native: ${why[*]}"
+    say "path: docker (image $image); not $(joined)"
     tty=(); [ -t 0 ] && tty=(-it)
     exec docker run --rm "${tty[@]}" -e CI -v "$repo:/mnt/src" -w /mnt/src "$image" \
       bash /mnt/src/docker/enter-venv.sh "$@"
@@ -84,7 +85,7 @@ fi
 
 # ---------------------------------------------------------------------------- 3. tree
 [ -n "$forced" ] && [ "$forced" != tree ] && die "GIPSY_ENV must be native, docker or tree (given: $forced)"
-[ "$(id -u)" -eq 0 ] || die "no usable path. ${why[*]}; tree: needs root (to debootstrap and chroot), and you are $(id -un). Run as root, use Docker, or install the packages of docker/packages.txt on a Debian trixie host."
+[ "$(id -u)" -eq 0 ] || die "no usable path. $(joined); tree: needs root (to debootstrap and chroot), and you are $(id -un). Run as root, use Docker, or install the packages of docker/packages.txt on a Debian trixie host."
 
 cache=${GIPSY_TREE_CACHE:-/var/cache/gipsy-cosim}
 tree="$cache/trixie-$key"
