@@ -1,0 +1,262 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""The shared Newton loop on dolfinx's low-level assembly (beam and shell).
+
+One :class:`NewtonSolver` is built per problem, once: the residual form ``F`` and its Jacobian ``J``
+are compiled at construction, the matrix, the vectors and the KSP (``preonly`` + LU with MUMPS) are
+created then and reused by every :meth:`NewtonSolver.solve`. It only uses ``assemble_matrix``,
+``assemble_vector``, ``apply_lifting`` and ``set_bc`` (stable across dolfinx 0.9 and 0.10).
+
+Each iteration solves ``J du = -R(w)`` (with ``du = g - w`` on Dirichlet dofs, so prescribed values
+are reached in the first iteration), then applies the increment (additively by default, or through
+a model's ``update`` hook). Convergence needs BOTH
+
+* the increment norm: ``||du_k|| <= rtol * ||du_0||`` (or ``<= atol``), and
+* the energy norm: ``|du_k . R_k| <= etol * |du_0 . R_0|`` (or ``<= eatol``),
+
+so it never waits on the raw residual, which stalls at round-off. With ``modified=True`` the
+factorization is kept across iterations and across solves; it is renewed when the contraction rate
+``||du_k|| / ||du_{k-1}||`` exceeds ``refactor_rate`` (and at the first iteration after
+:meth:`NewtonSolver.invalidate`). On failure (max iterations, a non-finite norm, a failed
+factorization) the unknown is put back to its value at the start of :meth:`NewtonSolver.solve` and
+:class:`gipsy_cosim.errors.DivergenceError` is raised with the step and the iteration history.
+
+Hooks (all optional, all collective):
+
+``rhs_hook(rhs)``
+    called with the right-hand side ``rhs = -R`` after assembly and the ghost update, before the
+    Dirichlet rows are set: add point loads to the OWNED entries (``rhs.array`` is the owned part).
+``update(du)``
+    apply the increment ``du`` (a PETSc vector, ghosts up to date) to the unknown; default
+    ``w += du``. A model with a multiplicative update supplies its own.
+``on_increment(k)``
+    called after each applied increment (iteration ``k``), e.g. to refresh derived quantities.
+"""
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+
+import ufl
+from dolfinx import fem
+from dolfinx.fem import petsc as fem_petsc
+from petsc4py import PETSc
+
+from gipsy_cosim.errors import DivergenceError
+
+__all__ = ["NewtonOptions", "NewtonResult", "NewtonSolver", "make_lu_solver"]
+
+
+@dataclass(frozen=True)
+class NewtonOptions:
+    """Settings of :class:`NewtonSolver` (defaults: full Newton to 1e-8).
+
+    Attributes:
+        rtol: increment norm relative to the first increment of the solve.
+        etol: energy norm ``|du.R|`` relative to the first one of the solve.
+        atol: absolute floor of the increment norm (a solve that starts converged stops at once).
+        eatol: absolute floor of the energy norm.
+        max_it: iterations before giving up.
+        modified: reuse the factorization across iterations and solves (modified Newton).
+        refactor_rate: with ``modified``, refactor when ``||du_k||/||du_{k-1}||`` exceeds this.
+        divergence_limit: give up when ``||du_k|| > divergence_limit * ||du_0||``.
+    """
+
+    rtol: float = 1e-8
+    etol: float = 1e-8
+    atol: float = 1e-13
+    eatol: float = 1e-24
+    max_it: int = 30
+    modified: bool = False
+    refactor_rate: float = 0.3
+    divergence_limit: float = 1e8
+
+    def __post_init__(self) -> None:
+        from gipsy_cosim.errors import ConfigError
+
+        for name in ("rtol", "etol", "atol", "eatol", "refactor_rate", "divergence_limit"):
+            v = getattr(self, name)
+            if not (isinstance(v, int | float) and math.isfinite(v) and v > 0):
+                raise ConfigError(f"given {name}={v!r}, expected a positive finite number")
+        if not (isinstance(self.max_it, int) and self.max_it >= 1):
+            raise ConfigError(f"given max_it={self.max_it!r}, expected an integer >= 1")
+
+
+@dataclass
+class NewtonResult:
+    """What a solve did: iterations, whether a new factorization was made, and the history.
+
+    ``history`` holds one dict per iteration: ``it``, ``du`` (increment norm), ``energy``
+    (``|du.R|``), ``refactored`` (a new factorization was used for that iteration).
+    """
+
+    iterations: int
+    factorizations: int
+    history: list[dict] = field(default_factory=list)
+
+
+def make_lu_solver(comm, A: PETSc.Mat, prefix: str) -> PETSc.KSP:
+    """A KSP ``preonly`` + LU with MUMPS on ``A`` (created once; reused for every solve)."""
+    ksp = PETSc.KSP().create(comm)
+    ksp.setOptionsPrefix(prefix)
+    ksp.setOperators(A)
+    ksp.setType(PETSc.KSP.Type.PREONLY)
+    pc = ksp.getPC()
+    pc.setType(PETSc.PC.Type.LU)
+    pc.setFactorSolverType("mumps")
+    ksp.setFromOptions()
+    return ksp
+
+
+class NewtonSolver:
+    """Newton's method for ``R(w) = 0`` with forms compiled and PETSc objects created once.
+
+    Args:
+        F: the residual form (linear in the test function), ``R(w)``.
+        w: the unknown; its values are the initial guess and, after a solve, the solution.
+        bcs: Dirichlet conditions; their current values are imposed on ``w`` by the first increment.
+        J: the Jacobian form; default ``ufl.derivative(F, w)``.
+        options: :class:`NewtonOptions`.
+        rhs_hook, update, on_increment: see the module docstring.
+        form_compiler_options, jit_options: passed to ``dolfinx.fem.form``.
+        prefix: PETSc options prefix of the KSP.
+
+    Counters ``n_jacobian``, ``n_factor``, ``n_residual``, ``n_solve`` count the work done (for
+    benchmarks); ``time_*`` are not kept here (benchmarks time whole steps).
+    """
+
+    def __init__(
+        self,
+        F: ufl.Form,
+        w: fem.Function,
+        bcs: Sequence[fem.DirichletBC] = (),
+        J: ufl.Form | None = None,
+        *,
+        options: NewtonOptions | None = None,
+        rhs_hook: Callable[[PETSc.Vec], None] | None = None,
+        update: Callable[[PETSc.Vec], None] | None = None,
+        on_increment: Callable[[int], None] | None = None,
+        form_compiler_options: dict | None = None,
+        jit_options: dict | None = None,
+        prefix: str = "gipsy_newton_",
+    ) -> None:
+        self.w = w
+        self.bcs = list(bcs)
+        self.options = options or NewtonOptions()
+        self.rhs_hook = rhs_hook
+        self.update = update or self._additive_update
+        self.on_increment = on_increment
+        if J is None:
+            J = ufl.derivative(F, w, ufl.TrialFunction(w.function_space))
+        kw = dict(form_compiler_options=form_compiler_options, jit_options=jit_options)
+        self.F_form = fem.form(F, **kw)
+        self.J_form = fem.form(J, **kw)
+        self.A = fem_petsc.create_matrix(self.J_form)
+        self.b = fem_petsc.create_vector(self.F_form)
+        self.du = self.A.createVecRight()
+        self.x = w.x.petsc_vec
+        self._backup = self.x.duplicate()
+        comm = w.function_space.mesh.comm
+        self.comm = comm
+        self.ksp = make_lu_solver(comm, self.A, prefix)
+        self._factored = False
+        self.n_jacobian = self.n_factor = self.n_residual = self.n_solve = 0
+
+    # -- pieces -----------------------------------------------------------------------------
+    def _additive_update(self, du: PETSc.Vec) -> None:
+        self.x.axpy(1.0, du)
+        self.x.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
+
+    def assemble_rhs(self) -> PETSc.Vec:
+        """Assemble ``rhs = -R(w)`` with the Dirichlet rows set to ``g - w``; return it."""
+        b = self.b
+        with b.localForm() as bl:
+            bl.set(0.0)
+        fem_petsc.assemble_vector(b, self.F_form)
+        b.scale(-1.0)
+        fem_petsc.apply_lifting(b, [self.J_form], bcs=[self.bcs], x0=[self.x], alpha=1.0)
+        b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        if self.rhs_hook is not None:
+            self.rhs_hook(b)
+        fem_petsc.set_bc(b, self.bcs, x0=self.x, alpha=1.0)
+        self.n_residual += 1
+        return b
+
+    def assemble_jacobian(self) -> None:
+        """Assemble ``J`` at the current ``w`` (the next solve refactorizes)."""
+        self.A.zeroEntries()
+        fem_petsc.assemble_matrix(self.A, self.J_form, bcs=self.bcs)
+        self.A.assemble()
+        self.n_jacobian += 1
+        self._factored = True  # the KSP notices the new matrix state and refactorizes
+        self.n_factor += 1
+
+    def invalidate(self) -> None:
+        """Force a new Jacobian and factorization at the next iteration (e.g. after a new dt)."""
+        self._factored = False
+
+    def _linear_solve(self, step) -> None:
+        self.ksp.solve(self.b, self.du)
+        self.n_solve += 1
+        reason = self.ksp.getConvergedReason()
+        if reason < 0:
+            raise DivergenceError(f"step {step}: the LU solve failed (KSP reason {reason}); given a "
+                                  "singular Jacobian, expected enough supports to remove rigid motions",
+                                  step=step, history=[])
+        self.du.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
+
+    # -- the loop -------------------------------------------------------------------------
+    def solve(self, step: int | str = 0) -> NewtonResult:
+        """Solve ``R(w) = 0`` from the current ``w``; ``step`` only labels messages and errors."""
+        o = self.options
+        self.x.copy(self._backup)
+        history: list[dict] = []
+        du0 = e0 = None
+        prev = None
+        factorizations = 0
+        refactor = (not o.modified) or (not self._factored)
+        for k in range(o.max_it):
+            self.assemble_rhs()
+            if refactor:
+                self.assemble_jacobian()
+                factorizations += 1
+            try:
+                self._linear_solve(step)
+            except DivergenceError as err:
+                self._fail(step, history, str(err))
+            dnorm = self.du.norm()
+            energy = abs(self.du.dot(self.b))
+            history.append({"it": k, "du": dnorm, "energy": energy, "refactored": bool(refactor)})
+            if not (math.isfinite(dnorm) and math.isfinite(energy)):
+                self._fail(step, history, "a non-finite increment")
+            if du0 is None:
+                du0, e0 = dnorm, energy
+            if dnorm > o.divergence_limit * max(du0, o.atol):
+                self._fail(step, history, f"the increment grew past {o.divergence_limit:g} x the first")
+            self.update(self.du)
+            if self.on_increment is not None:
+                self.on_increment(k)
+            ok_du = dnorm <= o.atol or (k > 0 and dnorm <= o.rtol * du0)
+            ok_e = energy <= o.eatol or (k > 0 and energy <= o.etol * e0)
+            if ok_du and ok_e:
+                return NewtonResult(iterations=k + 1, factorizations=factorizations, history=history)
+            if o.modified:
+                rate = dnorm / prev if prev else 0.0
+                refactor = prev is not None and rate > o.refactor_rate
+            prev = dnorm
+        self._fail(step, history, f"no convergence in {o.max_it} iterations")
+        raise AssertionError("unreachable")  # pragma: no cover
+
+    def _fail(self, step, history: list[dict], reason: str) -> None:
+        self._backup.copy(self.x)
+        self.x.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
+        self._factored = False
+        lines = "; ".join(f"it {h['it']}: |du|={h['du']:.3e} |du.R|={h['energy']:.3e}"
+                          + (" (new J)" if h["refactored"] else "") for h in history)
+        raise DivergenceError(f"Newton failed in step {step}: {reason}. History: {lines or 'none'}. "
+                              "The state of the last converged step is kept.", step=step, history=history)
+
+    def destroy(self) -> None:
+        """Free the PETSc objects (collective)."""
+        for obj in (self.ksp, self.A, self.b, self.du, self._backup):
+            obj.destroy()
