@@ -1,0 +1,341 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""The staggered coupling manager (the paper's scheme, section 5).
+
+One coupling step from t_n to t_n + H:
+
+1. Each structure advances by H with the particles frozen: it receives the interface load its
+   buffer holds (the DEM's time-averaged contact force and moment, *on the structure*), solves,
+   and its new surface positions, velocities (and spins, for beams) go into its buffer.
+2. The DEM advances by H with the structures frozen, in ``substeps`` sub-steps h = H / substeps.
+   Before each sub-step the surfaces are set to the state linearly interpolated between t_n and
+   t_n + H at the sub-step's end (the DEM evaluates contact forces at the end of its step). The
+   averaged contact loads of the sub-steps are accumulated into the buffers.
+
+Without iterations the structure gets the load of the previous DEM interval (the paper's explicit
+staggering, one step of lag). With ``iterations > 1`` the step is repeated from saved states (DEM
+and structures, in memory) until the interface force converges,
+``|F_k+1 - F_k| <= tolerance * max(|F_k|, largest |F| so far)``, with constant or Aitken under-relaxation;
+the converged step is the implicit (iterated) solution.
+
+A structure out of every particle's reach and at rest is not solved (it "sleeps"); it wakes as soon
+as a particle enters its inflated bounding box.
+
+Engines are :class:`gipsy_cosim.protocol.Participant`. The DEM returns forces on the structures
+(protocol convention); a DEM adapter that returns forces on particles is wrapped with
+``dem_force_sign=-1``.
+"""
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from gipsy_cosim.errors import DivergenceError
+from gipsy_cosim.exchange import InterfaceBuffer
+from gipsy_cosim.protocol import Participant
+from gipsy_cosim.timing import StageTimers
+
+__all__ = ["CouplingOptions", "StructureLink", "StepReport", "StaggeredCoupling"]
+
+
+@dataclass(frozen=True)
+class CouplingOptions:
+    """Settings of the staggered scheme (``coupling`` section of a scene)."""
+
+    substeps: int = 1
+    iterations: int = 1
+    tolerance: float = 1e-6
+    relaxation: str = "none"  # none | constant | aitken
+    factor: float = 0.5
+    max_factor: float = 1.0
+    sleep: bool = True
+    rest_velocity: float = 1e-10  # [m/s] below this a structure counts as at rest
+
+
+@dataclass
+class StructureLink:
+    """A structure participant as the manager sees it.
+
+    Attributes:
+        participant: the structure engine; its coupling mesh is called ``name``.
+        rotations: the surface has spins and takes moments (beams).
+        contact_radius: radius of the contact spheres (beams) or 0 (shells) [m].
+        loaded_until: the structure has time-dependent loads until this time [s] (inf: always;
+            0: none, or only constant loads such as gravity which it has settled under).
+        needs_first_solve: constant loads exist, so it must be solved before it may sleep.
+    """
+
+    participant: Participant
+    name: str
+    rotations: bool = False
+    contact_radius: float = 0.0
+    loaded_until: float = 0.0
+    needs_first_solve: bool = False
+    solves: int = 0
+    asleep: bool = False
+
+
+@dataclass
+class StepReport:
+    """What one coupling step did."""
+
+    iterations: int = 1
+    residual: float = 0.0
+    converged: bool = True
+    solved: dict[str, bool] = field(default_factory=dict)
+
+
+class StaggeredCoupling:
+    """Runs the staggered scheme between one DEM participant and any number of structures."""
+
+    def __init__(
+        self,
+        dem: Participant | None,
+        structures: list[StructureLink],
+        dt: float,
+        options: CouplingOptions | None = None,
+        timers: StageTimers | None = None,
+        particles: Callable[[], tuple[np.ndarray, np.ndarray, np.ndarray]] | None = None,
+        dem_force_sign: float = 1.0,
+    ) -> None:
+        """Set up the manager.
+
+        Args:
+            dem: the DEM engine, or None for a structures-only scene.
+            structures: the structures.
+            dt: the coupling step H [s].
+            options: the scheme's settings.
+            timers: stage timers to charge.
+            particles: returns (positions (n,3), radii (n,), velocities (n,3)) of all particles,
+                for the reach test of sleeping structures; None disables sleeping.
+            dem_force_sign: +1 if the DEM returns forces on the structure (the protocol), -1 if on
+                the particles.
+        """
+        self.dem = dem
+        self.links = structures
+        self.dt = float(dt)
+        self.opt = options or CouplingOptions()
+        self.timers = timers or StageTimers()
+        self.particles = particles
+        self.sign = float(dem_force_sign)
+        self.buffers = {s.name: InterfaceBuffer(s.name, 0, s.rotations) for s in structures}
+        self.time = 0.0
+        self.step_index = 0
+        self.iterations_total = 0
+        self.unconverged_steps = 0
+        self.last = StepReport()
+        self._force_scale = 0.0  # largest interface force norm so far: the residual's floor
+        self._initialized = False
+
+    # ------------------------------------------------------------------ set-up
+    def initialize(self) -> None:
+        """Read each structure's initial surface into its buffer and give it to the DEM."""
+        t = self.timers
+        for link in self.links:
+            p = link.participant
+            with t("exchange"):
+                x = p.read(link.name, "surface_position")
+                v = p.read(link.name, "surface_velocity")
+                w = p.read(link.name, "surface_angular_velocity") if link.rotations else None
+            buf = InterfaceBuffer(link.name, x.shape[0], link.rotations)
+            buf.set_start(x, v, w)
+            self.buffers[link.name] = buf
+            if self.dem is not None:
+                with t("exchange"):
+                    self._write_surface(link, x, v, w)
+        self._initialized = True
+
+    # ------------------------------------------------------------------ helpers
+    def _write_surface(self, link: StructureLink, x: np.ndarray, v: np.ndarray, w: np.ndarray | None) -> None:
+        assert self.dem is not None
+        self.dem.write(link.name, "surface_position", x)
+        self.dem.write(link.name, "surface_velocity", v)
+        if link.rotations and w is not None:
+            self.dem.write(link.name, "surface_angular_velocity", w)
+
+    def _max_particle_reach(self) -> tuple[np.ndarray, np.ndarray] | None:
+        if self.particles is None:
+            return None
+        pos, rad, vel = self.particles()
+        return pos, rad + np.linalg.norm(vel, axis=1) * self.dt * 2.0
+
+    def _update_sleep(self) -> None:
+        """Decide which structures sleep this step."""
+        reach = None
+        for link in self.links:
+            buf = self.buffers[link.name]
+            if not self.opt.sleep or (link.needs_first_solve and link.solves == 0):
+                link.asleep = False
+                continue
+            if self.time < link.loaded_until:
+                link.asleep = False
+                continue
+            at_rest = (
+                float(np.max(np.abs(buf.v1), initial=0.0)) <= self.opt.rest_velocity
+                and float(np.max(np.abs(buf.force), initial=0.0)) == 0.0
+                and float(np.max(np.abs(buf.applied_prev), initial=0.0)) == 0.0
+            )
+            if not at_rest:
+                link.asleep = False
+                continue
+            if self.dem is None:
+                link.asleep = True
+                continue
+            if self.particles is None:
+                link.asleep = False
+                continue
+            if reach is None:
+                reach = self._max_particle_reach()
+            pos, r = reach
+            if pos.shape[0] == 0:
+                link.asleep = True
+                continue
+            lo = buf.x1.min(axis=0) - link.contact_radius
+            hi = buf.x1.max(axis=0) + link.contact_radius
+            near = np.all((pos >= lo - r[:, None]) & (pos <= hi + r[:, None]), axis=1)
+            link.asleep = not bool(np.any(near))
+
+    # ------------------------------------------------------------------ the step
+    def _solve_structures(self, active: list[StructureLink], forces: dict[str, np.ndarray]) -> None:
+        t = self.timers
+        for link in active:
+            p = link.participant
+            buf = self.buffers[link.name]
+            with t("exchange"):
+                p.write(link.name, "contact_force", forces[link.name])
+                if link.rotations:
+                    p.write(link.name, "contact_moment", buf.moment)
+            with t("structure"):
+                p.advance(self.dt)
+            with t("exchange"):
+                x = p.read(link.name, "surface_position")
+                v = p.read(link.name, "surface_velocity")
+                w = p.read(link.name, "surface_angular_velocity") if link.rotations else None
+            buf.set_end(x, v, w)
+
+    def _advance_dem(self, active: list[StructureLink]) -> None:
+        t = self.timers
+        m = self.opt.substeps
+        h = self.dt / m
+        for buf in self.buffers.values():
+            buf.clear_accumulator()
+        for j in range(1, m + 1):
+            alpha = j / m
+            for link in active:
+                with t("coupling"):
+                    x, v, w = self.buffers[link.name].at(alpha)
+                with t("exchange"):
+                    self._write_surface(link, x, v, w if link.rotations else None)
+            with t("dem"):
+                self.dem.advance(h)
+            for link in self.links:
+                with t("exchange"):
+                    f = self.dem.read(link.name, "contact_force")
+                    mo = self.dem.read(link.name, "contact_moment") if link.rotations else None
+                with t("coupling"):
+                    mo = None if mo is None else self.sign * mo
+                    self.buffers[link.name].accumulate(self.sign * f, mo, 1.0 / m)
+
+    def step(self) -> StepReport:
+        """Advance the coupled system by one coupling step H."""
+        if not self._initialized:
+            self.initialize()
+        t = self.timers
+        with t("coupling"):
+            self._update_sleep()
+        active = [link for link in self.links if not link.asleep]
+        for link in self.links:
+            if link.asleep:
+                buf = self.buffers[link.name]
+                buf.x1[...] = buf.x0
+                buf.v1.fill(0.0)
+        coupled = self.dem is not None and bool(active)
+        iterate = self.opt.iterations > 1 and coupled
+        report = StepReport(solved={link.name: not link.asleep for link in self.links})
+        applied = {name: buf.force.copy() for name, buf in self.buffers.items()}
+        if iterate:
+            with t("coupling"):
+                dem_state = self.dem.save_state()
+                st_states = {link.name: link.participant.save_state() for link in active}
+            r_prev: np.ndarray | None = None
+            omega = self.opt.factor
+        for k in range(self.opt.iterations if iterate else 1):
+            if k > 0:
+                with t("coupling"):
+                    self.dem.restore_state(dem_state)
+                    for link in active:
+                        link.participant.restore_state(st_states[link.name])
+            self._solve_structures(active, applied)
+            if self.dem is not None:
+                self._advance_dem(active)
+            report.iterations = k + 1
+            if not iterate:
+                break
+            with t("coupling"):
+                new = np.concatenate([self.buffers[lk.name].acc_force.ravel() for lk in active])
+                old = np.concatenate([applied[lk.name].ravel() for lk in active])
+                r = new - old
+                self._force_scale = max(self._force_scale, float(np.linalg.norm(new)))
+                scale = max(float(np.linalg.norm(old)), self._force_scale)
+                res = float(np.linalg.norm(r)) / scale if scale > 0.0 else 0.0
+                report.residual = res
+                if not np.isfinite(res):
+                    raise DivergenceError(
+                        f"coupling step {self.step_index + 1}: the interface force is not finite",
+                        step=self.step_index + 1,
+                    )
+                if res <= self.opt.tolerance:
+                    report.converged = True
+                    break
+                report.converged = False
+                if k == self.opt.iterations - 1:
+                    break
+                omega = self._relaxation(r, r_prev, omega)
+                r_prev = r
+                upd = old + omega * r
+                off = 0
+                for lk in active:
+                    n = applied[lk.name].size
+                    applied[lk.name] = upd[off:off + n].reshape(-1, 3)
+                    off += n
+        with t("coupling"):
+            for link in self.links:
+                buf = self.buffers[link.name]
+                if link.asleep:
+                    applied[link.name] = buf.applied_prev.copy()
+                buf.commit_step(applied[link.name])
+                if self.dem is not None:
+                    buf.force[...] = buf.acc_force
+                    buf.moment[...] = buf.acc_moment
+                if not link.asleep:
+                    link.solves += 1
+        self.iterations_total += report.iterations
+        self.unconverged_steps += int(not report.converged)
+        self.step_index += 1
+        self.time = self.step_index * self.dt
+        self.last = report
+        return report
+
+    def _relaxation(self, r: np.ndarray, r_prev: np.ndarray | None, omega: float) -> float:
+        """Next relaxation factor: none (1), constant, or Aitken's delta-squared on the force residual."""
+        o = self.opt
+        if o.relaxation == "none":
+            return 1.0
+        if o.relaxation == "constant" or r_prev is None:
+            return o.factor
+        dr = r - r_prev
+        den = float(dr @ dr)
+        if den == 0.0:
+            return omega
+        w = -omega * float(r_prev @ dr) / den
+        return float(np.clip(w, -o.max_factor, o.max_factor))
+
+    # ------------------------------------------------------------------ audit
+    def interface_work(self) -> dict[str, float]:
+        """Work of the interface loads on each structure so far [J] (structure side of the audit)."""
+        return {name: buf.work for name, buf in self.buffers.items()}
+
+    def total_contact_force(self, name: str) -> np.ndarray:
+        """Resultant of the latest DEM contact force on a structure [N]."""
+        return self.buffers[name].total_force.copy()

@@ -1,0 +1,67 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Stage timers: wall time spent in each stage of a coupled run.
+
+Stages: ``structure`` (structure solves), ``dem`` (DEM advances), ``exchange`` (reading and writing
+coupling fields), ``output`` (results and ParaView files) and ``coupling`` (the manager's own work:
+interpolation, relaxation, convergence checks, save/restore bookkeeping). ``setup`` covers engine
+construction. Use as ``with timers("dem"): ...``; the timers nest: an inner stage's time is not
+counted again in the outer one.
+"""
+from __future__ import annotations
+
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager
+
+__all__ = ["StageTimers", "STAGES"]
+
+STAGES = ("setup", "structure", "dem", "exchange", "output", "coupling")
+
+
+class StageTimers:
+    """Accumulates exclusive wall time per stage."""
+
+    def __init__(self) -> None:
+        self.seconds: dict[str, float] = dict.fromkeys(STAGES, 0.0)
+        self.calls: dict[str, int] = dict.fromkeys(STAGES, 0)
+        self._stack: list[list[float]] = []  # [start, time spent in children]
+
+    @contextmanager
+    def __call__(self, stage: str) -> Iterator[None]:
+        """Time a block as ``stage`` (exclusive of nested stages)."""
+        if stage not in self.seconds:
+            self.seconds[stage] = 0.0
+            self.calls[stage] = 0
+        frame = [time.perf_counter(), 0.0]
+        self._stack.append(frame)
+        try:
+            yield
+        finally:
+            self._stack.pop()
+            total = time.perf_counter() - frame[0]
+            self.seconds[stage] += total - frame[1]
+            self.calls[stage] += 1
+            if self._stack:
+                self._stack[-1][1] += total
+
+    @property
+    def total(self) -> float:
+        """Sum of all stages [s]."""
+        return sum(self.seconds.values())
+
+    def summary(self, wall: float | None = None) -> str:
+        """A table of the stages, their share and call counts."""
+        wall = self.total if wall is None else wall
+        lines = [f"{'stage':<12}{'time [s]':>12}{'share':>9}{'calls':>10}"]
+        for stage, sec in self.seconds.items():
+            share = 100.0 * sec / wall if wall > 0 else 0.0
+            lines.append(f"{stage:<12}{sec:>12.4f}{share:>8.1f}%{self.calls[stage]:>10d}")
+        other = wall - self.total
+        if wall > self.total:
+            lines.append(f"{'other':<12}{other:>12.4f}{100.0 * other / wall:>8.1f}%")
+        lines.append(f"{'wall':<12}{wall:>12.4f}")
+        return "\n".join(lines)
+
+    def as_dict(self) -> dict[str, float]:
+        """Seconds per stage."""
+        return dict(self.seconds)
