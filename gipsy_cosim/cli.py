@@ -25,6 +25,52 @@ def cmd_doctor(args: argparse.Namespace) -> int:
     return doctor.main()
 
 
+def cmd_validate(args: argparse.Namespace) -> int:
+    """Validate a scene without starting any engine."""
+    from gipsy_cosim.scene import load_scene
+
+    scene, _ = load_scene(args.case, args.set)
+    parts = []
+    if scene.dem is not None:
+        n = len(scene.dem.particles)
+        parts.append(f"{n} particle entr{'y' if n == 1 else 'ies'}")
+    parts.append(f"{len(scene.structures)} structure(s)")
+    print(f"{args.case}: valid scene {scene.name!r} ({', '.join(parts)}; {scene.n_steps} steps of "
+          f"{scene.time.dt:g} s, DEM dt {scene.dem_dt:g} s)")
+    return 0
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    """Run a scene: validate everything, build the engines, step, write results."""
+    from pathlib import Path
+
+    from gipsy_cosim.run import build
+    from gipsy_cosim.scene import load_scene, scene_to_yaml
+
+    scene, raw = load_scene(args.case, args.set)  # everything is validated before any engine starts
+    out = Path(args.out) if args.out else Path(args.case).parent / scene.output.dir
+    sim = build(scene, scene_to_yaml(raw), out, Path(args.case).parent)
+    try:
+        secs = sim.run(progress=not args.quiet)
+    finally:
+        sim.finalize()
+    if sim.rank == 0:
+        print(f"results: {out / 'results.h5'}")
+        print(sim.timers.summary(secs["wall"]))
+    return 0
+
+
+def cmd_plot(args: argparse.Namespace) -> int:
+    """Write PNG time-series plots of a results folder."""
+    from pathlib import Path
+
+    from gipsy_cosim.plot import plot_results
+
+    for f in plot_results(Path(args.dir)):
+        print(f)
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """Build the argument parser with every subcommand."""
     parser = argparse.ArgumentParser(
@@ -33,6 +79,20 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     p = sub.add_parser("doctor", help="report Python, dolfinx, PETSc, LIGGGHTS and MPI; refuse a mixed MPI")
     p.set_defaults(func=cmd_doctor)
+    p = sub.add_parser("run", help="run a scene (CASE.yaml) and write DIR/results.h5 and ParaView files")
+    p.add_argument("case", metavar="CASE.yaml")
+    p.add_argument("--out", metavar="DIR", help="output folder (default: the scene's output.dir)")
+    p.add_argument("--set", metavar="key.path=value", action="append", default=[],
+                   help="override a scene value, e.g. --set coupling.substeps=4 (repeatable)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=cmd_run)
+    p = sub.add_parser("validate", help="check a scene without running any engine")
+    p.add_argument("case", metavar="CASE.yaml")
+    p.add_argument("--set", metavar="key.path=value", action="append", default=[])
+    p.set_defaults(func=cmd_validate)
+    p = sub.add_parser("plot", help="write PNG time-series plots of a results folder")
+    p.add_argument("dir", metavar="DIR")
+    p.set_defaults(func=cmd_plot)
     return parser
 
 

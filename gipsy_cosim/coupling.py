@@ -24,6 +24,7 @@ Engines are :class:`gipsy_cosim.protocol.Participant`. The DEM returns forces on
 (protocol convention); a DEM adapter that returns forces on particles is wrapped with
 ``dem_force_sign=-1``.
 """
+
 from __future__ import annotations
 
 from collections.abc import Callable
@@ -297,7 +298,7 @@ class StaggeredCoupling:
                 off = 0
                 for lk in active:
                     n = applied[lk.name].size
-                    applied[lk.name] = upd[off:off + n].reshape(-1, 3)
+                    applied[lk.name] = upd[off : off + n].reshape(-1, 3)
                     off += n
         with t("coupling"):
             for link in self.links:

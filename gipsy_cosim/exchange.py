@@ -11,6 +11,7 @@ One :class:`InterfaceBuffer` per structure holds, in the structure's fixed globa
 
 All arrays are preallocated once; the hot path only copies into them.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field

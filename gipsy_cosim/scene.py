@@ -14,6 +14,7 @@ Every model forbids unknown keys (with a did-you-mean) and every error is a
 expected. Names (materials, structures) are restricted to ``[A-Za-z][A-Za-z0-9_]*`` so that no
 user string can ever carry a LIGGGHTS command; engines receive numbers and enums only.
 """
+
 from __future__ import annotations
 
 import difflib
@@ -631,7 +632,9 @@ def _check_scene(s: Scene) -> None:
     overlap = materials & set(names)
     if overlap:
         n = sorted(overlap)[0]
-        raise _SceneError("structures", f"given the name {n!r} for a material and a structure, expected distinct")
+        raise _SceneError(
+            "structures", f"given the name {n!r} for a material and a structure, expected distinct"
+        )
     if s.dem is not None:
         _check_dem(s.dem)
         for i, st in enumerate(s.structures):
@@ -719,7 +722,9 @@ def _check_dem(d: Dem) -> None:
                     for k in range(3)
                 )
             if not ok:
-                raise _SceneError(f"dem.particles[{i}].region", "given a region, expected it inside dem.domain")
+                raise _SceneError(
+                    f"dem.particles[{i}].region", "given a region, expected it inside dem.domain"
+                )
     singles = [(i, p) for i, p in enumerate(d.particles) if isinstance(p, SingleParticle)]
     for a in range(len(singles)):
         for b in range(a):
@@ -732,7 +737,9 @@ def _check_dem(d: Dem) -> None:
                 )
     for i, w in enumerate(d.walls):
         if w.material is not None and w.material not in d.materials:
-            raise _SceneError(f"dem.walls[{i}].material", f"given {w.material!r}, expected one of dem.materials")
+            raise _SceneError(
+                f"dem.walls[{i}].material", f"given {w.material!r}, expected one of dem.materials"
+            )
 
 
 def _check_dt(s: Scene) -> None:
@@ -765,8 +772,19 @@ def _check_dt(s: Scene) -> None:
 
 
 # --------------------------------------------------------------------------- errors
-_TAGS = {"single", "pack", "plane", "mesh", "beam", "shell", "circle", "rectangle",
-         "BoxRegion", "CylinderRegion", "tuple[Name, Name]"}
+_TAGS = {
+    "single",
+    "pack",
+    "plane",
+    "mesh",
+    "beam",
+    "shell",
+    "circle",
+    "rectangle",
+    "BoxRegion",
+    "CylinderRegion",
+    "tuple[Name, Name]",
+}
 
 
 def format_path(loc: tuple[Any, ...]) -> str:
@@ -850,9 +868,12 @@ def _convert(exc: ValidationError) -> ConfigError:
     path, msg = msgs[0]
     extra = len({m for m in msgs}) - 1
     if extra > 0:
-        msg += f" (and {extra} more error{'s' if extra > 1 else ''}: " + "; ".join(
-            f"{p}: {m}" for p, m in msgs[1:4]
-        ) + (" ..." if extra > 3 else "") + ")"
+        msg += (
+            f" (and {extra} more error{'s' if extra > 1 else ''}: "
+            + "; ".join(f"{p}: {m}" for p, m in msgs[1:4])
+            + (" ..." if extra > 3 else "")
+            + ")"
+        )
     return ConfigError(msg, path or "scene")
 
 

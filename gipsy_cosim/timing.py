@@ -7,6 +7,7 @@ interpolation, relaxation, convergence checks, save/restore bookkeeping). ``setu
 construction. Use as ``with timers("dem"): ...``; the timers nest: an inner stage's time is not
 counted again in the outer one.
 """
+
 from __future__ import annotations
 
 import time

@@ -9,6 +9,7 @@
 
 Both implement :class:`gipsy_cosim.protocol.Participant`, with save/restore in memory.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -17,8 +18,7 @@ import numpy as np
 class SpringMass:
     """Point mass on a spring, Newmark (beta 1/4, gamma 1/2), load applied at the step's end."""
 
-    def __init__(self, name: str, mass: float, stiffness: float, x0, radius: float,
-                 v0=(0.0, 0.0, 0.0)):
+    def __init__(self, name: str, mass: float, stiffness: float, x0, radius: float, v0=(0.0, 0.0, 0.0)):
         self.name = name
         self.M, self.K, self.R = float(mass), float(stiffness), float(radius)
         self.X = np.array(x0, dtype=float)
@@ -74,12 +74,19 @@ class SpringMass:
         pass
 
     def energy(self) -> dict[str, float]:
-        return {"kinetic": 0.5 * self.M * float(self.v @ self.v), "strain": 0.5 * self.K * float(self.u @ self.u),
-                "external_work": 0.0, "dissipated": 0.0}
+        return {
+            "kinetic": 0.5 * self.M * float(self.v @ self.v),
+            "strain": 0.5 * self.K * float(self.u @ self.u),
+            "external_work": 0.0,
+            "dissipated": 0.0,
+        }
 
     def nodes(self) -> dict[str, np.ndarray]:
-        return {"reference_position": self.X[None, :].copy(), "displacement": self.u[None, :].copy(),
-                "velocity": self.v[None, :].copy()}
+        return {
+            "reference_position": self.X[None, :].copy(),
+            "displacement": self.u[None, :].copy(),
+            "velocity": self.v[None, :].copy(),
+        }
 
 
 class PenaltyDem:
@@ -185,9 +192,16 @@ class PenaltyDem:
             raise KeyError(field)
 
     def save_state(self):
-        return (self.x.copy(), self.v.copy(), self.f_p.copy(), {k: f.copy() for k, f in self.f_s.items()},
-                self.wall_work, self.dissipated, self.steps,
-                {k: {a: b.copy() for a, b in s.items()} for k, s in self.surf.items()})
+        return (
+            self.x.copy(),
+            self.v.copy(),
+            self.f_p.copy(),
+            {k: f.copy() for k, f in self.f_s.items()},
+            self.wall_work,
+            self.dissipated,
+            self.steps,
+            {k: {a: b.copy() for a, b in s.items()} for k, s in self.surf.items()},
+        )
 
     def restore_state(self, s) -> None:
         self.x, self.v, self.f_p = s[0].copy(), s[1].copy(), s[2].copy()
@@ -211,5 +225,10 @@ class PenaltyDem:
             dist = np.linalg.norm(self.x[:, None, :] - s["x"][None, :, :], axis=2)
             delta = np.maximum(self.r[:, None] + self.radius_of[name] - dist, 0.0)
             ec += 0.5 * self.k * float(np.sum(delta * delta))
-        return {"kinetic": ke, "contact": ec, "wall_work": self.wall_work, "dissipated": self.dissipated,
-                "external_work": 0.0}
+        return {
+            "kinetic": ke,
+            "contact": ec,
+            "wall_work": self.wall_work,
+            "dissipated": self.dissipated,
+            "external_work": 0.0,
+        }

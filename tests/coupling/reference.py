@@ -7,6 +7,7 @@ k pushes them apart. Each phase is a linear ODE y' = A y + b solved with a matri
 contact start and end are located by bisection on the exact solution. This is the monolithic
 reference for the staggered scheme and is independent of the coupling code.
 """
+
 from __future__ import annotations
 
 import numpy as np

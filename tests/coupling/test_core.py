@@ -5,6 +5,7 @@ Paper-like numbers: a 1 cm, 1300 kg/m^3 particle at -60 m/s hits, through the pa
 1.41e7 N/m, the contact sphere (R = 2.5 cm) of a point mass on a spring. The reference is the exact
 piecewise-linear solution of the same two-body problem (tests/coupling/reference.py).
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -26,10 +27,12 @@ def make(H=2e-6, M=M_S, K=K_S, substeps=1, iterations=1, tol=1e-10, relax="none"
     st = SpringMass("s", M, K, (0.0, 0.0, 0.0), R_S)
     dem = PenaltyDem(M_P, R_P, [(X_P0, 0, 0)], [(V_P0, 0, 0)], K_C, damping=damping, dt=dem_dt)
     dem.add_surface("s", R_S, 1)
-    opts = CouplingOptions(substeps=substeps, iterations=iterations, tolerance=tol, relaxation=relax,
-                           factor=0.5)
-    c = StaggeredCoupling(dem, [StructureLink(st, "s", contact_radius=R_S)], H, opts, StageTimers(),
-                          particles=dem.particles)
+    opts = CouplingOptions(
+        substeps=substeps, iterations=iterations, tolerance=tol, relaxation=relax, factor=0.5
+    )
+    c = StaggeredCoupling(
+        dem, [StructureLink(st, "s", contact_radius=R_S)], H, opts, StageTimers(), particles=dem.particles
+    )
     dem.initialize()
     c.initialize()
     return c, st, dem
@@ -208,8 +211,13 @@ def test_sleeping_structure_is_not_solved_until_reached():
     assert n - 20 < c.links[0].solves < n
     # Sleeping changes nothing: same answer as with sleeping off.
     c2, st2, dem2 = make()
-    c2 = StaggeredCoupling(dem2, [StructureLink(st2, "s", contact_radius=R_S)], 2e-6,
-                           CouplingOptions(sleep=False), particles=dem2.particles)
+    c2 = StaggeredCoupling(
+        dem2,
+        [StructureLink(st2, "s", contact_radius=R_S)],
+        2e-6,
+        CouplingOptions(sleep=False),
+        particles=dem2.particles,
+    )
     c2.initialize()
     for _ in range(n):
         c2.step()

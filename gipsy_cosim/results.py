@@ -1,0 +1,264 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Results of a run: ``DIR/results.h5`` and ParaView time series (``DIR/paraview/*.pvd``).
+
+Layout of ``results.h5`` (n = frames, p = particles, k = nodes of a structure)::
+
+    /time                                (n,)        [s]
+    /particles/id                        (p,)        LIGGGHTS atom ids
+    /particles/radius                    (p,)        [m]
+    /particles/position                  (n, p, 3)   [m]
+    /particles/velocity                  (n, p, 3)   [m/s]
+    /structures/NAME/reference_position  (k, 3)      [m]
+    /structures/NAME/displacement        (n, k, 3)   [m]
+    /structures/NAME/velocity            (n, k, 3)   [m/s]
+    /structures/NAME/contact_force       (n, 3)      total interface force on the structure [N]
+    /energy/kinetic_particles, kinetic_structures, strain, contact, external_work, dissipated,
+            interface_work, injected     (n,)        [J]
+
+``/energy/injected`` is the energy the coupling scheme put in (or took out, if negative): the
+total (kinetic + strain + contact + dissipated - external work) minus its initial value; NaN when
+an engine does not report a term. Root attributes: ``gipsy_version``, ``liggghts_version``,
+``dolfinx_version``, ``scene_yaml`` (the scene as it was run), ``timing_<stage>`` [s] and
+``timings`` (JSON), ``steps``, ``dt``.
+
+Only rank 0 writes; the caller passes global (gathered) arrays in a fixed order. The file is
+flushed at every frame, so a killed run keeps every frame written before.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+__all__ = ["ResultsWriter", "ENERGY_TERMS", "write_vtu"]
+
+ENERGY_TERMS = (
+    "kinetic_particles",
+    "kinetic_structures",
+    "strain",
+    "contact",
+    "external_work",
+    "dissipated",
+    "interface_work",
+    "injected",
+)
+
+
+def _vtk_type(cell: str) -> int:
+    return {"vertex": 1, "line": 3, "triangle": 5}[cell]
+
+
+def write_vtu(
+    path: Path, points: np.ndarray, cells: tuple[str, np.ndarray] | None, point_data: dict[str, np.ndarray]
+) -> None:
+    """Write an ASCII VTK unstructured grid (points, one cell type, point data)."""
+    pts = np.asarray(points, dtype=float).reshape(-1, 3)
+    n = pts.shape[0]
+    if cells is None:
+        kind, conn = "vertex", np.arange(n).reshape(-1, 1)
+    else:
+        kind, conn = cells
+        conn = np.asarray(conn, dtype=np.int64)
+    nper = conn.shape[1]
+    offsets = nper * np.arange(1, conn.shape[0] + 1)
+    lines = [
+        '<?xml version="1.0"?>',
+        '<VTKFile type="UnstructuredGrid" version="0.1" byte_order="LittleEndian">',
+        "<UnstructuredGrid>",
+        f'<Piece NumberOfPoints="{n}" NumberOfCells="{conn.shape[0]}">',
+        "<PointData>",
+    ]
+    for name, val in point_data.items():
+        v = np.asarray(val, dtype=float).reshape(n, -1)
+        lines.append(
+            f'<DataArray type="Float64" Name="{name}" NumberOfComponents="{v.shape[1]}" format="ascii">'
+        )
+        lines.append(" ".join(f"{x:.9g}" for x in v.ravel()))
+        lines.append("</DataArray>")
+    lines += [
+        "</PointData>",
+        "<Points>",
+        '<DataArray type="Float64" NumberOfComponents="3" format="ascii">',
+        " ".join(f"{x:.9g}" for x in pts.ravel()),
+        "</DataArray>",
+        "</Points>",
+        "<Cells>",
+        '<DataArray type="Int64" Name="connectivity" format="ascii">',
+        " ".join(str(int(i)) for i in conn.ravel()),
+        "</DataArray>",
+        '<DataArray type="Int64" Name="offsets" format="ascii">',
+        " ".join(str(int(i)) for i in offsets),
+        "</DataArray>",
+        '<DataArray type="UInt8" Name="types" format="ascii">',
+        " ".join([str(_vtk_type(kind))] * conn.shape[0]),
+        "</DataArray>",
+        "</Cells>",
+        "</Piece>",
+        "</UnstructuredGrid>",
+        "</VTKFile>",
+    ]
+    path.write_text("\n".join(lines) + "\n")
+
+
+class _Pvd:
+    """A ParaView collection, rewritten at each frame so that it is always valid."""
+
+    def __init__(self, path: Path) -> None:
+        self.path = path
+        self.entries: list[tuple[float, str]] = []
+
+    def add(self, t: float, file: str) -> None:
+        self.entries.append((t, file))
+        body = "\n".join(f'<DataSet timestep="{t:.9g}" part="0" file="{f}"/>' for t, f in self.entries)
+        self.path.write_text(
+            '<?xml version="1.0"?>\n<VTKFile type="Collection" version="0.1">\n<Collection>\n'
+            f"{body}\n</Collection>\n</VTKFile>\n"
+        )
+
+
+class ResultsWriter:
+    """Writes frames to ``results.h5`` and ParaView files (rank 0 only; others do nothing)."""
+
+    def __init__(self, out_dir: Path, rank: int = 0, paraview: bool = True) -> None:
+        self.dir = Path(out_dir)
+        self.rank = rank
+        self.paraview = paraview
+        self.h5: Any = None
+        self.n = 0
+        self._pvd: dict[str, _Pvd] = {}
+        self._cells: dict[str, tuple[str, np.ndarray] | None] = {}
+
+    @property
+    def path(self) -> Path:
+        """The HDF5 file."""
+        return self.dir / "results.h5"
+
+    def open(
+        self,
+        attrs: dict[str, Any],
+        particles: dict[str, np.ndarray] | None,
+        structures: dict[str, dict[str, Any]],
+    ) -> None:
+        """Create the file and its fixed-size datasets.
+
+        Args:
+            attrs: root attributes (versions, scene_yaml, ...).
+            particles: ``id`` and ``radius`` of all particles, or None without DEM.
+            structures: per structure ``reference_position`` (k, 3) and optional ``cells``
+                (``("line" | "triangle", connectivity)``) for ParaView.
+        """
+        if self.rank != 0:
+            return
+        import h5py
+
+        self.dir.mkdir(parents=True, exist_ok=True)
+        f = h5py.File(self.path, "w")
+        self.h5 = f
+        for k, v in attrs.items():
+            f.attrs[k] = v
+        f.create_dataset("time", shape=(0,), maxshape=(None,), dtype="f8", chunks=(256,))
+        if particles is not None:
+            g = f.create_group("particles")
+            g.create_dataset("id", data=np.asarray(particles["id"], dtype=np.int64))
+            g.create_dataset("radius", data=np.asarray(particles["radius"], dtype=float))
+            p = len(particles["id"])
+            for name in ("position", "velocity"):
+                g.create_dataset(
+                    name, shape=(0, p, 3), maxshape=(None, p, 3), dtype="f8", chunks=(1, max(p, 1), 3)
+                )
+        sg = f.create_group("structures")
+        for name, info in structures.items():
+            g = sg.create_group(name)
+            ref = np.asarray(info["reference_position"], dtype=float)
+            g.create_dataset("reference_position", data=ref)
+            k = ref.shape[0]
+            for ds in ("displacement", "velocity"):
+                g.create_dataset(ds, shape=(0, k, 3), maxshape=(None, k, 3), dtype="f8", chunks=(1, k, 3))
+            g.create_dataset("contact_force", shape=(0, 3), maxshape=(None, 3), dtype="f8", chunks=(256, 3))
+            self._cells[name] = info.get("cells")
+        eg = f.create_group("energy")
+        for term in ENERGY_TERMS:
+            eg.create_dataset(term, shape=(0,), maxshape=(None,), dtype="f8", chunks=(256,))
+        f.flush()
+        if self.paraview:
+            (self.dir / "paraview").mkdir(exist_ok=True)
+            if particles is not None:
+                self._pvd["particles"] = _Pvd(self.dir / "paraview" / "particles.pvd")
+            for name in structures:
+                self._pvd[name] = _Pvd(self.dir / "paraview" / f"{name}.pvd")
+
+    @staticmethod
+    def _append(ds: Any, value: np.ndarray) -> None:
+        ds.resize(ds.shape[0] + 1, axis=0)
+        ds[-1] = value
+
+    def frame(
+        self,
+        t: float,
+        particles: dict[str, np.ndarray] | None,
+        structures: dict[str, dict[str, np.ndarray]],
+        energy: dict[str, float],
+    ) -> None:
+        """Append one frame and flush."""
+        if self.rank != 0:
+            return
+        f = self.h5
+        self._append(f["time"], t)
+        if particles is not None and "particles" in f:
+            self._append(f["particles/position"], particles["position"])
+            self._append(f["particles/velocity"], particles["velocity"])
+        for name, s in structures.items():
+            g = f[f"structures/{name}"]
+            self._append(g["displacement"], s["displacement"])
+            self._append(g["velocity"], s["velocity"])
+            self._append(g["contact_force"], s["contact_force"])
+        for term in ENERGY_TERMS:
+            self._append(f[f"energy/{term}"], float(energy.get(term, np.nan)))
+        f.flush()
+        if self.paraview:
+            self._paraview(t, particles, structures)
+        self.n += 1
+
+    def _paraview(
+        self, t: float, particles: dict[str, np.ndarray] | None, structures: dict[str, dict[str, np.ndarray]]
+    ) -> None:
+        pv = self.dir / "paraview"
+        if particles is not None and "particles" in self._pvd:
+            file = f"particles_{self.n:06d}.vtu"
+            write_vtu(
+                pv / file,
+                particles["position"],
+                None,
+                {"radius": particles["radius"], "velocity": particles["velocity"]},
+            )
+            self._pvd["particles"].add(t, file)
+        for name, s in structures.items():
+            ref = np.asarray(self.h5[f"structures/{name}/reference_position"])
+            file = f"{name}_{self.n:06d}.vtu"
+            write_vtu(
+                pv / file,
+                ref + s["displacement"],
+                self._cells.get(name),
+                {"displacement": s["displacement"], "velocity": s["velocity"]},
+            )
+            self._pvd[name].add(t, file)
+
+    def close(self, attrs: dict[str, Any] | None = None) -> None:
+        """Write final attributes (timings) and close."""
+        if self.rank != 0 or self.h5 is None:
+            return
+        for k, v in (attrs or {}).items():
+            self.h5.attrs[k] = v
+        self.h5.flush()
+        self.h5.close()
+        self.h5 = None
+
+
+def timing_attrs(seconds: dict[str, float]) -> dict[str, Any]:
+    """Root attributes for the stage timings."""
+    out: dict[str, Any] = {f"timing_{k}": float(v) for k, v in seconds.items()}
+    out["timings"] = json.dumps({k: float(v) for k, v in seconds.items()})
+    return out

@@ -1,0 +1,344 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""A coupled run from a validated scene: build the engines, step the coupling, write results.
+
+:func:`build` turns a :class:`~gipsy_cosim.scene.Scene` into engine specs (the adapters' own
+validated dataclasses) and participants; :class:`Simulation` drives
+:class:`~gipsy_cosim.coupling.StaggeredCoupling` and writes frames with
+:class:`~gipsy_cosim.results.ResultsWriter`. Every engine call is collective: all ranks run the
+same sequence; only rank 0 writes files.
+
+What a participant may offer beyond :class:`~gipsy_cosim.protocol.Participant` (all optional):
+
+- DEM: ``particles()`` (ids, radius, position, velocity, spin, mass in id order), ``energy()``.
+- structure: ``energy()`` -> {kinetic, strain, external_work, dissipated} and ``nodes()`` ->
+  {reference_position, displacement, velocity, cells}; :class:`BeamParticipant` gives these
+  for the dolfinx beam.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from gipsy_cosim import __version__
+from gipsy_cosim.coupling import CouplingOptions, StaggeredCoupling, StructureLink
+from gipsy_cosim.errors import ConfigError, EngineError
+from gipsy_cosim.results import ResultsWriter, timing_attrs
+from gipsy_cosim.scene import Beam, Scene, Shell
+from gipsy_cosim.timing import StageTimers
+
+__all__ = ["Simulation", "build", "coupling_options", "StructureInfo"]
+
+
+def coupling_options(scene: Scene, dem_interpolates: bool = False) -> CouplingOptions:
+    """The manager's options from the ``coupling`` section."""
+    c = scene.coupling
+    return CouplingOptions(
+        substeps=c.substeps,
+        iterations=c.iterations,
+        tolerance=c.tolerance,
+        relaxation=c.relaxation.method,
+        factor=c.relaxation.factor,
+        max_factor=c.relaxation.max_factor,
+        sleep=c.sleep,
+    )
+
+
+@dataclass
+class StructureInfo:
+    """What the driver knows about a structure besides its participant."""
+
+    link: StructureLink
+    scene: Beam | Shell
+    penalty: float | None = None  # penalty stiffness of its contact (for the contact energy)
+    has_damping: bool = False
+    has_loads: bool = False
+
+
+@dataclass
+class Simulation:
+    """A ready-to-run coupled simulation."""
+
+    scene: Scene
+    raw_yaml: str
+    out_dir: Path
+    dem: Any
+    structures: list[StructureInfo]
+    comm: Any = None
+    timers: StageTimers = field(default_factory=StageTimers)
+    dem_force_sign: float = 1.0
+
+    def __post_init__(self) -> None:
+        self.rank = 0 if self.comm is None else self.comm.rank
+        parts = getattr(self.dem, "particles", None) if self.dem is not None else None
+        self.coupling = StaggeredCoupling(
+            self.dem,
+            [s.link for s in self.structures],
+            self.scene.time.dt,
+            coupling_options(self.scene),
+            self.timers,
+            particles=self._particles_for_reach if parts is not None else None,
+            dem_force_sign=self.dem_force_sign,
+        )
+        self.writer = ResultsWriter(self.out_dir, self.rank, paraview=self.scene.output.paraview)
+        self._e0: float | None = None
+
+    # ------------------------------------------------------------------ data from engines
+    def _particle_state(self) -> dict[str, np.ndarray] | None:
+        if self.dem is None or not hasattr(self.dem, "particles"):
+            return None
+        p = self.dem.particles()
+        if isinstance(p, tuple):  # (position, radius, velocity): analytic test engines
+            pos, rad, vel = p
+            return {"id": np.arange(1, len(rad) + 1), "radius": rad, "position": pos, "velocity": vel}
+        return {
+            k: np.asarray(getattr(p, k))
+            for k in ("ids", "radius", "position", "velocity", "spin", "mass")
+            if hasattr(p, k)
+        } | {"id": np.asarray(getattr(p, "ids", getattr(p, "id", [])))}
+
+    def _particles_for_reach(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        p = self._particle_state()
+        assert p is not None
+        return p["position"], p["radius"], p["velocity"]
+
+    def _structure_nodes(self, info: StructureInfo) -> dict[str, Any]:
+        p = info.link.participant
+        if hasattr(p, "nodes"):
+            return p.nodes()
+        x = p.read(info.link.name, "surface_position")
+        return {
+            "reference_position": x,
+            "displacement": np.zeros_like(x),
+            "velocity": p.read(info.link.name, "surface_velocity"),
+        }
+
+    def _energy(self, parts: dict[str, np.ndarray] | None) -> dict[str, float]:
+        e: dict[str, float] = dict.fromkeys(
+            ("kinetic_particles", "kinetic_structures", "strain", "contact", "external_work", "dissipated"),
+            0.0,
+        )
+        if self.dem is not None:
+            de = self.dem.energy() if hasattr(self.dem, "energy") else {}
+            if "kinetic" in de:
+                e["kinetic_particles"] = float(de["kinetic"])
+            elif parts is not None and "mass" in parts:
+                m = parts["mass"]
+                ke = 0.5 * np.sum(m * np.sum(parts["velocity"] ** 2, axis=1))
+                if "spin" in parts:
+                    ke += 0.5 * np.sum(0.4 * m * parts["radius"] ** 2 * np.sum(parts["spin"] ** 2, axis=1))
+                e["kinetic_particles"] = float(ke)
+            else:
+                e["kinetic_particles"] = math.nan
+            if "contact" in de:
+                e["contact"] = float(de["contact"])
+            else:
+                e["contact"] = self._contact_energy(parts)
+            e["dissipated"] += float(de.get("dissipated", 0.0 if self._dem_elastic() else math.nan))
+            e["external_work"] += float(de.get("external_work", 0.0 if self._dem_unloaded() else math.nan))
+        for s in self.structures:
+            p = s.link.participant
+            se = p.energy() if hasattr(p, "energy") else {}
+            e["kinetic_structures"] += float(se.get("kinetic", math.nan))
+            e["strain"] += float(se.get("strain", math.nan))
+            e["external_work"] += float(se.get("external_work", math.nan if s.has_loads else 0.0))
+            e["dissipated"] += float(se.get("dissipated", math.nan if s.has_damping else 0.0))
+        e["interface_work"] = float(sum(self.coupling.interface_work().values()))
+        total = (
+            e["kinetic_particles"]
+            + e["kinetic_structures"]
+            + e["strain"]
+            + e["contact"]
+            + e["dissipated"]
+            - e["external_work"]
+        )
+        if self._e0 is None:
+            self._e0 = total
+        e["injected"] = total - self._e0
+        return e
+
+    def _dem_elastic(self) -> bool:
+        d = self.scene.dem
+        return (
+            d is not None
+            and all(m.restitution == 1.0 for m in d.materials.values())
+            and all(c.damping == 0.0 for c in self.scene.contact)
+            and d.drag is None
+        )
+
+    def _dem_unloaded(self) -> bool:
+        d = self.scene.dem
+        return d is not None and not any(d.gravity) and all(not any(w.velocity) for w in d.walls)
+
+    def _contact_energy(self, parts: dict[str, np.ndarray] | None) -> float:
+        """Penalty energy 1/2 k overlap^2 of particle-beam contacts (NaN where not computable)."""
+        if parts is None:
+            return math.nan
+        if len(parts["radius"]) > 1:
+            return math.nan  # particle-particle contacts: left to the engine
+        total = 0.0
+        for s in self.structures:
+            if not isinstance(s.scene, Beam) or s.penalty is None:
+                return math.nan
+            xs = self.coupling.buffers[s.link.name].x0
+            d = np.linalg.norm(parts["position"][:, None, :] - xs[None, :, :], axis=2)
+            delta = np.maximum(parts["radius"][:, None] + s.link.contact_radius - d, 0.0)
+            total += 0.5 * s.penalty * float(np.sum(delta * delta))
+        return total
+
+    # ------------------------------------------------------------------ output
+    def _open_output(self) -> None:
+        parts = self._particle_state()
+        structs = {}
+        for s in self.structures:
+            n = self._structure_nodes(s)
+            structs[s.link.name] = {"reference_position": n["reference_position"], "cells": n.get("cells")}
+        attrs = {
+            "gipsy_version": __version__,
+            "liggghts_version": _liggghts_version(),
+            "dolfinx_version": _dolfinx_version(),
+            "scene_yaml": self.raw_yaml,
+            "scene_name": self.scene.name,
+            "dt": self.scene.time.dt,
+            "steps": self.scene.n_steps,
+        }
+        self.writer.open(
+            attrs, None if parts is None else {"id": parts["id"], "radius": parts["radius"]}, structs
+        )
+
+    def _frame(self) -> None:
+        parts = self._particle_state()
+        structs = {}
+        for s in self.structures:
+            n = self._structure_nodes(s)
+            structs[s.link.name] = {
+                "displacement": n["displacement"],
+                "velocity": n["velocity"],
+                "contact_force": self.coupling.total_contact_force(s.link.name),
+            }
+        energy = self._energy(parts)
+        self.writer.frame(self.coupling.time, parts, structs, energy)
+
+    # ------------------------------------------------------------------ the run
+    def run(self, progress: bool = False) -> dict[str, float]:
+        """Run to ``time.end``; returns the stage timings [s] (incl. ``wall``)."""
+        t0 = time.perf_counter()
+        n = self.scene.n_steps
+        every = self.scene.output_every
+        try:
+            with self.timers("coupling"):
+                self.coupling.initialize()
+            with self.timers("output"):
+                self._open_output()
+                self._frame()
+            bar = _Progress(n, enabled=progress and self.rank == 0)
+            for i in range(1, n + 1):
+                self.coupling.step()
+                if i % every == 0 or i == n:
+                    with self.timers("output"):
+                        self._frame()
+                bar.update(i, self.coupling.time)
+            bar.close()
+        finally:
+            wall = time.perf_counter() - t0
+            secs = self.timers.as_dict() | {"wall": wall}
+            with self.timers("output"):
+                self.writer.close(
+                    timing_attrs(secs)
+                    | {
+                        "iterations_total": self.coupling.iterations_total,
+                        "unconverged_steps": self.coupling.unconverged_steps,
+                        "structure_solves": str({s.link.name: s.link.solves for s in self.structures}),
+                    }
+                )
+        return secs
+
+    def finalize(self) -> None:
+        """Finalize every engine (collective)."""
+        for s in self.structures:
+            s.link.participant.finalize()
+        if self.dem is not None:
+            self.dem.finalize()
+
+
+class _Progress:
+    """A one-line text progress bar on stderr."""
+
+    def __init__(self, total: int, enabled: bool) -> None:
+        self.total, self.enabled = total, enabled
+        self.t0 = time.perf_counter()
+        self.last = -1.0
+
+    def update(self, i: int, t: float) -> None:
+        if not self.enabled:
+            return
+        now = time.perf_counter()
+        if now - self.last < 0.2 and i < self.total:
+            return
+        self.last = now
+        frac = i / self.total
+        width = 30
+        done = int(width * frac)
+        eta = (now - self.t0) * (1 - frac) / frac if frac > 0 else 0.0
+        sys.stderr.write(
+            f"\r[{'#' * done}{'.' * (width - done)}] {100 * frac:5.1f}%  t = {t:.4g} s  "
+            f"step {i}/{self.total}  eta {eta:6.1f} s"
+        )
+        sys.stderr.flush()
+
+    def close(self) -> None:
+        if self.enabled:
+            sys.stderr.write("\n")
+
+
+def _liggghts_version() -> str:
+    try:
+        from gipsy_cosim.adapters.liggghts import engine
+
+        return str(getattr(engine, "LIGGGHTS_VERSION", "3.8.0"))
+    except Exception:  # noqa: BLE001 - a version string only
+        return "unknown"
+
+
+def _dolfinx_version() -> str:
+    try:
+        import dolfinx
+
+        return str(dolfinx.__version__)
+    except Exception:  # noqa: BLE001 - a version string only
+        return "not installed"
+
+
+# ============================================================================ building engines
+def build(scene: Scene, raw_yaml: str, out_dir: Path, base_dir: Path, comm: Any = None) -> Simulation:
+    """Build the engines a scene needs (only those) and return the simulation (collective)."""
+    from gipsy_cosim import bridge
+
+    if comm is None:
+        from mpi4py import MPI
+
+        comm = MPI.COMM_WORLD
+    out_dir = Path(out_dir)
+    if comm.rank == 0:
+        out_dir.mkdir(parents=True, exist_ok=True)
+    comm.Barrier()
+    structures = [
+        bridge.structure(scene, i, base_dir, comm) for i in range(len(scene.structures))
+    ]  # initialized
+    dem = None
+    if scene.dem is not None:
+        dem = bridge.dem(scene, [s.link for s in structures], out_dir, base_dir, comm)
+    if dem is not None:
+        try:
+            dem.initialize()
+        except NotImplementedError as exc:
+            raise EngineError("the LIGGGHTS adapter is not implemented yet in this build") from exc
+    if not structures and dem is None:
+        raise ConfigError("given a scene with nothing to simulate, expected dem or structures", "scene")
+    return Simulation(scene, raw_yaml, out_dir, dem, structures, comm=comm)
