@@ -133,12 +133,12 @@ def make_solver(kind: SolverKind, F: ufl.Form, model: StructuralModel, options: 
 
 def _stiffness_times(model: StructuralModel, w_state, direction) -> ufl.Form:
     """``K(w_state) direction`` as a form: the derivative of the internal forces along ``direction``."""
-    from ufl.algorithms import apply_derivatives
+    from ufl.algorithms import expand_derivatives
 
     V = model.w.function_space
     z = fem.Function(V, name="rayleigh_state")
     d = fem.Function(V, name="rayleigh_direction")
-    form = apply_derivatives.apply_derivatives(ufl.derivative(model.internal_form(z), z, d))
+    form = expand_derivatives(ufl.derivative(model.internal_form(z), z, d))
     return ufl.replace(form, {z: w_state, d: direction})
 
 

@@ -1,0 +1,472 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Geometrically exact (Simo-Reissner) beams in dolfinx, and their linear (Timoshenko) variant.
+
+The mesh is an interval mesh embedded in 3D along a straight line or a polyline; the unknown ``w``
+is one Lagrange field of 6 components per node (P1 for 2-node, P2 for 3-node elements):
+``w = (u, psi)``, ``u`` the total displacement and ``psi`` the *incremental* rotation vector of the
+current step (nonlinear model) or the total small rotation (linear model).
+
+Nonlinear kinematics (Simo & Vu-Quoc 1986/1988): the rotation is ``Q = exp(psi) Q_n`` with ``Q_n``
+the rotation of the last converged step, and the curvature is
+``kappa = Q_n^T axial(exp(psi)^T exp(psi)') + kappa_n``. ``Q_n`` and ``kappa_n`` are stored at the
+quadrature points (a quadrature space) and updated MULTIPLICATIVELY after each converged step
+(:meth:`BeamModel.accept_step`), after which ``psi`` is set back to zero. The total rotation is
+never a vector, so rotations beyond pi and 2 pi (an end moment that rolls the beam up) work.
+Strains in the section frame ``D0 = [t0, e2, e3]`` of the reference axis::
+
+    Gamma = D0^T (Q^T x' - t0),   K = D0^T kappa,
+    W = 1/2 (EA G1^2 + GA2 G2^2 + GA3 G3^2) + 1/2 (GJ K1^2 + EI2 K2^2 + EI3 K3^2).
+
+Shear locking is avoided by reduced (Gauss) integration of ``W``: 1 point for 2-node, 2 points for
+3-node elements. Inertia is integrated exactly (2 resp. 3 points): ``rhoA u''`` and the spatial
+rotational inertia ``J_s alpha + omega x J_s omega`` with ``J_s = Q J Q^T``, virtual rotations
+``tangent(psi) dpsi``. The angular velocity and acceleration are the Newmark rates of ``psi``
+in the spatial frame, not transported between steps: exact for planar motion, and first-order in
+``dt |omega|`` for the gyroscopic coupling of 3D motions (documented limitation).
+
+Linear variant: ``Gamma = D0^T (u' - psi x t0)``, ``K = D0^T psi'``, constant mass: assembled and
+factorized once (:class:`~.linear.LinearSolver`), one back-substitution per step.
+
+Point loads and contact forces/moments at axis points enter the residual consistently with the
+element shape functions (``f_i += N_i(xi) f``, ``m_i += N_i(xi) tangent(psi(xi))^T m``), through
+index maps built once (:class:`~.beam_points.AxisPoints`). Every read of positions, velocities and
+rotations returns numpy arrays in a fixed global axis order, the same on every rank.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import basix
+import basix.ufl
+import numpy as np
+import ufl
+from dolfinx import fem, mesh
+from mpi4py import MPI
+from petsc4py import PETSc
+
+from gipsy_cosim.adapters.dolfinx import rotations as rot
+from gipsy_cosim.adapters.dolfinx.beam_points import AxisPoints, axis_mesh
+from gipsy_cosim.adapters.dolfinx.beam_spec import BeamSpec, ramp_factor
+from gipsy_cosim.adapters.dolfinx.integrators import (
+    GeneralizedAlpha,
+    Newmark,
+    QuasiStatic,
+    Rayleigh,
+)
+from gipsy_cosim.adapters.dolfinx.newton import NewtonOptions
+from gipsy_cosim.errors import ConfigError
+
+__all__ = ["BeamModel"]
+
+
+class BeamModel:
+    """A beam built from a :class:`~.beam_spec.BeamSpec` (a :class:`~.integrators.StructuralModel`).
+
+    Build it, call :meth:`initialize` (compiles forms, builds the integrator), then :meth:`advance`.
+    The coupling Participant around it is :class:`~.beam_structure.BeamStructure`.
+    """
+
+    form_compiler_options: dict | None = None
+    jit_options: dict | None = None
+
+    def __init__(self, spec: BeamSpec, comm: MPI.Comm = MPI.COMM_WORLD) -> None:
+        if not isinstance(spec, BeamSpec):
+            raise ConfigError(f"given {type(spec).__name__}, expected a BeamSpec")
+        self.spec = spec
+        self.name = spec.name
+        self.comm = comm
+        self.nonlinear = spec.model == "nonlinear"
+        self.degree = 1 if spec.elements.nodes == 2 else 2
+        m = spec.material
+        self.section = spec.section.properties(m.young, m.poisson, m.density)
+        self.msh, self.axis = axis_mesh(comm, spec.geometry, spec.elements.count, self.degree)
+        msh = self.msh
+        self.V = fem.functionspace(msh, ("Lagrange", self.degree, (6,)))
+        self.w = fem.Function(self.V, name="w")
+        self.test = ufl.TestFunction(self.V)
+        self.newton_update = None
+        # quadrature data: reduced points (strains), full points (inertia)
+        self.q_stiff = 1 if self.degree == 1 else 3
+        self.q_mass = 2 * self.degree
+        self.dx_s = ufl.Measure("dx", domain=msh, metadata={"quadrature_degree": self.q_stiff})
+        self.dx_m = ufl.Measure("dx", domain=msh, metadata={"quadrature_degree": self.q_mass})
+        cell = msh.basix_cell()
+        QT = fem.functionspace(
+            msh, basix.ufl.quadrature_element(cell, value_shape=(3, 3), degree=self.q_stiff)
+        )
+        QV = fem.functionspace(msh, basix.ufl.quadrature_element(cell, value_shape=(3,), degree=self.q_stiff))
+        QM = fem.functionspace(
+            msh, basix.ufl.quadrature_element(cell, value_shape=(3, 3), degree=self.q_mass)
+        )
+        self.Qn, self.kn, self.Qm = fem.Function(QT), fem.Function(QV), fem.Function(QM)
+        for f in (self.Qn, self.Qm):
+            f.x.array.reshape(-1, 9)[:] = np.eye(3).ravel()
+        # reference frame D0 = [t0, e2, e3] of the (piecewise straight) axis
+        Jac = ufl.Jacobian(msh)
+        t = ufl.as_vector([Jac[0, 0], Jac[1, 0], Jac[2, 0]])
+        self.t0 = t / ufl.sqrt(ufl.dot(t, t))
+        o = fem.Constant(msh, np.asarray(spec.geometry.section_axis(), dtype=float))
+        e2 = o - ufl.dot(o, self.t0) * self.t0
+        e2 = e2 / ufl.sqrt(ufl.dot(e2, e2))
+        self.D0 = ufl.as_matrix([[self.t0[i], e2[i], ufl.cross(self.t0, e2)[i]] for i in range(3)])
+        # loads, supports, time
+        self.t_target = 0.0
+        self.t_prev = 0.0
+        self.load_time = 0.0
+        self._q = fem.Constant(msh, np.zeros(3))
+        self._g = fem.Constant(msh, np.asarray(spec.gravity, dtype=float))
+        self._make_supports()
+        self._make_point_loads()
+        self.Q_nodes = np.tile(np.eye(3), (self.w.x.array.size // 6, 1, 1))
+        self.integrator: Any = None
+        self._energy_forms: tuple | None = None
+
+    # -- kinematics ---------------------------------------------------------------------------
+    def _d(self, f):
+        """Derivative along the axis (arc length) of a vector or tensor expression."""
+        return ufl.dot(ufl.grad(f), self.t0)
+
+    def _split(self, state):
+        return (ufl.as_vector([state[i] for i in range(3)]), ufl.as_vector([state[i] for i in range(3, 6)]))
+
+    def _rotation(self, psi, Qn):
+        return rot.expm(psi) * Qn if self.nonlinear else ufl.Identity(3)
+
+    def strains(self, state):
+        """Section strains ``(Gamma, K)`` in the frame D0 at a state expression (UFL)."""
+        u, psi = self._split(state)
+        if self.nonlinear:
+            Lam = rot.expm(psi)
+            Q = Lam * self.Qn
+            gamma = Q.T * (self.t0 + self._d(u)) - self.t0
+            kappa = self.Qn.T * rot.axial(Lam.T * self._d(Lam)) + self.kn
+        else:
+            gamma = self._d(u) - ufl.cross(psi, self.t0)
+            kappa = self._d(psi)
+        return self.D0.T * gamma, self.D0.T * kappa
+
+    def strain_energy_density(self, state):
+        """``W`` per unit length at a state expression (UFL)."""
+        s = self.section
+        g, k = self.strains(state)
+        return 0.5 * (
+            s.EA * g[0] ** 2
+            + s.GA2 * g[1] ** 2
+            + s.GA3 * g[2] ** 2
+            + s.GJ * k[0] ** 2
+            + s.EI2 * k[1] ** 2
+            + s.EI3 * k[2] ** 2
+        )
+
+    def _inertia_tensor(self, state):
+        s = self.section
+        Jm = ufl.as_matrix([[s.rhoI2 + s.rhoI3, 0, 0], [0, s.rhoI2, 0], [0, 0, s.rhoI3]])
+        J0 = self.D0 * Jm * self.D0.T
+        if not self.nonlinear:
+            return J0
+        _, psi = self._split(state)
+        Q = rot.expm(psi) * self.Qm
+        return Q * J0 * Q.T
+
+    def _virtual_rotation(self, state):
+        _, dpsi = self._split(self.test)
+        if not self.nonlinear:
+            return dpsi
+        _, psi = self._split(state)
+        return rot.tangent(psi) * dpsi
+
+    # -- StructuralModel -----------------------------------------------------------------------
+    def internal_form(self, state) -> ufl.Form:
+        """Virtual work of the internal forces at ``state``."""
+        from ufl.algorithms import expand_derivatives
+
+        z = fem.Function(self.V, name="beam_state")
+        form = expand_derivatives(ufl.derivative(self.strain_energy_density(z) * self.dx_s, z, self.test))
+        return ufl.replace(form, {z: state})
+
+    def mass_form(self, state, a) -> ufl.Form:
+        """Inertia ``rhoA a_u . du + dtheta . J_s alpha`` (linear in ``a``)."""
+        au, aw = self._split(a)
+        du, _ = self._split(self.test)
+        J = self._inertia_tensor(state)
+        return (
+            self.section.rhoA * ufl.dot(au, du) + ufl.dot(self._virtual_rotation(state), J * aw)
+        ) * self.dx_m
+
+    def gyroscopic_form(self, state, v) -> ufl.Form | None:
+        """``dtheta . (omega x J_s omega)`` (nonlinear model only)."""
+        if not self.nonlinear:
+            return None
+        _, om = self._split(v)
+        J = self._inertia_tensor(state)
+        return ufl.dot(self._virtual_rotation(state), ufl.cross(om, J * om)) * self.dx_m
+
+    def external_form(self) -> ufl.Form:
+        """Distributed loads and gravity."""
+        du, _ = self._split(self.test)
+        return ufl.dot(self._q + self.section.rhoA * self._g, du) * self.dx_m
+
+    def set_time(self, t: float, load_time: float) -> None:
+        """Prescribed motions at ``t``, loads at ``load_time``."""
+        self.t_target, self.load_time = float(t), float(load_time)
+        for spec, comp, const in self._bc_values:
+            r = ramp_factor(spec.ramp, t)
+            if comp < 3:
+                const.value = spec.displacement[comp] * r
+            elif self.nonlinear:  # the increment of a fixed-axis rotation over the step
+                const.value = spec.rotation[comp - 3] * (r - ramp_factor(spec.ramp, self.t_prev))
+            else:
+                const.value = spec.rotation[comp - 3] * r
+        q = np.zeros(3)
+        for ld in self.spec.loads:
+            if ld.distributed is not None:
+                q += np.array(ld.distributed) * ramp_factor(ld.ramp, load_time)
+        self._q.value = q
+        self._end_force[:], self._end_moment[:] = self._end_force_of(load_time)
+
+    def accept_step(self) -> None:
+        """Multiplicative update of the rotations and curvatures; reset ``psi`` to zero."""
+        self.t_prev = self.t_target
+        if not self.nonlinear:
+            arr = self.w.x.array.reshape(-1, 6)
+            self.Q_nodes = rot.np_expm(arr[:, 3:])
+            return
+        new = [expr.eval(self.msh, self._all_cells).reshape(-1) for expr, _, _ in self._updates]
+        for (_, f, idx), vals in zip(self._updates, new, strict=True):
+            f.x.array[idx] = vals
+        arr = self.w.x.array.reshape(-1, 6)
+        self.Q_nodes = rot.np_expm(arr[:, 3:]) @ self.Q_nodes
+        arr[:, 3:] = 0.0
+
+    def save_state(self) -> dict:
+        """Copies of the quadrature rotations/curvatures, nodal rotations, times, contact loads."""
+        return {
+            "Qn": self.Qn.x.array.copy(),
+            "kn": self.kn.x.array.copy(),
+            "Qm": self.Qm.x.array.copy(),
+            "Q_nodes": self.Q_nodes.copy(),
+            "t_prev": self.t_prev,
+            "t_target": self.t_target,
+            "contact_force": self.contact.force.copy(),
+            "contact_moment": self.contact.moment.copy(),
+        }
+
+    def restore_state(self, state: dict) -> None:
+        """Return to :meth:`save_state`."""
+        self.Qn.x.array[:] = state["Qn"]
+        self.kn.x.array[:] = state["kn"]
+        self.Qm.x.array[:] = state["Qm"]
+        self.Q_nodes = state["Q_nodes"].copy()
+        self.t_prev, self.t_target = state["t_prev"], state["t_target"]
+        self.contact.force[:] = state["contact_force"]
+        self.contact.moment[:] = state["contact_moment"]
+
+    def add_point_loads(self, rhs: PETSc.Vec) -> None:
+        """End loads and contact loads, consistently with the shape functions (owned entries)."""
+        local = self._point_buffer
+        with local.localForm() as loc:
+            loc.set(0.0)
+            arr = loc.array
+            psi = self.w.x.array.reshape(-1, 6)[:, 3:] if self.nonlinear else None
+            self._ends.scatter_loads(arr, self._end_force, self._end_moment, psi)
+            self.contact.scatter_loads(arr, self.contact.force, self.contact.moment, psi)
+        local.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        rhs.axpy(1.0, local)
+
+    # -- building and running ----------------------------------------------------------------
+    def initialize(self) -> None:
+        """Compile the forms and build the integrator and solver (once)."""
+        if self.integrator is not None:
+            return
+        self._build_updates()
+        ispec = self.spec.integrator
+        solver = "linear" if not self.nonlinear else ispec.solver
+        if solver == "linear" and self.nonlinear:
+            raise ConfigError(
+                "given solver linear for the nonlinear model, expected newton or modified (or model: linear)",
+                "integrator.solver",
+            )
+        opts = NewtonOptions(rtol=ispec.tolerance, etol=ispec.tolerance, max_it=ispec.max_iterations)
+        damping = Rayleigh(self.spec.damping.alpha, self.spec.damping.beta)
+        dt = self._dt_hint
+        if ispec.kind == "static":
+            if damping.active:
+                raise ConfigError("given damping with a static integrator, expected no damping", "damping")
+            self.integrator = QuasiStatic(self, dt, solver=solver, options=opts)
+        elif ispec.kind == "newmark":
+            self.integrator = Newmark(
+                self, dt, beta=ispec.beta, gamma=ispec.gamma, rayleigh=damping, solver=solver, options=opts
+            )
+        else:
+            self.integrator = GeneralizedAlpha(
+                self, dt, rho_inf=ispec.rho_inf, rayleigh=damping, solver=solver, options=opts
+            )
+        v = self.velocity_function
+        state = self.w
+        ke = (
+            0.5
+            * (
+                self.section.rhoA * ufl.dot(self._split(v)[0], self._split(v)[0])
+                + ufl.dot(self._split(v)[1], self._inertia_tensor(state) * self._split(v)[1])
+            )
+            * self.dx_m
+        )
+        se = self.strain_energy_density(state) * self.dx_s
+        self._energy_forms = (fem.form(ke), fem.form(se))
+
+    _dt_hint = 1.0
+
+    def set_dt(self, dt: float) -> None:
+        """Set the time step before :meth:`initialize` (or change it afterwards)."""
+        if self.integrator is None:
+            self._dt_hint = float(dt)
+        elif dt != self.integrator.dt:
+            if isinstance(self.integrator, QuasiStatic):
+                self.integrator.dt = float(dt)
+            else:
+                self.integrator.set_dt(dt)
+
+    def _build_updates(self) -> None:
+        """Expressions of the multiplicative update, evaluated at the quadrature points (built once)."""
+        msh = self.msh
+        n_cells = msh.topology.index_map(1).size_local + msh.topology.index_map(1).num_ghosts
+        self._all_cells = np.arange(n_cells, dtype=np.int32)
+        self._updates = []
+        if not self.nonlinear:
+            return
+        _, psi = self._split(self.w)
+        Lam = rot.expm(psi)
+        kappa = self.Qn.T * rot.axial(Lam.T * self._d(Lam)) + self.kn
+        cell = msh.basix_cell()
+        for expr, f, q in (
+            (Lam * self.Qn, self.Qn, self.q_stiff),
+            (kappa, self.kn, self.q_stiff),
+            (Lam * self.Qm, self.Qm, self.q_mass),
+        ):
+            X, _ = basix.make_quadrature(cell, q)
+            e = fem.Expression(expr, X)
+            bs = f.function_space.dofmap.index_map_bs
+            dofs = np.asarray(f.function_space.dofmap.list[self._all_cells], dtype=np.int64)  # (c, p)
+            idx = (dofs[:, :, None] * bs + np.arange(bs)[None, None, :]).reshape(-1)
+            self._updates.append((e, f, idx))
+
+    @property
+    def velocity_function(self) -> fem.Function:
+        """The velocity (u' and spatial angular velocity) Function of the integrator."""
+        if self.integrator is None or not hasattr(self.integrator, "v_n"):
+            if not hasattr(self, "_zero_v"):
+                self._zero_v = fem.Function(self.V)
+            return self._zero_v
+        return self.integrator.v_n
+
+    def step(self):
+        """One step of the integrator (see :mod:`.integrators`); returns the Newton result."""
+        self.initialize()
+        return self.integrator.step()
+
+    def energies(self) -> tuple[float, float]:
+        """``(kinetic, strain)`` energies [J] of the current state (collective)."""
+        self.initialize()
+        from dolfinx.fem import assemble_scalar
+
+        return tuple(
+            float(self.comm.allreduce(assemble_scalar(f), op=MPI.SUM))  # type: ignore[return-value]
+            for f in self._energy_forms
+        )
+
+    def finalize(self) -> None:
+        """Free the solver's PETSc objects (collective)."""
+        if self.integrator is not None:
+            self.integrator.solver.destroy()
+            self.integrator = None
+
+    # -- reads (global axis order, same on every rank) -----------------------------------------
+    def _blocks(self, f: fem.Function) -> np.ndarray:
+        return f.x.array.reshape(-1, 6)
+
+    def node_positions(self) -> np.ndarray:
+        """Current positions (n_nodes, 3) of the FE nodes in axis order [m]."""
+        return self.nodes.reference + self.nodes.interpolate(self._blocks(self.w), slice(0, 3))
+
+    def node_displacements(self) -> np.ndarray:
+        """Displacements (n_nodes, 3) of the FE nodes [m]."""
+        return self.nodes.interpolate(self._blocks(self.w), slice(0, 3))
+
+    def node_velocities(self) -> np.ndarray:
+        """Velocities (n_nodes, 3) of the FE nodes [m/s]."""
+        return self.nodes.interpolate(self._blocks(self.velocity_function), slice(0, 3))
+
+    def node_angular_velocities(self) -> np.ndarray:
+        """Spatial angular velocities (n_nodes, 3) of the FE nodes [rad/s]."""
+        return self.nodes.interpolate(self._blocks(self.velocity_function), slice(3, 6))
+
+    def node_rotations(self) -> np.ndarray:
+        """Rotation matrices (n_nodes, 3, 3) of the FE nodes (current, incl. a pending increment)."""
+        return self.nodes.rotations(self._current_Q())
+
+    def _current_Q(self) -> np.ndarray:
+        psi = self._blocks(self.w)[:, 3:]
+        return rot.np_expm(psi) @ self.Q_nodes if self.nonlinear else rot.np_expm(psi)
+
+    def points(self, s) -> AxisPoints:
+        """An :class:`~.beam_points.AxisPoints` for arc lengths ``s`` (build once, reuse)."""
+        return AxisPoints(self.msh, self.V, self.axis, np.asarray(s, dtype=float))
+
+    def positions_at(self, pts: AxisPoints) -> np.ndarray:
+        """Current positions (n, 3) of axis points [m]."""
+        return pts.reference + pts.interpolate(self._blocks(self.w), slice(0, 3))
+
+    def velocities_at(self, pts: AxisPoints) -> np.ndarray:
+        """Velocities (n, 3) of axis points [m/s]."""
+        return pts.interpolate(self._blocks(self.velocity_function), slice(0, 3))
+
+    def rotations_at(self, pts: AxisPoints) -> np.ndarray:
+        """Rotation matrices (n, 3, 3) at axis points."""
+        return pts.rotations(self._current_Q())
+
+    # -- construction helpers ------------------------------------------------------------------
+    def _make_supports(self) -> None:
+        msh = self.msh
+        ends = {"start": self.axis.points[0], "end": self.axis.points[-1]}
+        scale = self.axis.length
+        self.bcs: list = []
+        self._bc_values: list = []
+        msh.topology.create_connectivity(0, 1)
+        for sp in self.spec.supports:
+            p = ends[sp.at]
+            verts = mesh.locate_entities(
+                msh, 0, lambda x, p=p: np.linalg.norm(x.T - p, axis=1) < 1e-9 * scale
+            )
+            for comp in sp.dof_indices:
+                Vi = self.V.sub(comp)
+                dofs = fem.locate_dofs_topological(Vi, 0, verts)
+                c = fem.Constant(msh, 0.0)
+                self.bcs.append(fem.dirichletbc(c, dofs, Vi))
+                self._bc_values.append((sp, comp, c))
+
+    def _make_point_loads(self) -> None:
+        L = self.axis.length
+        self._end_loads = [ld for ld in self.spec.loads if ld.distributed is None]
+        self._ends = AxisPoints(self.msh, self.V, self.axis, np.array([0.0, L]))
+        self._end_force = np.zeros((2, 3))
+        self._end_moment = np.zeros((2, 3))
+        cp = self.spec.coupling_points
+        s = self.axis.node_s if cp is None else np.array(cp)
+        self.contact = AxisPoints(self.msh, self.V, self.axis, s)
+        self.contact.force = np.zeros((self.contact.n, 3))
+        self.contact.moment = np.zeros((self.contact.n, 3))
+        self.nodes = self.contact if cp is None else AxisPoints(self.msh, self.V, self.axis, self.axis.node_s)
+        self._point_function = fem.Function(self.V, name="point_loads")
+        self._point_buffer = self._point_function.x.petsc_vec
+
+    def _end_force_of(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        f, m = np.zeros((2, 3)), np.zeros((2, 3))
+        for ld in self._end_loads:
+            r = ramp_factor(ld.ramp, t)
+            i = 0 if ld.at == "start" else 1
+            if ld.force is not None:
+                f[i] += np.array(ld.force) * r
+            if ld.moment is not None:
+                m[i] += np.array(ld.moment) * r
+        return f, m
