@@ -274,6 +274,14 @@ class BeamModel:
         local.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
         rhs.axpy(1.0, local)
 
+    def add_point_stiffness(self, A: PETSc.Mat) -> None:
+        """The load stiffness of point moments (they act through ``tangent(psi)^T m``)."""
+        if not self.nonlinear:
+            return
+        psi = self.w.x.array.reshape(-1, 6)[:, 3:]
+        self._ends.add_moment_stiffness(A, self._end_moment, psi)
+        self.contact.add_moment_stiffness(A, self.contact.moment, psi)
+
     # -- building and running ----------------------------------------------------------------
     def initialize(self) -> None:
         """Compile the forms and build the integrator and solver (once)."""

@@ -182,3 +182,31 @@ class AxisPoints:
                 (self.dofs[:, :, None], np.arange(3, 6)[None, None, :]),
                 self.N[:, :, None] * m[:, None, :],
             )
+
+    def add_moment_stiffness(self, A, moment: np.ndarray, psi_blocks: np.ndarray, h: float = 1e-6) -> None:
+        """Add ``-N_i N_j d(tangent(psi)^T m)/dpsi`` to the rotation blocks of ``A`` (local indices).
+
+        The derivative is taken by central differences (error ~h^2, far below Newton's tolerance).
+        One ``setValuesLocal`` per loaded point: only points with a non-zero moment cost anything.
+        """
+        if self.idx.size == 0:
+            return
+        m = moment[self.idx]
+        live = np.nonzero(np.any(m != 0, axis=1))[0]
+        if live.size == 0:
+            return
+        from petsc4py import PETSc
+
+        psi = np.einsum("pk,pkc->pc", self.N[live], psi_blocks[self.dofs[live]])
+        K = np.empty((live.size, 3, 3))
+        for j in range(3):
+            e = np.zeros(3)
+            e[j] = h
+            plus = np.einsum("pji,pj->pi", rot.np_tangent(psi + e), m[live])
+            minus = np.einsum("pji,pj->pi", rot.np_tangent(psi - e), m[live])
+            K[:, :, j] = (plus - minus) / (2 * h)
+        for q, p in enumerate(live):  # one dense block per loaded point
+            N = self.N[p]
+            rows = (6 * self.dofs[p][:, None] + np.arange(3, 6)[None, :]).ravel().astype(np.int32)
+            block = -np.einsum("i,j,ab->iajb", N, N, K[q]).reshape(rows.size, rows.size)
+            A.setValuesLocal(rows, rows, block, addv=PETSc.InsertMode.ADD_VALUES)

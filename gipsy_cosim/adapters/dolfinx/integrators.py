@@ -83,7 +83,11 @@ class StructuralModel(Protocol):
         """Virtual work of distributed loads at the model's current load time, or ``None``."""
 
     def add_point_loads(self, rhs: PETSc.Vec) -> None:
-        """Add point loads at the current load time to the owned entries of ``rhs = -R``."""
+        """Add point loads at the current load time to the owned entries of ``rhs = -R``.
+
+        A model whose point loads depend on the state may also define ``add_point_stiffness(A)``
+        (optional): it is passed to the solver as its ``jacobian_hook``.
+        """
 
     def set_time(self, t: float, load_time: float) -> None:
         """Set prescribed motions (Dirichlet values) to time ``t`` and loads to ``load_time``."""
@@ -127,7 +131,8 @@ def make_solver(kind: SolverKind, F: ufl.Form, model: StructuralModel, options: 
         opts = NewtonOptions(**{**opts.__dict__, "modified": True})
     cls = LinearSolver if kind == "linear" else NewtonSolver
     return cls(F, model.w, model.bcs, options=opts, rhs_hook=model.add_point_loads,
-               update=model.newton_update, form_compiler_options=model.form_compiler_options,
+               update=model.newton_update, jacobian_hook=getattr(model, "add_point_stiffness", None),
+               form_compiler_options=model.form_compiler_options,
                jit_options=model.jit_options, prefix=prefix)
 
 

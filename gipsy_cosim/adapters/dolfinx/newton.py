@@ -30,6 +30,10 @@ Hooks (all optional, all collective):
     ``w += du``. A model with a multiplicative update supplies its own.
 ``on_increment(k)``
     called after each applied increment (iteration ``k``), e.g. to refresh derived quantities.
+``jacobian_hook(A)``
+    called after ``J`` is assembled (and flushed) and before ``A.assemble()``: add the stiffness of
+    point loads that depend on the state (e.g. the moment of a fixed-axis point moment) with
+    ``A.setValuesLocal(..., addv=ADD)``.
 """
 from __future__ import annotations
 
@@ -117,7 +121,7 @@ class NewtonSolver:
         bcs: Dirichlet conditions; their current values are imposed on ``w`` by the first increment.
         J: the Jacobian form; default ``ufl.derivative(F, w)``.
         options: :class:`NewtonOptions`.
-        rhs_hook, update, on_increment: see the module docstring.
+        rhs_hook, update, on_increment, jacobian_hook: see the module docstring.
         form_compiler_options, jit_options: passed to ``dolfinx.fem.form``.
         prefix: PETSc options prefix of the KSP.
 
@@ -136,6 +140,7 @@ class NewtonSolver:
         rhs_hook: Callable[[PETSc.Vec], None] | None = None,
         update: Callable[[PETSc.Vec], None] | None = None,
         on_increment: Callable[[int], None] | None = None,
+        jacobian_hook: Callable[[PETSc.Mat], None] | None = None,
         form_compiler_options: dict | None = None,
         jit_options: dict | None = None,
         prefix: str = "gipsy_newton_",
@@ -146,6 +151,7 @@ class NewtonSolver:
         self.rhs_hook = rhs_hook
         self.update = update or self._additive_update
         self.on_increment = on_increment
+        self.jacobian_hook = jacobian_hook
         if J is None:
             J = ufl.derivative(F, w, ufl.TrialFunction(w.function_space))
         kw = dict(form_compiler_options=form_compiler_options, jit_options=jit_options)
@@ -186,6 +192,9 @@ class NewtonSolver:
         """Assemble ``J`` at the current ``w`` (the next solve refactorizes)."""
         self.A.zeroEntries()
         fem_petsc.assemble_matrix(self.A, self.J_form, bcs=self.bcs)
+        if self.jacobian_hook is not None:
+            self.A.assemble(PETSc.Mat.AssemblyType.FLUSH)
+            self.jacobian_hook(self.A)
         self.A.assemble()
         self.n_jacobian += 1
         self._factored = True  # the KSP notices the new matrix state and refactorizes
