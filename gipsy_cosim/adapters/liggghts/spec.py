@@ -473,18 +473,21 @@ class StlWall:
         )
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class BeamSurface:
     """A beam's contact surface: ``count`` spheres of ``radius`` on the rod axis, set from numpy.
 
     The spheres are atoms that are not integrated (their positions, velocities and spins are
     written at each exchange) and do not touch each other; coupling points = sphere centres.
+    ``positions`` (count, 3) are the initial centres; without them, ``surface_position`` must be
+    written before :meth:`LiggghtsEngine.initialize`.
     """
 
     name: str
     radius: float
     count: int
     material: str
+    positions: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         _set(
@@ -494,6 +497,11 @@ class BeamSurface:
             count=_int("count", self.count, 1),
             material=_name("material", self.material),
         )
+        if self.positions is not None:
+            pos = _frozen_array("positions", self.positions, 3, float)
+            if len(pos) != self.count:
+                raise ConfigError(f"positions: given {len(pos)} centres, expected count = {self.count}")
+            _set(self, positions=pos)
 
 
 @dataclass(frozen=True, eq=False)

@@ -1,0 +1,593 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+//
+// gipsy_helper: what LIGGGHTS' C library interface lacks, built against its installed headers.
+//
+//   * atoms by tag: gather (collective, every rank gets every value) and scatter;
+//   * a coupling fix, inserted into LIGGGHTS' fix list, that at every DEM step
+//       - moves beam spheres (atoms that are not integrated) and shell mesh nodes to positions
+//         interpolated between the last two written states, sets their velocities, refreshes the
+//         mesh geometry and edge/corner activity, and forces a re-neighbour when needed;
+//       - applies the drag force to the particles;
+//       - accumulates the contact force/moment on each beam sphere, the consistent nodal forces on
+//         each shell (linear shape functions at each contact's closest point), and their work.
+//
+// LIGGGHTS keeps mesh nodes, surface properties and per-contact data in protected members with no
+// accessor, so this file opens them up with the preprocessor (the layout of the classes does not
+// change). Every exported function that communicates is collective on the engine's communicator.
+#include <mpi.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <list>
+#include <map>
+#include <set>
+#include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
+
+#define protected public
+#define private public
+#include "atom.h"
+#include "comm.h"
+#include "domain.h"
+#include "error.h"
+#include "fix.h"
+#include "fix_contact_property_atom_wall.h"
+#include "fix_mesh_surface.h"
+#include "force.h"
+#include "group.h"
+#include "lammps.h"
+#include "memory.h"
+#include "modify.h"
+#include "neighbor.h"
+#include "tri_mesh.h"
+#include "update.h"
+#undef protected
+#undef private
+
+using namespace LAMMPS_NS;
+using namespace FixConst;
+
+namespace {
+
+struct Beam {
+  int first_tag = 0;
+  int count = 0;
+  std::vector<double> x_old, x_new, v, omega;  // count*3
+  std::vector<double> force, torque;           // accumulated over the advance, count*3
+  double work = 0.0;
+};
+
+struct Shell {
+  FixMeshSurface *fix_mesh = nullptr;
+  TriMesh *mesh = nullptr;
+  int nnodes = 0, ntri = 0;
+  std::vector<int> tri;                  // ntri*3 global node indices
+  std::vector<int> neigh_tri, neigh_edge;  // ntri*3: neighbour across edge (j, j+1), or -1
+  std::vector<std::vector<std::pair<int, int>>> node_elems;  // node -> (tri, local node)
+  std::vector<double> x_old, x_new, v, x;  // nnodes*3
+  std::vector<double> normal;            // ntri*3
+  std::vector<char> edge_active, corner_active;  // ntri*3, global
+  std::vector<double> force;             // accumulated nodal forces, nnodes*3
+  double work = 0.0;
+};
+
+inline void sub3(const double *a, const double *b, double *c) {
+  c[0] = a[0] - b[0]; c[1] = a[1] - b[1]; c[2] = a[2] - b[2];
+}
+inline double dot3(const double *a, const double *b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+inline void cross3(const double *a, const double *b, double *c) {
+  c[0] = a[1] * b[2] - a[2] * b[1];
+  c[1] = a[2] * b[0] - a[0] * b[2];
+  c[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+// Barycentric weights of the point of triangle (a, b, c) closest to p.
+void closest_weights(const double *p, const double *a, const double *b, const double *c, double *w) {
+  double ab[3], ac[3], ap[3];
+  sub3(b, a, ab); sub3(c, a, ac); sub3(p, a, ap);
+  const double d00 = dot3(ab, ab), d01 = dot3(ab, ac), d11 = dot3(ac, ac);
+  const double d20 = dot3(ap, ab), d21 = dot3(ap, ac);
+  const double den = d00 * d11 - d01 * d01;
+  double v = (d11 * d20 - d01 * d21) / den;
+  double u = (d00 * d21 - d01 * d20) / den;
+  double s = 1.0 - v - u;
+  if (s < 0.0 || v < 0.0 || u < 0.0) {
+    // outside: take the closest point on the nearest edge
+    const double *P[3] = {a, b, c};
+    double best = 1e300, bw[3] = {1, 0, 0};
+    for (int e = 0; e < 3; e++) {
+      const double *q0 = P[e], *q1 = P[(e + 1) % 3];
+      double d[3], r[3];
+      sub3(q1, q0, d); sub3(p, q0, r);
+      double t = dot3(r, d) / dot3(d, d);
+      t = std::min(1.0, std::max(0.0, t));
+      double q[3] = {q0[0] + t * d[0] - p[0], q0[1] + t * d[1] - p[1], q0[2] + t * d[2] - p[2]};
+      double dist = dot3(q, q);
+      if (dist < best) {
+        best = dist;
+        bw[0] = bw[1] = bw[2] = 0.0;
+        bw[e] = 1.0 - t;
+        bw[(e + 1) % 3] = t;
+      }
+    }
+    w[0] = bw[0]; w[1] = bw[1]; w[2] = bw[2];
+    return;
+  }
+  w[0] = s; w[1] = v; w[2] = u;
+}
+
+class FixGipsyCoupling : public Fix {
+ public:
+  std::vector<Beam> beams;
+  std::vector<Shell> shells;
+  int nsteps = 1, step = 0, nacc = 0;
+  bool interpolate = true;
+  int drag_law = 0;  // 0 none, 1 linear, 2 quadratic
+  double drag_coeff = 0.0;
+  int particle_groupbit = 0;
+
+  FixGipsyCoupling(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg) {
+    force_reneighbor = 1;
+    next_reneighbor = -1;
+    nevery = 1;
+  }
+
+  int setmask() override { return INITIAL_INTEGRATE | POST_FORCE | END_OF_STEP; }
+
+  double alpha() const {
+    if (!interpolate) return 1.0;
+    return std::min(1.0, double(step) / double(std::max(nsteps, 1)));
+  }
+
+  void initial_integrate(int) override {
+    step++;
+    const double a = alpha();
+    double **x = atom->x, **v = atom->v, **omega = atom->omega;
+    const int nlocal = atom->nlocal;
+    for (Beam &b : beams) {
+      for (int s = 0; s < b.count; s++) {
+        const int i = atom->map(b.first_tag + s);
+        if (i < 0 || i >= nlocal) continue;
+        for (int k = 0; k < 3; k++) {
+          x[i][k] = b.x_old[3 * s + k] + a * (b.x_new[3 * s + k] - b.x_old[3 * s + k]);
+          v[i][k] = b.v[3 * s + k];
+          omega[i][k] = b.omega[3 * s + k];
+        }
+      }
+    }
+    for (Shell &sh : shells) {
+      for (size_t k = 0; k < sh.x.size(); k++) sh.x[k] = sh.x_old[k] + a * (sh.x_new[k] - sh.x_old[k]);
+      apply_shell(sh);
+      if (sh.mesh->decideRebuild()) next_reneighbor = update->ntimestep;
+    }
+  }
+
+  void post_force(int) override {
+    if (drag_law == 0 || drag_coeff == 0.0) return;
+    double **v = atom->v, **f = atom->f;
+    int *mask = atom->mask;
+    for (int i = 0; i < atom->nlocal; i++) {
+      if (!(mask[i] & particle_groupbit)) continue;
+      double c = drag_coeff;
+      if (drag_law == 2) c *= std::sqrt(dot3(v[i], v[i]));
+      for (int k = 0; k < 3; k++) f[i][k] -= c * v[i][k];
+    }
+  }
+
+  void end_of_step() override {
+    nacc++;
+    const double dt = update->dt;
+    double **f = atom->f, **torque = atom->torque, **x = atom->x;
+    const int nlocal = atom->nlocal;
+    for (Beam &b : beams) {
+      for (int s = 0; s < b.count; s++) {
+        const int i = atom->map(b.first_tag + s);
+        if (i < 0 || i >= nlocal) continue;
+        for (int k = 0; k < 3; k++) {
+          b.force[3 * s + k] += f[i][k];
+          b.torque[3 * s + k] += torque[i][k];
+        }
+        b.work += (dot3(f[i], &b.v[3 * s]) + dot3(torque[i], &b.omega[3 * s])) * dt;
+      }
+    }
+    for (Shell &sh : shells) {
+      FixContactPropertyAtomWall *fc = sh.fix_mesh->meshforceContactStress();
+      if (!fc) continue;
+      for (int i = 0; i < nlocal; i++) {
+        const int np = fc->n_partner(i);
+        for (int j = 0; j < np; j++) {
+          const int t = fc->partner(i, j);
+          if (t < 0 || t >= sh.ntri) continue;
+          const double *h = fc->contacthistory(i, j);
+          const double F[3] = {-h[0], -h[1], -h[2]};  // stored: force on the particle
+          const double c[3] = {x[i][0] - h[3], x[i][1] - h[4], x[i][2] - h[5]};
+          const int *n = &sh.tri[3 * t];
+          double w[3];
+          closest_weights(c, &sh.x[3 * n[0]], &sh.x[3 * n[1]], &sh.x[3 * n[2]], w);
+          for (int q = 0; q < 3; q++) {
+            for (int k = 0; k < 3; k++) sh.force[3 * n[q] + k] += w[q] * F[k];
+            sh.work += w[q] * dot3(F, &sh.v[3 * n[q]]) * dt;
+          }
+        }
+      }
+    }
+  }
+
+  // write the current node positions into the mesh, refresh geometry and activity
+  void apply_shell(Shell &sh) {
+    TriMesh *m = sh.mesh;
+    const int nlocal = m->sizeLocal(), nall = nlocal + m->sizeGhost();
+    double ***node = m->node_.begin();
+    MultiVectorContainer<double, 3, 3> *vc = m->prop().getElementProperty<MultiVectorContainer<double, 3, 3>>("v");
+    double ***vel = vc ? vc->begin() : nullptr;
+    for (int e = 0; e < nall; e++) {
+      const int t = m->id(e);
+      for (int j = 0; j < 3; j++) {
+        const int g = sh.tri[3 * t + j];
+        for (int k = 0; k < 3; k++) {
+          node[e][j][k] = sh.x[3 * g + k];
+          if (vel) vel[e][j][k] = sh.v[3 * g + k];
+        }
+      }
+    }
+    m->updateCenterRbound(0, nall);
+    m->recalcLocalSurfProperties();
+    m->recalcGhostSurfProperties();
+    refresh_activity(sh);
+    for (int e = 0; e < nall; e++) {
+      const int t = m->id(e);
+      for (int j = 0; j < 3; j++) {
+        m->edgeActive(e)[j] = sh.edge_active[3 * t + j];
+        m->cornerActive(e)[j] = sh.corner_active[3 * t + j];
+      }
+    }
+  }
+
+  // LIGGGHTS' own rule (SurfaceMesh::handleSharedEdge / handleCorner), applied to the current shape
+  void refresh_activity(Shell &sh) {
+    const double curv = sh.mesh->curvature_;
+    for (int t = 0; t < sh.ntri; t++) {
+      const int *n = &sh.tri[3 * t];
+      double e1[3], e2[3], nn[3];
+      sub3(&sh.x[3 * n[1]], &sh.x[3 * n[0]], e1);
+      sub3(&sh.x[3 * n[2]], &sh.x[3 * n[0]], e2);
+      cross3(e1, e2, nn);
+      const double l = std::sqrt(dot3(nn, nn));
+      for (int k = 0; k < 3; k++) sh.normal[3 * t + k] = nn[k] / l;
+    }
+    std::fill(sh.edge_active.begin(), sh.edge_active.end(), 1);
+    for (int t = 0; t < sh.ntri; t++) {
+      for (int j = 0; j < 3; j++) {
+        const int u = sh.neigh_tri[3 * t + j];
+        if (u < 0 || u < t) continue;
+        const int ju = sh.neigh_edge[3 * t + j];
+        const bool coplanar = std::fabs(dot3(&sh.normal[3 * t], &sh.normal[3 * u])) >= curv;
+        sh.edge_active[3 * t + j] = 0;       // lower id: inactive
+        sh.edge_active[3 * u + ju] = coplanar ? 0 : 1;
+      }
+    }
+    std::fill(sh.corner_active.begin(), sh.corner_active.end(), 0);
+    std::vector<double> dirs;
+    for (int g = 0; g < sh.nnodes; g++) {
+      const auto &inc = sh.node_elems[g];
+      if (inc.empty()) continue;
+      bool any_active = false;
+      int max_t = -1, max_j = -1;
+      dirs.clear();
+      std::vector<int> ends;
+      for (const auto &tj : inc) {
+        const int t = tj.first, j = tj.second;
+        if (t > max_t) { max_t = t; max_j = j; }
+        // the two edges of t at local node j: (j, j+1) and (j-1, j)
+        const int ea = j, eb = (j + 2) % 3;
+        if (sh.edge_active[3 * t + ea] || sh.edge_active[3 * t + eb]) any_active = true;
+        const int others[2] = {sh.tri[3 * t + (j + 1) % 3], sh.tri[3 * t + (j + 2) % 3]};
+        for (int o : others) {
+          double d[3];
+          sub3(&sh.x[3 * o], &sh.x[3 * g], d);
+          const double l = std::sqrt(dot3(d, d));
+          dirs.push_back(d[0] / l); dirs.push_back(d[1] / l); dirs.push_back(d[2] / l);
+          ends.push_back(o);
+        }
+      }
+      bool colinear = false;
+      const int ne = int(ends.size());
+      for (int a = 0; a < ne && !colinear; a++)
+        for (int b = a + 1; b < ne; b++)
+          if (ends[a] != ends[b] && std::fabs(dot3(&dirs[3 * a], &dirs[3 * b])) > curv) { colinear = true; break; }
+      if (any_active && !colinear) sh.corner_active[3 * max_t + max_j] = 1;
+    }
+  }
+};
+
+FixGipsyCoupling *as_fix(void *p) { return static_cast<FixGipsyCoupling *>(p); }
+LAMMPS *as_lmp(void *p) { return static_cast<LAMMPS *>(p); }
+
+}  // namespace
+
+extern "C" {
+
+int gh_version() { return 1; }
+
+// ------------------------------------------------------------------------------------------ atoms
+
+// Collective. For each tag, every rank receives the owner's values (zeros and found=0 if lost).
+void gh_gather_atoms(void *handle, int n, const int *tags, double *x, double *v, double *omega, double *radius,
+                     double *rmass, int *type, int *found) {
+  LAMMPS *lmp = as_lmp(handle);
+  Atom *atom = lmp->atom;
+  const int nlocal = atom->nlocal;
+  std::fill(x, x + 3 * n, 0.0); std::fill(v, v + 3 * n, 0.0); std::fill(omega, omega + 3 * n, 0.0);
+  std::fill(radius, radius + n, 0.0); std::fill(rmass, rmass + n, 0.0);
+  std::fill(type, type + n, 0); std::fill(found, found + n, 0);
+  for (int s = 0; s < n; s++) {
+    const int i = atom->map(tags[s]);
+    if (i < 0 || i >= nlocal) continue;
+    for (int k = 0; k < 3; k++) {
+      x[3 * s + k] = atom->x[i][k];
+      v[3 * s + k] = atom->v[i][k];
+      omega[3 * s + k] = atom->omega[i][k];
+    }
+    radius[s] = atom->radius[i];
+    rmass[s] = atom->rmass[i];
+    type[s] = atom->type[i];
+    found[s] = 1;
+  }
+  MPI_Comm w = lmp->world;
+  MPI_Allreduce(MPI_IN_PLACE, x, 3 * n, MPI_DOUBLE, MPI_SUM, w);
+  MPI_Allreduce(MPI_IN_PLACE, v, 3 * n, MPI_DOUBLE, MPI_SUM, w);
+  MPI_Allreduce(MPI_IN_PLACE, omega, 3 * n, MPI_DOUBLE, MPI_SUM, w);
+  MPI_Allreduce(MPI_IN_PLACE, radius, n, MPI_DOUBLE, MPI_SUM, w);
+  MPI_Allreduce(MPI_IN_PLACE, rmass, n, MPI_DOUBLE, MPI_SUM, w);
+  MPI_Allreduce(MPI_IN_PLACE, type, n, MPI_INT, MPI_SUM, w);
+  MPI_Allreduce(MPI_IN_PLACE, found, n, MPI_INT, MPI_SUM, w);
+}
+
+// Set the given per-atom values (any pointer may be NULL) on the owning rank. Not collective.
+void gh_scatter_atoms(void *handle, int n, const int *tags, const double *x, const double *v, const double *omega,
+                      const double *radius, const double *rmass) {
+  Atom *atom = as_lmp(handle)->atom;
+  const int nlocal = atom->nlocal;
+  for (int s = 0; s < n; s++) {
+    const int i = atom->map(tags[s]);
+    if (i < 0 || i >= nlocal) continue;
+    for (int k = 0; k < 3; k++) {
+      if (x) atom->x[i][k] = x[3 * s + k];
+      if (v) atom->v[i][k] = v[3 * s + k];
+      if (omega) atom->omega[i][k] = omega[3 * s + k];
+    }
+    if (radius) atom->radius[i] = radius[s];
+    if (rmass) atom->rmass[i] = rmass[s];
+  }
+}
+
+// Collective: the number of atoms and the largest tag.
+void gh_atom_counts(void *handle, long long *natoms, int *maxtag) {
+  LAMMPS *lmp = as_lmp(handle);
+  int m = 0;
+  for (int i = 0; i < lmp->atom->nlocal; i++) m = std::max(m, lmp->atom->tag[i]);
+  MPI_Allreduce(MPI_IN_PLACE, &m, 1, MPI_INT, MPI_MAX, lmp->world);
+  *maxtag = m;
+  *natoms = (long long)lmp->atom->natoms;
+}
+
+// ------------------------------------------------------------------------------------------ coupling fix
+
+// Create the coupling fix and append it to LIGGGHTS' fix list (before the first run).
+void *gh_fix_create(void *handle) {
+  LAMMPS *lmp = as_lmp(handle);
+  Modify *m = lmp->modify;
+  char a0[] = "gipsy_coupling", a1[] = "all", a2[] = "gipsy/coupling";
+  char *args[3] = {a0, a1, a2};
+  FixGipsyCoupling *fix = new FixGipsyCoupling(lmp, 3, args);
+  if (m->nfix == m->maxfix) {
+    m->maxfix += 4;
+    m->fix = (Fix **)lmp->memory->srealloc(m->fix, m->maxfix * sizeof(Fix *), "modify:fix");
+    lmp->memory->grow(m->fmask, m->maxfix, "modify:fmask");
+  }
+  m->fix[m->nfix] = fix;
+  m->fmask[m->nfix] = fix->setmask();
+  m->nfix++;
+  fix->post_create();
+  return fix;
+}
+
+void gh_fix_drag(void *fixp, int law, double coeff, const char *group) {
+  FixGipsyCoupling *fix = as_fix(fixp);
+  const int ig = fix->group->find(group);
+  fix->particle_groupbit = ig >= 0 ? fix->group->bitmask[ig] : 0;
+  fix->drag_law = law;
+  fix->drag_coeff = coeff;
+}
+
+// Register a beam (spheres with tags first_tag..first_tag+count-1) at positions x (count*3).
+int gh_beam_add(void *fixp, int first_tag, int count, const double *x) {
+  FixGipsyCoupling *fix = as_fix(fixp);
+  Beam b;
+  b.first_tag = first_tag;
+  b.count = count;
+  b.x_old.assign(x, x + 3 * count);
+  b.x_new = b.x_old;
+  b.v.assign(3 * count, 0.0);
+  b.omega.assign(3 * count, 0.0);
+  b.force.assign(3 * count, 0.0);
+  b.torque.assign(3 * count, 0.0);
+  fix->beams.push_back(b);
+  return int(fix->beams.size()) - 1;
+}
+
+// Register a shell whose LIGGGHTS mesh is the fix mesh/surface `mesh_fix_id`. Collective (none
+// of it communicates but every rank must call it). Returns the largest distance between the
+// LIGGGHTS mesh nodes and x[tri] (a check that LIGGGHTS kept the element and node order), or
+// -1 if the fix is not a surface mesh, -2 if the element count differs.
+double gh_shell_add(void *fixp, const char *mesh_fix_id, int nnodes, int ntri, const int *tri, const double *x,
+                    int *index) {
+  FixGipsyCoupling *fix = as_fix(fixp);
+  Fix *f = fix->modify->find_fix_id(mesh_fix_id);
+  FixMeshSurface *fm = dynamic_cast<FixMeshSurface *>(f);
+  if (!fm) return -1.0;
+  Shell sh;
+  sh.fix_mesh = fm;
+  sh.mesh = fm->triMesh();
+  if (sh.mesh->sizeGlobal() != ntri) return -2.0;
+  sh.nnodes = nnodes;
+  sh.ntri = ntri;
+  sh.tri.assign(tri, tri + 3 * ntri);
+  sh.x_old.assign(x, x + 3 * nnodes);
+  sh.x_new = sh.x_old;
+  sh.x = sh.x_old;
+  sh.v.assign(3 * nnodes, 0.0);
+  sh.force.assign(3 * nnodes, 0.0);
+  sh.normal.assign(3 * ntri, 0.0);
+  sh.edge_active.assign(3 * ntri, 1);
+  sh.corner_active.assign(3 * ntri, 0);
+  sh.neigh_tri.assign(3 * ntri, -1);
+  sh.neigh_edge.assign(3 * ntri, -1);
+  sh.node_elems.assign(nnodes, {});
+  std::map<std::pair<int, int>, std::pair<int, int>> edges;
+  for (int t = 0; t < ntri; t++) {
+    for (int j = 0; j < 3; j++) {
+      sh.node_elems[tri[3 * t + j]].push_back(std::make_pair(t, j));
+      int a = tri[3 * t + j], b = tri[3 * t + (j + 1) % 3];
+      auto key = std::make_pair(std::min(a, b), std::max(a, b));
+      auto it = edges.find(key);
+      if (it == edges.end()) {
+        edges[key] = std::make_pair(t, j);
+      } else {
+        const int u = it->second.first, ju = it->second.second;
+        sh.neigh_tri[3 * t + j] = u; sh.neigh_edge[3 * t + j] = ju;
+        sh.neigh_tri[3 * u + ju] = t; sh.neigh_edge[3 * u + ju] = j;
+      }
+    }
+  }
+  // check that LIGGGHTS' element e holds the nodes tri[id(e)] in this order
+  TriMesh *m = sh.mesh;
+  const int nall = m->sizeLocal() + m->sizeGhost();
+  double dev = 0.0;
+  for (int e = 0; e < nall; e++) {
+    const int t = m->id(e);
+    if (t < 0 || t >= ntri) return -2.0;
+    for (int j = 0; j < 3; j++) {
+      double d[3];
+      sub3(m->node_(e)[j], &x[3 * tri[3 * t + j]], d);
+      dev = std::max(dev, std::sqrt(dot3(d, d)));
+    }
+  }
+  MPI_Allreduce(MPI_IN_PLACE, &dev, 1, MPI_DOUBLE, MPI_MAX, fix->world);
+  // a deformable mesh: enlarge cut-offs and enable rebuild decisions, and give it nodal velocities
+  m->registerMove(false, true, false);
+  if (!m->prop().getElementProperty<MultiVectorContainer<double, 3, 3>>("v"))
+    m->prop().addElementProperty<MultiVectorContainer<double, 3, 3>>("v", "comm_exchange_borders", "frame_invariant",
+                                                                      "restart_no");
+  m->prop().getElementProperty<MultiVectorContainer<double, 3, 3>>("v")->setAll(0.0);
+  fix->shells.push_back(sh);
+  *index = int(fix->shells.size()) - 1;
+  return dev;
+}
+
+// Start an advance of nsteps DEM steps: zero the accumulators.
+void gh_fix_begin(void *fixp, int nsteps, int interpolate) {
+  FixGipsyCoupling *fix = as_fix(fixp);
+  fix->nsteps = nsteps;
+  fix->step = 0;
+  fix->nacc = 0;
+  fix->interpolate = interpolate != 0;
+  for (Beam &b : fix->beams) {
+    std::fill(b.force.begin(), b.force.end(), 0.0);
+    std::fill(b.torque.begin(), b.torque.end(), 0.0);
+    b.work = 0.0;
+  }
+  for (Shell &s : fix->shells) {
+    std::fill(s.force.begin(), s.force.end(), 0.0);
+    s.work = 0.0;
+  }
+}
+
+// Finish an advance: the written target becomes the start of the next interpolation.
+void gh_fix_end(void *fixp) {
+  FixGipsyCoupling *fix = as_fix(fixp);
+  for (Beam &b : fix->beams) b.x_old = b.x_new;
+  for (Shell &s : fix->shells) s.x_old = s.x_new;
+}
+
+// Set a target state: positions x (NULL keeps), velocities v (NULL keeps), spins omega (beams).
+void gh_beam_set(void *fixp, int ib, const double *x, const double *v, const double *omega) {
+  Beam &b = as_fix(fixp)->beams[ib];
+  if (x) b.x_new.assign(x, x + 3 * b.count);
+  if (v) b.v.assign(v, v + 3 * b.count);
+  if (omega) b.omega.assign(omega, omega + 3 * b.count);
+}
+
+void gh_shell_set(void *fixp, int is, const double *x, const double *v) {
+  Shell &s = as_fix(fixp)->shells[is];
+  if (x) s.x_new.assign(x, x + 3 * s.nnodes);
+  if (v) s.v.assign(v, v + 3 * s.nnodes);
+}
+
+// Jump to a state (restore): old = new = x, and apply it to LIGGGHTS now.
+void gh_shell_reset(void *fixp, int is, const double *x, const double *v) {
+  FixGipsyCoupling *fix = as_fix(fixp);
+  Shell &s = fix->shells[is];
+  s.x_old.assign(x, x + 3 * s.nnodes);
+  s.x_new = s.x_old;
+  s.x = s.x_old;
+  s.v.assign(v, v + 3 * s.nnodes);
+  fix->apply_shell(s);
+  fix->next_reneighbor = fix->update->ntimestep + 1;
+}
+
+void gh_beam_reset(void *fixp, int ib, const double *x, const double *v, const double *omega) {
+  FixGipsyCoupling *fix = as_fix(fixp);
+  Beam &b = fix->beams[ib];
+  b.x_old.assign(x, x + 3 * b.count);
+  b.x_new = b.x_old;
+  b.v.assign(v, v + 3 * b.count);
+  b.omega.assign(omega, omega + 3 * b.count);
+  fix->next_reneighbor = fix->update->ntimestep + 1;
+}
+
+void gh_fix_force_reneighbor(void *fixp) {
+  FixGipsyCoupling *fix = as_fix(fixp);
+  fix->next_reneighbor = fix->update->ntimestep + 1;
+}
+
+// Collective. The sums over the advance (force [N s/step], torque) and the work [J] of the
+// contact forces on the structure; the caller divides by the step count for time averages.
+int gh_beam_loads(void *fixp, int ib, double *force, double *torque, double *work) {
+  FixGipsyCoupling *fix = as_fix(fixp);
+  Beam &b = fix->beams[ib];
+  MPI_Allreduce(b.force.data(), force, 3 * b.count, MPI_DOUBLE, MPI_SUM, fix->world);
+  MPI_Allreduce(b.torque.data(), torque, 3 * b.count, MPI_DOUBLE, MPI_SUM, fix->world);
+  MPI_Allreduce(&b.work, work, 1, MPI_DOUBLE, MPI_SUM, fix->world);
+  return fix->nacc;
+}
+
+int gh_shell_loads(void *fixp, int is, double *force, double *work) {
+  FixGipsyCoupling *fix = as_fix(fixp);
+  Shell &s = fix->shells[is];
+  MPI_Allreduce(s.force.data(), force, 3 * s.nnodes, MPI_DOUBLE, MPI_SUM, fix->world);
+  MPI_Allreduce(&s.work, work, 1, MPI_DOUBLE, MPI_SUM, fix->world);
+  return fix->nacc;
+}
+
+// Per-element node positions as LIGGGHTS holds them, gathered by element id (collective).
+void gh_shell_nodes(void *fixp, int is, double *out) {
+  FixGipsyCoupling *fix = as_fix(fixp);
+  Shell &s = fix->shells[is];
+  TriMesh *m = s.mesh;
+  std::vector<double> buf(9 * s.ntri, 0.0);
+  std::vector<int> cnt(s.ntri, 0);
+  for (int e = 0; e < m->sizeLocal(); e++) {
+    const int t = m->id(e);
+    for (int j = 0; j < 3; j++)
+      for (int k = 0; k < 3; k++) buf[9 * t + 3 * j + k] = m->node_(e)[j][k];
+  }
+  MPI_Allreduce(buf.data(), out, 9 * s.ntri, MPI_DOUBLE, MPI_SUM, fix->world);
+}
+
+}  // extern "C"
