@@ -1,5 +1,6 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Shared builders of the beam tests: a straight cantilever along x, clamped at the start."""
+
 from __future__ import annotations
 
 import math
@@ -19,8 +20,17 @@ def cantilever():
     """A factory ``cantilever(**overrides) -> BeamSpec`` of a clamped-free rod along x."""
     from gipsy_cosim.adapters.dolfinx import beam_spec as bs
 
-    def make(count=10, nodes=3, model="nonlinear", kind="static", loads=(), radius=RADIUS, solver="newton",
-             supports=None, **kw):
+    def make(
+        count=10,
+        nodes=3,
+        model="nonlinear",
+        kind="static",
+        loads=(),
+        radius=RADIUS,
+        solver="newton",
+        supports=None,
+        **kw,
+    ):
         return bs.BeamSpec(
             name="rod",
             geometry=kw.pop("geometry", bs.GeometrySpec(start=(0.0, 0.0, 0.0), end=(LENGTH, 0.0, 0.0))),

@@ -8,6 +8,7 @@ References:
   elliptic-integral solution: k = 1: u/L 0.05643, v/L 0.30172, tip angle 0.46135 rad;
   k = 2: 0.16064, 0.49346, 0.78175.
 """
+
 from __future__ import annotations
 
 import math
@@ -59,7 +60,9 @@ def test_roll_up_is_objective_on_a_skew_axis(cantilever):
     n = np.array([1.0, -1.0, 0.0]) / math.sqrt(2)
     M = math.pi * EI / LENGTH  # a half circle: tip at 2R along n x d from the root
     geo = GeometrySpec(start=(0.0, 0.0, 0.0), end=tuple(LENGTH * d))
-    spec = cantilever(count=10, nodes=3, geometry=geo, loads=[LoadSpec(at="end", moment=tuple(M * n), ramp=1.0)])
+    spec = cantilever(
+        count=10, nodes=3, geometry=geo, loads=[LoadSpec(at="end", moment=tuple(M * n), ramp=1.0)]
+    )
     beam = _run(spec, steps=5)
     R = LENGTH / math.pi
     exact = 2 * R * np.cross(n, d)

@@ -20,6 +20,7 @@ per length ``rhoA``, ``rhoI = rho (I2, I3)``, ``rhoIp = rho (I2 + I3)``.
 from __future__ import annotations
 
 import math
+import numbers
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Literal
@@ -222,10 +223,12 @@ class ElementsSpec:
     nodes: Literal[2, 3] = 3
 
     def __post_init__(self) -> None:
-        if isinstance(self.count, bool) or not isinstance(self.count, int) or self.count < 1:
+        if isinstance(self.count, bool) or not isinstance(self.count, numbers.Integral) or self.count < 1:
             raise ConfigError(f"given {self.count!r}, expected an integer >= 1", "elements.count")
-        if self.nodes not in (2, 3):
+        if isinstance(self.nodes, bool) or self.nodes not in (2, 3):
             raise ConfigError(f"given {self.nodes!r}, expected 2 or 3", "elements.nodes")
+        object.__setattr__(self, "count", int(self.count))
+        object.__setattr__(self, "nodes", int(self.nodes))
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,83 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Mesh convergence order of the 2-node and 3-node elements (fitted), and the divergence report.
+
+Mesh order: a cantilever under an end moment M = EI/L (one radian at the tip) bends into a circular
+arc of radius L (exact, nonlinear). The tip-position error over n = 2, 4, 8, 16 elements is fitted
+in log-log. Observed: 2.00 for 2-node and 4.00 for 3-node elements (nodal superconvergence of the
+reduced-integrated quadratic element).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from conftest import EI, LENGTH
+
+pytestmark = [pytest.mark.engine]
+
+
+def _tip_error(cantilever, nodes, count):
+    from gipsy_cosim.adapters.dolfinx.beam import BeamModel
+    from gipsy_cosim.adapters.dolfinx.beam_spec import LoadSpec
+
+    phi = 1.0
+    beam = BeamModel(
+        cantilever(
+            count=count, nodes=nodes, loads=[LoadSpec(at="end", moment=(0, 0, phi * EI / LENGTH), ramp=1.0)]
+        )
+    )
+    beam.set_dt(0.25)
+    beam.initialize()
+    for _ in range(4):
+        beam.step()
+    R = LENGTH / phi
+    exact = np.array([R * math.sin(phi), R * (1 - math.cos(phi)), 0.0])
+    return np.linalg.norm(beam.node_positions()[-1] - exact)
+
+
+@pytest.mark.parametrize("nodes,expected", [(2, 2.0), (3, 4.0)])
+def test_mesh_convergence_order(cantilever, nodes, expected):
+    ns = np.array([2, 4, 8, 16])
+    errs = np.array([_tip_error(cantilever, nodes, n) for n in ns])
+    slope = -np.polyfit(np.log(ns), np.log(errs), 1)[0]
+    # the fitted order within 0.2 of the element's order at the nodes (observed 2.00 and 4.00)
+    assert abs(slope - expected) < 0.2, f"{nodes}-node: fitted order {slope:.3f}, errors {errs}"
+
+
+def test_a_step_that_cannot_converge_reports_and_keeps_the_last_state(cantilever):
+    """Two small load steps converge; a jump to the full 2 pi roll-up in one step fails."""
+    from gipsy_cosim.adapters.dolfinx.beam import BeamModel
+    from gipsy_cosim.adapters.dolfinx.beam_spec import LoadSpec
+    from gipsy_cosim.errors import DivergenceError
+
+    M = 2 * math.pi * EI / LENGTH
+    beam = BeamModel(
+        cantilever(loads=[LoadSpec(at="end", moment=(0, 0, M), ramp=1.0)], integrator={"max_iterations": 12})
+    )
+    beam.set_dt(0.1)
+    beam.initialize()
+    beam.step()
+    beam.step()
+    before = beam.integrator.save_state()
+    tip_before = beam.node_positions()[-1]
+    beam.set_dt(0.8)
+    with pytest.raises(DivergenceError) as info:
+        beam.step()
+    err = info.value
+    assert err.step == 3, f"step {err.step}"
+    assert len(err.history) >= 1 and {"it", "du", "energy"} <= set(err.history[0])
+    assert "step 3" in str(err) and "it 0" in str(err)
+    after = beam.integrator.save_state()
+    for key in ("w", "w_n"):
+        assert np.array_equal(before[key], after[key]), key
+    for key in ("Qn", "kn", "Q_nodes"):
+        assert np.array_equal(before["model"][key], after["model"][key]), key
+    assert after["t"] == before["t"] and after["step"] == before["step"]
+    assert np.array_equal(beam.node_positions()[-1], tip_before)
+    # and the run goes on from there with small steps, to the full circle
+    beam.set_dt(0.1)
+    for _ in range(8):
+        beam.step()
+    assert np.linalg.norm(beam.node_positions()[-1]) < 5e-3 * LENGTH
