@@ -99,10 +99,10 @@ def shell_spec(scene: Scene, i: int, base_dir: Path) -> Any:
     assert isinstance(st, Shell)
     geometry = None
     if st.geometry is not None:
-        g = st.geometry
-        geometry = ss.ShellGeometry(
-            kind="rectangle", params={"origin": g.origin, "u": g.u, "v": g.v, "divisions": tuple(g.divisions)}
-        )
+        params = st.geometry.params()
+        if isinstance(params["divisions"], tuple):
+            params["divisions"] = tuple(params["divisions"])
+        geometry = ss.ShellGeometry(kind=st.geometry.kind, params=params)
     supports = tuple(
         ss.ShellSupport(box=s.box, group=s.group, fix=s.fix if isinstance(s.fix, str) else tuple(s.fix))
         for s in st.supports
@@ -128,7 +128,7 @@ def shell_spec(scene: Scene, i: int, base_dir: Path) -> Any:
         model=st.model,
         damping=ss.ShellDamping(st.damping.mass, st.damping.stiffness),
         integrator=ss.ShellIntegrator(
-            scheme=st.integrator.scheme,
+            scheme="quasi_static" if st.integrator.scheme == "static" else st.integrator.scheme,
             beta=st.integrator.beta,
             gamma=st.integrator.gamma,
             rho_inf=st.integrator.rho_inf,
@@ -182,8 +182,9 @@ class StructureView:
     def energy(self) -> dict[str, float]:
         """Kinetic and strain energy [J] from the engine."""
         p = self.p
-        if hasattr(p, "energies"):
-            k, s = p.energies()
+        src = p if hasattr(p, "energies") else getattr(p, "model", None)
+        if src is not None and hasattr(src, "energies"):
+            k, s = src.energies()
             return {"kinetic": float(k), "strain": float(s)}
         out = {}
         if hasattr(p, "kinetic_energy"):
@@ -205,14 +206,14 @@ class StructureView:
         return {"reference_position": self._ref, "displacement": x - self._ref, "velocity": v, "cells": cells}
 
 
-def _beam_participant(spec: Any, comm: Any) -> Any:
+def _beam_participant(spec: Any, comm: Any, dt: float) -> Any:
     try:
         from gipsy_cosim.adapters.dolfinx.beam_structure import BeamStructure
     except ImportError as exc:
         raise ConfigError(
             "given a beam, but this build has no beam participant (beam_structure) yet", "structures"
         ) from exc
-    return BeamStructure(spec, comm)
+    return BeamStructure(spec, comm, dt=dt)
 
 
 def structure(scene: Scene, i: int, base_dir: Path, comm: Any) -> StructureInfo:
@@ -221,7 +222,7 @@ def structure(scene: Scene, i: int, base_dir: Path, comm: Any) -> StructureInfo:
 
     st = scene.structures[i]
     if isinstance(st, Beam):
-        view = StructureView(_beam_participant(beam_spec(scene, i), comm), "beam")
+        view = StructureView(_beam_participant(beam_spec(scene, i), comm, scene.time.dt), "beam")
         radius = st.contact_radius
         rotations = True
     else:

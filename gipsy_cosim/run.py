@@ -318,16 +318,24 @@ def _dolfinx_version() -> str:
 # ============================================================================ building engines
 def build(scene: Scene, raw_yaml: str, out_dir: Path, base_dir: Path, comm: Any = None) -> Simulation:
     """Build the engines a scene needs (only those) and return the simulation (collective)."""
-    from gipsy_cosim import bridge
-
     if comm is None:
         from mpi4py import MPI
 
         comm = MPI.COMM_WORLD
+    timers = StageTimers()
     out_dir = Path(out_dir)
     if comm.rank == 0:
         out_dir.mkdir(parents=True, exist_ok=True)
     comm.Barrier()
+    with timers("setup"):
+        return _build(scene, raw_yaml, out_dir, base_dir, comm, timers)
+
+
+def _build(
+    scene: Scene, raw_yaml: str, out_dir: Path, base_dir: Path, comm: Any, timers: StageTimers
+) -> Simulation:
+    from gipsy_cosim import bridge
+
     structures = [
         bridge.structure(scene, i, base_dir, comm) for i in range(len(scene.structures))
     ]  # initialized
@@ -341,4 +349,4 @@ def build(scene: Scene, raw_yaml: str, out_dir: Path, base_dir: Path, comm: Any 
             raise EngineError("the LIGGGHTS adapter is not implemented yet in this build") from exc
     if not structures and dem is None:
         raise ConfigError("given a scene with nothing to simulate, expected dem or structures", "scene")
-    return Simulation(scene, raw_yaml, out_dir, dem, structures, comm=comm)
+    return Simulation(scene, raw_yaml, out_dir, dem, structures, comm=comm, timers=timers)

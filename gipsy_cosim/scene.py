@@ -295,7 +295,7 @@ class Rayleigh(Strict):
 class Integrator(Strict):
     """Implicit time integrator of a structure."""
 
-    scheme: Literal["newmark", "generalized_alpha"] = "newmark"
+    scheme: Literal["newmark", "generalized_alpha", "static"] = "newmark"
     beta: Annotated[float, Field(gt=0.0, le=0.5)] = 0.25
     gamma: Annotated[float, Field(ge=0.5, le=1.0)] = 0.5
     rho_inf: Annotated[float, Field(ge=0.0, le=1.0)] = 1.0
@@ -465,13 +465,60 @@ class Beam(StructureBase):
         return s.contact_radius if s.contact_radius is not None else 0.5 * max(s.width, s.height)
 
 
-class RectangleShellGeometry(Strict):
-    """A generated flat rectangular shell: ``origin`` plus edge vectors ``u`` and ``v``, divisions."""
+_SHELL_GEOMETRIES = {
+    "rectangle": ("origin", "u", "v", "divisions"),
+    "plate": ("length", "width", "divisions"),
+    "cylinder": ("radius", "length", "angle", "divisions"),
+    "hemisphere": ("radius", "hole", "divisions"),
+    "chute": ("length", "width", "wall", "divisions"),
+}
 
-    origin: Vec3
-    u: Vec3
-    v: Vec3
-    divisions: tuple[Annotated[int, Field(ge=1, le=2000)], Annotated[int, Field(ge=1, le=2000)]]
+
+class ShellGeometry(Strict):
+    """A generated shell surface: ``kind`` and its parameters (meshed with 6-node triangles).
+
+    rectangle: ``origin`` plus edge vectors ``u``, ``v``; plate: ``length``, ``width`` (in the xy
+    plane from the origin); cylinder: ``radius``, ``length``, ``angle`` [deg]; hemisphere: ``radius``,
+    ``hole`` [deg]; chute: ``length``, ``width``, ``wall``. ``divisions``: [n1, n2] (hemisphere: n).
+    """
+
+    kind: Literal["rectangle", "plate", "cylinder", "hemisphere", "chute"] = "rectangle"
+    origin: Vec3 | None = None
+    u: Vec3 | None = None
+    v: Vec3 | None = None
+    length: Pos | None = None
+    width: Pos | None = None
+    radius: Pos | None = None
+    angle: Annotated[float, Field(gt=0.0, le=360.0)] | None = None
+    hole: Annotated[float, Field(ge=0.0, lt=90.0)] | None = None
+    wall: Pos | None = None
+    divisions: (
+        Annotated[int, Field(ge=1, le=2000)]
+        | tuple[Annotated[int, Field(ge=1, le=2000)], Annotated[int, Field(ge=1, le=2000)]]
+    )
+
+    @model_validator(mode="after")
+    def _params(self) -> ShellGeometry:
+        need = _SHELL_GEOMETRIES[self.kind]
+        given = {
+            k
+            for k in ("origin", "u", "v", "length", "width", "radius", "angle", "hole", "wall")
+            if getattr(self, k) is not None
+        } | {"divisions"}
+        missing = [k for k in need if k not in given]
+        extra = sorted(given - set(need))
+        if missing or extra:
+            raise ValueError(f"given {sorted(given)} for a {self.kind}, expected exactly {list(need)}")
+        two = self.kind != "hemisphere"
+        if two != isinstance(self.divisions, tuple):
+            raise ValueError(
+                f"given divisions {self.divisions!r}, expected {'[n1, n2]' if two else 'one integer n'}"
+            )
+        return self
+
+    def params(self) -> dict[str, Any]:
+        """The parameters of this kind, by name."""
+        return {k: getattr(self, k) for k in _SHELL_GEOMETRIES[self.kind]}
 
 
 class Shell(StructureBase):
@@ -479,7 +526,7 @@ class Shell(StructureBase):
 
     kind: Literal["shell"]
     mesh: str | None = None
-    geometry: RectangleShellGeometry | None = None
+    geometry: ShellGeometry | None = None
     thickness: Pos
 
     @model_validator(mode="after")
@@ -646,7 +693,7 @@ def _check_scene(s: Scene) -> None:
                             f"given axis point {list(p)} with contact radius {st.contact_radius:g}, "
                             f"expected it inside dem.domain {[list(c) for c in s.dem.domain]}",
                         )
-            elif st.geometry is not None:
+            elif st.geometry is not None and st.geometry.kind == "rectangle":
                 g = st.geometry
                 for a in (0.0, 1.0):
                     for b in (0.0, 1.0):
@@ -793,7 +840,11 @@ def format_path(loc: tuple[Any, ...]) -> str:
     for part in loc:
         if isinstance(part, int):
             out += f"[{part}]"
-        elif part in _TAGS or (isinstance(part, str) and part.startswith(("function-", "literal["))):
+        elif (
+            part in _TAGS
+            or part == "[key]"
+            or (isinstance(part, str) and part.startswith(("function-", "literal[")))
+        ):
             continue
         else:
             out += ("." if out else "") + str(part)

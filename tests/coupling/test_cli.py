@@ -1,0 +1,83 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""The ``gipsy`` subcommands run, validate and plot, and their exit codes (in subprocesses)."""
+
+from __future__ import annotations
+
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import h5py
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+CASE = ROOT / "cases" / "rod_impact" / "case.yaml"
+SCENES = Path(__file__).parent / "scenes"
+
+
+def gipsy(*args: str, timeout: float = 300) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "gipsy_cosim.cli", *args],
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        cwd=ROOT,
+    )
+
+
+def test_validate_ok():
+    r = gipsy("validate", str(CASE))
+    assert r.returncode == 0, r.stderr
+    assert "valid scene 'rod_impact'" in r.stdout and "5000 steps" in r.stdout
+
+
+def test_validate_bad_override_is_one_line_exit_2():
+    r = gipsy("validate", str(CASE), "--set", "coupling.substeps=zero")
+    assert r.returncode == 2
+    lines = r.stderr.strip().splitlines()
+    assert lines == ["gipsy validate: error: coupling.substeps: given 'zero', expected an integer"], r.stderr
+
+
+def test_validate_unknown_key_did_you_mean(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(CASE.read_text().replace("substeps: 1", "substep: 1"))
+    r = gipsy("validate", str(bad))
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    assert "coupling.substep: given unknown key 'substep'; did you mean 'substeps'?" in r.stderr
+
+
+def test_run_refuses_bad_scene_before_any_engine(tmp_path):
+    r = gipsy("run", str(CASE), "--out", str(tmp_path / "o"), "--set", "time.dt=-1")
+    assert r.returncode == 2 and "time.dt: given -1" in r.stderr
+    assert not (tmp_path / "o").exists()  # nothing was built
+
+
+def test_missing_file_and_no_command():
+    assert gipsy("validate", "nope.yaml").returncode == 2
+    assert gipsy().returncode == 2
+
+
+@pytest.mark.engine
+def test_run_and_plot_a_tiny_beam_scene(tmp_path):
+    out = tmp_path / "run"
+    r = gipsy("run", str(SCENES / "cantilever_static.yaml"), "--out", str(out))
+    assert r.returncode == 0, r.stderr
+    for stage in ("structure", "dem", "exchange", "output", "coupling", "wall"):
+        assert stage in r.stdout
+    with h5py.File(out / "results.h5", "r") as f:
+        tip = f["structures/rod/displacement"][-1, -1, 0]
+        assert f["time"].shape == (5,)
+        assert f.attrs["scene_yaml"].startswith("name: cantilever_static")
+    E, nu, r_, P, L = 2.1e11, 0.3, 0.01, 10.0, 1.0
+    I, A = math.pi * r_**4 / 4, math.pi * r_**2
+    k = 6 * (1 + nu) / (7 + 6 * nu)
+    exact = P * L**3 / (3 * E * I) + P * L / (k * E / (2 * (1 + nu)) * A)
+    # 3-node Timoshenko elements reproduce the cubic EB deflection at the nodes almost exactly
+    # (observed 2e-6 relative with 8 elements); 1e-4 leaves room for 4 elements.
+    assert abs(tip - exact) < 1e-4 * exact, (tip, exact)
+    r = gipsy("plot", str(out))
+    assert r.returncode == 0, r.stderr
+    png = out / "structures.png"
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 10_000
+    assert (out / "energy.png").is_file()
