@@ -24,8 +24,6 @@ from gipsy_cosim.adapters.liggghts.script import (
     beam_commands,
     build_layout,
     mesh_commands,
-    model_args,
-    pair_model,
     setup_commands,
     write_mesh_files,
 )
@@ -221,8 +219,6 @@ class LiggghtsEngine:
             s.force, s.moment = np.zeros((len(sh.nodes), 3)), np.zeros((len(sh.nodes), 3))
         lmp.begin(1, spec.interpolate)
         lmp.command("run 0")
-        self._pair = pair_model(spec)
-        self._model_args = model_args(self._pair, rolling)
 
     def advance(self, dt: float) -> None:
         """Run round(dt / spec.dt) DEM steps; dt must be a positive integer multiple of spec.dt."""

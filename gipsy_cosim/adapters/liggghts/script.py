@@ -236,7 +236,7 @@ def setup_commands(spec: LiggghtsSpec, layout: Layout, nprocs: int) -> list[str]
         cmds.append("fix m7 all property/global kt peratomtypepair " + _matrix(layout, table, kt))
         cmds.append("fix m8 all property/global gamman_abs peratomtypepair " + _matrix(layout, table, gn))
         cmds.append("fix m9 all property/global gammat_abs peratomtypepair " + _matrix(layout, table, gn))
-    cmds.append("pair_style gran " + model_args(pair_model(spec), rolling))
+    cmds.append("pair_style gran " + " ".join(model_args(pair_model(spec), rolling)))
     cmds.append("pair_coeff * *")
     cmds.append(f"timestep {_g(spec.dt)}")
     for k in range(layout.nparticles):
@@ -248,15 +248,15 @@ def setup_commands(spec: LiggghtsSpec, layout: Layout, nprocs: int) -> list[str]
     return cmds
 
 
-def model_args(model: ContactModel, rolling: bool) -> str:
-    """The ``model ...`` arguments of pair gran / fix wall/gran."""
-    if model is ContactModel.HERTZ:
-        s = "model hertz tangential history"
-    else:
-        s = "model hooke/stiffness tangential history absolute_damping on"
+def model_args(model: ContactModel, rolling: bool) -> tuple[str, str]:
+    """The ``model ...`` arguments of pair gran / fix wall/gran, and the model settings.
+
+    pair gran takes the settings right after the model; fix wall/gran at the end of its line.
+    """
+    s = "model hertz tangential history" if model is ContactModel.HERTZ else "model hooke/stiffness tangential history"
     if rolling:
         s += " rolling_friction cdt"
-    return s
+    return s, ("absolute_damping on" if model is ContactModel.PENALTY else "")
 
 
 def beam_commands(spec: LiggghtsSpec, layout: Layout, beam_positions: dict[str, np.ndarray]) -> list[str]:
@@ -323,10 +323,8 @@ def mesh_commands(
             else ContactModel.HERTZ
         )
         extra = " store_force_contact_stress yes" if isinstance(s, ShellSurface) else ""
-        cmds.append(
-            f"fix g{mid} particles wall/gran {model_args(model, rolling)} mesh n_meshes 1 meshes {mid}"
-            + extra
-        )
+        margs, settings = model_args(model, rolling)
+        cmds.append(f"fix g{mid} particles wall/gran {margs} mesh n_meshes 1 meshes {mid}{extra} {settings}".strip())
         vel = getattr(s, "velocity", (0.0, 0.0, 0.0))
         if any(vel):
             cmds.append(
