@@ -346,7 +346,7 @@ def liggghts_spec(scene: Scene, links: list[Any], out_dir: Path, base_dir: Path)
         )
         x = link.participant.read(link.name, "surface_position")
         if isinstance(st, Beam):
-            beams.append(ls.BeamSurface(st.name, st.contact_radius, x.shape[0], surf))
+            beams.append(ls.BeamSurface(st.name, st.contact_radius, x.shape[0], surf, positions=x))
         else:
             shells.append(ls.ShellSurface(st.name, x, np.asarray(link.participant.p.triangles), surf))
     drag = None if d.drag is None else ls.Drag(ls.DragLaw(d.drag.law), d.drag.coefficient)

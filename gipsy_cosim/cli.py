@@ -5,11 +5,13 @@ Each subcommand is a function ``cmd_<name>(args) -> int`` registered in :func:`b
 A :class:`~gipsy_cosim.errors.GipsyError` is printed as one line (no traceback) and turned into
 its exit code; set ``GIPSY_DEBUG=1`` to see the traceback.
 """
+
 from __future__ import annotations
 
 import argparse
 import os
 import sys
+import time
 from collections.abc import Callable
 
 from gipsy_cosim import __version__
@@ -35,8 +37,10 @@ def cmd_validate(args: argparse.Namespace) -> int:
         n = len(scene.dem.particles)
         parts.append(f"{n} particle entr{'y' if n == 1 else 'ies'}")
     parts.append(f"{len(scene.structures)} structure(s)")
-    print(f"{args.case}: valid scene {scene.name!r} ({', '.join(parts)}; {scene.n_steps} steps of "
-          f"{scene.time.dt:g} s, DEM dt {scene.dem_dt:g} s)")
+    print(
+        f"{args.case}: valid scene {scene.name!r} ({', '.join(parts)}; {scene.n_steps} steps of "
+        f"{scene.time.dt:g} s, DEM dt {scene.dem_dt:g} s)"
+    )
     return 0
 
 
@@ -49,14 +53,15 @@ def cmd_run(args: argparse.Namespace) -> int:
 
     scene, raw = load_scene(args.case, args.set)  # everything is validated before any engine starts
     out = Path(args.out) if args.out else Path(args.case).parent / scene.output.dir
+    t0 = time.perf_counter()
     sim = build(scene, scene_to_yaml(raw), out, Path(args.case).parent)
     try:
-        secs = sim.run(progress=not args.quiet)
+        sim.run(progress=not args.quiet)
     finally:
         sim.finalize()
     if sim.rank == 0:
         print(f"results: {out / 'results.h5'}")
-        print(sim.timers.summary(secs["wall"]))
+        print(sim.timers.summary(time.perf_counter() - t0))
     return 0
 
 
@@ -74,7 +79,8 @@ def cmd_plot(args: argparse.Namespace) -> int:
 def build_parser() -> argparse.ArgumentParser:
     """Build the argument parser with every subcommand."""
     parser = argparse.ArgumentParser(
-        prog="gipsy", description="Co-simulation of DEM particles (LIGGGHTS) and thin structures (dolfinx).")
+        prog="gipsy", description="Co-simulation of DEM particles (LIGGGHTS) and thin structures (dolfinx)."
+    )
     parser.add_argument("--version", action="version", version=f"gipsy-cosim {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     p = sub.add_parser("doctor", help="report Python, dolfinx, PETSc, LIGGGHTS and MPI; refuse a mixed MPI")
@@ -82,8 +88,13 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("run", help="run a scene (CASE.yaml) and write DIR/results.h5 and ParaView files")
     p.add_argument("case", metavar="CASE.yaml")
     p.add_argument("--out", metavar="DIR", help="output folder (default: the scene's output.dir)")
-    p.add_argument("--set", metavar="key.path=value", action="append", default=[],
-                   help="override a scene value, e.g. --set coupling.substeps=4 (repeatable)")
+    p.add_argument(
+        "--set",
+        metavar="key.path=value",
+        action="append",
+        default=[],
+        help="override a scene value, e.g. --set coupling.substeps=4 (repeatable)",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_run)
     p = sub.add_parser("validate", help="check a scene without running any engine")

@@ -9,7 +9,10 @@ One coupling step from t_n to t_n + H:
 2. The DEM advances by H with the structures frozen, in ``substeps`` sub-steps h = H / substeps.
    Before each sub-step the surfaces are set to the state linearly interpolated between t_n and
    t_n + H at the sub-step's end (the DEM evaluates contact forces at the end of its step). The
-   averaged contact loads of the sub-steps are accumulated into the buffers.
+   averaged contact loads of the sub-steps are accumulated into the buffers. A DEM engine that
+   interpolates written surfaces over its own steps (``dem_interpolates``, LIGGGHTS' adapter)
+   gets the end state once and one ``advance(H)``: the same positions at every DEM step, with one
+   exchange per coupling step instead of one per DEM step.
 
 Without iterations the structure gets the load of the previous DEM interval (the paper's explicit
 staggering, one step of lag). With ``iterations > 1`` the step is repeated from saved states (DEM
@@ -52,6 +55,7 @@ class CouplingOptions:
     max_factor: float = 1.0
     sleep: bool = True
     rest_velocity: float = 1e-10  # [m/s] below this a structure counts as at rest
+    dem_interpolates: bool = False  # the DEM moves surfaces linearly to the written state itself
 
 
 @dataclass
@@ -217,7 +221,7 @@ class StaggeredCoupling:
 
     def _advance_dem(self, active: list[StructureLink]) -> None:
         t = self.timers
-        m = self.opt.substeps
+        m = 1 if self.opt.dem_interpolates else self.opt.substeps
         h = self.dt / m
         for buf in self.buffers.values():
             buf.clear_accumulator()

@@ -13,7 +13,11 @@ Layout of ``results.h5`` (n = frames, p = particles, k = nodes of a structure)::
     /structures/NAME/velocity            (n, k, 3)   [m/s]
     /structures/NAME/contact_force       (n, 3)      total interface force on the structure [N]
     /energy/kinetic_particles, kinetic_structures, strain, contact, external_work, dissipated,
-            interface_work, injected     (n,)        [J]
+            interface_work, interface_work_dem, injected     (n,)        [J]
+
+``interface_work`` is the work of the interface loads on the structures as they received them
+(the manager's books), ``interface_work_dem`` the same work as the DEM engine books it (contact
+forces times surface velocities, step by step); their difference is the staggering's share.
 
 ``/energy/injected`` is the energy the coupling scheme put in (or took out, if negative): the
 total (kinetic + strain + contact + dissipated - external work) minus its initial value; NaN when
@@ -43,6 +47,7 @@ ENERGY_TERMS = (
     "external_work",
     "dissipated",
     "interface_work",
+    "interface_work_dem",
     "injected",
 )
 

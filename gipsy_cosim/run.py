@@ -40,6 +40,7 @@ def coupling_options(scene: Scene, dem_interpolates: bool = False) -> CouplingOp
     """The manager's options from the ``coupling`` section."""
     c = scene.coupling
     return CouplingOptions(
+        dem_interpolates=dem_interpolates,
         substeps=c.substeps,
         iterations=c.iterations,
         tolerance=c.tolerance,
@@ -81,7 +82,9 @@ class Simulation:
             self.dem,
             [s.link for s in self.structures],
             self.scene.time.dt,
-            coupling_options(self.scene),
+            coupling_options(
+                self.scene, bool(getattr(getattr(self.dem, "spec", None), "interpolate", False))
+            ),
             self.timers,
             particles=self._particles_for_reach if parts is not None else None,
             dem_force_sign=self.dem_force_sign,
@@ -91,22 +94,42 @@ class Simulation:
 
     # ------------------------------------------------------------------ data from engines
     def _particle_state(self) -> dict[str, np.ndarray] | None:
+        """Global particle arrays in the order of the first call's ids (lost particles: NaN)."""
         if self.dem is None or not hasattr(self.dem, "particles"):
             return None
         p = self.dem.particles()
         if isinstance(p, tuple):  # (position, radius, velocity): analytic test engines
             pos, rad, vel = p
-            return {"id": np.arange(1, len(rad) + 1), "radius": rad, "position": pos, "velocity": vel}
-        return {
-            k: np.asarray(getattr(p, k))
-            for k in ("ids", "radius", "position", "velocity", "spin", "mass")
-            if hasattr(p, k)
-        } | {"id": np.asarray(getattr(p, "ids", getattr(p, "id", [])))}
+            d = {"id": np.arange(1, len(rad) + 1), "radius": rad, "position": pos, "velocity": vel}
+        else:
+            d = {k: np.asarray(getattr(p, k)) for k in ("radius", "position", "velocity", "spin", "mass")}
+            d["id"] = np.asarray(p.ids)
+        if not hasattr(self, "_ids"):
+            self._ids = d["id"].copy()
+            self._radius = np.asarray(d["radius"], dtype=float).copy()
+        if d["id"].shape != self._ids.shape or np.any(d["id"] != self._ids):
+            idx = np.searchsorted(self._ids, d["id"])
+            full = {"id": self._ids, "radius": self._radius, "lost": len(self._ids) - len(d["id"])}
+            for k in ("position", "velocity", "spin"):
+                if k in d:
+                    a = np.full((len(self._ids), 3), np.nan)
+                    a[idx] = d[k]
+                    full[k] = a
+            if "mass" in d:
+                m = np.zeros(len(self._ids))
+                m[idx] = d["mass"]
+                full["mass"] = m
+            d = full
+        return d
 
-    def _particles_for_reach(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def _reach_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         p = self._particle_state()
         assert p is not None
-        return p["position"], p["radius"], p["velocity"]
+        ok = np.all(np.isfinite(p["position"]), axis=1)
+        return p["position"][ok], p["radius"][ok], p["velocity"][ok]
+
+    def _particles_for_reach(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        return self._reach_arrays()
 
     def _structure_nodes(self, info: StructureInfo) -> dict[str, Any]:
         p = info.link.participant
@@ -128,14 +151,22 @@ class Simulation:
             de = self.dem.energy() if hasattr(self.dem, "energy") else {}
             if "kinetic" in de:
                 e["kinetic_particles"] = float(de["kinetic"])
+            elif "kinetic_translational" in de:
+                e["kinetic_particles"] = float(
+                    de["kinetic_translational"] + de.get("kinetic_rotational", 0.0)
+                )
             elif parts is not None and "mass" in parts:
                 m = parts["mass"]
-                ke = 0.5 * np.sum(m * np.sum(parts["velocity"] ** 2, axis=1))
+                ke = 0.5 * np.nansum(m * np.sum(parts["velocity"] ** 2, axis=1))
                 if "spin" in parts:
-                    ke += 0.5 * np.sum(0.4 * m * parts["radius"] ** 2 * np.sum(parts["spin"] ** 2, axis=1))
+                    ke += 0.5 * np.nansum(0.4 * m * parts["radius"] ** 2 * np.sum(parts["spin"] ** 2, axis=1))
                 e["kinetic_particles"] = float(ke)
             else:
                 e["kinetic_particles"] = math.nan
+            walls = [v for k, v in de.items() if k.startswith("work_")]
+            if "wall_work" in de:
+                walls.append(de["wall_work"])
+            e["interface_work_dem"] = float(sum(walls)) if walls else math.nan
             if "contact" in de:
                 e["contact"] = float(de["contact"])
             else:
@@ -188,7 +219,9 @@ class Simulation:
                 return math.nan
             xs = self.coupling.buffers[s.link.name].x0
             d = np.linalg.norm(parts["position"][:, None, :] - xs[None, :, :], axis=2)
-            delta = np.maximum(parts["radius"][:, None] + s.link.contact_radius - d, 0.0)
+            delta = np.maximum(
+                np.nan_to_num(parts["radius"][:, None] + s.link.contact_radius - d, nan=0.0), 0.0
+            )
             total += 0.5 * s.penalty * float(np.sum(delta * delta))
         return total
 

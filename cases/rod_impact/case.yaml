@@ -12,7 +12,7 @@ output:
 
 dem:
   engine: liggghts
-  domain: [[-0.30, -0.10, -0.05], [0.30, 0.10, 0.60]]
+  domain: [[-0.30, -0.10, -0.05], [0.70, 0.10, 0.60]]   # holds the rebound path to t_end (x ~ 0.63 m)
   gravity: [0.0, 0.0, 0.0]
   materials:
     particle: {young: 1.0e10, poisson: 0.45, density: 1300.0, restitution: 1.0, friction: 0.0}

@@ -70,9 +70,9 @@ def test_run_and_plot_a_tiny_beam_scene(tmp_path):
         assert f["time"].shape == (5,)
         assert f.attrs["scene_yaml"].startswith("name: cantilever_static")
     E, nu, r_, P, L = 2.1e11, 0.3, 0.01, 10.0, 1.0
-    I, A = math.pi * r_**4 / 4, math.pi * r_**2
+    inertia, A = math.pi * r_**4 / 4, math.pi * r_**2
     k = 6 * (1 + nu) / (7 + 6 * nu)
-    exact = P * L**3 / (3 * E * I) + P * L / (k * E / (2 * (1 + nu)) * A)
+    exact = P * L**3 / (3 * E * inertia) + P * L / (k * E / (2 * (1 + nu)) * A)
     # 3-node Timoshenko elements reproduce the cubic EB deflection at the nodes almost exactly
     # (observed 2e-6 relative with 8 elements); 1e-4 leaves room for 4 elements.
     assert abs(tip - exact) < 1e-4 * exact, (tip, exact)
