@@ -264,8 +264,8 @@ class _Dynamic(_Integrator):
         A = fem_petsc.assemble_matrix(a_form, bcs=m.bcs)
         A.assemble()
         b = fem_petsc.assemble_vector(L_form)
-        b.scale(-1.0)
         b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        b.scale(-1.0)  # after the reverse scatter: VecScale leaves ghost entries alone
         m.add_point_loads(b)
         fem_petsc.set_bc(b, m.bcs, x0=m.w.x.petsc_vec, alpha=0.0)
         ksp = make_lu_solver(V.mesh.comm, A, prefix=f"gipsy_a0_{id(self)}_")

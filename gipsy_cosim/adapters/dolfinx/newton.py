@@ -159,7 +159,7 @@ class NewtonSolver:
         self.J_form = fem.form(J, **kw)
         self.A = fem_petsc.create_matrix(self.J_form)
         self.b = fem_petsc.create_vector(self.F_form)
-        self.du = self.A.createVecRight()
+        self.du = w.x.petsc_vec.duplicate()  # ghosted like w, so hooks may read ghost entries
         self.x = w.x.petsc_vec
         self._backup = self.x.duplicate()
         comm = w.function_space.mesh.comm
@@ -179,9 +179,11 @@ class NewtonSolver:
         with b.localForm() as bl:
             bl.set(0.0)
         fem_petsc.assemble_vector(b, self.F_form)
-        b.scale(-1.0)
-        fem_petsc.apply_lifting(b, [self.J_form], bcs=[self.bcs], x0=[self.x], alpha=1.0)
+        # b = F + J (g - w) on the free rows, then -b; scale only after the reverse scatter, since
+        # VecScale does not touch the ghost entries
+        fem_petsc.apply_lifting(b, [self.J_form], bcs=[self.bcs], x0=[self.x], alpha=-1.0)
         b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        b.scale(-1.0)
         if self.rhs_hook is not None:
             self.rhs_hook(b)
         fem_petsc.set_bc(b, self.bcs, x0=self.x, alpha=1.0)
