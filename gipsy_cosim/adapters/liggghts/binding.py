@@ -53,6 +53,7 @@ SIGNATURES: dict[str, dict[str, tuple[list, object]]] = {
         "gh_fix_drag": ([c_void_p, c_int, c_double, c_char_p], None),
         "gh_beam_add": ([c_void_p, c_int, c_int, _dp], c_int),
         "gh_shell_add": ([c_void_p, c_char_p, c_int, c_int, _ip, _dp, _ip], c_double),
+        "gh_mesh_prepare": ([c_void_p, c_char_p], c_int),
         "gh_fix_begin": ([c_void_p, c_int, c_int], None),
         "gh_fix_end": ([c_void_p], None),
         "gh_beam_set": ([c_void_p, c_int, _dp, _dp, _dp], None),
@@ -258,6 +259,11 @@ class Liggghts:
         """Register beam spheres (tags first_tag..) at x (n, 3); returns the beam index."""
         x = np.ascontiguousarray(x, dtype=float)
         return int(self.helper.gh_beam_add(self.fix, first_tag, len(x), _ptr(x)))
+
+    def prepare_mesh(self, mesh_fix: str) -> None:
+        """Make a fix mesh/surface deformable (before the first run)."""
+        if self.helper.gh_mesh_prepare(self.handle, mesh_fix.encode()) != 0:
+            raise EngineError(f"mesh {mesh_fix} is not a fix mesh/surface")
 
     def add_shell(self, mesh_fix: str, nodes: np.ndarray, triangles: np.ndarray) -> tuple[int, float]:
         """Register a shell on a fix mesh/surface; returns (index, node-order deviation [m])."""

@@ -207,18 +207,22 @@ class LiggghtsEngine:
             lmp.set_beam(s.index, s.x, s.v, s.omega)
             s.force, s.moment = np.zeros((b.count, 3)), np.zeros((b.count, 3))
         for sh in spec.shells:
+            lmp.prepare_mesh(layout.mesh_ids[sh.name])
+        lmp.begin(1, spec.interpolate)
+        lmp.command("run 0")  # setup: LIGGGHTS distributes the mesh elements here
+        for sh in spec.shells:
             s = self.surfaces[sh.name]
             idx, dev = lmp.add_shell(layout.mesh_ids[sh.name], sh.nodes, sh.triangles)
             if idx < 0 or dev < 0 or dev > 1e-9 * max(spec.extent):
                 raise EngineError(
                     f"shell {sh.name}: LIGGGHTS' mesh does not keep the given element/node order "
-                    f"(deviation {dev:.3g} m); expected 0"
+                    f"(helper returned {dev:.6g}); expected a deviation of 0 m"
                 )
             s.index = idx
             lmp.reset_shell(idx, s.x, s.v)
             s.force, s.moment = np.zeros((len(sh.nodes), 3)), np.zeros((len(sh.nodes), 3))
-        lmp.begin(1, spec.interpolate)
-        lmp.command("run 0")
+        if spec.shells:
+            lmp.command("run 0")
 
     def advance(self, dt: float) -> None:
         """Run round(dt / spec.dt) DEM steps; dt must be a positive integer multiple of spec.dt."""

@@ -421,8 +421,8 @@ int gh_beam_add(void *fixp, int first_tag, int count, const double *x) {
   return int(fix->beams.size()) - 1;
 }
 
-// Register a shell whose LIGGGHTS mesh is the fix mesh/surface `mesh_fix_id`. Collective (none
-// of it communicates but every rank must call it). Returns the largest distance between the
+// After the first run (LIGGGHTS distributes mesh elements at setup): register a shell whose
+// LIGGGHTS mesh is the fix mesh/surface `mesh_fix_id` (prepared by gh_mesh_prepare). Collective. Returns the largest distance between the
 // LIGGGHTS mesh nodes and x[tri] (a check that LIGGGHTS kept the element and node order), or
 // -1 if the fix is not a surface mesh, -2 if the element count differs.
 double gh_shell_add(void *fixp, const char *mesh_fix_id, int nnodes, int ntri, const int *tri, const double *x,
@@ -434,7 +434,7 @@ double gh_shell_add(void *fixp, const char *mesh_fix_id, int nnodes, int ntri, c
   Shell sh;
   sh.fix_mesh = fm;
   sh.mesh = fm->triMesh();
-  if (sh.mesh->sizeGlobal() != ntri) return -2.0;
+  if (sh.mesh->sizeGlobal() != ntri) return -1000.0 - sh.mesh->sizeGlobal();
   sh.nnodes = nnodes;
   sh.ntri = ntri;
   sh.tri.assign(tri, tri + 3 * ntri);
@@ -471,7 +471,7 @@ double gh_shell_add(void *fixp, const char *mesh_fix_id, int nnodes, int ntri, c
   double dev = 0.0;
   for (int e = 0; e < nall; e++) {
     const int t = m->id(e);
-    if (t < 0 || t >= ntri) return -2.0;
+    if (t < 0 || t >= ntri) return -3.0 - 1e6 * t;
     for (int j = 0; j < 3; j++) {
       double d[3];
       sub3(m->node_(e)[j], &x[3 * tri[3 * t + j]], d);
@@ -479,15 +479,25 @@ double gh_shell_add(void *fixp, const char *mesh_fix_id, int nnodes, int ntri, c
     }
   }
   MPI_Allreduce(MPI_IN_PLACE, &dev, 1, MPI_DOUBLE, MPI_MAX, fix->world);
-  // a deformable mesh: enlarge cut-offs and enable rebuild decisions, and give it nodal velocities
+  fix->shells.push_back(sh);
+  *index = int(fix->shells.size()) - 1;
+  return dev;
+}
+
+// Before the first run: make a fix mesh/surface deformable (enlarged cut-offs, rebuild decisions,
+// nodal velocities "v" used by wall/gran for damping and friction). Returns 0, or -1 if the fix
+// is not a surface mesh.
+int gh_mesh_prepare(void *handle, const char *mesh_fix_id) {
+  LAMMPS *lmp = as_lmp(handle);
+  FixMeshSurface *fm = dynamic_cast<FixMeshSurface *>(lmp->modify->find_fix_id(mesh_fix_id));
+  if (!fm) return -1;
+  TriMesh *m = fm->triMesh();
   m->registerMove(false, true, false);
   if (!m->prop().getElementProperty<MultiVectorContainer<double, 3, 3>>("v"))
     m->prop().addElementProperty<MultiVectorContainer<double, 3, 3>>("v", "comm_exchange_borders", "frame_invariant",
                                                                       "restart_no");
   m->prop().getElementProperty<MultiVectorContainer<double, 3, 3>>("v")->setAll(0.0);
-  fix->shells.push_back(sh);
-  *index = int(fix->shells.size()) - 1;
-  return dev;
+  return 0;
 }
 
 // Start an advance of nsteps DEM steps: zero the accumulators.

@@ -660,10 +660,10 @@ class LiggghtsSpec:
                 if not isinstance(s, cls):
                     raise ConfigError(f"{kind}[{i}]: given {s!r}, expected a {kind[:-1]} surface")
                 known(f"{kind}[{i}].material", s.material)
-                if s.name in surfaces or s.name in self.materials:
+                if s.name in surfaces or s.name in self.particle_materials:
                     raise ConfigError(
                         f"{kind}[{i}].name: given {s.name!r} twice, expected unique surface names "
-                        "(different from the material names)"
+                        "(different from the particles' material names)"
                     )
                 surfaces[s.name] = s
         self._surfaces.clear()
@@ -769,7 +769,7 @@ class LiggghtsSpec:
         return Contact(ContactModel.HERTZ)
 
     def material_of(self, name: str) -> Material:
-        """The material of a particle material name or a surface name."""
-        if name in self.materials:
-            return self.materials[name]
-        return self.materials[self._surfaces[name].material]  # type: ignore[attr-defined]
+        """The material of a surface name or of a particle material name."""
+        if name in self._surfaces:
+            return self.materials[self._surfaces[name].material]  # type: ignore[attr-defined]
+        return self.materials[name]
