@@ -1,0 +1,102 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Coupled runs with the real engines (LIGGGHTS + the dolfinx beam): paper case 6.1.
+
+The reference is tests/coupling/beam_reference.py: the same rod (10 three-node Timoshenko elements)
+and the same penalty contact, written independently in numpy and solved exactly in time by modal
+superposition. What differs from a coupled run is only the time integration and the staggering.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+from beam_reference import particle_on_rod
+
+ROOT = Path(__file__).resolve().parents[2]
+CASE = ROOT / "cases" / "rod_impact" / "case.yaml"
+M_P = 1300.0 * 4.0 / 3.0 * np.pi * 0.01**3
+E0 = 0.5 * M_P * 60.0**2
+
+pytestmark = pytest.mark.engine
+
+
+def run_case(out: Path, overrides: list[str], comm=None) -> dict[str, np.ndarray]:
+    """Run case 6.1 with overrides in this process; return its histories (on every rank)."""
+    from mpi4py import MPI
+
+    from gipsy_cosim.run import build
+    from gipsy_cosim.scene import load_scene, scene_to_yaml
+
+    comm = comm or MPI.COMM_WORLD
+    scene, raw = load_scene(CASE, overrides)
+    sim = build(scene, scene_to_yaml(raw), out, CASE.parent, comm=comm)
+    try:
+        sim.run()
+    finally:
+        sim.finalize()
+    comm.Barrier()
+    res = None
+    if comm.rank == 0:
+        with h5py.File(out / "results.h5", "r") as f:
+            res = {
+                "t": f["time"][:],
+                "vp": f["particles/velocity"][:, 0, 0],
+                "xp": f["particles/position"][:, 0, 0],
+                "tip": f["structures/rod/displacement"][:, -1, 0],
+                "force": f["structures/rod/contact_force"][:, 0],
+                "energy": {k: f[f"energy/{k}"][:] for k in f["energy"]},
+                "attrs": dict(f.attrs),
+            }
+    return comm.bcast(res, root=0)
+
+
+def reference(t):
+    return particle_on_rod(t, m=M_P, r=0.01, x0=0.04, v0=-60.0, k=1.41e7)
+
+
+def _errors(res):
+    ref = reference(res["t"])
+    dv = abs(res["vp"][-1] - ref["vp"][-1])
+    dtip = np.max(np.abs(res["tip"] - ref["tip"])) / np.max(np.abs(ref["tip"]))
+    return dv, dtip, ref
+
+
+def test_particle_strikes_linear_rod_against_modal_reference(tmp_out):
+    common = ["time.end=1.5e-3", "structures.rod.model=linear"]
+    explicit = run_case(tmp_out / "explicit", common)
+    dv1, dtip1, ref = _errors(explicit)
+    assert ref["vp"][-1] > 59.0  # the reference rebounds at 59.54 m/s: the rod takes ~1.5 % of E0
+    # The paper's explicit staggering at its dt = 2e-6 s: rebound speed within 0.1 % (observed
+    # 0.025 m/s = 0.04 %), tip history within 1 % of its peak (observed 0.47 %); first-order error.
+    assert dv1 < 0.06, dv1
+    assert dtip1 < 0.01, dtip1
+    iterated = run_case(tmp_out / "iterated", [*common, "coupling.iterations=20", "coupling.tolerance=1e-10"])
+    dv2, dtip2, _ = _errors(iterated)
+    # Iterating to convergence removes the one-step lag: observed 0.0016 m/s and 0.18 %.
+    assert dv2 < dv1 / 5 and dtip2 < dtip1 / 2, (dv1, dv2, dtip1, dtip2)
+    # the peak contact force: the reference's 16.6 kN (v0 sqrt(k m) for a rigid rod, less here)
+    peak = np.max(np.abs(iterated["force"]))
+    assert abs(peak - np.max(np.abs(ref["force"]))) < 0.03 * peak  # frames every 10 steps sample the peak
+
+
+def test_case_6_1_end_to_end_short_window(tmp_out):
+    res = run_case(tmp_out / "c61", ["time.end=1e-3"])  # the case as it is: nonlinear rod
+    dv, dtip, ref = _errors(res)
+    # At 0.7 mm deflection of a 0.5 m rod the nonlinear rod is the linear one: the same bounds
+    # as the linear explicit run (observed 0.025 m/s and 0.5 %).
+    assert dv < 0.06 and dtip < 0.01, (dv, dtip)
+    e = res["energy"]
+    # Audit, structure side: the rod's kinetic + strain energy is the interface work it received
+    # (Newmark conserves energy; Newton tolerance 1e-8 on the increments).
+    assert np.max(np.abs(e["kinetic_structures"] + e["strain"] - e["interface_work"])) < 1e-6 * E0
+    # The energy the staggering injects: bounded (observed +0.08 % of E0), of the size of the
+    # difference between the rod's and the DEM's books of the interface work.
+    assert 0 < e["injected"][-1] < 0.003 * E0
+    assert abs(e["injected"][-1] - (e["interface_work"][-1] - e["interface_work_dem"][-1])) < 0.001 * E0
+    assert np.isfinite(e["kinetic_particles"]).all() and e["contact"][0] == 0.0
+    a = res["attrs"]
+    assert a["timing_structure"] > 0 and a["timing_dem"] > 0 and "rod_impact" in a["scene_yaml"]
+    assert a["dolfinx_version"].startswith("0.9")
