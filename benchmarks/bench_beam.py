@@ -46,6 +46,7 @@ def rod(model: str, solver: str) -> bs.BeamSpec:
 
 
 def run(model: str, solver: str, steps: int) -> dict:
+    """Run ``steps`` steps of one variant; return its timings, counters and final tip displacement."""
     beam = BeamStructure(rod(model, solver), MPI.COMM_WORLD, dt=DT)
     t0 = time.perf_counter()
     beam.initialize()
@@ -75,6 +76,7 @@ def run(model: str, solver: str, steps: int) -> dict:
 
 
 def main() -> None:
+    """Run the three variants and print the table (rank 0)."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=500)
     args = parser.parse_args()
