@@ -81,3 +81,27 @@ def test_a_step_that_cannot_converge_reports_and_keeps_the_last_state(cantilever
     for _ in range(8):
         beam.step()
     assert np.linalg.norm(beam.node_positions()[-1]) < 5e-3 * LENGTH
+
+
+def test_modified_newton_reuses_the_factorization_and_agrees_with_full_newton(cantilever):
+    """A large-deflection dynamic run: same answer, far fewer factorizations, refactoring when slow."""
+    from gipsy_cosim.adapters.dolfinx.beam import BeamModel
+    from gipsy_cosim.adapters.dolfinx.beam_spec import LoadSpec
+
+    P = 2 * EI / LENGTH**2
+    out = {}
+    for solver in ("newton", "modified"):
+        beam = BeamModel(
+            cantilever(kind="newmark", solver=solver, loads=[LoadSpec(at="end", force=(0, -P, 0), ramp=0.2)])
+        )
+        beam.set_dt(0.02)
+        beam.initialize()
+        for _ in range(20):
+            beam.step()
+        out[solver] = (beam.node_positions(), beam.integrator.counters)
+    (x_full, c_full), (x_mod, c_mod) = out["newton"], out["modified"]
+    # both converge to 1e-8 relative increments: they agree far below the deflection (~0.3 L)
+    assert np.abs(x_full - x_mod).max() < 1e-6 * LENGTH
+    assert np.abs(x_full[-1, 1]) > 0.1 * LENGTH
+    assert c_mod["factor"] < c_full["factor"] / 3, (c_mod, c_full)
+    assert c_mod["factor"] > 1  # the contraction slowed at some point and a new factorization was made
