@@ -38,6 +38,7 @@ def z_plate(t: float) -> float:
 
 
 @pytest.mark.engine
+@pytest.mark.mpi
 def test_sphere_on_moving_plate_force_nodal_sum_and_moment(tmp_out):
     nodes, tris = plate(4, 0.03)
     mats = {"ball": steel(e=0.5), "sheet": steel(e=0.5)}
@@ -87,6 +88,7 @@ def test_sphere_on_moving_plate_force_nodal_sum_and_moment(tmp_out):
 
 
 @pytest.mark.engine
+@pytest.mark.mpi
 def test_sphere_stays_on_a_ridge_formed_by_bending_the_plate(tmp_out):
     """A flat plate folds into a ridge under a resting sphere: the ridge edges must become active.
 

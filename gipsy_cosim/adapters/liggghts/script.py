@@ -289,6 +289,24 @@ def plane_triangles(spec: LiggghtsSpec, w: PlaneWall) -> np.ndarray:
     return np.array([[c[0], c[1], c[2]], [c[0], c[2], c[3]]])
 
 
+def is_primitive(w: object) -> bool:
+    """A fixed plane becomes a LIGGGHTS primitive wall (its own wall/gran fix, its own law)."""
+    return isinstance(w, PlaneWall) and not any(w.velocity)
+
+
+def mesh_surfaces(spec: LiggghtsSpec) -> list:
+    """Surfaces that are LIGGGHTS meshes: moving planes, STL walls and shells.
+
+    LIGGGHTS 3.8 allows one mesh wall/gran fix, so these share one contact law.
+    """
+    return [s for s in (*spec.walls, *spec.shells) if not is_primitive(s)]
+
+
+def _wall_model(spec: LiggghtsSpec, name: str) -> ContactModel:
+    pm = spec.particle_materials
+    return spec.contact_for(pm[0], name).model if pm else ContactModel.HERTZ
+
+
 def mesh_commands(
     spec: LiggghtsSpec, layout: Layout, rolling: bool
 ) -> tuple[list[str], list[tuple[Path, np.ndarray]]]:
@@ -297,7 +315,14 @@ def mesh_commands(
 
     cmds, files = [], []
     out = spec.output_dir
-    for k, s in enumerate([*spec.walls, *spec.shells]):
+    for k, w in enumerate(spec.walls):
+        if is_primitive(w):
+            margs, settings = model_args(_wall_model(spec, w.name), rolling)
+            plane = ("xplane", "yplane", "zplane")[w.axis.value]
+            cmds.append(f"fix gp{k} particles wall/gran {margs} primitive type {layout.stype[w.name]} {plane} "
+                        f"{_g(w.position)} {settings}".strip())
+    meshes = mesh_surfaces(spec)
+    for k, s in enumerate(meshes):
         mid = f"w{k}"
         path = out / f"mesh_{mid}.stl"
         if isinstance(s, PlaneWall):
@@ -314,23 +339,23 @@ def mesh_commands(
         else:
             assert isinstance(s, ShellSurface)
             tris = s.nodes[s.triangles]
+        span = float(np.ptp(tris))
+        if span < 1e-4:
+            raise ConfigError(f"{s.name}: given a mesh spanning {span:.3g} m, expected at least 1e-4 m "
+                              "(LIGGGHTS refuses smaller meshes in SI units)")
         layout.mesh_ids[s.name] = mid
         layout.mesh_files[s.name] = path
         cmds.append(f"fix {mid} all mesh/surface file {path} type {layout.stype[s.name]}")
-        model = (
-            spec.contact_for(spec.particle_materials[0], s.name).model
-            if spec.particle_materials
-            else ContactModel.HERTZ
-        )
-        extra = " store_force_contact_stress yes" if isinstance(s, ShellSurface) else ""
-        margs, settings = model_args(model, rolling)
-        cmds.append(f"fix g{mid} particles wall/gran {margs} mesh n_meshes 1 meshes {mid}{extra} {settings}".strip())
         vel = getattr(s, "velocity", (0.0, 0.0, 0.0))
         if any(vel):
-            cmds.append(
-                "fix v{} all move/mesh mesh {} linear {} {} {}".format(mid, mid, *(_g(x) for x in vel))
-            )
+            cmds.append("fix v{} all move/mesh mesh {} linear {} {} {}".format(mid, mid, *(_g(x) for x in vel)))
         files.append((path, tris))
+    if meshes:
+        margs, settings = model_args(_wall_model(spec, meshes[0].name), rolling)
+        ids = " ".join(layout.mesh_ids[s.name] for s in meshes)
+        extra = " store_force_contact_stress yes" if spec.shells else ""
+        cmds.append(f"fix gmesh particles wall/gran {margs} mesh n_meshes {len(meshes)} meshes {ids}{extra} "
+                    f"{settings}".strip())
     return cmds, files
 
 
