@@ -71,7 +71,7 @@ def cmd_plot(args: argparse.Namespace) -> int:
 
     from gipsy_cosim.plot import plot_results
 
-    for f in plot_results(Path(args.dir)):
+    for f in plot_results(Path(args.dir), args.times, args.magnify):
         print(f)
     return 0
 
@@ -103,6 +103,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_validate)
     p = sub.add_parser("plot", help="write PNG time-series plots of a results folder")
     p.add_argument("dir", metavar="DIR")
+    p.add_argument("--times", metavar="T", type=float, nargs="+", help="snapshot times [s]")
+    p.add_argument("--magnify", metavar="F", type=float, default=1.0, help="scale structure displacements")
     p.set_defaults(func=cmd_plot)
     return parser
 

@@ -12,8 +12,8 @@ from gipsy_cosim.errors import ConfigError
 __all__ = ["plot_results"]
 
 
-def plot_results(out_dir: Path) -> list[Path]:
-    """Write ``structures.png``, ``particles.png`` and ``energy.png`` into ``out_dir``; return them."""
+def plot_results(out_dir: Path, times: list[float] | None = None, magnify: float = 1.0) -> list[Path]:
+    """Write ``structures.png``, ``particles.png``, ``snapshots.png`` and ``energy.png``; return them."""
     import h5py
     import matplotlib
 
@@ -61,6 +61,7 @@ def plot_results(out_dir: Path) -> list[Path]:
             written.append(Path(out_dir) / "particles.png")
             fig.savefig(written[-1], dpi=120)
             plt.close(fig)
+        written.append(_snapshots(f, t, Path(out_dir) / "snapshots.png", plt, times, magnify))
         fig, ax = plt.subplots(figsize=(7, 4))
         for term in f["energy"]:
             e = f[f"energy/{term}"][:]
@@ -75,3 +76,50 @@ def plot_results(out_dir: Path) -> list[Path]:
         fig.savefig(written[-1], dpi=120)
         plt.close(fig)
     return written
+
+
+def _snapshots(
+    f, t: np.ndarray, path: Path, plt, times: list[float] | None = None, magnify: float = 1.0, n: int = 6
+) -> Path:
+    """Side views (the two coordinates of largest extent) of structures and particles.
+
+    At ``times`` (nearest frames; default ``n`` evenly spaced), structure displacements scaled
+    by ``magnify``; the axes are the same in every panel.
+    """
+    if times:
+        frames = np.unique([int(np.argmin(np.abs(t - x))) for x in times])
+    else:
+        frames = np.unique(np.linspace(0, len(t) - 1, n).round().astype(int))
+    has_p = "particles" in f and f["particles/id"].size > 0
+    views = {}
+    for name in f.get("structures", {}):
+        g = f[f"structures/{name}"]
+        views[name] = g["reference_position"][:][None] + magnify * g["displacement"][:][frames]
+    pos = f["particles/position"][:][frames] if has_p else np.zeros((len(frames), 0, 3))
+    allp = np.concatenate([v.reshape(-1, 3) for v in views.values()] + [pos.reshape(-1, 3)])
+    allp = allp[np.all(np.isfinite(allp), axis=1)]
+    rmax = float(f["particles/radius"][:].max()) if has_p else 0.0
+    lo, hi = allp.min(axis=0) - rmax, allp.max(axis=0) + rmax
+    a, b = sorted(np.argsort(hi - lo)[-2:])
+    pad = 0.05 * max(hi[a] - lo[a], hi[b] - lo[b])
+    names = "xyz"
+    fig, axes = plt.subplots(1, len(frames), figsize=(2.6 * len(frames), 4), sharey=True, squeeze=False)
+    for i, (ax, k) in enumerate(zip(axes[0], frames, strict=True)):
+        for x in views.values():
+            ax.plot(x[i, :, a], x[i, :, b], "-", color="tab:blue", lw=2)
+        if has_p:
+            for c, rr in zip(pos[i], f["particles/radius"][:], strict=True):
+                if np.all(np.isfinite(c)):
+                    ax.add_patch(plt.Circle((c[a], c[b]), rr, color="tab:red"))
+        ax.set_xlim(lo[a] - pad, hi[a] + pad)
+        ax.set_ylim(lo[b] - pad, hi[b] + pad)
+        ax.set_aspect("equal")
+        ax.set_title(f"t = {t[k]:.3g} s", fontsize=9)
+        ax.set_xlabel(f"{names[a]} [m]")
+    axes[0][0].set_ylabel(f"{names[b]} [m]")
+    if magnify != 1.0:
+        fig.suptitle(f"structure displacements x {magnify:g}", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

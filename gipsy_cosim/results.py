@@ -135,6 +135,8 @@ class ResultsWriter:
         self.n = 0
         self._pvd: dict[str, _Pvd] = {}
         self._cells: dict[str, tuple[str, np.ndarray] | None] = {}
+        self._handles: dict[str, Any] = {}
+        self._refs: dict[str, np.ndarray] = {}
 
     @property
     def path(self) -> Path:
@@ -200,6 +202,12 @@ class ResultsWriter:
         ds.resize(ds.shape[0] + 1, axis=0)
         ds[-1] = value
 
+    def _ds(self, name: str) -> Any:
+        ds = self._handles.get(name)
+        if ds is None:
+            ds = self._handles[name] = self.h5[name]
+        return ds
+
     def frame(
         self,
         t: float,
@@ -210,19 +218,17 @@ class ResultsWriter:
         """Append one frame and flush."""
         if self.rank != 0:
             return
-        f = self.h5
-        self._append(f["time"], t)
-        if particles is not None and "particles" in f:
-            self._append(f["particles/position"], particles["position"])
-            self._append(f["particles/velocity"], particles["velocity"])
+        ds = self._ds
+        self._append(ds("time"), t)
+        if particles is not None and "particles" in self.h5:
+            self._append(ds("particles/position"), particles["position"])
+            self._append(ds("particles/velocity"), particles["velocity"])
         for name, s in structures.items():
-            g = f[f"structures/{name}"]
-            self._append(g["displacement"], s["displacement"])
-            self._append(g["velocity"], s["velocity"])
-            self._append(g["contact_force"], s["contact_force"])
+            for key in ("displacement", "velocity", "contact_force"):
+                self._append(ds(f"structures/{name}/{key}"), s[key])
         for term in ENERGY_TERMS:
-            self._append(f[f"energy/{term}"], float(energy.get(term, np.nan)))
-        f.flush()
+            self._append(ds(f"energy/{term}"), float(energy.get(term, np.nan)))
+        self.h5.flush()
         if self.paraview:
             self._paraview(t, particles, structures)
         self.n += 1
@@ -241,7 +247,9 @@ class ResultsWriter:
             )
             self._pvd["particles"].add(t, file)
         for name, s in structures.items():
-            ref = np.asarray(self.h5[f"structures/{name}/reference_position"])
+            ref = self._refs.get(name)
+            if ref is None:
+                ref = self._refs[name] = np.asarray(self.h5[f"structures/{name}/reference_position"])
             file = f"{name}_{self.n:06d}.vtu"
             write_vtu(
                 pv / file,
