@@ -25,7 +25,7 @@ import numpy as np
 
 from gipsy_cosim.errors import EngineError, EnvironmentProblem
 
-__all__ = ["SIGNATURES", "Liggghts", "load_liggghts", "screen_error", "LIBRARY_NAME"]
+__all__ = ["SIGNATURES", "Liggghts", "load_liggghts", "screen_error", "engine_failure", "LIBRARY_NAME"]
 
 LIBRARY_NAME = "libliggghts.so.3"
 
@@ -46,6 +46,7 @@ SIGNATURES: dict[str, dict[str, tuple[list, object]]] = {
     },
     "helper": {
         "gh_version": ([], c_int),
+        "gh_exit_report": ([c_char_p, c_int], None),
         "gh_gather_atoms": ([c_void_p, c_int, _ip, _dp, _dp, _dp, _dp, _dp, _ip, _ip], None),
         "gh_scatter_atoms": ([c_void_p, c_int, _ip, _dp, _dp, _dp, _dp, _dp], None),
         "gh_atom_counts": ([c_void_p, POINTER(c_longlong), _ip], None),
@@ -133,6 +134,19 @@ def screen_error(screen: Path) -> str | None:
     return text[i:].strip()[:2000]
 
 
+def engine_failure(output_dir: Path, returncode: int) -> EngineError | None:
+    """The EngineError for a process that ran an engine in ``output_dir`` and ended with ``returncode``.
+
+    LIGGGHTS ends the whole process on a fatal error; a parent (a test, a launcher) turns the
+    exit into an exception carrying LIGGGHTS' own message from the screen file.
+    """
+    if returncode == 0:
+        return None
+    text = screen_error(Path(output_dir) / "screen.txt")
+    return EngineError(f"LIGGGHTS ended the process (exit code {returncode}): "
+                       + (text or "no ERROR line in the screen file"))
+
+
 def _ptr(a: np.ndarray | None, ctype: type = c_double) -> object:
     return None if a is None else a.ctypes.data_as(POINTER(ctype))
 
@@ -158,6 +172,7 @@ class Liggghts:
         self.screen = self.output_dir / "screen.txt"
         self.log = self.output_dir / "log.liggghts"
         self.input = self.output_dir / "input.liggghts"
+        self.helper.gh_exit_report(str(self.screen).encode(), 1)
         args = ["liggghts", "-screen", str(self.screen), "-log", str(self.log)]
         argv = (c_char_p * len(args))(*[a.encode() for a in args])
         handle = c_void_p()
@@ -189,6 +204,7 @@ class Liggghts:
         if self.handle is not None and self.handle.value:
             self.lib.lammps_close(self.handle)
         self.handle = None
+        self.helper.gh_exit_report(str(self.screen).encode(), 0)
 
     # ------------------------------------------------------------------ atoms by tag
     def atom_counts(self) -> tuple[int, int]:

@@ -308,11 +308,43 @@ class FixGipsyCoupling : public Fix {
 FixGipsyCoupling *as_fix(void *p) { return static_cast<FixGipsyCoupling *>(p); }
 LAMMPS *as_lmp(void *p) { return static_cast<LAMMPS *>(p); }
 
+std::string g_screen;
+bool g_armed = false;
+
+// At exit: if LIGGGHTS ended the process (Error::all closes its screen file, then calls exit),
+// print its message, which is otherwise only in the screen file, to stderr.
+void exit_report() {
+  if (!g_armed) return;
+  FILE *f = std::fopen(g_screen.c_str(), "r");
+  if (!f) return;
+  std::string text;
+  char buf[4096];
+  size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) text.append(buf, n);
+  std::fclose(f);
+  const size_t i = text.rfind("ERROR");
+  if (i == std::string::npos) return;
+  std::fprintf(stderr, "gipsy-cosim: LIGGGHTS ended the process with a fatal error (screen file %s):\n%s\n",
+               g_screen.c_str(), text.substr(i, 2000).c_str());
+  std::fflush(stderr);
+}
+
 }  // namespace
 
 extern "C" {
 
 int gh_version() { return 1; }
+
+// Arm (or disarm) the exit report for a screen file.
+void gh_exit_report(const char *screen, int armed) {
+  static bool registered = false;
+  g_screen = screen;
+  g_armed = armed != 0;
+  if (!registered) {
+    std::atexit(exit_report);
+    registered = true;
+  }
+}
 
 // ------------------------------------------------------------------------------------------ atoms
 

@@ -1,0 +1,42 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Engine failures (in a subprocess: LIGGGHTS ends the process) and a missing helper build environment."""
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from gipsy_cosim.adapters.liggghts import helper
+from gipsy_cosim.adapters.liggghts.binding import engine_failure
+from gipsy_cosim.errors import EngineError, EnvironmentProblem
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+@pytest.mark.engine
+def test_fatal_liggghts_error_is_reported_with_the_screen_text(tmp_out):
+    out = tmp_out / "run"
+    res = subprocess.run([sys.executable, "-m", "tests.liggghts.fatal_case", str(out)], cwd=ROOT,
+                         capture_output=True, text=True, timeout=120)
+    assert res.returncode != 0 and "not reached" not in res.stdout
+    err = engine_failure(out, res.returncode)
+    assert isinstance(err, EngineError)
+    assert "ERROR" in str(err) and "no_such_style" in str(err), str(err)
+    # the process itself said why it ended, on stderr (the atexit report of the helper)
+    assert "LIGGGHTS ended the process" in res.stderr and "no_such_style" in res.stderr, res.stderr[-2000:]
+    assert engine_failure(out, 0) is None
+
+
+def test_missing_headers_give_an_environment_problem(monkeypatch, tmp_path):
+    monkeypatch.setattr(helper, "HEADER_DIR", tmp_path / "no-such-include")
+    with pytest.raises(EnvironmentProblem, match="no LIGGGHTS headers"):
+        helper.helper_path()
+
+
+@pytest.mark.engine
+def test_helper_is_cached_outside_the_checkout():
+    path = helper.helper_path()
+    assert path.is_file() and ROOT not in path.parents
+    assert "liggghts" in path.name

@@ -1,0 +1,99 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""save_state/restore_state, per-particle outputs, energies, and the engine's own argument checks."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from gipsy_cosim.adapters.liggghts.engine import LiggghtsEngine
+from gipsy_cosim.adapters.liggghts.spec import (
+    BoxRegion,
+    Contact,
+    ContactRule,
+    Domain,
+    LiggghtsSpec,
+    Material,
+    Pack,
+    PlaneWall,
+    ShellSurface,
+)
+from gipsy_cosim.errors import ConfigError
+
+from .mpi_case import plate_mesh
+
+
+def _engine(tmp_out, friction: float) -> LiggghtsEngine:
+    nodes, tris = plate_mesh(4, 0.04, z=0.0)
+    mats = {"grain": Material(5e6, 0.3, 2500.0, 0.5, friction)}
+    spec = LiggghtsSpec(
+        domain=Domain((-0.05, -0.05, -0.03), (0.05, 0.05, 0.07)), dt=2e-6, output_dir=tmp_out, materials=mats,
+        packs=[Pack("grain", 30, BoxRegion((-0.03, -0.03, 0.005), (0.03, 0.03, 0.05)), radius=0.003, seed=11,
+                    velocity=(0.2, 0.0, -2.0))],
+        walls=[PlaneWall("floor", "z", -0.02, "grain")],
+        shells=[ShellSurface("sheet", nodes, tris, "grain")],
+        contacts=[ContactRule(("grain", "sheet"), Contact("penalty", stiffness=5e3, restitution=0.5))])
+    eng = LiggghtsEngine(spec)
+    eng.initialize()
+    return eng
+
+
+def _run(eng, nodes, k0: int, n: int) -> None:
+    for k in range(k0, k0 + n):
+        x = nodes.copy()
+        x[:, 2] = -0.003 * np.sin(200.0 * (k + 1) * 1e-4)
+        v = np.zeros_like(x)
+        v[:, 2] = -0.003 * 200.0 * np.cos(200.0 * (k + 0.5) * 1e-4)
+        eng.write("sheet", "surface_position", x)
+        eng.write("sheet", "surface_velocity", v)
+        eng.advance(1e-4)
+
+
+@pytest.mark.engine
+@pytest.mark.mpi
+def test_restore_repeats_a_frictionless_run(tmp_out):
+    eng = _engine(tmp_out, friction=0.0)
+    nodes = eng.read("sheet", "surface_position")
+    _run(eng, nodes, 0, 20)
+    state = eng.save_state()
+    _run(eng, nodes, 20, 30)
+    first = eng.particles()
+    f_first = eng.read("sheet", "contact_force")
+    e_first = eng.energy()
+    eng.restore_state(state)
+    assert eng.time == pytest.approx(20e-4)
+    back = eng.particles()
+    assert np.array_equal(back.position, state.particles.position)  # restored exactly
+    _run(eng, nodes, 20, 30)
+    second = eng.particles()
+    eng.finalize()
+    assert e_first["work_sheet"] != state.surfaces["sheet"]["work"]  # the shell was hit after the restore point
+    del f_first
+    # 1e-9 relative: without friction no contact history matters, so the repeat differs only by the
+    # summation order of forces after the forced neighbour rebuild (round-off, ~1e-16 per step).
+    scale = np.abs(first.position).max()
+    assert np.abs(second.position - first.position).max() < 1e-9 * scale
+    assert np.abs(second.velocity - first.velocity).max() < 1e-9 * np.abs(first.velocity).max()
+    assert e_first["kinetic_translational"] > 0 and "work_sheet" in e_first
+
+
+@pytest.mark.engine
+def test_particle_state_is_in_id_order_and_energies_match(tmp_out):
+    eng = _engine(tmp_out, friction=0.3)
+    p = eng.particles()
+    assert np.array_equal(p.ids, np.arange(1, 31))
+    assert np.allclose(p.radius, 0.003) and np.allclose(p.mass, 2500.0 * 4 / 3 * np.pi * 0.003**3)
+    assert np.allclose(p.velocity, [0.2, 0.0, -2.0])
+    e = eng.energy()
+    assert e["kinetic_translational"] == pytest.approx(0.5 * p.mass.sum() * (0.2**2 + 2.0**2), rel=1e-12)
+    assert e["kinetic_rotational"] == 0.0
+    p.position[:] = 0.0  # a copy: the engine is not changed
+    assert np.abs(eng.particles().position).max() > 0
+    with pytest.raises(ConfigError, match="expected a positive integer multiple of the DEM step"):
+        eng.advance(3e-6)
+    with pytest.raises(ConfigError, match="expected it inside the DEM domain"):
+        eng.write("sheet", "surface_position", np.full((25, 3), 0.2))
+    with pytest.raises(ConfigError, match=r"given shape \(3, 3\), expected \(25, 3\)"):
+        eng.write("sheet", "surface_velocity", np.zeros((3, 3)))
+    with pytest.raises(ConfigError, match="mesh: given 'nope'"):
+        eng.read("nope", "contact_force")
+    eng.finalize()

@@ -1,0 +1,102 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Bad input is refused in Python, with "given X, expected Y", before anything reaches LIGGGHTS."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from gipsy_cosim.adapters.liggghts.packing import pack_positions
+from gipsy_cosim.adapters.liggghts.shells import split_p2
+from gipsy_cosim.adapters.liggghts.spec import (
+    BeamSurface,
+    BoxRegion,
+    Contact,
+    ContactRule,
+    Domain,
+    LiggghtsSpec,
+    Material,
+    Pack,
+    Particle,
+    PlaneWall,
+    ShellSurface,
+)
+from gipsy_cosim.adapters.liggghts.timestep import check_timestep
+from gipsy_cosim.errors import ConfigError
+
+MAT = {"glass": Material(1e7, 0.3, 2500.0, 0.5, 0.5)}
+DOM = Domain((0, 0, 0), (1, 1, 1))
+
+
+def spec(**kw):
+    args = dict(domain=DOM, dt=1e-5, output_dir="/nonexistent/out", materials=MAT,
+                particles=[Particle("glass", 0.01, (0.5, 0.5, 0.5))])
+    args.update(kw)
+    return LiggghtsSpec(**args)
+
+
+@pytest.mark.parametrize("make, message", [
+    (lambda: Material(-1.0, 0.3, 2500, 0.5, 0.5), "young: given -1.0, expected a number > 0"),
+    (lambda: Material(1e7, 0.6, 2500, 0.5, 0.5), "poisson: given 0.6, expected a number in"),
+    (lambda: Material(1e7, 0.3, 2500, 0.0, 0.5), "restitution: given 0.0, expected a number in (0.0, 1.0]"),
+    (lambda: Contact("penalty"), "stiffness: given nothing for a penalty contact, expected kn > 0"),
+    (lambda: Contact("hertz", stiffness=1e5), "expected none (Hertz takes stiffness"),
+    (lambda: Contact("linear"), "model: given 'linear', expected 'hertz' or 'penalty'"),
+    (lambda: Particle("glass", 0.01, (0, 0)), "position: given (0, 0), expected 3 finite numbers"),
+    (lambda: Particle("glass", float("nan"), (0, 0, 0)), "radius: given nan, expected a finite number"),
+    (lambda: PlaneWall("floor; shell rm -rf /", "z", 0.1, "glass"), "name: given 'floor; shell rm -rf /', expected a name"),
+    (lambda: spec(particles=[Particle("sand", 0.01, (0.5, 0.5, 0.5))]), "given material 'sand', expected one of ['glass']"),
+    (lambda: spec(particles=[Particle("glass", 0.01, (0.995, 0.5, 0.5))]), "expected a sphere inside the domain"),
+    (lambda: spec(walls=[PlaneWall("floor", "z", 1.5, "glass")]), "walls[0].position: given 1.5, expected a value"),
+    (lambda: ShellSurface("s", np.zeros((3, 3)), [[0, 1, 2]], "glass"), "degenerate triangle"),
+    (lambda: ShellSurface("s", np.eye(3), [[0, 1, 3]], "glass"), "given node indices 0..3, expected 0..2"),
+    (lambda: BeamSurface("rod", 0.01, 3, "glass", positions=np.zeros((2, 3))), "given 2 centres, expected count = 3"),
+])
+def test_bad_values_are_refused(make, message):
+    with pytest.raises(ConfigError) as info:
+        make()
+    assert message in str(info.value), str(info.value)
+
+
+def test_one_pair_law_for_particles_and_beams():
+    beam = BeamSurface("rod", 0.01, 3, "glass", positions=[[0.2, 0.5, 0.5], [0.3, 0.5, 0.5], [0.4, 0.5, 0.5]])
+    two = [Particle("glass", 0.01, (0.5, 0.5, 0.5)), Particle("glass", 0.01, (0.6, 0.6, 0.6))]
+    rule = ContactRule(("glass", "rod"), Contact("penalty", stiffness=1e5))
+    with pytest.raises(ConfigError, match="one contact model for all particle-particle and particle-beam"):
+        spec(particles=two, beams=[beam], contacts=[rule])
+    spec(particles=two[:1], beams=[beam], contacts=[rule])  # one particle: no particle-particle pair
+
+
+def test_pack_larger_than_its_region_is_refused():
+    pack = Pack("glass", 1000, BoxRegion((0.1, 0.1, 0.1), (0.2, 0.2, 0.2)), radius=0.01)
+    with pytest.raises(ConfigError, match=r"count: given 1000, expected at most \d+ spheres"):
+        pack_positions(pack)
+    x, r = pack_positions(Pack("glass", 50, BoxRegion((0.1, 0.1, 0.1), (0.3, 0.3, 0.3)), radius=0.01, seed=3))
+    d = np.linalg.norm(x[:, None] - x[None], axis=2) + np.eye(50)
+    assert d.min() >= 2 * 0.01 and np.all((x >= 0.11) & (x <= 0.29))  # no overlap, inside
+
+
+def test_penalty_time_step_limit_names_the_limit_and_the_fix():
+    # m = 2500 * 4/3 pi 0.01^3 = 1.05e-2 kg; k = 1.41e7: 2 sqrt(m / k) = 5.45e-5 s
+    s = spec(dt=2e-4, walls=[PlaneWall("floor", "z", 0.1, "glass")],
+             contacts=[ContactRule(("glass", "floor"), Contact("penalty", stiffness=1.41e7))])
+    with pytest.raises(ConfigError) as info:
+        check_timestep(s)
+    msg = str(info.value)
+    assert "dt = 0.0002 s exceeds the contact stability limit 5.45e-05 s for penalty 1.41e+07 N/m" in msg, msg
+    assert "use dt <=" in msg
+
+
+def test_rayleigh_limit_and_warning():
+    with pytest.raises(ConfigError, match="exceeds the Rayleigh time"):
+        check_timestep(spec(dt=1e-2))
+    with pytest.warns(RuntimeWarning, match="20 % of the Rayleigh time"):
+        check_timestep(spec(dt=3e-4))  # Rayleigh time of this glass sphere: 8.7e-4 s
+
+
+def test_p2_split_keeps_orientation_and_nodes():
+    tri6 = np.array([[0, 1, 2, 3, 4, 5]])
+    x = np.array([[0, 0, 0], [2, 0, 0], [0, 2, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], float)
+    sub = split_p2(tri6)
+    assert sub.shape == (4, 3) and set(sub.ravel()) == set(range(6))
+    n = np.cross(x[sub[:, 1]] - x[sub[:, 0]], x[sub[:, 2]] - x[sub[:, 0]])
+    assert np.allclose(n, [0, 0, 1.0])  # each sub-triangle: area 1/2 of the parent's 2, same normal
