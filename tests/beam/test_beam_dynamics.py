@@ -136,3 +136,44 @@ def test_rayleigh_damping_gives_the_modal_decay_rate(cantilever, alpha, beta):
     # peaks are taken on the time grid (80 steps per period): ~1 % scatter on the envelope fit, and
     # the period error of Newmark 0.05 %; 3 % covers both with margin
     assert abs(rate / (zeta * w) - 1) < 3e-2, f"decay rate {rate:.4f}, expected {zeta * w:.4f}"
+
+
+def test_torque_free_tumbling_conserves_momenta_and_energy():
+    """A free, stiff, disc-like beam spun about a non-principal axis (rotational inertia dominates).
+
+    Exact dynamics conserves linear and angular momentum and energy. Simo & Vu-Quoc's Newmark update
+    conserves linear momentum exactly and the others to O(dt^2): with omega dt = 0.05 rad per step,
+    observed |dL|/L = 1.7e-5 and |dE|/E = 4.6e-6 after 200 steps (without the transport of the
+    angular rates to the new frame: 2.9e-5 and 3.9e-5). The bounds are 3-6x the observed values.
+    """
+    from gipsy_cosim.adapters.dolfinx import beam_spec as bs
+    from gipsy_cosim.adapters.dolfinx.beam import BeamModel
+
+    spec = bs.BeamSpec(
+        name="disc",
+        geometry=bs.GeometrySpec(start=(-0.1, 0, 0), end=(0.1, 0, 0)),
+        section=bs.SectionSpec(radius=0.3),
+        material=bs.MaterialSpec(1e9, 0.3, 1000.0),
+        elements=bs.ElementsSpec(2, 3),
+        integrator=bs.IntegratorSpec(kind="newmark"),
+    )
+    beam = BeamModel(spec)
+    beam.set_dt(1.0 / 200)
+    beam.initialize()
+    w0 = np.array([10.0, 3.0, 0.0])
+    v = beam.integrator.v_n.x.array.reshape(-1, 6)
+    v[:, :3] = np.cross(w0, beam.V.tabulate_dof_coordinates())
+    v[:, 3:] = w0
+    beam.integrator.solve_initial_acceleration()  # again, now with the initial velocity
+    P0, L0 = beam.momenta()
+    E0 = sum(beam.energies())
+    for _ in range(200):
+        beam.step()
+    P1, L1 = beam.momenta()
+    E1 = sum(beam.energies())
+    dL = np.linalg.norm(L1 - L0) / np.linalg.norm(L0)
+    assert np.abs(P1 - P0).max() < 1e-10 * np.linalg.norm(L0) / 0.3, (P0, P1)
+    assert dL < 1e-4, f"angular momentum drift {dL:.2e}"
+    assert abs(E1 / E0 - 1) < 2e-5, f"energy drift {E1 / E0 - 1:.2e}"
+    # it did tumble: the axis left its initial direction
+    assert np.linalg.norm(np.diff(beam.node_positions()[[0, -1]], axis=0)[0] / 0.2 - [1, 0, 0]) > 0.1

@@ -20,9 +20,10 @@ Strains in the section frame ``D0 = [t0, e2, e3]`` of the reference axis::
 Shear locking is avoided by reduced (Gauss) integration of ``W``: 1 point for 2-node, 2 points for
 3-node elements. Inertia is integrated exactly (2 resp. 3 points): ``rhoA u''`` and the spatial
 rotational inertia ``J_s alpha + omega x J_s omega`` with ``J_s = Q J Q^T``, virtual rotations
-``tangent(psi) dpsi``. The angular velocity and acceleration are the Newmark rates of ``psi``
-in the spatial frame, not transported between steps: exact for planar motion, and first-order in
-``dt |omega|`` for the gyroscopic coupling of 3D motions (documented limitation).
+``tangent(psi) dpsi``. The angular velocity and acceleration follow Simo & Vu-Quoc's Newmark
+update: the integrator's generic relations give them in the frame of the last step
+(``Q_n A_{n+1}``), the forms turn them by ``exp(psi)`` into the current frame, and
+:meth:`BeamModel.transport_rates` stores them so after each step.
 
 Linear variant: ``Gamma = D0^T (u' - psi x t0)``, ``K = D0^T psi'``, constant mass: assembled and
 factorized once (:class:`~.linear.LinearSolver`), one back-substitution per step.
@@ -69,6 +70,9 @@ class BeamModel:
 
     form_compiler_options: dict | None = None
     jit_options: dict | None = None
+    #: carry the angular velocity/acceleration to the new frame each step (Simo & Vu-Quoc);
+    #: False gives the untransported spatial update (exact for planar motion only)
+    transport_angular_rates: bool = True
 
     def __init__(self, spec: BeamSpec, comm: MPI.Comm = MPI.COMM_WORLD) -> None:
         if not isinstance(spec, BeamSpec):
@@ -185,9 +189,17 @@ class BeamModel:
         form = expand_derivatives(ufl.derivative(self.strain_energy_density(z) * self.dx_s, z, self.test))
         return ufl.replace(form, {z: state})
 
+    def _to_current_frame(self, state, vec):
+        """Carry a rotational rate of the integrator (expressed with ``Q_n``) to ``Q``: ``exp(psi) vec``."""
+        if not (self.nonlinear and self.transport_angular_rates):
+            return vec
+        _, psi = self._split(state)
+        return rot.expm(psi) * vec
+
     def mass_form(self, state, a) -> ufl.Form:
         """Inertia ``rhoA a_u . du + dtheta . J_s alpha`` (linear in ``a``)."""
         au, aw = self._split(a)
+        aw = self._to_current_frame(state, aw)
         du, _ = self._split(self.test)
         J = self._inertia_tensor(state)
         return (
@@ -199,6 +211,7 @@ class BeamModel:
         if not self.nonlinear:
             return None
         _, om = self._split(v)
+        om = self._to_current_frame(state, om)
         J = self._inertia_tensor(state)
         return ufl.dot(self._virtual_rotation(state), ufl.cross(om, J * om)) * self.dx_m
 
@@ -224,6 +237,20 @@ class BeamModel:
                 q += np.array(ld.distributed) * ramp_factor(ld.ramp, load_time)
         self._q.value = q
         self._end_force[:], self._end_moment[:] = self._end_force_of(load_time)
+
+    def transport_rates(self, v: fem.Function, a: fem.Function) -> None:
+        """After a converged step: ``omega, alpha <- exp(psi) omega, exp(psi) alpha`` at the nodes.
+
+        The integrator's Newmark relations give the new angular velocity and acceleration in the
+        frame of the last step (Simo & Vu-Quoc's material update, written spatially); this carries
+        them to the new frame. Called by the integrators before :meth:`accept_step`.
+        """
+        if not (self.nonlinear and self.transport_angular_rates):
+            return
+        R = rot.np_expm(self.w.x.array.reshape(-1, 6)[:, 3:])
+        for f in (v, a):
+            r = f.x.array.reshape(-1, 6)
+            r[:, 3:] = np.einsum("nij,nj->ni", R, r[:, 3:])
 
     def accept_step(self) -> None:
         """Multiplicative update of the rotations and curvatures; reset ``psi`` to zero."""
@@ -322,6 +349,11 @@ class BeamModel:
         )
         se = self.strain_energy_density(state) * self.dx_s
         self._energy_forms = (fem.form(ke), fem.form(se))
+        vu, om = self._split(v)
+        x = ufl.SpatialCoordinate(self.msh) + self._split(state)[0]
+        lin = self.section.rhoA * vu
+        ang = ufl.cross(x, lin) + self._inertia_tensor(state) * om
+        self._momentum_forms = [fem.form(c[i] * self.dx_m) for c in (lin, ang) for i in range(3)]
 
     _dt_hint = 1.0
 
@@ -388,6 +420,14 @@ class BeamModel:
         if self.integrator is not None:
             self.integrator.solver.destroy()
             self.integrator = None
+
+    def momenta(self) -> tuple[np.ndarray, np.ndarray]:
+        """Linear [kg m/s] and angular momentum about the origin [kg m^2/s] (collective)."""
+        self.initialize()
+        from dolfinx.fem import assemble_scalar
+
+        vals = np.array([self.comm.allreduce(assemble_scalar(f), op=MPI.SUM) for f in self._momentum_forms])
+        return vals[:3], vals[3:]
 
     # -- reads (global axis order, same on every rank) -----------------------------------------
     def _blocks(self, f: fem.Function) -> np.ndarray:

@@ -93,7 +93,11 @@ class StructuralModel(Protocol):
         """Set prescribed motions (Dirichlet values) to time ``t`` and loads to ``load_time``."""
 
     def accept_step(self) -> None:
-        """Called once a step has converged (multiplicative updates, resetting increments)."""
+        """Called once a step has converged (multiplicative updates, resetting increments).
+
+        Before it, a dynamic integrator calls the model's optional ``transport_rates(v, a)``
+        (e.g. to turn angular rates into the new frame of a multiplicative rotation update).
+        """
 
     def save_state(self) -> Any:
         """The model's own history (e.g. rotations at quadrature points), as copies."""
@@ -227,7 +231,7 @@ class _Dynamic(_Integrator):
         self.residual_form = F
         self.solver = make_solver(solver, F, model, options, prefix=f"gipsy_dyn{id(self)}_")
         if initial_acceleration == "solve":
-            self._initial_acceleration()
+            self.solve_initial_acceleration()
         elif initial_acceleration != "zero":
             raise ConfigError(f"given initial_acceleration={initial_acceleration!r}, expected solve or zero")
 
@@ -244,8 +248,12 @@ class _Dynamic(_Integrator):
         self._set_coefficients()
         self.solver.invalidate()
 
-    def _initial_acceleration(self) -> None:
-        """Solve ``M a_0 = f_ext(t0) - f_int(w_0) - gyro(w_0, v_0)`` once (rows of supports: 0)."""
+    def solve_initial_acceleration(self) -> None:
+        """Solve ``M a_0 = f_ext(t0) - f_int(w_0) - gyro(w_0, v_0)`` (rows of supports: 0).
+
+        Done at construction with ``initial_acceleration="solve"``; call it again after setting an
+        initial velocity or displacement by hand.
+        """
         m = self.model
         V = m.w.function_space
         mass = m.mass_form(m.w, ufl.TrialFunction(V))
@@ -283,6 +291,9 @@ class _Dynamic(_Integrator):
         a_new = c["c0"] * (w - wn) - c["c1"] * vn - c["c2"] * an
         vn += c["cv0"] * an + c["cv1"] * a_new
         an[:] = a_new
+        transport = getattr(self.model, "transport_rates", None)
+        if transport is not None:  # optional: rates of rotations carried to the new frame
+            transport(self.v_n, self.a_n)
         self.model.accept_step()
         wn[:] = self.model.w.x.array
         self.t = t_new
