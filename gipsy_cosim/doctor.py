@@ -8,20 +8,18 @@ the process has mapped.
 """
 from __future__ import annotations
 
-import ctypes
-import ctypes.util
 import os
 import platform
 import re
 import sys
 from dataclasses import dataclass, field
+from pathlib import Path
 
 from gipsy_cosim import __version__
-from gipsy_cosim.errors import EnvironmentProblem
+from gipsy_cosim.errors import EnvironmentProblem, GipsyError
 
 __all__ = ["Report", "collect", "main"]
 
-LIGGGHTS_SONAME = "libliggghts.so.3"
 
 
 @dataclass
@@ -47,30 +45,24 @@ def _mapped_libraries(pattern: str) -> set[str]:
     return found
 
 
-def _liggghts_version(lib: ctypes.CDLL) -> str:
-    """Open one LIGGGHTS instance on MPI_COMM_SELF and read its banner from the log file."""
+def _liggghts_version() -> tuple[str, str]:
+    """Open one LIGGGHTS instance on MPI_COMM_SELF; return (version from its banner, helper path).
+
+    This goes through the project's own binding, so it also builds (or finds cached) the C++ helper.
+    """
     import tempfile
 
     from mpi4py import MPI
 
-    comm_t = ctypes.c_void_p if MPI._sizeof(MPI.Comm) == ctypes.sizeof(ctypes.c_void_p) else ctypes.c_int
-    lib.lammps_open.argtypes = [ctypes.c_int, ctypes.POINTER(ctypes.c_char_p), comm_t,
-                                ctypes.POINTER(ctypes.c_void_p)]
-    lib.lammps_open.restype = None
-    lib.lammps_close.argtypes = [ctypes.c_void_p]
-    lib.lammps_close.restype = None
+    from gipsy_cosim.adapters.liggghts.binding import Liggghts
+    from gipsy_cosim.adapters.liggghts.helper import helper_path
+
     with tempfile.TemporaryDirectory() as tmp:
-        screen = os.path.join(tmp, "screen.txt")
-        args = [b"gipsy-doctor", b"-log", os.path.join(tmp, "log.txt").encode(),
-                b"-screen", screen.encode()]
-        argv = (ctypes.c_char_p * len(args))(*args)
-        handle = ctypes.c_void_p()
-        lib.lammps_open(len(args), argv, comm_t(MPI._handleof(MPI.COMM_SELF)), ctypes.byref(handle))
-        lib.lammps_close(handle)
-        with open(os.path.join(tmp, "log.txt")) as f:
-            banner = f.readline().strip()
-    match = re.search(r"Version\s+([^,)]+)", banner)
-    return match.group(1).strip() if match else banner or "unknown"
+        lmp = Liggghts(Path(tmp), MPI.COMM_SELF)
+        lmp.close()
+        banner = (Path(tmp) / "log.liggghts").read_text().splitlines()[:1]
+    match = re.search(r"Version\s+([^,)]+)", banner[0] if banner else "")
+    return (match.group(1).strip() if match else "unknown"), str(helper_path())
 
 
 def collect() -> Report:
@@ -105,14 +97,16 @@ def collect() -> Report:
     except ImportError as exc:
         rep.problems.append(f"mpi4py does not import: {exc}")
         return rep
+    from gipsy_cosim.adapters.liggghts.binding import load_liggghts
+
     mpi_before = _mapped_libraries(r"^libmpi\.so")
     try:
-        lib = ctypes.CDLL(LIGGGHTS_SONAME, mode=ctypes.RTLD_GLOBAL)
-    except OSError as exc:
-        rep.problems.append(f"LIGGGHTS library {LIGGGHTS_SONAME} does not load: {exc}")
+        load_liggghts()
+    except GipsyError as exc:
+        rep.problems.append(str(exc))
         return rep
     paths = sorted(_mapped_libraries(r"^libliggghts\.so"))
-    rep.add("LIGGGHTS library", ", ".join(paths) or LIGGGHTS_SONAME)
+    rep.add("LIGGGHTS library", ", ".join(paths))
     mpi_after = _mapped_libraries(r"^libmpi\.so")
     rep.add("MPI library", ", ".join(sorted(mpi_after)))
     if len(mpi_after) != 1 or (mpi_before and mpi_after != mpi_before):
@@ -122,7 +116,13 @@ def collect() -> Report:
             "cannot cross between them; rebuild LIGGGHTS or mpi4py against one MPI "
             "(the environment of docker/env.sh uses Debian's OpenMPI for both).")
         return rep
-    rep.add("LIGGGHTS version", _liggghts_version(lib))
+    try:
+        version, helper = _liggghts_version()
+    except GipsyError as exc:
+        rep.problems.append(f"LIGGGHTS loads, but an instance or the C++ helper does not: {exc}")
+        return rep
+    rep.add("LIGGGHTS version", version)
+    rep.add("LIGGGHTS helper", helper)
     return rep
 
 
