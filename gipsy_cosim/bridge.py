@@ -386,3 +386,50 @@ def dem(scene: Scene, links: list[Any], out_dir: Path, base_dir: Path, comm: Any
             self.lmp.command("run 0 post no")
 
     return _ExactRestore(liggghts_spec(scene, links, out_dir, base_dir), comm)
+
+
+def _axis_points(st: Beam) -> np.ndarray:
+    """Reference positions of a beam's FE nodes (equal arc-length spacing), for checks only."""
+    pts = np.array(st.geometry.points(), dtype=float)
+    seg = np.linalg.norm(np.diff(pts, axis=0), axis=1)
+    s_nodes = np.linspace(0.0, seg.sum(), st.elements.count * (st.elements.nodes - 1) + 1)
+    s_pts = np.concatenate([[0.0], np.cumsum(seg)])
+    return np.column_stack([np.interp(s_nodes, s_pts, pts[:, k]) for k in range(3)])
+
+
+class _Frozen:
+    """A stand-in structure exposing only its reference surface (for :func:`check`)."""
+
+    def __init__(self, x: np.ndarray) -> None:
+        self.x = x
+
+    def read(self, mesh: str, field: str) -> np.ndarray:
+        return self.x
+
+
+def check(scene: Scene, base_dir: Path, out_dir: Path) -> list[str]:
+    """Build every adapter spec (no engine) and run the DEM time-step check; return its warnings.
+
+    This is what ``gipsy validate`` adds to the scene schema: the adapters' own validation of the
+    numbers they receive. Shell surfaces are left out of the DEM check (their nodes come from the
+    mesh, which only the shell engine builds).
+    """
+    import warnings
+
+    links = []
+    for i, st in enumerate(scene.structures):
+        if isinstance(st, Beam):
+            beam_spec(scene, i)
+            from gipsy_cosim.coupling import StructureLink
+
+            links.append(StructureLink(_Frozen(_axis_points(st)), st.name))  # type: ignore[arg-type]
+        else:
+            shell_spec(scene, i, base_dir)
+    if scene.dem is None:
+        return []
+    from gipsy_cosim.adapters.liggghts.timestep import check_timestep
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        check_timestep(liggghts_spec(scene, links, out_dir, base_dir))
+    return [str(w.message) for w in caught]

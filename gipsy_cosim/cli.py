@@ -31,7 +31,14 @@ def cmd_validate(args: argparse.Namespace) -> int:
     """Validate a scene without starting any engine."""
     from gipsy_cosim.scene import load_scene
 
+    from pathlib import Path
+
+    from gipsy_cosim.bridge import check
+
     scene, _ = load_scene(args.case, args.set)
+    case_dir = Path(args.case).parent
+    for w in check(scene, case_dir, case_dir / scene.output.dir):
+        print(f"warning: {w}", file=sys.stderr)
     parts = []
     if scene.dem is not None:
         n = len(scene.dem.particles)

@@ -9,6 +9,7 @@ import sys
 from pathlib import Path
 
 import h5py
+import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -81,3 +82,30 @@ def test_run_and_plot_a_tiny_beam_scene(tmp_path):
     png = out / "structures.png"
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 10_000
     assert (out / "energy.png").is_file()
+
+
+@pytest.mark.engine
+def test_run_a_particles_only_scene(tmp_path):
+    out = tmp_path / "ff"
+    r = gipsy("run", str(SCENES / "free_fall.yaml"), "--out", str(out), "--quiet")
+    assert r.returncode == 0, r.stderr
+    with h5py.File(out / "results.h5", "r") as f:
+        t = f["time"][:]
+        x = f["particles/position"][:, 0, :]
+        assert len(f["structures"]) == 0 and f.attrs["timing_structure"] == 0.0
+        e = f["energy/kinetic_particles"][:]
+    assert t.shape == (11,)
+    exact = np.column_stack([0.5 * t, 0 * t, 2.0 * t - 0.5 * 9.81 * t**2])
+    assert np.max(np.abs(x - exact)) < 1e-12  # exact for constant gravity, up to round-off
+    # kinetic energy follows the fall: 1/2 m (v^2), v_z = 2 - g t
+    m = 2500.0 * 4 / 3 * np.pi * 0.005**3
+    assert np.allclose(e, 0.5 * m * (0.25 + (2.0 - 9.81 * t) ** 2), rtol=1e-10)
+
+
+def test_validate_runs_the_adapters_checks_without_engines():
+    # The DEM time-step check of the LIGGGHTS adapter is pure Python: validate runs it too.
+    r = gipsy(
+        "validate", str(SCENES / "free_fall.yaml"), "--set", "time.dt=1e-4", "--set", "output.every=1e-3"
+    )
+    assert r.returncode == 2, r.stderr
+    assert "exceeds the Rayleigh time" in r.stderr and "Traceback" not in r.stderr

@@ -100,3 +100,52 @@ def test_case_6_1_end_to_end_short_window(tmp_out):
     a = res["attrs"]
     assert a["timing_structure"] > 0 and a["timing_dem"] > 0 and "rod_impact" in a["scene_yaml"]
     assert a["dolfinx_version"].startswith("0.9")
+
+
+def _balance_run(out):
+    res = run_case(out, ["time.end=2e-4", "output.every=2e-6", "output.paraview=false"])
+    dp = M_P * np.diff(res["vp"])  # particle momentum change over each step
+    f = res["force"][1:]  # the DEM's force on the rod for each step, as the manager passes it on
+    assert np.max(np.abs(f)) > 1e4  # the contact happened in the window
+    return dp, f
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="the LIGGGHTS adapter reports the mean of end-of-step forces, "
+    "not impulse/dt: off by (f_end - f_start)/2 per advance (up to 5 % here); to be fixed there",
+)
+def test_interface_balance_each_step_with_liggghts(tmp_out):
+    # Action = reaction at every step: -H times the force on the rod is the particle's momentum change.
+    dp, f = _balance_run(tmp_out / "balance")
+    H = 2e-6
+    assert np.max(np.abs(dp / H + f)) < 1e-7 * np.max(np.abs(f))  # round-off of 1e4 N forces
+
+
+def test_interface_balance_over_the_contact_with_liggghts(tmp_out):
+    dp, f = _balance_run(tmp_out / "balance")
+    H = 2e-6
+    # Over the whole contact the impulses agree to round-off (observed 1e-15 relative): no
+    # momentum is lost or created at the interface (the per-step offset above telescopes).
+    assert abs(dp.sum() + H * f.sum()) < 1e-12 * abs(dp.sum())
+    # and per step the force is Verlet's end-of-step force: dp/H = -(f_n + f_n+1)/2 (observed 1e-11 N)
+    assert np.max(np.abs(dp[1:] / H + 0.5 * (f[1:] + f[:-1]))) < 1e-9 * np.max(np.abs(f))
+
+
+def test_momentum_free_floating_rod(tmp_out):
+    # No supports: rod + particle conserve linear momentum. The rod's momentum is rho A times the
+    # integral of its velocity, exact for the P2 field with Simpson's rule per element.
+    res = run_case(tmp_out / "free", ["time.end=4e-4", "structures.rod.supports=[]", "output.paraview=false"])
+    import h5py as _h5
+
+    with _h5.File(tmp_out / "free" / "results.h5", "r") as fh:
+        v = fh["structures/rod/velocity"][:, :, 0]
+        z = fh["structures/rod/reference_position"][:, 2]
+    rho_a = 8000.0 * np.pi * 0.025**2
+    le = np.diff(z[::2])
+    p_rod = rho_a * np.sum(le / 6 * (v[:, 0:-1:2] + 4 * v[:, 1::2] + v[:, 2::2]), axis=1)
+    p_tot = M_P * res["vp"] + p_rod
+    p0 = M_P * -60.0
+    assert p_rod[-1] < -0.005  # the rod was pushed: 2 % of the particle's momentum
+    # Round-off and the Newton tolerance (1e-8 on increments): observed ~1e-9 of |p0|.
+    assert np.max(np.abs(p_tot - p0)) < 1e-6 * abs(p0), np.max(np.abs(p_tot - p0)) / abs(p0)
