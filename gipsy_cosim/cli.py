@@ -29,11 +29,10 @@ def cmd_doctor(args: argparse.Namespace) -> int:
 
 def cmd_validate(args: argparse.Namespace) -> int:
     """Validate a scene without starting any engine."""
-    from gipsy_cosim.scene import load_scene
-
     from pathlib import Path
 
     from gipsy_cosim.bridge import check
+    from gipsy_cosim.scene import load_scene
 
     scene, _ = load_scene(args.case, args.set)
     case_dir = Path(args.case).parent
