@@ -36,7 +36,8 @@ def test_serial_and_two_ranks_agree(tmp_out, comm):
         cmd = [sys.executable, "-m", "tests.liggghts.mpi_case", str(tmp_out / "other"), str(npz)]
         if comm.size == 1:
             cmd = ["mpirun", "-n", "2", "--oversubscribe"] + cmd
-        res = subprocess.run(cmd, cwd=ROOT, env=_clean_env(), capture_output=True, text=True, timeout=300)
+        res = subprocess.run(cmd, cwd=ROOT, env=_clean_env(), capture_output=True, text=True, errors="replace",
+                             timeout=300)
         assert res.returncode == 0, res.stderr[-3000:]
         other = dict(np.load(npz))
     other = comm.bcast(other, root=0)

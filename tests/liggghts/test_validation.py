@@ -37,7 +37,7 @@ def spec(**kw):
 @pytest.mark.parametrize("make, message", [
     (lambda: Material(-1.0, 0.3, 2500, 0.5, 0.5), "young: given -1.0, expected a number > 0"),
     (lambda: Material(1e7, 0.6, 2500, 0.5, 0.5), "poisson: given 0.6, expected a number in"),
-    (lambda: Material(1e7, 0.3, 2500, 0.0, 0.5), "restitution: given 0.0, expected a number in (0.0, 1.0]"),
+    (lambda: Material(1e7, 0.3, 2500, 0.05, 0.5), "restitution: given 0.05, expected a number in (0.05, 1.0]"),
     (lambda: Contact("penalty"), "stiffness: given nothing for a penalty contact, expected kn > 0"),
     (lambda: Contact("hertz", stiffness=1e5), "expected none (Hertz takes stiffness"),
     (lambda: Contact("linear"), "model: given 'linear', expected 'hertz' or 'penalty'"),

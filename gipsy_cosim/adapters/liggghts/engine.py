@@ -195,6 +195,7 @@ class LiggghtsEngine:
                 )
             )
         lmp.commands(mesh_cmds)
+        lmp.command("thermo_style custom step atoms")  # cheap output at each run (no computes)
         lmp.command("thermo_modify lost ignore norm no")
         lmp.command("thermo 0")
         lmp.create_fix()
@@ -250,7 +251,7 @@ class LiggghtsEngine:
                     lmp.set_shell(s.index, s.x, s.v)
                 s.dirty = False
         lmp.begin(n, self.spec.interpolate)
-        lmp.command(f"run {n} pre no post no")
+        lmp.command(f"run {n} pre no post no", log=False)
         lmp.end()
         self.time += n * self.spec.dt
         self.steps += n
@@ -387,7 +388,9 @@ class LiggghtsEngine:
             else:
                 lmp.reset_shell(s.index, s.x, s.v)
             s.dirty = False
-        lmp.force_reneighbor()
+        # Velocity Verlet's first half-kick uses the per-atom forces in memory, which belong to the
+        # discarded future: recompute them at the restored state (a setup run, no step).
+        lmp.command("run 0 post no", log=False)
         self.time, self.steps = state.time, state.steps
 
     def finalize(self) -> None:

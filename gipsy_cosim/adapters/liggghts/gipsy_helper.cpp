@@ -69,11 +69,14 @@ struct Shell {
   std::vector<int> tri;                  // ntri*3 global node indices
   std::vector<int> neigh_tri, neigh_edge;  // ntri*3: neighbour across edge (j, j+1), or -1
   std::vector<std::vector<std::pair<int, int>>> node_elems;  // node -> (tri, local node)
+  std::vector<std::vector<int>> node_nbrs;  // node -> the other ends of its edges (unique)
   std::vector<double> x_old, x_new, v, x;  // nnodes*3
   std::vector<double> normal;            // ntri*3
   std::vector<char> edge_active, corner_active;  // ntri*3, global
   std::vector<double> force;             // accumulated nodal forces, nnodes*3
   double work = 0.0;
+  bool moving = false;       // a new target was set for this advance
+  double applied = -1.0;     // interpolation parameter of the shape now in LIGGGHTS
 };
 
 inline void sub3(const double *a, const double *b, double *c) {
@@ -161,8 +164,10 @@ class FixGipsyCoupling : public Fix {
       }
     }
     for (Shell &sh : shells) {
+      if (!sh.moving || a == sh.applied) continue;  // the shape in LIGGGHTS is already this one
       for (size_t k = 0; k < sh.x.size(); k++) sh.x[k] = sh.x_old[k] + a * (sh.x_new[k] - sh.x_old[k]);
       apply_shell(sh);
+      sh.applied = a;
       if (sh.mesh->decideRebuild()) next_reneighbor = update->ntimestep;
     }
   }
@@ -272,35 +277,33 @@ class FixGipsyCoupling : public Fix {
       }
     }
     std::fill(sh.corner_active.begin(), sh.corner_active.end(), 0);
-    std::vector<double> dirs;
+    double dirs[3 * 64];
     for (int g = 0; g < sh.nnodes; g++) {
       const auto &inc = sh.node_elems[g];
       if (inc.empty()) continue;
       bool any_active = false;
       int max_t = -1, max_j = -1;
-      dirs.clear();
-      std::vector<int> ends;
       for (const auto &tj : inc) {
         const int t = tj.first, j = tj.second;
         if (t > max_t) { max_t = t; max_j = j; }
-        // the two edges of t at local node j: (j, j+1) and (j-1, j)
-        const int ea = j, eb = (j + 2) % 3;
-        if (sh.edge_active[3 * t + ea] || sh.edge_active[3 * t + eb]) any_active = true;
-        const int others[2] = {sh.tri[3 * t + (j + 1) % 3], sh.tri[3 * t + (j + 2) % 3]};
-        for (int o : others) {
-          double d[3];
-          sub3(&sh.x[3 * o], &sh.x[3 * g], d);
-          const double l = std::sqrt(dot3(d, d));
-          dirs.push_back(d[0] / l); dirs.push_back(d[1] / l); dirs.push_back(d[2] / l);
-          ends.push_back(o);
-        }
+        // the two edges of t at its local node j: (j, j+1) and (j+2, j)
+        if (sh.edge_active[3 * t + j] || sh.edge_active[3 * t + (j + 2) % 3]) any_active = true;
+      }
+      if (!any_active) continue;
+      // colinear edges through the node (LIGGGHTS: then the edge contact covers the corner)
+      const auto &nb = sh.node_nbrs[g];
+      const int ne = std::min(int(nb.size()), 64);
+      for (int a = 0; a < ne; a++) {
+        double *d = &dirs[3 * a];
+        sub3(&sh.x[3 * nb[a]], &sh.x[3 * g], d);
+        const double l = std::sqrt(dot3(d, d));
+        d[0] /= l; d[1] /= l; d[2] /= l;
       }
       bool colinear = false;
-      const int ne = int(ends.size());
       for (int a = 0; a < ne && !colinear; a++)
         for (int b = a + 1; b < ne; b++)
-          if (ends[a] != ends[b] && std::fabs(dot3(&dirs[3 * a], &dirs[3 * b])) > curv) { colinear = true; break; }
-      if (any_active && !colinear) sh.corner_active[3 * max_t + max_j] = 1;
+          if (std::fabs(dot3(&dirs[3 * a], &dirs[3 * b])) > curv) { colinear = true; break; }
+      if (!colinear) sh.corner_active[3 * max_t + max_j] = 1;
     }
   }
 };
@@ -497,6 +500,11 @@ double gh_shell_add(void *fixp, const char *mesh_fix_id, int nnodes, int ntri, c
       }
     }
   }
+  sh.node_nbrs.assign(nnodes, {});
+  for (const auto &e : edges) {
+    sh.node_nbrs[e.first.first].push_back(e.first.second);
+    sh.node_nbrs[e.first.second].push_back(e.first.first);
+  }
   // check that LIGGGHTS' element e holds the nodes tri[id(e)] in this order
   TriMesh *m = sh.mesh;
   const int nall = m->sizeLocal() + m->sizeGhost();
@@ -554,7 +562,10 @@ void gh_fix_begin(void *fixp, int nsteps, int interpolate) {
 void gh_fix_end(void *fixp) {
   FixGipsyCoupling *fix = as_fix(fixp);
   for (Beam &b : fix->beams) b.x_old = b.x_new;
-  for (Shell &s : fix->shells) s.x_old = s.x_new;
+  for (Shell &s : fix->shells) {
+    s.x_old = s.x_new;
+    s.moving = false;
+  }
 }
 
 // Set a target state: positions x (NULL keeps), velocities v (NULL keeps), spins omega (beams).
@@ -567,8 +578,16 @@ void gh_beam_set(void *fixp, int ib, const double *x, const double *v, const dou
 
 void gh_shell_set(void *fixp, int is, const double *x, const double *v) {
   Shell &s = as_fix(fixp)->shells[is];
-  if (x) s.x_new.assign(x, x + 3 * s.nnodes);
-  if (v) s.v.assign(v, v + 3 * s.nnodes);
+  if (x) {
+    s.x_new.assign(x, x + 3 * s.nnodes);
+    s.moving = true;
+    s.applied = -1.0;
+  }
+  if (v) {
+    s.v.assign(v, v + 3 * s.nnodes);
+    s.moving = true;  // velocities are written into the mesh with the nodes
+    s.applied = -1.0;
+  }
 }
 
 // Jump to a state (restore): old = new = x, and apply it to LIGGGHTS now.
@@ -579,6 +598,7 @@ void gh_shell_reset(void *fixp, int is, const double *x, const double *v) {
   s.x_new = s.x_old;
   s.x = s.x_old;
   s.v.assign(v, v + 3 * s.nnodes);
+  s.moving = false;
   fix->apply_shell(s);
   fix->next_reneighbor = fix->update->ntimestep + 1;
 }

@@ -165,8 +165,12 @@ def pair_model(spec: LiggghtsSpec) -> ContactModel:
 def setup_commands(spec: LiggghtsSpec, layout: Layout, nprocs: int) -> list[str]:
     """Box, materials, pair style, atoms (created at their positions; sizes set by tag later)."""
     d = spec.domain
+    # soft/hard_particles: LIGGGHTS otherwise refuses E outside [5e6, 1e9] Pa (the paper's grains
+    # have E = 1 MPa); the spec validates E > 0 itself.
     cmds = [
         "units si",
+        "soft_particles yes",
+        "hard_particles yes",
         "atom_style sphere",
         "atom_modify map array sort 0 0",
         "boundary f f f",
@@ -196,7 +200,8 @@ def setup_commands(spec: LiggghtsSpec, layout: Layout, nprocs: int) -> list[str]
     )
     cmds.append(
         "fix m3 all property/global coefficientRestitution peratomtypepair "
-        + _matrix(layout, table, lambda t: t[1])
+        # penalty pairs convert e into a damping; their entry is unused (LIGGGHTS needs 0.05 < e <= 1)
+        + _matrix(layout, table, lambda t: t[1] if t[0].model is ContactModel.HERTZ else 0.5)
     )
     cmds.append(
         "fix m4 all property/global coefficientFriction peratomtypepair "

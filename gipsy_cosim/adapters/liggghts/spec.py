@@ -173,9 +173,9 @@ class Material:
         _set(
             self,
             young=_positive("young", self.young),
-            poisson=_interval("poisson", self.poisson, -0.999, 0.4999),
+            poisson=_interval("poisson", self.poisson, 0.0, 0.4999),
             density=_positive("density", self.density),
-            restitution=_interval("restitution", self.restitution, 0.0, 1.0, lo_open=True),
+            restitution=_interval("restitution", self.restitution, 0.05, 1.0, lo_open=True),
             friction=_nonneg("friction", self.friction),
         )
         if self.rolling_friction is not None:
@@ -205,6 +205,9 @@ class Contact:
             _set(self, restitution=_interval("restitution", self.restitution, 0.0, 1.0, lo_open=True))
         if self.friction is not None:
             _set(self, friction=_nonneg("friction", self.friction))
+        if self.model is ContactModel.HERTZ and self.restitution is not None:
+            # LIGGGHTS' Hertz damping law requires 0.05 < e <= 1
+            _interval("restitution", self.restitution, 0.05, 1.0, lo_open=True)
         if self.model is ContactModel.HERTZ:
             for key in ("stiffness", "damping", "tangential_stiffness"):
                 if getattr(self, key) is not None:
