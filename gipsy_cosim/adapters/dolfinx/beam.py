@@ -337,23 +337,6 @@ class BeamModel:
             self.integrator = GeneralizedAlpha(
                 self, dt, rho_inf=ispec.rho_inf, rayleigh=damping, solver=solver, options=opts
             )
-        v = self.velocity_function
-        state = self.w
-        ke = (
-            0.5
-            * (
-                self.section.rhoA * ufl.dot(self._split(v)[0], self._split(v)[0])
-                + ufl.dot(self._split(v)[1], self._inertia_tensor(state) * self._split(v)[1])
-            )
-            * self.dx_m
-        )
-        se = self.strain_energy_density(state) * self.dx_s
-        self._energy_forms = (fem.form(ke), fem.form(se))
-        vu, om = self._split(v)
-        x = ufl.SpatialCoordinate(self.msh) + self._split(state)[0]
-        lin = self.section.rhoA * vu
-        ang = ufl.cross(x, lin) + self._inertia_tensor(state) * om
-        self._momentum_forms = [fem.form(c[i] * self.dx_m) for c in (lin, ang) for i in range(3)]
 
     _dt_hint = 1.0
 
@@ -405,15 +388,32 @@ class BeamModel:
         self.initialize()
         return self.integrator.step()
 
+    def _diagnostic_forms(self) -> None:
+        """Energy and momentum forms, compiled at their first use (not needed by a plain run)."""
+        if self._energy_forms is not None:
+            return
+        v = self.velocity_function
+        state = self.w
+        vu, om = self._split(v)
+        ke = (
+            0.5
+            * (self.section.rhoA * ufl.dot(vu, vu) + ufl.dot(om, self._inertia_tensor(state) * om))
+            * self.dx_m
+        )
+        se = self.strain_energy_density(state) * self.dx_s
+        self._energy_forms = (fem.form(ke), fem.form(se))
+        x = ufl.SpatialCoordinate(self.msh) + self._split(state)[0]
+        lin = self.section.rhoA * vu
+        ang = ufl.cross(x, lin) + self._inertia_tensor(state) * om
+        self._momentum_forms = [fem.form(c[i] * self.dx_m) for c in (lin, ang) for i in range(3)]
+
     def energies(self) -> tuple[float, float]:
         """``(kinetic, strain)`` energies [J] of the current state (collective)."""
         self.initialize()
+        self._diagnostic_forms()
         from dolfinx.fem import assemble_scalar
 
-        return tuple(
-            float(self.comm.allreduce(assemble_scalar(f), op=MPI.SUM))  # type: ignore[return-value]
-            for f in self._energy_forms
-        )
+        return tuple(float(self.comm.allreduce(assemble_scalar(f), op=MPI.SUM)) for f in self._energy_forms)  # type: ignore[return-value]
 
     def finalize(self) -> None:
         """Free the solver's PETSc objects (collective)."""
@@ -424,6 +424,7 @@ class BeamModel:
     def momenta(self) -> tuple[np.ndarray, np.ndarray]:
         """Linear [kg m/s] and angular momentum about the origin [kg m^2/s] (collective)."""
         self.initialize()
+        self._diagnostic_forms()
         from dolfinx.fem import assemble_scalar
 
         vals = np.array([self.comm.allreduce(assemble_scalar(f), op=MPI.SUM) for f in self._momentum_forms])
