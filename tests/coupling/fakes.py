@@ -94,7 +94,17 @@ class PenaltyDem:
 
     name = "dem"
 
-    def __init__(self, mass, radius, x0, v0, stiffness: float, damping: float = 0.0, dt: float | None = None):
+    def __init__(
+        self,
+        mass,
+        radius,
+        x0,
+        v0,
+        stiffness: float,
+        damping: float = 0.0,
+        dt: float | None = None,
+        interpolate: bool = False,
+    ):
         self.m = np.atleast_1d(np.asarray(mass, dtype=float))
         self.r = np.atleast_1d(np.asarray(radius, dtype=float))
         self.x = np.atleast_2d(np.asarray(x0, dtype=float)).copy()
@@ -109,6 +119,8 @@ class PenaltyDem:
         self.wall_work = 0.0  # work of the contact forces on the structures (DEM side)
         self.dissipated = 0.0
         self.steps = 0
+        self.interpolate = interpolate  # move written surfaces linearly over the steps of one advance
+        self._target: dict[str, np.ndarray] = {}
 
     def add_surface(self, name: str, radius: float, n: int) -> None:
         self.surf[name] = {"x": np.zeros((n, 3)), "v": np.zeros((n, 3))}
@@ -169,7 +181,11 @@ class PenaltyDem:
         n = 1 if self.dt is None else max(1, round(h / self.dt))
         for k in self.avg:
             self.avg[k][...] = 0.0
-        for _ in range(n):
+        start = {k: s["x"].copy() for k, s in self.surf.items()}
+        for j in range(1, n + 1):
+            if self.interpolate:
+                for k, tgt in self._target.items():
+                    self.surf[k]["x"][...] = start[k] + (j / n) * (tgt - start[k])
             self._step(h / n)
         for k in self.avg:
             self.avg[k] /= n
@@ -183,7 +199,10 @@ class PenaltyDem:
 
     def write(self, mesh: str, field: str, values: np.ndarray) -> None:
         if field == "surface_position":
-            self.surf[mesh]["x"][...] = values  # as LIGGGHTS: the stored force is not recomputed
+            if self.interpolate:
+                self._target[mesh] = np.array(values, dtype=float)
+            else:
+                self.surf[mesh]["x"][...] = values  # as LIGGGHTS: the stored force is not recomputed
         elif field == "surface_velocity":
             self.surf[mesh]["v"][...] = values
         elif field == "surface_angular_velocity":

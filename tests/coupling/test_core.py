@@ -237,3 +237,35 @@ def test_structure_only_and_dem_only():
         c.step()
     assert abs(dem.x[0, 0] - 1e-2) < 1e-15
     assert dem.steps == 100
+
+
+def test_dem_that_interpolates_itself_gets_one_exchange_per_step():
+    # A DEM that moves written surfaces linearly over its own steps (as the LIGGGHTS adapter does)
+    # gets the end state once per coupling step: the same answer as the manager's own sub-cycling.
+    H, m = 1e-5, 4
+    out = {}
+    for own in (False, True):
+        st = SpringMass("s", M_S, K_S, (0.0, 0.0, 0.0), R_S)
+        dem = PenaltyDem(M_P, R_P, [(X_P0, 0, 0)], [(V_P0, 0, 0)], K_C, dt=H / m, interpolate=own)
+        dem.add_surface("s", R_S, 1)
+        opts = CouplingOptions(substeps=m, dem_interpolates=own)
+        c = StaggeredCoupling(
+            dem, [StructureLink(st, "s", contact_radius=R_S)], H, opts, particles=dem.particles
+        )
+        dem.initialize()
+        calls = {"n": 0}
+        adv = dem.advance
+
+        def counted(h, adv=adv, calls=calls):
+            calls["n"] += 1
+            adv(h)
+
+        dem.advance = counted
+        hist = []
+        for _ in range(30):
+            c.step()
+            hist.append((dem.v[0, 0], st.u[0]))
+        out[own] = (np.array(hist), calls["n"], dem.steps)
+    (a, na, sa), (b, nb, sb) = out[False], out[True]
+    assert sa == sb == 30 * m and na == 30 * m and nb == 30
+    assert np.max(np.abs(a - b)) < 1e-12 * np.max(np.abs(a))  # same positions at every DEM step
