@@ -247,3 +247,22 @@ def test_spec_validation_says_given_and_expected(bad, message):
         build()
     text = str(info.value)
     assert message in text and "given" in text and "expected" in text, text
+
+
+def test_l_shaped_polyline_frame_under_out_of_plane_tip_load(cantilever):
+    """Leg a along x (clamped at the start), leg b along y, tip force P along z: bending of both legs,
+    torsion of leg a by P b, shear of both: w = P b^3/3EI + P a^3/3EI + P b^2 a/GJ + P (a + b)/kGA.
+    """
+    from gipsy_cosim.adapters.dolfinx.beam_spec import GeometrySpec, LoadSpec, SectionSpec
+
+    a, b, P = 0.6, 0.4, 1e-4
+    geo = GeometrySpec(polyline=((0.0, 0.0, 0.0), (a, 0.0, 0.0), (a, b, 0.0)))
+    beam = _static(
+        cantilever(count=10, model="linear", geometry=geo, loads=[LoadSpec(at="end", force=(0, 0, P))])
+    )
+    beam.step()
+    s = SectionSpec(radius=RADIUS).properties(YOUNG, POISSON, DENSITY)
+    exact = P * b**3 / (3 * s.EI2) + P * a**3 / (3 * s.EI2) + P * b**2 * a / s.GJ + P * (a + b) / s.GA2
+    got = beam.node_displacements()[-1, 2]
+    # quadratic reduced-integrated elements are nodally exact under end loads (observed ~1e-10)
+    assert abs(got / exact - 1) < 1e-6, f"tip {got:.6e}, expected {exact:.6e}"
