@@ -371,21 +371,7 @@ def dem(scene: Scene, links: list[Any], out_dir: Path, base_dir: Path, comm: Any
     """Build (not initialize) the LIGGGHTS engine."""
     from gipsy_cosim.adapters.liggghts.engine import LiggghtsEngine
 
-    class _ExactRestore(LiggghtsEngine):
-        """LIGGGHTS with a restore that repeats exactly (needed by iterated coupling).
-
-        The adapter's ``restore_state`` puts back positions, velocities and spins, but not the
-        per-atom forces that velocity Verlet's first half-kick uses; those still belong to the
-        discarded iterate, so a repeated advance differed (measured: 0.6 % in the particle
-        velocity after one step in contact). ``run 0`` recomputes the forces at the restored
-        state (a fixed command, no user text). To be moved into the adapter's restore_state.
-        """
-
-        def restore_state(self, state: Any) -> None:
-            super().restore_state(state)
-            self.lmp.command("run 0 post no")
-
-    return _ExactRestore(liggghts_spec(scene, links, out_dir, base_dir), comm)
+    return LiggghtsEngine(liggghts_spec(scene, links, out_dir, base_dir), comm)
 
 
 def _axis_points(st: Beam) -> np.ndarray:

@@ -147,5 +147,9 @@ def test_momentum_free_floating_rod(tmp_out):
     p_tot = M_P * res["vp"] + p_rod
     p0 = M_P * -60.0
     assert p_rod[-1] < -0.005  # the rod was pushed: 2 % of the particle's momentum
-    # Round-off and the Newton tolerance (1e-8 on increments): observed ~1e-9 of |p0|.
-    assert np.max(np.abs(p_tot - p0)) < 1e-6 * abs(p0), np.max(np.abs(p_tot - p0)) / abs(p0)
+    # During the contact the staggering holds some impulse in flight (given to the particle,
+    # reaching the rod one step later); once the contact is over the books close: observed 1e-13
+    # of |p0| (round-off; the linear momentum of a free rod is not touched by Newton's tolerance).
+    after = np.arange(len(p_tot)) > np.flatnonzero(res["force"] != 0.0).max() + 1
+    assert after.sum() > 5
+    assert np.max(np.abs(p_tot[after] - p0)) < 1e-10 * abs(p0), np.max(np.abs(p_tot[after] - p0)) / abs(p0)
