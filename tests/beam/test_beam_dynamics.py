@@ -85,7 +85,7 @@ def test_linear_free_vibration_conserves_energy_under_average_acceleration(canti
         beam.step()
         drift = max(drift, abs(_energy(beam) / e0 - 1))
     # Newmark (1/4, 1/2) conserves the energy of an undamped linear system exactly; what remains is
-    # the LU round-off, ~1e-13 per step (condition number ~1e6 times machine epsilon)
+    # round-off of the solves and of the energy sums, observed 5e-10 after 200 steps
     assert drift < 1e-8, f"relative energy drift {drift:.2e}"
     assert e0 > 0
 
@@ -107,11 +107,11 @@ def _tip_history(cantilever, kind, n_steps, t_end, samples=8):
 def test_time_convergence_is_second_order(cantilever, kind):
     """Max tip error over 8 sample times against a run with 16x smaller steps: fitted log-log slope."""
     t_end = 2 * math.pi / _omega(BETA_L[0])  # one period of mode 1, ~6 of mode 2
-    ns = np.array([80, 160, 320])  # >= 13 steps per period of mode 2
+    ns = np.array([120, 240, 480])  # >= 19 steps per period of mode 2
     ref = _tip_history(cantilever, kind, 16 * ns[-1], t_end)
     errs = np.array([np.abs(_tip_history(cantilever, kind, n, t_end) - ref).max() for n in ns])
     slope = np.polyfit(np.log(t_end / ns), np.log(errs), 1)[0]
-    # second order; the bounds leave room for the pre-asymptotic part of mode 2 at 13 steps per period
+    # second order; the bounds leave room for the pre-asymptotic part of mode 2 at 19 steps per period
     assert 1.8 < slope < 2.3, f"{kind}: fitted order {slope:.3f}, errors {errs}"
 
 
