@@ -340,11 +340,15 @@ def _liggghts_version() -> str:
 
 
 def _dolfinx_version() -> str:
-    try:
-        import dolfinx
+    """Dolfinx's version from its package metadata (no import: a scene without structures never loads it)."""
+    import importlib.metadata
 
-        return str(dolfinx.__version__)
-    except Exception:  # noqa: BLE001 - a version string only
+    mod = sys.modules.get("dolfinx")
+    if mod is not None:
+        return str(mod.__version__)
+    try:
+        return importlib.metadata.version("fenics-dolfinx")
+    except importlib.metadata.PackageNotFoundError:
         return "not installed"
 
 

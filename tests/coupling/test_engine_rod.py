@@ -77,6 +77,14 @@ def test_particle_strikes_linear_rod_against_modal_reference(tmp_out):
     dv2, dtip2, _ = _errors(iterated)
     # Iterating to convergence removes the one-step lag: observed 0.0016 m/s and 0.18 %.
     assert dv2 < dv1 / 5 and dtip2 < dtip1 / 2, (dv1, dv2, dtip1, dtip2)
+    # DEM sub-steps (DEM dt = 5e-7 s, surfaces interpolated) move the iterated answer further
+    # toward the exact one: observed rebound error 0.0016 -> 0.0007 m/s.
+    sub = run_case(
+        tmp_out / "substeps",
+        [*common, "coupling.iterations=20", "coupling.tolerance=1e-10", "coupling.substeps=4"],
+    )
+    dv3, _, _ = _errors(sub)
+    assert dv3 < dv2, (dv2, dv3)
     # the peak contact force: the reference's 16.6 kN (v0 sqrt(k m) for a rigid rod, less here)
     peak = np.max(np.abs(iterated["force"]))
     assert abs(peak - np.max(np.abs(ref["force"]))) < 0.03 * peak  # frames every 10 steps sample the peak
