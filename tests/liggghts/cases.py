@@ -1,5 +1,6 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Small scenes shared by the LIGGGHTS tests, and closed forms."""
+
 from __future__ import annotations
 
 import math

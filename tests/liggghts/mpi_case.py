@@ -3,6 +3,7 @@
 
 Usage: python -m tests.liggghts.mpi_case OUTPUT_DIR RESULT.npz
 """
+
 from __future__ import annotations
 
 import sys
@@ -33,7 +34,10 @@ def plate_mesh(n: int = 6, half: float = 0.04, z: float = 0.0) -> tuple[np.ndarr
     tris = []
     for i in range(n):
         for j in range(n):
-            tris += [[idx[i, j], idx[i + 1, j], idx[i + 1, j + 1]], [idx[i, j], idx[i + 1, j + 1], idx[i, j + 1]]]
+            tris += [
+                [idx[i, j], idx[i + 1, j], idx[i + 1, j + 1]],
+                [idx[i, j], idx[i + 1, j + 1], idx[i, j + 1]],
+            ]
     return nodes, np.array(tris)
 
 
@@ -42,9 +46,20 @@ def run_case(out: Path, comm=None) -> dict[str, np.ndarray]:
     beam = np.column_stack([np.linspace(-0.03, 0.03, 13), np.full(13, 0.01), np.full(13, 0.012)])
     mats = {"grain": Material(5e6, 0.3, 2500.0, 0.5, 0.3), "steel": Material(2e8, 0.3, 7800.0, 0.5, 0.3)}
     spec = LiggghtsSpec(
-        domain=Domain((-0.05, -0.05, -0.03), (0.05, 0.05, 0.07)), dt=2e-6, output_dir=out, materials=mats,
-        packs=[Pack("grain", 40, BoxRegion((-0.03, -0.03, 0.018), (0.03, 0.03, 0.06)), radius=0.003, seed=7,
-                    velocity=(0.0, 0.0, -3.0))],
+        domain=Domain((-0.05, -0.05, -0.03), (0.05, 0.05, 0.07)),
+        dt=2e-6,
+        output_dir=out,
+        materials=mats,
+        packs=[
+            Pack(
+                "grain",
+                40,
+                BoxRegion((-0.03, -0.03, 0.018), (0.03, 0.03, 0.06)),
+                radius=0.003,
+                seed=7,
+                velocity=(0.0, 0.0, -3.0),
+            )
+        ],
         walls=[PlaneWall("floor", "z", -0.02, "steel")],
         beams=[BeamSurface("rod", 0.002, 13, "steel", positions=beam)],
         shells=[ShellSurface("sheet", nodes, tris, "steel")],
@@ -64,10 +79,16 @@ def run_case(out: Path, comm=None) -> dict[str, np.ndarray]:
             impulse[name] = impulse[name] + eng.read(name, "contact_force") * h
         impulse["rod_m"] = impulse["rod_m"] + eng.read("rod", "contact_moment") * h
     p = eng.particles()
-    out_d = {"ids": p.ids, "x": p.position, "v": p.velocity, "w": p.spin,
-             "shell_f": impulse["sheet"], "rod_f": impulse["rod"],
-             "rod_m": impulse["rod_m"],
-             "energy": np.array([eng.energy()[k] for k in sorted(eng.energy())])}
+    out_d = {
+        "ids": p.ids,
+        "x": p.position,
+        "v": p.velocity,
+        "w": p.spin,
+        "shell_f": impulse["sheet"],
+        "rod_f": impulse["rod"],
+        "rod_m": impulse["rod_m"],
+        "energy": np.array([eng.energy()[k] for k in sorted(eng.energy())]),
+    }
     eng.finalize()
     return out_d
 

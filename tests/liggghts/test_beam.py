@@ -1,12 +1,20 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """A sphere hits a prescribed chain of beam spheres: impulse, angular impulse and energy balances."""
+
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
 from gipsy_cosim.adapters.liggghts.engine import LiggghtsEngine
-from gipsy_cosim.adapters.liggghts.spec import BeamSurface, Contact, ContactRule, LiggghtsSpec, Material, Particle
+from gipsy_cosim.adapters.liggghts.spec import (
+    BeamSurface,
+    Contact,
+    ContactRule,
+    LiggghtsSpec,
+    Material,
+    Particle,
+)
 
 from .cases import box
 
@@ -20,10 +28,16 @@ def chain(z: float = 0.0) -> np.ndarray:
 
 def _engine(tmp_out, e: float, mu: float, v0, x0) -> LiggghtsEngine:
     mats = {"ball": Material(1e8, 0.3, 2500.0, e, mu), "rod": Material(2e11, 0.3, 7800.0, e, mu)}
-    spec = LiggghtsSpec(domain=box(), dt=1e-7, output_dir=tmp_out, materials=mats, gravity=(0, 0, 0),
-                        particles=[Particle("ball", R, x0, v0)],
-                        beams=[BeamSurface("rod", RB, N, "rod", positions=chain())],
-                        contacts=[ContactRule(("ball", "rod"), Contact("penalty", stiffness=2e5, friction=mu))])
+    spec = LiggghtsSpec(
+        domain=box(),
+        dt=1e-7,
+        output_dir=tmp_out,
+        materials=mats,
+        gravity=(0, 0, 0),
+        particles=[Particle("ball", R, x0, v0)],
+        beams=[BeamSurface("rod", RB, N, "rod", positions=chain())],
+        contacts=[ContactRule(("ball", "rod"), Contact("penalty", stiffness=2e5, friction=mu))],
+    )
     eng = LiggghtsEngine(spec)
     eng.initialize()
     return eng
@@ -49,8 +63,9 @@ def test_force_read_back_equals_particle_momentum_change(tmp_out):
     eng.finalize()
     assert touched
     dp = m * (p1.velocity[0] - p0.velocity[0])
-    dl = m * (np.cross(p1.position[0], p1.velocity[0]) - np.cross(p0.position[0], p0.velocity[0])) \
-        + inertia * (p1.spin[0] - p0.spin[0])
+    dl = m * (
+        np.cross(p1.position[0], p1.velocity[0]) - np.cross(p0.position[0], p0.velocity[0])
+    ) + inertia * (p1.spin[0] - p0.spin[0])
     assert np.linalg.norm(p1.spin[0]) > 1.0  # friction did spin the particle
     # 0.5 % is the issue's bound; the balance is exact up to round-off: velocity Verlet changes
     # momentum by the sum of the step forces times dt when the force is zero at both ends, and

@@ -1,5 +1,6 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Engine failures (in a subprocess: LIGGGHTS ends the process) and a missing helper build environment."""
+
 from __future__ import annotations
 
 import subprocess
@@ -18,8 +19,14 @@ ROOT = Path(__file__).resolve().parents[2]
 @pytest.mark.engine
 def test_fatal_liggghts_error_is_reported_with_the_screen_text(tmp_out):
     out = tmp_out / "run"
-    res = subprocess.run([sys.executable, "-m", "tests.liggghts.fatal_case", str(out)], cwd=ROOT,
-                         capture_output=True, text=True, errors="replace", timeout=120)
+    res = subprocess.run(
+        [sys.executable, "-m", "tests.liggghts.fatal_case", str(out)],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        errors="replace",
+        timeout=120,
+    )
     assert res.returncode != 0 and "not reached" not in res.stdout
     err = engine_failure(out, res.returncode)
     assert isinstance(err, EngineError)

@@ -1,5 +1,6 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """A sphere sliding on a plane with no initial spin rolls without slip at t = 2 v0 / (7 mu g)."""
+
 from __future__ import annotations
 
 import math
@@ -27,9 +28,15 @@ def test_sliding_sphere_starts_rolling_at_the_analytic_time(tmp_out):
     # mu times the normal impulse = mu m g t while sliding.
     delta = -1e-7
     assert (3 * m * G / (4 * y_eff * math.sqrt(R))) ** (2 / 3) < 1e-5  # static overlap << R
-    spec = LiggghtsSpec(domain=box(0.1), dt=2e-6, output_dir=tmp_out, materials=mats, gravity=(0, 0, -G),
-                        particles=[Particle("ball", R, (-0.08, 0.0, R - delta), (V0, 0, 0))],
-                        walls=[PlaneWall("floor", "z", 0.0, "plate")])
+    spec = LiggghtsSpec(
+        domain=box(0.1),
+        dt=2e-6,
+        output_dir=tmp_out,
+        materials=mats,
+        gravity=(0, 0, -G),
+        particles=[Particle("ball", R, (-0.08, 0.0, R - delta), (V0, 0, 0))],
+        walls=[PlaneWall("floor", "z", 0.0, "plate")],
+    )
     eng = LiggghtsEngine(spec)
     eng.initialize()
     t, slip, vx = [0.0], [V0], [V0]
@@ -55,4 +62,6 @@ def test_sliding_sphere_starts_rolling_at_the_analytic_time(tmp_out):
     assert abs(v_roll / v_ref - 1) < 0.01, f"rolling speed {v_roll:.6g} m/s, analytic {v_ref:.6g} m/s"
     # and it keeps rolling at 5 v0 / 7 afterwards (no slip: |slip| small against v0)
     after = t > 1.2 * t_ref
-    assert np.all(np.abs(slip[after]) < 1e-3 * V0), f"max slip after rolling {np.abs(slip[after]).max():.3g} m/s"
+    assert np.all(np.abs(slip[after]) < 1e-3 * V0), (
+        f"max slip after rolling {np.abs(slip[after]).max():.3g} m/s"
+    )

@@ -1,5 +1,6 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Normal impacts on a rigid plane against closed forms (Hertz; linear spring-dashpot)."""
+
 from __future__ import annotations
 
 import math
@@ -20,9 +21,16 @@ V0 = 1.0  # impact speed [m/s]
 def _drop(tmp_out, contact: Contact | None, e: float, dt: float, window: float, sample: float):
     mats = {"ball": steel(e), "plate": steel(e, young=3e8)}
     rules = [ContactRule(("ball", "floor"), contact)] if contact else []
-    spec = LiggghtsSpec(domain=box(), dt=dt, output_dir=tmp_out, materials=mats, gravity=(0, 0, 0),
-                        particles=[Particle("ball", R, (0.001, -0.002, R + 2e-5), (0, 0, -V0))],
-                        walls=[PlaneWall("floor", "z", 0.0, "plate")], contacts=rules)
+    spec = LiggghtsSpec(
+        domain=box(),
+        dt=dt,
+        output_dir=tmp_out,
+        materials=mats,
+        gravity=(0, 0, 0),
+        particles=[Particle("ball", R, (0.001, -0.002, R + 2e-5), (0, 0, -V0))],
+        walls=[PlaneWall("floor", "z", 0.0, "plate")],
+        contacts=rules,
+    )
     eng = LiggghtsEngine(spec)
     eng.initialize()
     t, z, vz = [0.0], [R + 2e-5], [-V0]
@@ -55,8 +63,9 @@ def test_hertz_impact_duration_and_elastic_rebound(tmp_out):
 @pytest.mark.engine
 def test_penalty_impact_duration_and_restitution(tmp_out):
     kn, e = 1e5, 0.5
-    spec, t, z, vz = _drop(tmp_out, Contact("penalty", stiffness=kn, restitution=e), e=0.9, dt=1e-7,
-                           window=9e-4, sample=2e-6)
+    spec, t, z, vz = _drop(
+        tmp_out, Contact("penalty", stiffness=kn, restitution=e), e=0.9, dt=1e-7, window=9e-4, sample=2e-6
+    )
     m = sphere_mass(spec.materials["ball"], R)
     gamma = penalty_damping(kn, e, m)  # absolute damping [N s/m] the engine derives from e
     omega0 = math.sqrt(kn / m)

@@ -4,6 +4,7 @@
 On 1 rank the test runs the scene here and on 2 ranks in a subprocess (mpirun -n 2); on 2 ranks
 it runs the scene here on both ranks and serially in a subprocess started by rank 0.
 """
+
 from __future__ import annotations
 
 import os
@@ -17,13 +18,21 @@ import pytest
 from .mpi_case import run_case
 
 ROOT = Path(__file__).resolve().parents[2]
-KEEP = ("OMPI_ALLOW_RUN_AS_ROOT", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "OMPI_MCA_btl", "OMPI_MCA_rmaps_base_oversubscribe")
+KEEP = (
+    "OMPI_ALLOW_RUN_AS_ROOT",
+    "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM",
+    "OMPI_MCA_btl",
+    "OMPI_MCA_rmaps_base_oversubscribe",
+)
 
 
 def _clean_env() -> dict[str, str]:
     """The environment without the parent MPI job's variables (so a child starts its own job)."""
-    return {k: v for k, v in os.environ.items()
-            if k in KEEP or not (k.startswith(("OMPI_", "PMIX", "PRTE", "OPAL_")))}
+    return {
+        k: v
+        for k, v in os.environ.items()
+        if k in KEEP or not (k.startswith(("OMPI_", "PMIX", "PRTE", "OPAL_")))
+    }
 
 
 @pytest.mark.engine
@@ -36,8 +45,9 @@ def test_serial_and_two_ranks_agree(tmp_out, comm):
         cmd = [sys.executable, "-m", "tests.liggghts.mpi_case", str(tmp_out / "other"), str(npz)]
         if comm.size == 1:
             cmd = ["mpirun", "-n", "2", "--oversubscribe"] + cmd
-        res = subprocess.run(cmd, cwd=ROOT, env=_clean_env(), capture_output=True, text=True, errors="replace",
-                             timeout=300)
+        res = subprocess.run(
+            cmd, cwd=ROOT, env=_clean_env(), capture_output=True, text=True, errors="replace", timeout=300
+        )
         assert res.returncode == 0, res.stderr[-3000:]
         other = dict(np.load(npz))
     other = comm.bcast(other, root=0)
@@ -50,4 +60,6 @@ def test_serial_and_two_ranks_agree(tmp_out, comm):
         scale = np.abs(other[key]).max()
         err = np.abs(here[key] - other[key]).max() / scale
         print(f"mpi {key}: {err:.3g}")
-        assert err < 1e-10, f"{key}: relative difference {err:.3g} between {comm.size} and the other rank count"
+        assert err < 1e-10, (
+            f"{key}: relative difference {err:.3g} between {comm.size} and the other rank count"
+        )

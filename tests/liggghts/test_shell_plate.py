@@ -1,5 +1,6 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """A sphere resting on a shell mesh plate that is moved node by node as z(t) = -A (1 - cos w t) / 2."""
+
 from __future__ import annotations
 
 import math
@@ -45,10 +46,17 @@ def test_sphere_on_moving_plate_force_nodal_sum_and_moment(tmp_out):
     m = sphere_mass(mats["ball"], R)
     x0 = np.array([0.0031, -0.0047, R - m * G / KN])  # at the static penalty overlap, inside a triangle
     # skin 1 mm: the plate travels 2 mm, so node motion must trigger neighbour rebuilds (> skin / 2)
-    spec = LiggghtsSpec(domain=box(), dt=1e-5, output_dir=tmp_out, materials=mats, gravity=(0, 0, -G),
-                        particles=[Particle("ball", R, tuple(x0))], skin=1e-3,
-                        shells=[ShellSurface("sheet", nodes, tris, "sheet")],
-                        contacts=[ContactRule(("ball", "sheet"), Contact("penalty", stiffness=KN, restitution=0.2))])
+    spec = LiggghtsSpec(
+        domain=box(),
+        dt=1e-5,
+        output_dir=tmp_out,
+        materials=mats,
+        gravity=(0, 0, -G),
+        particles=[Particle("ball", R, tuple(x0))],
+        skin=1e-3,
+        shells=[ShellSurface("sheet", nodes, tris, "sheet")],
+        contacts=[ContactRule(("ball", "sheet"), Contact("penalty", stiffness=KN, restitution=0.2))],
+    )
     eng = LiggghtsEngine(spec)
     eng.initialize()
     h = 2e-4  # coupling interval: 20 DEM steps, positions interpolated over them
@@ -58,7 +66,9 @@ def test_sphere_on_moving_plate_force_nodal_sum_and_moment(tmp_out):
         x = nodes.copy()
         x[:, 2] = z_plate(t1)
         eng.write("sheet", "surface_position", x)
-        eng.write("sheet", "surface_velocity", np.tile([0.0, 0.0, (z_plate(t1) - z_plate(t0)) / h], (len(x), 1)))
+        eng.write(
+            "sheet", "surface_velocity", np.tile([0.0, 0.0, (z_plate(t1) - z_plate(t0)) / h], (len(x), 1))
+        )
         eng.advance(h)
         if t1 < 0.05:
             continue  # let the contact oscillation started by the initial jerk decay (zeta = 0.46)
@@ -72,7 +82,9 @@ def test_sphere_on_moving_plate_force_nodal_sum_and_moment(tmp_out):
         err = abs(total[2] / ref - 1)
         worst = max(worst, err)
         assert err < 0.005, f"t = {t1:.4g} s: force on plate {total[2]:.6g} N, m (g + a) = {ref:.6g} N"
-        assert np.all(np.abs(total[:2]) < 1e-9 * abs(ref)), f"tangential force {total[:2]} on a frictionless lift"
+        assert np.all(np.abs(total[:2]) < 1e-9 * abs(ref)), (
+            f"tangential force {total[:2]} on a frictionless lift"
+        )
         # consistent nodal forces: only the 3 nodes of the contact triangle carry load, with the
         # moment about any point equal to that of the resultant applied at the contact point
         p = eng.particles().position[0]
@@ -99,10 +111,17 @@ def test_sphere_stays_on_a_ridge_formed_by_bending_the_plate(tmp_out):
     mats = {"ball": steel(e=0.3), "sheet": steel(e=0.3)}
     m = sphere_mass(mats["ball"], R)
     x0 = np.array([0.0, 0.0037, R - m * G / KN])  # above the edge line x = 0
-    spec = LiggghtsSpec(domain=box(), dt=1e-5, output_dir=tmp_out, materials=mats, gravity=(0, 0, -G),
-                        particles=[Particle("ball", R, tuple(x0))], skin=1e-3,
-                        shells=[ShellSurface("sheet", nodes, tris, "sheet")],
-                        contacts=[ContactRule(("ball", "sheet"), Contact("penalty", stiffness=KN, restitution=0.2))])
+    spec = LiggghtsSpec(
+        domain=box(),
+        dt=1e-5,
+        output_dir=tmp_out,
+        materials=mats,
+        gravity=(0, 0, -G),
+        particles=[Particle("ball", R, tuple(x0))],
+        skin=1e-3,
+        shells=[ShellSurface("sheet", nodes, tris, "sheet")],
+        contacts=[ContactRule(("ball", "sheet"), Contact("penalty", stiffness=KN, restitution=0.2))],
+    )
     eng = LiggghtsEngine(spec)
     eng.initialize()
     slope, h = 0.3, 2e-4

@@ -1,5 +1,6 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """save_state/restore_state, per-particle outputs, energies, and the engine's own argument checks."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -26,12 +27,24 @@ def _engine(tmp_out, friction: float) -> LiggghtsEngine:
     nodes, tris = plate_mesh(4, 0.04, z=0.0)
     mats = {"grain": Material(5e6, 0.3, 2500.0, 0.5, friction)}
     spec = LiggghtsSpec(
-        domain=Domain((-0.05, -0.05, -0.03), (0.05, 0.05, 0.07)), dt=2e-6, output_dir=tmp_out, materials=mats,
-        packs=[Pack("grain", 30, BoxRegion((-0.03, -0.03, 0.005), (0.03, 0.03, 0.05)), radius=0.003, seed=11,
-                    velocity=(0.2, 0.0, -2.0))],
+        domain=Domain((-0.05, -0.05, -0.03), (0.05, 0.05, 0.07)),
+        dt=2e-6,
+        output_dir=tmp_out,
+        materials=mats,
+        packs=[
+            Pack(
+                "grain",
+                30,
+                BoxRegion((-0.03, -0.03, 0.005), (0.03, 0.03, 0.05)),
+                radius=0.003,
+                seed=11,
+                velocity=(0.2, 0.0, -2.0),
+            )
+        ],
         walls=[PlaneWall("floor", "z", -0.02, "grain")],
         shells=[ShellSurface("sheet", nodes, tris, "grain")],
-        contacts=[ContactRule(("grain", "sheet"), Contact("penalty", stiffness=5e3, restitution=0.5))])
+        contacts=[ContactRule(("grain", "sheet"), Contact("penalty", stiffness=5e3, restitution=0.5))],
+    )
     eng = LiggghtsEngine(spec)
     eng.initialize()
     return eng
@@ -66,7 +79,9 @@ def test_restore_repeats_a_frictionless_run(tmp_out):
     _run(eng, nodes, 20, 30)
     second = eng.particles()
     eng.finalize()
-    assert e_first["work_sheet"] != state.surfaces["sheet"]["work"]  # the shell was hit after the restore point
+    assert (
+        e_first["work_sheet"] != state.surfaces["sheet"]["work"]
+    )  # the shell was hit after the restore point
     del f_first
     # 1e-9 relative: without friction no contact history matters, so the repeat differs only by the
     # summation order of forces after the forced neighbour rebuild (round-off, ~1e-16 per step).

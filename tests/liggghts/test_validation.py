@@ -1,5 +1,6 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Bad input is refused in Python, with "given X, expected Y", before anything reaches LIGGGHTS."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -28,29 +29,58 @@ DOM = Domain((0, 0, 0), (1, 1, 1))
 
 
 def spec(**kw):
-    args = dict(domain=DOM, dt=1e-5, output_dir="/nonexistent/out", materials=MAT,
-                particles=[Particle("glass", 0.01, (0.5, 0.5, 0.5))])
+    args = dict(
+        domain=DOM,
+        dt=1e-5,
+        output_dir="/nonexistent/out",
+        materials=MAT,
+        particles=[Particle("glass", 0.01, (0.5, 0.5, 0.5))],
+    )
     args.update(kw)
     return LiggghtsSpec(**args)
 
 
-@pytest.mark.parametrize("make, message", [
-    (lambda: Material(-1.0, 0.3, 2500, 0.5, 0.5), "young: given -1.0, expected a number > 0"),
-    (lambda: Material(1e7, 0.6, 2500, 0.5, 0.5), "poisson: given 0.6, expected a number in"),
-    (lambda: Material(1e7, 0.3, 2500, 0.05, 0.5), "restitution: given 0.05, expected a number in (0.05, 1.0]"),
-    (lambda: Contact("penalty"), "stiffness: given nothing for a penalty contact, expected kn > 0"),
-    (lambda: Contact("hertz", stiffness=1e5), "expected none (Hertz takes stiffness"),
-    (lambda: Contact("linear"), "model: given 'linear', expected 'hertz' or 'penalty'"),
-    (lambda: Particle("glass", 0.01, (0, 0)), "position: given (0, 0), expected 3 finite numbers"),
-    (lambda: Particle("glass", float("nan"), (0, 0, 0)), "radius: given nan, expected a finite number"),
-    (lambda: PlaneWall("floor; shell rm -rf /", "z", 0.1, "glass"), "name: given 'floor; shell rm -rf /', expected a name"),
-    (lambda: spec(particles=[Particle("sand", 0.01, (0.5, 0.5, 0.5))]), "given material 'sand', expected one of ['glass']"),
-    (lambda: spec(particles=[Particle("glass", 0.01, (0.995, 0.5, 0.5))]), "expected a sphere inside the domain"),
-    (lambda: spec(walls=[PlaneWall("floor", "z", 1.5, "glass")]), "walls[0].position: given 1.5, expected a value"),
-    (lambda: ShellSurface("s", np.zeros((3, 3)), [[0, 1, 2]], "glass"), "degenerate triangle"),
-    (lambda: ShellSurface("s", np.eye(3), [[0, 1, 3]], "glass"), "given node indices 0..3, expected 0..2"),
-    (lambda: BeamSurface("rod", 0.01, 3, "glass", positions=np.zeros((2, 3))), "given 2 centres, expected count = 3"),
-])
+@pytest.mark.parametrize(
+    "make, message",
+    [
+        (lambda: Material(-1.0, 0.3, 2500, 0.5, 0.5), "young: given -1.0, expected a number > 0"),
+        (lambda: Material(1e7, 0.6, 2500, 0.5, 0.5), "poisson: given 0.6, expected a number in"),
+        (
+            lambda: Material(1e7, 0.3, 2500, 0.05, 0.5),
+            "restitution: given 0.05, expected a number in (0.05, 1.0]",
+        ),
+        (lambda: Contact("penalty"), "stiffness: given nothing for a penalty contact, expected kn > 0"),
+        (lambda: Contact("hertz", stiffness=1e5), "expected none (Hertz takes stiffness"),
+        (lambda: Contact("linear"), "model: given 'linear', expected 'hertz' or 'penalty'"),
+        (lambda: Particle("glass", 0.01, (0, 0)), "position: given (0, 0), expected 3 finite numbers"),
+        (lambda: Particle("glass", float("nan"), (0, 0, 0)), "radius: given nan, expected a finite number"),
+        (
+            lambda: PlaneWall("floor; shell rm -rf /", "z", 0.1, "glass"),
+            "name: given 'floor; shell rm -rf /', expected a name",
+        ),
+        (
+            lambda: spec(particles=[Particle("sand", 0.01, (0.5, 0.5, 0.5))]),
+            "given material 'sand', expected one of ['glass']",
+        ),
+        (
+            lambda: spec(particles=[Particle("glass", 0.01, (0.995, 0.5, 0.5))]),
+            "expected a sphere inside the domain",
+        ),
+        (
+            lambda: spec(walls=[PlaneWall("floor", "z", 1.5, "glass")]),
+            "walls[0].position: given 1.5, expected a value",
+        ),
+        (lambda: ShellSurface("s", np.zeros((3, 3)), [[0, 1, 2]], "glass"), "degenerate triangle"),
+        (
+            lambda: ShellSurface("s", np.eye(3), [[0, 1, 3]], "glass"),
+            "given node indices 0..3, expected 0..2",
+        ),
+        (
+            lambda: BeamSurface("rod", 0.01, 3, "glass", positions=np.zeros((2, 3))),
+            "given 2 centres, expected count = 3",
+        ),
+    ],
+)
 def test_bad_values_are_refused(make, message):
     with pytest.raises(ConfigError) as info:
         make()
@@ -77,8 +107,11 @@ def test_pack_larger_than_its_region_is_refused():
 
 def test_penalty_time_step_limit_names_the_limit_and_the_fix():
     # m = 2500 * 4/3 pi 0.01^3 = 1.05e-2 kg; k = 1.41e7: 2 sqrt(m / k) = 5.45e-5 s
-    s = spec(dt=2e-4, walls=[PlaneWall("floor", "z", 0.1, "glass")],
-             contacts=[ContactRule(("glass", "floor"), Contact("penalty", stiffness=1.41e7))])
+    s = spec(
+        dt=2e-4,
+        walls=[PlaneWall("floor", "z", 0.1, "glass")],
+        contacts=[ContactRule(("glass", "floor"), Contact("penalty", stiffness=1.41e7))],
+    )
     with pytest.raises(ConfigError) as info:
         check_timestep(s)
     msg = str(info.value)

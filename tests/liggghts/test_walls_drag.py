@@ -1,5 +1,6 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """STL and moving walls, drag laws and rolling friction against closed forms."""
+
 from __future__ import annotations
 
 import math
@@ -9,7 +10,7 @@ import pytest
 
 from gipsy_cosim.adapters.liggghts.engine import LiggghtsEngine
 from gipsy_cosim.adapters.liggghts.spec import Drag, LiggghtsSpec, Material, Particle, PlaneWall, StlWall
-from gipsy_cosim.adapters.liggghts.stl import read_stl, write_stl
+from gipsy_cosim.adapters.liggghts.stl import read_stl
 
 from .cases import box, sphere_mass, steel
 
@@ -29,14 +30,24 @@ def _binary_stl(path, tris):
 def test_moving_stl_floor_launches_a_resting_sphere_at_twice_its_speed(tmp_out):
     """Elastic impact with a wall moving at u: a sphere at rest leaves at 2 u (binary STL input)."""
     u = 0.4
-    floor = np.array([[[-0.04, -0.04, -0.02], [0.04, -0.04, -0.02], [0.04, 0.04, -0.02]],
-                      [[-0.04, -0.04, -0.02], [0.04, 0.04, -0.02], [-0.04, 0.04, -0.02]]])
+    floor = np.array(
+        [
+            [[-0.04, -0.04, -0.02], [0.04, -0.04, -0.02], [0.04, 0.04, -0.02]],
+            [[-0.04, -0.04, -0.02], [0.04, 0.04, -0.02], [-0.04, 0.04, -0.02]],
+        ]
+    )
     path = tmp_out / "floor.stl"
     _binary_stl(path, floor)
     assert np.allclose(read_stl(path), floor)
-    spec = LiggghtsSpec(domain=box(), dt=1e-7, output_dir=tmp_out / "run", materials={"s": steel(e=1.0)},
-                        gravity=(0, 0, 0), particles=[Particle("s", R, (0.003, 0.001, -0.02 + R + 2e-5))],
-                        walls=[StlWall("floor", path, "s", velocity=(0, 0, u))])
+    spec = LiggghtsSpec(
+        domain=box(),
+        dt=1e-7,
+        output_dir=tmp_out / "run",
+        materials={"s": steel(e=1.0)},
+        gravity=(0, 0, 0),
+        particles=[Particle("s", R, (0.003, 0.001, -0.02 + R + 2e-5))],
+        walls=[StlWall("floor", path, "s", velocity=(0, 0, u))],
+    )
     eng = LiggghtsEngine(spec)
     eng.initialize()
     for _ in range(100):
@@ -51,8 +62,14 @@ def test_moving_stl_floor_launches_a_resting_sphere_at_twice_its_speed(tmp_out):
 def test_moving_plane_refuses_to_leave_the_domain(tmp_out):
     from gipsy_cosim.errors import ConfigError
 
-    spec = LiggghtsSpec(domain=box(), dt=1e-5, output_dir=tmp_out, materials={"s": steel()},
-                        particles=[Particle("s", R, (0, 0, 0))], walls=[PlaneWall("lid", "z", 0.04, "s", (0, 0, 1.0))])
+    spec = LiggghtsSpec(
+        domain=box(),
+        dt=1e-5,
+        output_dir=tmp_out,
+        materials={"s": steel()},
+        particles=[Particle("s", R, (0, 0, 0))],
+        walls=[PlaneWall("lid", "z", 0.04, "s", (0, 0, 1.0))],
+    )
     eng = LiggghtsEngine(spec)
     eng.initialize()
     eng.advance(1e-3)
@@ -66,8 +83,15 @@ def test_moving_plane_refuses_to_leave_the_domain(tmp_out):
 def test_drag_decelerates_a_free_sphere_as_the_closed_form(tmp_out, law):
     mat = steel()
     m, v0, c = sphere_mass(mat, R), 2.0, 0.05
-    spec = LiggghtsSpec(domain=box(0.2), dt=1e-5, output_dir=tmp_out, materials={"s": mat}, gravity=(0, 0, 0),
-                        particles=[Particle("s", R, (-0.15, 0, 0), (v0, 0, 0))], drag=Drag(law, c))
+    spec = LiggghtsSpec(
+        domain=box(0.2),
+        dt=1e-5,
+        output_dir=tmp_out,
+        materials={"s": mat},
+        gravity=(0, 0, 0),
+        particles=[Particle("s", R, (-0.15, 0, 0), (v0, 0, 0))],
+        drag=Drag(law, c),
+    )
     eng = LiggghtsEngine(spec)
     eng.initialize()
     eng.advance(0.05)
@@ -86,9 +110,15 @@ def test_rolling_friction_decelerates_a_rolling_sphere_at_5_7_mu_r_g(tmp_out):
     """cdt rolling resistance: torque mu_r R F_n opposing the spin; rolling: a = 5/7 mu_r g."""
     mu_r, v0, g = 0.05, 0.3, 9.81
     mat = Material(2e8, 0.3, 7800.0, 0.3, 0.5, rolling_friction=mu_r)
-    spec = LiggghtsSpec(domain=box(0.1), dt=2e-6, output_dir=tmp_out, materials={"s": mat}, gravity=(0, 0, -g),
-                        particles=[Particle("s", R, (-0.08, 0, R + 1e-7), (v0, 0, 0), (0, v0 / R, 0))],
-                        walls=[PlaneWall("floor", "z", 0.0, "s")])
+    spec = LiggghtsSpec(
+        domain=box(0.1),
+        dt=2e-6,
+        output_dir=tmp_out,
+        materials={"s": mat},
+        gravity=(0, 0, -g),
+        particles=[Particle("s", R, (-0.08, 0, R + 1e-7), (v0, 0, 0), (0, v0 / R, 0))],
+        walls=[PlaneWall("floor", "z", 0.0, "s")],
+    )
     eng = LiggghtsEngine(spec)
     eng.initialize()
     t, vx = [], []

@@ -29,8 +29,10 @@ __all__ = ["SIGNATURES", "Liggghts", "load_liggghts", "screen_error", "engine_fa
 
 LIBRARY_NAME = "libliggghts.so.3"
 
-_dp = POINTER(c_double)
-_ip = POINTER(c_int)
+# Array arguments are passed as raw addresses of contiguous numpy arrays (double* / int* in C);
+# ``_ptr`` checks dtype and contiguity, which is cheaper than building ctypes pointer objects.
+_dp = c_void_p
+_ip = c_void_p
 
 # (library, function) -> (argtypes, restype). The MPI_Comm argument of lammps_open is filled in
 # at load time, because its C type depends on the MPI library (pointer-sized for Open MPI).
@@ -143,12 +145,26 @@ def engine_failure(output_dir: Path, returncode: int) -> EngineError | None:
     if returncode == 0:
         return None
     text = screen_error(Path(output_dir) / "screen.txt")
-    return EngineError(f"LIGGGHTS ended the process (exit code {returncode}): "
-                       + (text or "no ERROR line in the screen file"))
+    return EngineError(
+        f"LIGGGHTS ended the process (exit code {returncode}): "
+        + (text or "no ERROR line in the screen file")
+    )
 
 
-def _ptr(a: np.ndarray | None, ctype: type = c_double) -> object:
-    return None if a is None else a.ctypes.data_as(POINTER(ctype))
+def _ptr(a: np.ndarray | None, ctype: type = c_double) -> int | None:
+    if a is None:
+        return None
+    want = np.float64 if ctype is c_double else np.intc
+    if a.dtype != want or not a.flags.c_contiguous:
+        raise TypeError(
+            f"internal: array of {a.dtype} (contiguous {a.flags.c_contiguous}) for a {ctype.__name__}*"
+        )
+    return a.ctypes.data
+
+
+def _arrays(*arrays: np.ndarray | None) -> list[np.ndarray | None]:
+    """Contiguous float copies (or the arrays themselves); the caller keeps them alive over the C call."""
+    return [None if a is None else np.ascontiguousarray(a, dtype=float) for a in arrays]
 
 
 class Liggghts:
@@ -301,23 +317,27 @@ class Liggghts:
 
     def set_beam(self, i: int, x: np.ndarray | None, v: np.ndarray | None, omega: np.ndarray | None) -> None:
         """Set a beam's target positions/velocities/spins (None keeps)."""
-        self.helper.gh_beam_set(
-            self.fix, i, *(_ptr(None if a is None else np.ascontiguousarray(a, float)) for a in (x, v, omega))
-        )
+        arrs = _arrays(x, v, omega)
+        self.helper.gh_beam_set(self.fix, i, *(_ptr(a) for a in arrs))
+        del arrs
 
     def set_shell(self, i: int, x: np.ndarray | None, v: np.ndarray | None) -> None:
         """Set a shell's target node positions/velocities (None keeps)."""
-        self.helper.gh_shell_set(
-            self.fix, i, *(_ptr(None if a is None else np.ascontiguousarray(a, float)) for a in (x, v))
-        )
+        arrs = _arrays(x, v)
+        self.helper.gh_shell_set(self.fix, i, *(_ptr(a) for a in arrs))
+        del arrs
 
     def reset_beam(self, i: int, x: np.ndarray, v: np.ndarray, omega: np.ndarray) -> None:
         """Jump a beam to a state (no interpolation from the old one)."""
-        self.helper.gh_beam_reset(self.fix, i, *(_ptr(np.ascontiguousarray(a, float)) for a in (x, v, omega)))
+        arrs = _arrays(x, v, omega)
+        self.helper.gh_beam_reset(self.fix, i, *(_ptr(a) for a in arrs))
+        del arrs
 
     def reset_shell(self, i: int, x: np.ndarray, v: np.ndarray) -> None:
         """Jump a shell to a state and apply it to the mesh now."""
-        self.helper.gh_shell_reset(self.fix, i, *(_ptr(np.ascontiguousarray(a, float)) for a in (x, v)))
+        arrs = _arrays(x, v)
+        self.helper.gh_shell_reset(self.fix, i, *(_ptr(a) for a in arrs))
+        del arrs
 
     def force_reneighbor(self) -> None:
         """Rebuild neighbour lists at the next step."""

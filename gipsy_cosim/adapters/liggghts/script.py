@@ -258,7 +258,11 @@ def model_args(model: ContactModel, rolling: bool) -> tuple[str, str]:
 
     pair gran takes the settings right after the model; fix wall/gran at the end of its line.
     """
-    s = "model hertz tangential history" if model is ContactModel.HERTZ else "model hooke/stiffness tangential history"
+    s = (
+        "model hertz tangential history"
+        if model is ContactModel.HERTZ
+        else "model hooke/stiffness tangential history"
+    )
     if rolling:
         s += " rolling_friction cdt"
     return s, ("absolute_damping on" if model is ContactModel.PENALTY else "")
@@ -324,8 +328,10 @@ def mesh_commands(
         if is_primitive(w):
             margs, settings = model_args(_wall_model(spec, w.name), rolling)
             plane = ("xplane", "yplane", "zplane")[w.axis.value]
-            cmds.append(f"fix gp{k} particles wall/gran {margs} primitive type {layout.stype[w.name]} {plane} "
-                        f"{_g(w.position)} {settings}".strip())
+            cmds.append(
+                f"fix gp{k} particles wall/gran {margs} primitive type {layout.stype[w.name]} {plane} "
+                f"{_g(w.position)} {settings}".strip()
+            )
     meshes = mesh_surfaces(spec)
     for k, s in enumerate(meshes):
         mid = f"w{k}"
@@ -346,21 +352,27 @@ def mesh_commands(
             tris = s.nodes[s.triangles]
         span = float(np.ptp(tris))
         if span < 1e-4:
-            raise ConfigError(f"{s.name}: given a mesh spanning {span:.3g} m, expected at least 1e-4 m "
-                              "(LIGGGHTS refuses smaller meshes in SI units)")
+            raise ConfigError(
+                f"{s.name}: given a mesh spanning {span:.3g} m, expected at least 1e-4 m "
+                "(LIGGGHTS refuses smaller meshes in SI units)"
+            )
         layout.mesh_ids[s.name] = mid
         layout.mesh_files[s.name] = path
         cmds.append(f"fix {mid} all mesh/surface file {path} type {layout.stype[s.name]}")
         vel = getattr(s, "velocity", (0.0, 0.0, 0.0))
         if any(vel):
-            cmds.append("fix v{} all move/mesh mesh {} linear {} {} {}".format(mid, mid, *(_g(x) for x in vel)))
+            cmds.append(
+                "fix v{} all move/mesh mesh {} linear {} {} {}".format(mid, mid, *(_g(x) for x in vel))
+            )
         files.append((path, tris))
     if meshes:
         margs, settings = model_args(_wall_model(spec, meshes[0].name), rolling)
         ids = " ".join(layout.mesh_ids[s.name] for s in meshes)
         extra = " store_force_contact_stress yes" if spec.shells else ""
-        cmds.append(f"fix gmesh particles wall/gran {margs} mesh n_meshes {len(meshes)} meshes {ids}{extra} "
-                    f"{settings}".strip())
+        cmds.append(
+            f"fix gmesh particles wall/gran {margs} mesh n_meshes {len(meshes)} meshes {ids}{extra} "
+            f"{settings}".strip()
+        )
     return cmds, files
 
 

@@ -712,20 +712,25 @@ class LiggghtsSpec:
                 "and particle-beam pairs (LIGGGHTS has a single pair style; beam spheres are atoms)"
             )
         pmats = self.particle_materials
-        meshes = [s for s in (*self.walls, *self.shells) if not (isinstance(s, PlaneWall) and not any(s.velocity))]
+        meshes = [
+            s for s in (*self.walls, *self.shells) if not (isinstance(s, PlaneWall) and not any(s.velocity))
+        ]
         mesh_models = {f"{p}-{s.name}": self.contact_for(p, s.name).model for p in pmats for s in meshes}
         if len(set(mesh_models.values())) > 1:
             detail = ", ".join(f"{k}: {v.value}" for k, v in sorted(mesh_models.items()))
             raise ConfigError(
                 f"contacts: given {detail}, expected one contact model for all mesh surfaces (moving "
-                "planes, STL walls, shells): LIGGGHTS 3.8 allows a single mesh wall fix; fixed planes may differ"
+                "planes, STL walls, shells): LIGGGHTS 3.8 allows a single mesh wall fix; fixed planes may "
+                "differ"
             )
         for w in self.walls:
             if isinstance(w, PlaneWall) and not any(w.velocity):
                 wm = {self.contact_for(p, w.name).model for p in pmats}
                 if len(wm) > 1:
-                    raise ConfigError(f"contacts: given several contact models for plane {w.name!r}, expected one "
-                                      "(one LIGGGHTS wall fix per plane)")
+                    raise ConfigError(
+                        f"contacts: given several contact models for plane {w.name!r}, expected one "
+                        "(one LIGGGHTS wall fix per plane)"
+                    )
 
     def _check_geometry(self) -> None:
         for i, p in enumerate(self.particles):

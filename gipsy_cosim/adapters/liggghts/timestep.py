@@ -83,11 +83,12 @@ def timestep_limits(spec: LiggghtsSpec, beam_radius_default: float = 0.0) -> lis
                 hard = 2.0 * math.sqrt(m_eff / k)
                 out.append(
                     TimestepLimit(
-                        f"the contact stability limit {hard:.3g} s for penalty {k:.3g} N/m and effective mass "
-                        f"{m_eff:.3g} kg ({mat}-{other})",
+                        f"the contact stability limit {hard:.3g} s for penalty {k:.3g} N/m and effective "
+                        f"mass {m_eff:.3g} kg ({mat}-{other})",
                         hard,
                         math.pi * math.sqrt(m_eff / k) / STEPS_PER_CONTACT,
-                        f"use dt <= {hard / 10:.2g} s (10 steps per contact: {math.pi * math.sqrt(m_eff / k) / 10:.2g} s)",
+                        f"use dt <= {math.pi * math.sqrt(m_eff / k) / STEPS_PER_CONTACT:.2g} s "
+                        f"({STEPS_PER_CONTACT} steps per contact duration pi sqrt(m/k))",
                     )
                 )
                 continue
