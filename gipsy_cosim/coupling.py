@@ -307,6 +307,13 @@ class StaggeredCoupling:
         with t("coupling"):
             for link in self.links:
                 buf = self.buffers[link.name]
+                if not (np.all(np.isfinite(buf.acc_force)) and np.all(np.isfinite(buf.x1))):
+                    raise DivergenceError(
+                        f"coupling step {self.step_index + 1} (t = {(self.step_index + 1) * self.dt:.6g} s): "
+                        f"structure {link.name!r} got a non-finite contact force or surface position; "
+                        "the last output frame is the last good state",
+                        step=self.step_index + 1,
+                    )
                 if link.asleep:
                     applied[link.name] = buf.applied_prev.copy()
                 buf.commit_step(applied[link.name])
@@ -335,6 +342,44 @@ class StaggeredCoupling:
             return omega
         w = -omega * float(r_prev @ dr) / den
         return float(np.clip(w, -o.max_factor, o.max_factor))
+
+    # ------------------------------------------------------------------ checkpoints
+    def save_state(self) -> dict:
+        """The manager's own state (buffers, counters, sleep flags), for checkpoints and restarts."""
+        bufs = {}
+        for name, b in self.buffers.items():
+            bufs[name] = {
+                k: getattr(b, k).copy()
+                for k in ("x0", "x1", "v0", "v1", "w0", "w1", "force", "moment", "applied_prev")
+            } | {"work": b.work}
+        links = {lk.name: {"solves": lk.solves, "asleep": lk.asleep} for lk in self.links}
+        return {
+            "step": self.step_index,
+            "iterations_total": self.iterations_total,
+            "unconverged_steps": self.unconverged_steps,
+            "force_scale": self._force_scale,
+            "buffers": bufs,
+            "links": links,
+        }
+
+    def restore_state(self, state: dict) -> None:
+        """Return to :meth:`save_state` (the engines restore their own states)."""
+        self.step_index = int(state["step"])
+        self.time = self.step_index * self.dt
+        self.iterations_total = int(state["iterations_total"])
+        self.unconverged_steps = int(state["unconverged_steps"])
+        self._force_scale = float(state["force_scale"])
+        for name, d in state["buffers"].items():
+            b = self.buffers[name]
+            for k, v in d.items():
+                if k == "work":
+                    b.work = float(v)
+                else:
+                    getattr(b, k)[...] = v
+        for lk in self.links:
+            lk.solves = int(state["links"][lk.name]["solves"])
+            lk.asleep = bool(state["links"][lk.name]["asleep"])
+        self._initialized = True
 
     # ------------------------------------------------------------------ audit
     def interface_work(self) -> dict[str, float]:

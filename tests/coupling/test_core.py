@@ -269,3 +269,37 @@ def test_dem_that_interpolates_itself_gets_one_exchange_per_step():
     (a, na, sa), (b, nb, sb) = out[False], out[True]
     assert sa == sb == 30 * m and na == 30 * m and nb == 30
     assert np.max(np.abs(a - b)) < 1e-12 * np.max(np.abs(a))  # same positions at every DEM step
+
+
+def test_manager_state_round_trip_repeats_bitwise():
+    # Checkpoint support: 2N steps equal N steps, save (manager + engines), N more steps from a
+    # restored copy, bit for bit.
+    c, st, dem = make(iterations=5, relax="aitken")
+    for _ in range(25):
+        c.step()
+    snap = (c.save_state(), st.save_state(), dem.save_state())
+    for _ in range(25):
+        c.step()
+    straight = (dem.v.copy(), st.u.copy(), c.buffers["s"].force.copy(), c.interface_work()["s"])
+    c2, st2, dem2 = make(iterations=5, relax="aitken")
+    c2.restore_state(snap[0])
+    st2.restore_state(snap[1])
+    dem2.restore_state(snap[2])
+    for _ in range(25):
+        c2.step()
+    again = (dem2.v.copy(), st2.u.copy(), c2.buffers["s"].force.copy(), c2.interface_work()["s"])
+    for a, b in zip(straight, again, strict=True):
+        assert np.array_equal(a, b)
+    assert c2.step_index == 50 and c2.time == c.time
+
+
+def test_non_finite_force_stops_the_run():
+    from gipsy_cosim.errors import DivergenceError
+
+    c, st, dem = make()
+    c.step()
+    dem.read = lambda mesh, field: np.full((1, 3), np.nan)  # an engine that blew up
+    with pytest.raises(DivergenceError, match="non-finite contact force") as info:
+        for _ in range(3):
+            c.step()
+    assert info.value.step >= 2
