@@ -32,6 +32,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, Literal, Protocol
 
+import numpy as np
 import ufl
 from dolfinx import fem
 from dolfinx.fem import petsc as fem_petsc
@@ -361,15 +362,21 @@ class QuasiStatic(_Integrator):
 
     ``t`` is the load parameter the model's ramps read (a pseudo-time). A step that fails is retried
     in halves, at most ``max_cutbacks`` times; then DivergenceError is raised with the state of
-    the last converged step kept.
+    the last converged step kept. With ``extrapolate`` (default) Newton starts from the last step's
+    increment scaled to the new step (``w_n + dw_prev h/h_prev``; for a per-step rotation increment
+    that is "the same incremental rotation again"), which saves iterations on smooth load paths.
     """
 
     def __init__(self, model: StructuralModel, dt: float, *, solver: SolverKind = "newton",
-                 options: NewtonOptions | None = None, t0: float = 0.0, max_cutbacks: int = 0) -> None:
+                 options: NewtonOptions | None = None, t0: float = 0.0, max_cutbacks: int = 0,
+                 extrapolate: bool = True) -> None:
         super().__init__(model, dt, t0)
         if not (isinstance(max_cutbacks, int) and max_cutbacks >= 0):
             raise ConfigError(f"given max_cutbacks={max_cutbacks!r}, expected an integer >= 0")
         self.max_cutbacks = max_cutbacks
+        self.extrapolate = bool(extrapolate)
+        self._dw: np.ndarray | None = None
+        self._h_prev = 0.0
         F = model.internal_form(model.w)
         ext = model.external_form()
         if ext is not None:
@@ -378,7 +385,17 @@ class QuasiStatic(_Integrator):
         self.solver = make_solver(solver, F, model, options, prefix=f"gipsy_qs{id(self)}_")
 
     def _one(self, t_new: float) -> NewtonResult:
-        result = self._solve_step(t_new, t_new)
+        h = t_new - self.t
+        w = self.model.w.x.array
+        if self.extrapolate and self._dw is not None and self._h_prev > 0:
+            w[:] = self.w_n.x.array + self._dw * (h / self._h_prev)
+        try:
+            result = self._solve_step(t_new, t_new)
+        except DivergenceError:
+            w[:] = self.w_n.x.array  # the last converged state, not the predictor
+            raise
+        self._dw = w - self.w_n.x.array
+        self._h_prev = h
         self.model.accept_step()
         self.w_n.x.array[:] = self.model.w.x.array
         self.t = t_new
@@ -410,12 +427,15 @@ class QuasiStatic(_Integrator):
     def save_state(self) -> dict:
         """A complete in-memory snapshot."""
         return {"t": self.t, "step": self.step_index, "w": self.model.w.x.array.copy(),
-                "w_n": self.w_n.x.array.copy(), "model": self.model.save_state()}
+                "w_n": self.w_n.x.array.copy(), "model": self.model.save_state(),
+                "dw": None if self._dw is None else self._dw.copy(), "h_prev": self._h_prev}
 
     def restore_state(self, state: dict) -> None:
         """Return to a snapshot of :meth:`save_state`."""
         self.t, self.step_index = state["t"], state["step"]
         self.model.w.x.array[:] = state["w"]
         self.w_n.x.array[:] = state["w_n"]
+        self._dw = None if state["dw"] is None else state["dw"].copy()
+        self._h_prev = state["h_prev"]
         self.model.restore_state(state["model"])
         self.model.set_time(self.t, self.t)
