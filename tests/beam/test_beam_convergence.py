@@ -105,3 +105,32 @@ def test_modified_newton_reuses_the_factorization_and_agrees_with_full_newton(ca
     assert np.abs(x_full[-1, 1]) > 0.1 * LENGTH
     assert c_mod["factor"] < c_full["factor"] / 3, (c_mod, c_full)
     assert c_mod["factor"] > 1  # the contraction slowed at some point and a new factorization was made
+
+
+@pytest.mark.parametrize("nodes", [2, 3])
+def test_no_shear_locking_as_the_beam_gets_thin(cantilever, nodes):
+    """Tip load on linear cantilevers with L/r = 1e2, 1e3, 1e4: the error does not grow with L/r.
+
+    A locking element's deflection would fall like (r/L)^2; reduced integration keeps the error of
+    10 elements at its slenderness-independent value (2-node: PL^3/(12 EI n^2) relative 1/(4 n^2)
+    = 0.25 %; 3-node: nodally exact).
+    """
+    from conftest import POISSON, YOUNG
+
+    from gipsy_cosim.adapters.dolfinx.beam import BeamModel
+    from gipsy_cosim.adapters.dolfinx.beam_spec import LoadSpec, SectionSpec
+
+    ratios = []
+    for r in (1e-2, 1e-3, 1e-4):
+        P = 1e-3 * YOUNG * math.pi * r**4 / 4 / LENGTH**2
+        beam = BeamModel(
+            cantilever(nodes=nodes, radius=r, model="linear", loads=[LoadSpec(at="end", force=(0, -P, 0))])
+        )
+        beam.initialize()
+        beam.step()
+        s = SectionSpec(radius=r).properties(YOUNG, POISSON, 1.0)
+        exact = P * LENGTH**3 / (3 * s.EI2) + P * LENGTH / s.GA2
+        ratios.append(-beam.node_displacements()[-1, 1] / exact)
+    ratios = np.array(ratios)
+    assert np.all(np.abs(ratios - 1) < 3e-3), f"{nodes}-node: deflection / exact = {ratios}"
+    assert np.ptp(ratios) < 1e-4, f"{nodes}-node: the error depends on the slenderness: {ratios}"
