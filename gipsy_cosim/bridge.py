@@ -325,7 +325,10 @@ def liggghts_spec(scene: Scene, links: list[Any], out_dir: Path, base_dir: Path)
             walls.append(ls.PlaneWall(f"wall{j}", ls.Axis(k), w.point[k], mat, w.velocity))
     beams, shells = [], []
     contacts = []
+    known = set(d.materials) | {link.name for link in links}
     for c in scene.contact:
+        if c.between[1] not in known:
+            continue  # a surface left out (shells in :func:`check`)
         contacts.append(
             ls.ContactRule(
                 c.between,

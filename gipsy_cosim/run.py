@@ -17,6 +17,7 @@ What a participant may offer beyond :class:`~gipsy_cosim.protocol.Participant` (
 
 from __future__ import annotations
 
+import json
 import math
 import sys
 import time
@@ -208,17 +209,24 @@ class Simulation:
         return d is not None and not any(d.gravity) and all(not any(w.velocity) for w in d.walls)
 
     def _contact_energy(self, parts: dict[str, np.ndarray] | None) -> float:
-        """Penalty energy 1/2 k overlap^2 of particle-beam contacts (NaN where not computable)."""
+        """Energy stored in particle-structure contacts [J] (NaN where not computable here).
+
+        Zero for a structure without interface force; 1/2 k overlap^2 for penalty contacts with
+        a beam's spheres. Particle-particle contacts are the engine's business: NaN with more than
+        one particle.
+        """
         if parts is None:
             return math.nan
         if len(parts["radius"]) > 1:
-            return math.nan  # particle-particle contacts: left to the engine
+            return math.nan
         total = 0.0
         for s in self.structures:
+            buf = self.coupling.buffers[s.link.name]
+            if not np.any(buf.force):
+                continue
             if not isinstance(s.scene, Beam) or s.penalty is None:
                 return math.nan
-            xs = self.coupling.buffers[s.link.name].x0
-            d = np.linalg.norm(parts["position"][:, None, :] - xs[None, :, :], axis=2)
+            d = np.linalg.norm(parts["position"][:, None, :] - buf.x0[None, :, :], axis=2)
             delta = np.maximum(
                 np.nan_to_num(parts["radius"][:, None] + s.link.contact_radius - d, nan=0.0), 0.0
             )
@@ -287,7 +295,7 @@ class Simulation:
                     | {
                         "iterations_total": self.coupling.iterations_total,
                         "unconverged_steps": self.coupling.unconverged_steps,
-                        "structure_solves": str({s.link.name: s.link.solves for s in self.structures}),
+                        "structure_solves": json.dumps({s.link.name: s.link.solves for s in self.structures}),
                     }
                 )
         return secs
