@@ -134,6 +134,7 @@ def measure(make, steps: int, ks: list[int]) -> dict[str, float]:
         for k in ks:
             n = steps // k
             eng.restore_state(start)
+            before = eng.lmp.timers()
             COMM.Barrier()
             t0 = time.perf_counter()
             for _ in range(n):
@@ -141,6 +142,9 @@ def measure(make, steps: int, ks: list[int]) -> dict[str, float]:
                 eng.advance(k * dt)
             COMM.Barrier()
             out[f"exchange every {k}"] = (time.perf_counter() - t0) / (n * k) * 1e6
+            after = eng.lmp.timers()
+            for part in after:
+                out[f"  of which (every {k}) {part}"] = (after[part] - before[part]) / (n * k) * 1e6
         eng.finalize()
     return out
 
@@ -168,7 +172,10 @@ def main() -> None:
             base = r["engine alone"]
             print(f"  {case}")
             for mode, us in r.items():
-                print(f"    {mode:<20s} {us:10.1f} us/step   x{us / base:6.2f} of engine alone")
+                if mode.startswith("  of which"):
+                    print(f"      {mode.strip():<40s} {us:8.1f} us/step")
+                else:
+                    print(f"    {mode:<20s} {us:10.1f} us/step   x{us / base:6.2f} of engine alone")
 
 
 if __name__ == "__main__":

@@ -138,3 +138,28 @@ def test_sphere_stays_on_a_ridge_formed_by_bending_the_plate(tmp_out):
     assert p[2] > R - 10 * m * G / KN, f"sphere at z = {p[2]:.6g} m fell through the ridge"
     # 1e-3: the sphere is at rest (0.02 s of hold, contact damped with zeta 0.46)
     assert abs(f[2] / (-m * G) - 1) < 1e-3, f"force on ridge {f} N, weight {m * G:.6g} N"
+
+
+@pytest.mark.engine
+@pytest.mark.mpi
+def test_fast_geometry_matches_liggghts_own_routines(tmp_out):
+    """The helper refreshes element geometry itself; it must equal LIGGGHTS' recalculation."""
+    nodes, tris = plate(3, 0.03)
+    spec = LiggghtsSpec(
+        domain=box(),
+        dt=1e-5,
+        output_dir=tmp_out,
+        materials={"s": steel()},
+        particles=[Particle("s", R, (0.0, 0.0, 0.02))],
+        shells=[ShellSurface("sheet", nodes, tris, "s")],
+    )
+    eng = LiggghtsEngine(spec)
+    eng.initialize()
+    rng = np.random.default_rng(1)
+    x = nodes + rng.uniform(-2e-3, 2e-3, nodes.shape)  # a warped, non-flat shape
+    eng.write("sheet", "surface_position", x)
+    eng.advance(1e-5)
+    diff = eng.lmp.shell_geometry_check(eng.surfaces["sheet"].index)
+    eng.finalize()
+    # round-off only: the same formulas, evaluated in a different order for the centres
+    assert diff < 1e-12, diff

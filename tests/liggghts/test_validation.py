@@ -133,3 +133,18 @@ def test_p2_split_keeps_orientation_and_nodes():
     assert sub.shape == (4, 3) and set(sub.ravel()) == set(range(6))
     n = np.cross(x[sub[:, 1]] - x[sub[:, 0]], x[sub[:, 2]] - x[sub[:, 0]])
     assert np.allclose(n, [0, 0, 1.0])  # each sub-triangle: area 1/2 of the parent's 2, same normal
+
+
+def test_cylinder_pack_is_inside_and_deterministic():
+    from gipsy_cosim.adapters.liggghts.spec import CylinderRegion
+
+    reg = CylinderRegion("z", (0.5, 0.5, 0.0), 0.1, 0.2, 0.4)
+    pack = Pack("glass", 40, reg, radii=(0.01, 0.015), fractions=(0.5, 0.5), seed=4)
+    x, r = pack_positions(pack)
+    x2, r2 = pack_positions(pack)
+    assert np.array_equal(x, x2) and np.array_equal(r, r2)  # the seed decides
+    rho = np.hypot(x[:, 0] - 0.5, x[:, 1] - 0.5)
+    assert np.all(rho + r <= 0.1 + 1e-12) and np.all(x[:, 2] - r >= 0.2) and np.all(x[:, 2] + r <= 0.4)
+    d = np.linalg.norm(x[:, None] - x[None], axis=2) + np.eye(40)
+    assert np.all(d >= r[:, None] + r[None] - 1e-12)  # no overlaps
+    assert set(np.round(r, 6)) == {0.01, 0.015}

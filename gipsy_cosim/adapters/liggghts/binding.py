@@ -67,6 +67,9 @@ SIGNATURES: dict[str, dict[str, tuple[list, object]]] = {
         "gh_beam_loads": ([c_void_p, c_int, _dp, _dp, _dp], c_int),
         "gh_shell_loads": ([c_void_p, c_int, _dp, _dp], c_int),
         "gh_shell_nodes": ([c_void_p, c_int, _dp], None),
+        "gh_fix_timers": ([c_void_p, _dp], None),
+        "gh_fix_exact_geometry": ([c_void_p, c_int], None),
+        "gh_shell_geometry_check": ([c_void_p, c_int], c_double),
     },
 }
 
@@ -171,7 +174,8 @@ class Liggghts:
     """One LIGGGHTS instance on an mpi4py communicator (every method is collective).
 
     Screen and log go to ``screen.txt`` and ``log.liggghts`` in ``output_dir``; commands are
-    also appended to ``input.liggghts`` there (rank 0), so a run can be replayed and audited.
+    also appended to ``input.liggghts`` there (rank 0) for audit, except those sent with
+    ``log=False`` (the engine's per-advance ``run`` commands).
     """
 
     def __init__(self, output_dir: Path, comm: object) -> None:
@@ -354,6 +358,26 @@ class Liggghts:
         f, w = np.zeros((n, 3)), np.zeros(1)
         steps = self.helper.gh_shell_loads(self.fix, i, _ptr(f), _ptr(w))
         return f, float(w[0]), int(steps)
+
+    def shell_geometry_check(self, i: int) -> float:
+        """Largest difference between the helper's and LIGGGHTS' geometry of a shell now (a test)."""
+        return float(self.helper.gh_shell_geometry_check(self.fix, i))
+
+    def exact_geometry(self, exact: bool) -> None:
+        """Refresh shell geometry with LIGGGHTS' own routines (True) or the helper's (False, default)."""
+        self.helper.gh_fix_exact_geometry(self.fix, int(exact))
+
+    def timers(self) -> dict[str, float]:
+        """Seconds this rank spent in the coupling fix, by part."""
+        out = np.zeros(4)
+        self.helper.gh_fix_timers(self.fix, _ptr(out))
+        return dict(
+            zip(
+                ("set nodes + geometry", "edge/corner activity", "rebuild check", "load accumulation"),
+                out.tolist(),
+                strict=True,
+            )
+        )
 
     def shell_nodes(self, i: int, ntri: int) -> np.ndarray:
         """The mesh's per-element node positions as LIGGGHTS holds them (ntri, 3, 3)."""

@@ -10,7 +10,6 @@ moved, and their loads accumulated, at every DEM step by the helper's coupling f
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -358,11 +357,14 @@ class LiggghtsEngine:
 
         Saved and restored: every particle's position, velocity, spin (radius and mass do not
         change), each surface's positions, velocities and spins and the last loads, the time and
-        cumulative works. LIGGGHTS' C interface has no way to set contact history in memory (it
-        restores it only from a restart file into a fresh box), so the tangential (friction) spring
-        history of contacts is not rolled back: after a restore it keeps its current values.
-        Normal forces (Hertz, penalty) depend only on positions and velocities and are restored
-        exactly; frictionless runs therefore repeat exactly.
+        cumulative works; on restore the per-atom forces are recomputed at the restored state (a
+        LIGGGHTS setup run), since velocity Verlet's first half-kick uses them.
+
+        Not restored: the tangential (friction) spring history of contacts. LIGGGHTS keeps it in
+        per-atom partner lists tied to its neighbour lists and restores it only from a restart
+        file into a fresh box (read_restart); its C interface cannot set it in memory. After a
+        restore the history keeps its current values. Normal forces (Hertz, penalty) depend only
+        on positions and velocities, so frictionless runs repeat to round-off.
         """
         st = EngineState(time=self.time, steps=self.steps, particles=self.particles())
         for name, s in self.surfaces.items():
@@ -413,7 +415,3 @@ class LiggghtsEngine:
                 f"mesh: given {mesh!r}, expected a beam or shell surface: {sorted(self.surfaces)}"
             )
         return self.surfaces[mesh]
-
-    def contact_duration_hint(self) -> float:
-        """The smallest soft time-step limit found by the check [s] (inf without limits)."""
-        return min((lim.soft for lim in self.timestep_limits), default=math.inf)

@@ -17,6 +17,7 @@
 #include <mpi.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -133,6 +134,12 @@ class FixGipsyCoupling : public Fix {
   int drag_law = 0;  // 0 none, 1 linear, 2 quadratic
   double drag_coeff = 0.0;
   int particle_groupbit = 0;
+  double timers[4] = {0, 0, 0, 0};
+  bool exact_geometry = false;  // true: LIGGGHTS' own (slower) geometry routines  // seconds: set nodes + geometry, activity, rebuild check, loads
+
+  static double now() {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+  }
 
   FixGipsyCoupling(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg) {
     force_reneighbor = 1;
@@ -168,7 +175,9 @@ class FixGipsyCoupling : public Fix {
       for (size_t k = 0; k < sh.x.size(); k++) sh.x[k] = sh.x_old[k] + a * (sh.x_new[k] - sh.x_old[k]);
       apply_shell(sh);
       sh.applied = a;
+      const double t0 = now();
       if (sh.mesh->decideRebuild()) next_reneighbor = update->ntimestep;
+      timers[2] += now() - t0;
     }
   }
 
@@ -185,6 +194,7 @@ class FixGipsyCoupling : public Fix {
   }
 
   void end_of_step() override {
+    const double t_start = now();
     nacc++;
     const double dt = update->dt;
     double **f = atom->f, **torque = atom->torque, **x = atom->x;
@@ -221,10 +231,12 @@ class FixGipsyCoupling : public Fix {
         }
       }
     }
+    timers[3] += now() - t_start;
   }
 
   // write the current node positions into the mesh, refresh geometry and activity
   void apply_shell(Shell &sh) {
+    const double t0 = now();
     TriMesh *m = sh.mesh;
     const int nlocal = m->sizeLocal(), nall = nlocal + m->sizeGhost();
     double ***node = m->node_.begin();
@@ -240,9 +252,15 @@ class FixGipsyCoupling : public Fix {
         }
       }
     }
-    m->updateCenterRbound(0, nall);
-    m->recalcLocalSurfProperties();
-    m->recalcGhostSurfProperties();
+    if (exact_geometry) {
+      m->updateCenterRbound(0, nall);
+      m->recalcLocalSurfProperties();
+      m->recalcGhostSurfProperties();
+    } else {
+      fast_geometry(m);
+    }
+    const double t1 = now();
+    timers[0] += t1 - t0;
     refresh_activity(sh);
     for (int e = 0; e < nall; e++) {
       const int t = m->id(e);
@@ -251,6 +269,56 @@ class FixGipsyCoupling : public Fix {
         m->cornerActive(e)[j] = sh.corner_active[3 * t + j];
       }
     }
+    timers[1] += now() - t1;
+  }
+
+  // The element geometry of MultiNodeMesh::updateCenterRbound and SurfaceMesh::recalc*SurfProperties
+  // in one pass over raw arrays (same formulas, about 4x faster). Non-degenerate triangles only
+  // (the spec refuses degenerate ones). gh_shell_geometry_check compares the two.
+  void fast_geometry(TriMesh *m) {
+    const int nlocal = m->sizeLocal(), nall = nlocal + m->sizeGhost();
+    double ***node = m->node_.begin();
+    double **center = m->center_.begin();
+    double *rbound = m->rBound_.begin();
+    double ***ev = m->edgeVec_.begin(), ***en = m->edgeNorm_.begin();
+    double **el = m->edgeLen_.begin(), **sn = m->surfaceNorm_.begin();
+    double *area = m->area_.begin(), *acc = m->areaAcc_.begin();
+    int *obtuse = m->obtuseAngleIndex_.begin();
+    double own = 0.0, ghost = 0.0;
+    for (int i = 0; i < nall; i++) {
+      double **x = node[i];
+      double *c = center[i];
+      for (int k = 0; k < 3; k++) c[k] = (x[0][k] + x[1][k] + x[2][k]) / 3.0;
+      double rb = 0.0;
+      for (int j = 0; j < 3; j++) {
+        double d[3];
+        sub3(c, x[j], d);
+        rb = std::max(rb, std::sqrt(dot3(d, d)));
+        sub3(x[(j + 1) % 3], x[j], ev[i][j]);
+        el[i][j] = std::sqrt(dot3(ev[i][j], ev[i][j]));
+        for (int k = 0; k < 3; k++) ev[i][j][k] /= el[i][j];
+      }
+      rbound[i] = rb;
+      double n[3];
+      cross3(ev[i][0], ev[i][1], n);
+      const double mag = std::sqrt(dot3(n, n));
+      for (int k = 0; k < 3; k++) sn[i][k] = n[k] / mag;
+      for (int j = 0; j < 3; j++) {
+        cross3(ev[i][j], sn[i], en[i][j]);
+        const double l = std::sqrt(dot3(en[i][j], en[i][j]));
+        for (int k = 0; k < 3; k++) en[i][j][k] /= l;
+      }
+      // SurfaceMesh::calcObtuseAngleIndex is called for nodes 0, 1, 2 and each call overwrites
+      // the index, so the last node decides; reproduced as is
+      obtuse[i] = dot3(ev[i][2], ev[i][1]) > 0.0 ? 2 : -1;
+      area[i] = 0.5 * mag * el[i][0] * el[i][1];
+      acc[i] = area[i] + (i > 0 ? acc[i - 1] : 0.0);
+      (i < nlocal ? own : ghost) += area[i];
+    }
+    m->areaMesh_(1) = own;
+    m->areaMesh_(2) = ghost;
+    MPI_Allreduce(&own, &m->areaMesh_(0), 1, MPI_DOUBLE, MPI_SUM, world);
+    m->updateGlobalBoundingBox();
   }
 
   // LIGGGHTS' own rule (SurfaceMesh::handleSharedEdge / handleCorner), applied to the current shape
@@ -635,6 +703,64 @@ int gh_shell_loads(void *fixp, int is, double *force, double *work) {
   MPI_Allreduce(s.force.data(), force, 3 * s.nnodes, MPI_DOUBLE, MPI_SUM, fix->world);
   MPI_Allreduce(&s.work, work, 1, MPI_DOUBLE, MPI_SUM, fix->world);
   return fix->nacc;
+}
+
+// Use LIGGGHTS' own geometry routines (1) or the helper's one-pass version (0, the default).
+void gh_fix_exact_geometry(void *fixp, int exact) { as_fix(fixp)->exact_geometry = exact != 0; }
+
+// Seconds spent in the coupling fix since creation: [set nodes + geometry, activity, rebuild
+// check, load accumulation] (this rank).
+void gh_fix_timers(void *fixp, double *out) {
+  FixGipsyCoupling *fix = as_fix(fixp);
+  for (int k = 0; k < 4; k++) out[k] = fix->timers[k];
+}
+
+// Test of fast_geometry: recompute a shell's geometry both ways at its current shape; returns the
+// largest difference over centres, bounding radii, edge vectors/lengths/normals, surface normals,
+// areas, accumulated areas, mesh areas and obtuse indices (collective).
+double gh_shell_geometry_check(void *fixp, int is) {
+  FixGipsyCoupling *fix = as_fix(fixp);
+  TriMesh *m = fix->shells[is].mesh;
+  const int nall = m->sizeLocal() + m->sizeGhost();
+  auto snapshot = [&]() {
+    std::vector<double> out;
+    for (int i = 0; i < nall; i++) {
+      for (int k = 0; k < 3; k++) out.push_back(m->center_(i)[k]);
+      out.push_back(m->rBound_(i));
+      for (int j = 0; j < 3; j++)
+        for (int k = 0; k < 3; k++) {
+          out.push_back(m->edgeVec_(i)[j][k]);
+          out.push_back(m->edgeNorm_(i)[j][k]);
+        }
+      for (int j = 0; j < 3; j++) out.push_back(m->edgeLen_(i)[j]);
+      for (int k = 0; k < 3; k++) out.push_back(m->surfaceNorm_(i)[k]);
+      out.push_back(m->area_(i));
+      out.push_back(m->areaAcc_(i));
+      out.push_back(m->obtuseAngleIndex_(i));
+    }
+    for (int k = 0; k < 3; k++) out.push_back(m->areaMesh_(k));
+    return out;
+  };
+  m->updateCenterRbound(0, nall);
+  m->recalcLocalSurfProperties();
+  m->recalcGhostSurfProperties();
+  const std::vector<double> a = snapshot();
+  for (int i = 0; i < nall; i++) {  // scramble, so that everything compared must be recomputed
+    for (int k = 0; k < 3; k++) m->center_(i)[k] = m->surfaceNorm_(i)[k] = -7.0;
+    for (int j = 0; j < 3; j++) {
+      m->edgeLen_(i)[j] = -7.0;
+      for (int k = 0; k < 3; k++) m->edgeVec_(i)[j][k] = m->edgeNorm_(i)[j][k] = -7.0;
+    }
+    m->rBound_(i) = m->area_(i) = m->areaAcc_(i) = -7.0;
+    m->obtuseAngleIndex_(i) = -7;
+  }
+  for (int k = 0; k < 3; k++) m->areaMesh_(k) = -7.0;
+  fix->fast_geometry(m);
+  const std::vector<double> b = snapshot();
+  double d = 0.0;
+  for (size_t k = 0; k < a.size(); k++) d = std::max(d, std::fabs(a[k] - b[k]));
+  MPI_Allreduce(MPI_IN_PLACE, &d, 1, MPI_DOUBLE, MPI_MAX, fix->world);
+  return d;
 }
 
 // Per-element node positions as LIGGGHTS holds them, gathered by element id (collective).

@@ -600,7 +600,7 @@ class LiggghtsSpec:
     interpolate: bool = True
     processors: tuple[int, int, int] | None = None
     timestep_check: bool = True
-    _surfaces: dict = field(default_factory=dict, repr=False)
+    _surfaces: dict = field(default_factory=dict, init=False, repr=False)
 
     def __post_init__(self) -> None:
         if not isinstance(self.domain, Domain):
