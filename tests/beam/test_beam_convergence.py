@@ -134,3 +134,17 @@ def test_no_shear_locking_as_the_beam_gets_thin(cantilever, nodes):
     ratios = np.array(ratios)
     assert np.all(np.abs(ratios - 1) < 3e-3), f"{nodes}-node: deflection / exact = {ratios}"
     assert np.ptp(ratios) < 1e-4, f"{nodes}-node: the error depends on the slenderness: {ratios}"
+
+
+@pytest.mark.parametrize("model", ["linear", "nonlinear"])
+def test_a_beam_without_supports_is_reported_as_singular(cantilever, model):
+    """A static beam with no support has rigid-body motions: MUMPS' null pivots name the cause."""
+    from gipsy_cosim.adapters.dolfinx.beam import BeamModel
+    from gipsy_cosim.adapters.dolfinx.beam_spec import LoadSpec
+    from gipsy_cosim.errors import DivergenceError
+
+    beam = BeamModel(cantilever(model=model, supports=(), loads=[LoadSpec(at="end", force=(0, -1e-3, 0))]))
+    beam.initialize()
+    with pytest.raises(DivergenceError, match="singular.*supports"):
+        beam.step()
+    assert np.all(beam.w.x.array == 0)  # nothing was applied

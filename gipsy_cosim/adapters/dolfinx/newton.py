@@ -48,7 +48,7 @@ from petsc4py import PETSc
 
 from gipsy_cosim.errors import DivergenceError
 
-__all__ = ["NewtonOptions", "NewtonResult", "NewtonSolver", "make_lu_solver"]
+__all__ = ["NewtonOptions", "NewtonResult", "NewtonSolver", "make_lu_solver", "null_pivots"]
 
 
 @dataclass(frozen=True)
@@ -100,7 +100,11 @@ class NewtonResult:
 
 
 def make_lu_solver(comm, A: PETSc.Mat, prefix: str) -> PETSc.KSP:
-    """A KSP ``preonly`` + LU with MUMPS on ``A`` (created once; reused for every solve)."""
+    """A KSP ``preonly`` + LU with MUMPS on ``A`` (created once; reused for every solve).
+
+    MUMPS' null-pivot detection (ICNTL(24)) is on, so that :func:`null_pivots` can tell a singular
+    matrix (a structure without enough supports) instead of returning a huge solution.
+    """
     ksp = PETSc.KSP().create(comm)
     ksp.setOptionsPrefix(prefix)
     ksp.setOperators(A)
@@ -109,7 +113,17 @@ def make_lu_solver(comm, A: PETSc.Mat, prefix: str) -> PETSc.KSP:
     pc.setType(PETSc.PC.Type.LU)
     pc.setFactorSolverType("mumps")
     ksp.setFromOptions()
+    pc.setFactorSetUpSolverType()
+    pc.getFactorMatrix().setMumpsIcntl(24, 1)
     return ksp
+
+
+def null_pivots(ksp: PETSc.KSP) -> int:
+    """Null pivots MUMPS found in the last factorization of ``ksp`` (0 if it cannot tell)."""
+    try:
+        return int(ksp.getPC().getFactorMatrix().getMumpsInfog(28))
+    except (AttributeError, PETSc.Error):  # pragma: no cover - a PETSc without MUMPS info access
+        return 0
 
 
 class NewtonSolver:
@@ -166,6 +180,7 @@ class NewtonSolver:
         self.comm = comm
         self.ksp = make_lu_solver(comm, self.A, prefix)
         self._factored = False
+        self._fresh = False
         self.n_jacobian = self.n_factor = self.n_residual = self.n_solve = 0
 
     # -- pieces -----------------------------------------------------------------------------
@@ -200,6 +215,7 @@ class NewtonSolver:
         self.A.assemble()
         self.n_jacobian += 1
         self._factored = True  # the KSP notices the new matrix state and refactorizes
+        self._fresh = True  # the next solve factorizes: check it for null pivots
         self.n_factor += 1
 
     def invalidate(self) -> None:
@@ -210,9 +226,12 @@ class NewtonSolver:
         self.ksp.solve(self.b, self.du)
         self.n_solve += 1
         reason = self.ksp.getConvergedReason()
-        if reason < 0:
-            raise DivergenceError(f"step {step}: the LU solve failed (KSP reason {reason}); given a "
-                                  "singular Jacobian, expected enough supports to remove rigid motions",
+        nulls = null_pivots(self.ksp) if self._fresh else 0
+        self._fresh = False
+        if reason < 0 or nulls > 0:
+            what = f"{nulls} null pivots" if nulls else f"KSP reason {reason}"
+            raise DivergenceError(f"step {step}: the Jacobian is singular ({what}); given supports that "
+                                  "leave a rigid-body motion or a mechanism free, expected enough supports",
                                   step=step, history=[])
         self.du.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
 
