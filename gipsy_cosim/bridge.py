@@ -224,7 +224,12 @@ def structure(scene: Scene, i: int, base_dir: Path, comm: Any) -> StructureInfo:
     if isinstance(st, Beam):
         view = StructureView(_beam_participant(beam_spec(scene, i), comm, scene.time.dt), "beam")
         radius = st.contact_radius
-        rotations = True
+        # Spins and moments matter only with tangential forces (friction, rolling friction):
+        # without them the contact moment about a sphere centre is zero, so they are not exchanged.
+        mats = scene.dem.materials if scene.dem is not None else {}
+        rotations = any(c.friction > 0 for c in scene.contact if st.name in c.between) or any(
+            m.rolling_friction > 0 or m.friction > 0 for m in mats.values()
+        )
     else:
         from gipsy_cosim.adapters.dolfinx.shell import ShellStructure
 

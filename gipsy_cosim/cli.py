@@ -54,11 +54,14 @@ def cmd_run(args: argparse.Namespace) -> int:
     """Run a scene: validate everything, build the engines, step, write results."""
     from pathlib import Path
 
+    from gipsy_cosim.bridge import check
     from gipsy_cosim.run import build
     from gipsy_cosim.scene import load_scene, scene_to_yaml
 
     scene, raw = load_scene(args.case, args.set)  # everything is validated before any engine starts
     out = Path(args.out) if args.out else Path(args.case).parent / scene.output.dir
+    for w in check(scene, Path(args.case).parent, out):  # the adapters' own checks, still no engine
+        print(f"warning: {w}", file=sys.stderr)
     t0 = time.perf_counter()
     sim = build(scene, scene_to_yaml(raw), out, Path(args.case).parent)
     try:
