@@ -21,6 +21,7 @@ from __future__ import annotations
 
 from typing import Any
 
+import basix.ufl
 import numpy as np
 import ufl
 from dolfinx import fem
@@ -78,6 +79,34 @@ class _Selection:
         return out
 
 
+class NodeDofs:
+    """Where the six unknowns (u, theta) of each mesh node live in the mixed space.
+
+    ``table[node, k]`` is the local dof index (into ``Function.x.array``) of component ``k`` of
+    local geometry node ``node`` (owned and ghost); ``owned`` lists the nodes this rank owns and
+    ``owned_dofs`` their (n_owned, 6) dofs; ``input_ids`` their input (global) node indices.
+    """
+
+    def __init__(self, V, mesh) -> None:
+        geom = np.asarray(mesh.geometry.dofmap)[:, :6]
+        table = np.full((mesh.geometry.x.shape[0], 6), -1, dtype=np.int64)
+        for sub in (0, 1):
+            for comp in range(3):
+                S = V.sub(sub).sub(comp)
+                Sc, parent = S.collapse()
+                parent = np.asarray(parent, dtype=np.int64)
+                cell_dofs = np.asarray(Sc.dofmap.list)[:, :6]  # the P2 (nodal) dofs come first
+                table[geom.ravel(), 3 * sub + comp] = parent[cell_dofs.ravel()]
+        if np.any(table < 0):
+            raise RuntimeError("some mesh nodes have no shell dofs")
+        n_owned_dofs = V.dofmap.index_map.size_local * V.dofmap.index_map_bs
+        self.table = table
+        self.owned = np.flatnonzero(table[:, 0] < n_owned_dofs)
+        self.owned_dofs = table[self.owned]
+        self.x = mesh.geometry.x
+        self.input_ids = np.asarray(mesh.geometry.input_global_indices, dtype=np.int64)[self.owned]
+
+
 class ShellModel:
     """The shell as a :class:`~.integrators.StructuralModel` (see the module docstring).
 
@@ -98,8 +127,20 @@ class ShellModel:
         mesh = self.mesh
         extent = np.ptp(self.surface.points, axis=0).max()
         self.tol = 1e-7 * max(extent, 1e-300)
-        self.V = fem.functionspace(mesh, ("Lagrange", 2, (6,)))
+        P2 = basix.ufl.element("Lagrange", "triangle", 2)
+        Pu = (
+            basix.ufl.enriched_element([P2, basix.ufl.element("Bubble", "triangle", 3)])
+            if spec.bubble
+            else P2
+        )
+        self.V = fem.functionspace(
+            mesh,
+            basix.ufl.mixed_element(
+                [basix.ufl.blocked_element(Pu, shape=(3,)), basix.ufl.blocked_element(P2, shape=(3,))]
+            ),
+        )
         V = self.V
+        self.nodes = NodeDofs(V, mesh)
         self.w = fem.Function(V, name="q")
         self.v = ufl.TestFunction(V)
         self.director = reference_director(mesh)
@@ -141,19 +182,17 @@ class ShellModel:
 
     # ------------------------------------------------------------------ supports and loads
     def _supports(self) -> list:
-        V = self.V
+        V, nodes = self.V, self.nodes
         bcs = []
         for i, sup in enumerate(self.spec.supports):
             marker = _Selection(self.surface, sup, self.tol)
-            found = 0
-            for comp in sup.dofs():
-                Vc, _ = V.sub(comp).collapse()
-                dofs = fem.locate_dofs_geometrical((V.sub(comp), Vc), marker)
-                found += len(dofs[0])
-                bcs.append(fem.dirichletbc(PETSc.ScalarType(0.0), dofs[0], V.sub(comp)))
-            if self.comm.allreduce(found, op=MPI.SUM) == 0:
+            picked = np.flatnonzero(marker(nodes.x.T))
+            if self.comm.allreduce(len(picked), op=MPI.SUM) == 0:
                 where = sup.group if sup.group is not None else f"box {sup.box}"
                 raise ConfigError(f"support {i}: given {where}, expected a place holding at least one node")
+            for k in sup.dofs():
+                dofs = np.sort(nodes.table[picked, k]).astype(np.int32)
+                bcs.append(fem.dirichletbc(PETSc.ScalarType(0.0), dofs, V.sub(k // 3).sub(k % 3)))
         return bcs
 
     def _loads(self) -> None:
@@ -216,7 +255,7 @@ class ShellModel:
                 f[3:] = np.asarray(ld.moment, float) / count
             self._nodal.append((ld, owned, f, ramp))
         self._ext = sum(ext[1:], ext[0]) if ext else None
-        self.contact = np.zeros((self.V.dofmap.index_map.size_local, 6))
+        self.contact = np.zeros((len(self.nodes.owned), 6))
 
     def _pressure_normal(self):
         """The (unnormalised, area-weighted) normal: deformed in the nonlinear model."""
@@ -228,10 +267,8 @@ class ShellModel:
         return ufl.cross(e1 + gu * e1, e2 + gu * e2)
 
     def surface_rows(self, marker) -> np.ndarray:
-        """Owned dof blocks whose node satisfies ``marker`` (coordinates (3, n) -> bool)."""
-        n = self.V.dofmap.index_map.size_local
-        X = self.V.tabulate_dof_coordinates()[:n]
-        return np.flatnonzero(marker(X.T))
+        """Rows (into the owned nodes) of the nodes that satisfy ``marker`` (coordinates (3, n) -> bool)."""
+        return np.flatnonzero(marker(self.nodes.x[self.nodes.owned].T))
 
     # ------------------------------------------------------------------ StructuralModel
     def internal_form(self, w):
@@ -254,10 +291,11 @@ class ShellModel:
 
     def add_point_loads(self, rhs: PETSc.Vec) -> None:
         """Nodal loads and the written contact forces/moments, on the owned entries of ``rhs``."""
-        arr = rhs.array.reshape(-1, 6)
-        arr += self.contact
+        arr = rhs.array
+        dofs = self.nodes.owned_dofs
+        arr[dofs] += self.contact
         for _, rows, f, ramp in self._nodal:
-            arr[rows] += float(ramp.value) * f
+            arr[dofs[rows]] += float(ramp.value) * f
 
     def set_time(self, t: float, load_time: float) -> None:
         """Ramps to ``load_time`` (supports are fixed)."""
@@ -311,7 +349,7 @@ class ShellStructure:
     def initialize(self) -> None:
         """Build the mesh, the space, the forms, the supports and the loads (collective)."""
         self.model = ShellModel(self.spec, self.comm)
-        self.coupling = CouplingSurface(self.model.V, self.model.surface)
+        self.coupling = CouplingSurface(self.model.nodes.input_ids, self.model.surface, self.comm)
 
     def _ensure(self) -> ShellModel:
         if self.model is None:
@@ -341,6 +379,11 @@ class ShellStructure:
         """One step of ``dt`` (a load step of ``dt`` for the quasi-static scheme)."""
         if self.integrator is None:
             self.integrator = self._make_integrator(dt)
+            v0 = getattr(self, "_initial_velocity", None)
+            if v0 is not None and hasattr(self.integrator, "v_n"):
+                v = self.integrator.v_n
+                v.x.array[self._ensure().nodes.owned_dofs] = self.coupling.scatter(v0)
+                v.x.scatter_forward()
         elif dt != self.integrator.dt:
             if isinstance(self.integrator, QuasiStatic):
                 self.integrator.dt = float(dt)
@@ -355,7 +398,7 @@ class ShellStructure:
 
     # ------------------------------------------------------------------ coupling fields
     def _owned(self, f: fem.Function) -> np.ndarray:
-        return f.x.array.reshape(-1, 6)[: self.coupling.n_owned]
+        return f.x.array[self._ensure().nodes.owned_dofs]
 
     def node_values(self) -> np.ndarray:
         """(n_nodes, 6) displacement and rotation vector at every input node (global order)."""
@@ -367,6 +410,25 @@ class ShellStructure:
         if v is None:
             return np.zeros((self.coupling.n_nodes, 6))
         return self.coupling.gather(self._owned(v))
+
+    def set_initial(self, values: np.ndarray, velocities: np.ndarray | None = None) -> None:
+        """Set the initial (n_nodes, 6) displacement/rotation (and velocity) at the nodes.
+
+        Only before the first :meth:`advance` (the integrator takes its history from it then);
+        the bubble dofs start at zero.
+        """
+        model = self._ensure()
+        if self.integrator is not None:
+            raise ConfigError("given set_initial after the first advance, expected it before")
+        for name, arr in (("values", values), ("velocities", velocities)):
+            if arr is not None and np.shape(arr) != (self.coupling.n_nodes, 6):
+                raise ConfigError(
+                    f"given {name} of shape {np.shape(arr)}, expected ({self.coupling.n_nodes}, 6)"
+                )
+        model.w.x.array[:] = 0.0
+        model.w.x.array[model.nodes.owned_dofs] = self.coupling.scatter(values)
+        model.w.x.scatter_forward()
+        self._initial_velocity = None if velocities is None else np.asarray(velocities, float)
 
     def read(self, mesh: str, field: str) -> np.ndarray:
         """``surface_position`` [m], ``surface_velocity`` [m/s], ``surface_angular_velocity`` [rad/s]."""

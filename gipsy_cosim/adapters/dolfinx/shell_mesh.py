@@ -74,10 +74,12 @@ class SurfaceMesh:
 
     def group_points(self, name: str) -> np.ndarray:
         """Coordinates (k, 3) of the nodes of a group; raises ConfigError for an unknown name."""
-        if name not in self.groups:
-            known = ", ".join(sorted(self.groups)) or "(none)"
-            raise ConfigError(f"given group {name!r}, expected one of: {known}")
-        return self.points[self.groups[name]]
+        if name in self.groups:
+            return self.points[self.groups[name]]
+        if name in self.cell_groups:
+            return self.points[np.unique(self.cells[self.cell_groups[name]])]
+        known = ", ".join(sorted(set(self.groups) | set(self.cell_groups))) or "(none)"
+        raise ConfigError(f"given group {name!r}, expected one of: {known}")
 
 
 # ----------------------------------------------------------------------------------- generators
@@ -172,15 +174,23 @@ def cylinder_panel(
     )
 
 
-def hemisphere(radius: float, hole_deg: float, n: int, alternate: bool = False) -> SurfaceMesh:
+def hemisphere(
+    radius: float, hole_deg: float, n: int, alternate: bool = False, grading: float = 0.0
+) -> SurfaceMesh:
     """A quarter hemisphere (x, y >= 0, z >= 0) with a polar hole of half-angle ``hole_deg``.
 
     n x n cells along the azimuth (0..90 deg, from the x axis) and the colatitude (hole..90 deg).
+    ``grading`` in [0, 1) clusters the cells towards the equator points A, B (the load points of
+    the pinched hemisphere): 0 is uniform.
     """
     _positive(radius=radius, hole_deg=hole_deg)
+    if not (0.0 <= grading < 1.0):
+        raise ConfigError(f"given grading={grading!r}, expected 0 <= grading < 1")
     h = np.deg2rad(hole_deg)
 
     def m(s, t):
+        s = s - grading * np.sin(2 * np.pi * s) / (2 * np.pi)  # denser at s = 0 and s = 1
+        t = t + grading * np.sin(np.pi * t) / np.pi  # denser at t = 1 (the equator)
         psi = s * np.pi / 2
         th = h + t * (np.pi / 2 - h)
         return radius * np.stack([np.sin(th) * np.cos(psi), np.sin(th) * np.sin(psi), np.cos(th)], 1)

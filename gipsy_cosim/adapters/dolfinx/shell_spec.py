@@ -275,6 +275,7 @@ class ShellSpec:
     :class:`~.shell_mesh.SurfaceMesh`, for programs and tests).
     ``gravity`` [m/s^2] is the acceleration of gravity acting on the shell's mass, or None.
     ``drilling``: factor of the drilling stiffness ``E t^3 / h^2``.
+    ``bubble``: enrich the displacement with the cubic bubble (P2 + B3; against membrane locking).
     """
 
     name: str
@@ -291,6 +292,7 @@ class ShellSpec:
     loads: tuple[ShellLoad, ...] = ()
     gravity: tuple[float, float, float] | None = None
     drilling: float = 1.0
+    bubble: bool = True
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name:
@@ -302,6 +304,8 @@ class ShellSpec:
             raise ConfigError(
                 f"given {sources or 'no mesh'}, expected exactly one of mesh, geometry, surface"
             )
+        if not isinstance(self.bubble, bool):
+            raise ConfigError(f"given bubble={self.bubble!r}, expected true or false")
         if self.model not in ("nonlinear", "linear"):
             raise ConfigError(f"given model={self.model!r}, expected nonlinear or linear")
         if not isinstance(self.material, ShellMaterial):

@@ -45,31 +45,24 @@ class CouplingSurface:
     """Global node order, gather/scatter of nodal values, and consistent point loads.
 
     Args:
-        V: the shell's blocked P2 space (6 components per node).
+        owned_ids: input (global) node index of each node this rank owns.
         surface: the serial :class:`~.shell_mesh.SurfaceMesh` (the same object on every rank).
+        comm: the communicator.
     """
 
-    def __init__(self, V, surface) -> None:
-        mesh = V.mesh
-        self.comm = mesh.comm
+    def __init__(self, owned_ids: np.ndarray, surface, comm) -> None:
+        self.comm = comm
         self.n_nodes = surface.n_nodes
         self.cells = np.asarray(surface.cells, np.int64)
         self.reference_points = np.asarray(surface.points, np.float64)
         self.triangles = sub_triangles(self.cells)
-        imap = V.dofmap.index_map
-        n_blocks = imap.size_local + imap.num_ghosts
-        node_of_block = np.empty(n_blocks, dtype=np.int64)
-        node_of_block[V.dofmap.list.ravel()] = mesh.geometry.dofmap.ravel()
-        gid = np.asarray(mesh.geometry.input_global_indices, dtype=np.int64)[node_of_block]
-        self.n_owned = imap.size_local
-        self.owned_ids = gid[: self.n_owned].copy()
-        self.local_ids = gid  # owned and ghost blocks
+        self.owned_ids = np.asarray(owned_ids, np.int64)
+        self.n_owned = len(self.owned_ids)
         check = np.zeros(self.n_nodes, np.int64)
         np.add.at(check, self.owned_ids, 1)
         self.comm.Allreduce(MPI.IN_PLACE, check, op=MPI.SUM)
         if not np.all(check == 1):
             raise RuntimeError("the shell's dofs do not cover each input node exactly once")
-        self._centroid_cache: np.ndarray | None = None
 
     def gather(self, owned: np.ndarray) -> np.ndarray:
         """Owned nodal values (n_owned, k) -> global array (n_nodes, k), same on every rank."""
@@ -79,10 +72,9 @@ class CouplingSurface:
         self.comm.Allreduce(MPI.IN_PLACE, out, op=MPI.SUM)
         return out
 
-    def scatter(self, values: np.ndarray, ghosts: bool = False) -> np.ndarray:
-        """Global (n_nodes, k) -> the rows of the owned (and ghost, if asked) blocks."""
-        ids = self.local_ids if ghosts else self.owned_ids
-        return np.asarray(values)[ids]
+    def scatter(self, values: np.ndarray) -> np.ndarray:
+        """Global (n_nodes, k) -> the rows of the owned nodes."""
+        return np.asarray(values)[self.owned_ids]
 
     # ------------------------------------------------------------------ consistent point loads
     def locate(self, positions: np.ndarray, points: np.ndarray, candidates: int = 4, iterations: int = 8):

@@ -1,0 +1,64 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Static shell benchmarks against published references (real dolfinx).
+
+Nonlinear references: Sze, Liu & Lo (2004), "Popular benchmark problems for geometric nonlinear
+analysis of shells", Finite Elem. Anal. Des. 40 (ABAQUS S4R). Linear: MacNeal & Harder (1985).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from gipsy_cosim.adapters.dolfinx.shell import ShellStructure
+
+from ._cases import cantilever, hemisphere, node_at, scordelis_lo
+
+pytestmark = pytest.mark.engine
+
+
+def _solve(spec, schedule):
+    s = ShellStructure(spec)
+    s.initialize()
+    out = []
+    for t in schedule:
+        s.advance(t - s.time)
+        out.append(s.node_values())
+    s.finalize()
+    return s, out
+
+
+def test_scordelis_lo_roof_linear():
+    # Mesh: quarter roof, 12 x 12 squares = 288 six-node triangles (625 nodes).
+    s, (u,) = _solve(scordelis_lo(12), [1.0])
+    i = node_at(s.coupling.reference_points, (25.0, 25 * np.sin(np.deg2rad(40)), 25 * np.cos(np.deg2rad(40))))
+    w = -u[i, 2]
+    # 1 %: the tolerance of the issue; this mesh is 0.4 % below 0.3024 (16 x 16: 0.2 %).
+    assert w == pytest.approx(0.3024, rel=0.01), f"midpoint deflection {w:.5f}, reference 0.3024"
+
+
+def test_cantilever_end_shear_nonlinear():
+    # Mesh: 16 x 1 squares = 32 six-node triangles; 4 load steps of 1 (full Newton).
+    s, (_, u_half, _, u_full) = _solve(cantilever(16, 1), [0.25, 0.5, 0.75, 1.0])
+    tip = node_at(s.coupling.reference_points, (10.0, 0.5, 0.0))
+    got = {
+        "-U(P/2)": -u_half[tip, 0],
+        "W(P/2)": u_half[tip, 2],
+        "-U(P)": -u_full[tip, 0],
+        "W(P)": u_full[tip, 2],
+    }
+    ref = {"-U(P/2)": 1.604, "W(P/2)": 4.933, "-U(P)": 3.286, "W(P)": 6.698}
+    for k, r in ref.items():
+        # 1 %: the issue's tolerance; observed within 0.1 % of Sze's S4R values on this mesh.
+        assert got[k] == pytest.approx(r, rel=0.01), f"{k} = {got[k]:.4f}, Sze et al. {r}"
+
+
+def test_pinched_hemisphere_linear():
+    # Mesh: quarter hemisphere, 32 x 32 squares = 2048 six-node triangles. Full-model F = 2,
+    # so each quarter-model point carries 1.
+    s, (u,) = _solve(hemisphere(32, 1.0, "linear"), [1.0])
+    ua = u[s.model.surface.groups["A"][0], 0]
+    vb = -u[s.model.surface.groups["B"][0], 1]
+    # 2 %: the issue's tolerance; this mesh is about 1 % below 0.094 (membrane locking decays slowly).
+    assert ua == pytest.approx(0.094, rel=0.02), f"U_A = {ua:.5f}, reference 0.094"
+    assert vb == pytest.approx(0.094, rel=0.02), f"-V_B = {vb:.5f}, reference 0.094"
