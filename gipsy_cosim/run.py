@@ -92,6 +92,7 @@ class Simulation:
         )
         self.writer = ResultsWriter(self.out_dir, self.rank, paraview=self.scene.output.paraview)
         self._e0: float | None = None
+        self._load_work: dict[str, list] = {}
 
     # ------------------------------------------------------------------ data from engines
     def _particle_state(self) -> dict[str, np.ndarray] | None:
@@ -179,7 +180,12 @@ class Simulation:
             se = p.energy() if hasattr(p, "energy") else {}
             e["kinetic_structures"] += float(se.get("kinetic", math.nan))
             e["strain"] += float(se.get("strain", math.nan))
-            e["external_work"] += float(se.get("external_work", math.nan if s.has_loads else 0.0))
+            if "external_work" in se:
+                e["external_work"] += float(se["external_work"])
+            elif s.link.name in self._load_work:
+                e["external_work"] += self._load_work[s.link.name][0]
+            elif s.has_loads:
+                e["external_work"] = math.nan
             e["dissipated"] += float(se.get("dissipated", math.nan if s.has_damping else 0.0))
         e["interface_work"] = float(sum(self.coupling.interface_work().values()))
         total = (
@@ -233,6 +239,45 @@ class Simulation:
             total += 0.5 * s.penalty * float(np.sum(delta * delta))
         return total
 
+    # ------------------------------------------------------------------ work of the loads
+    def _load_work_init(self) -> None:
+        """Book the work of beam end forces (the only loads whose work is computed here).
+
+        For each beam whose loads are all end forces (no moments; no gravity), the work is summed
+        every step with the trapezoidal rule of the implicit integrators:
+        ``(F(t_n) + F(t_n+1)) / 2 . (u_n+1 - u_n)`` at the loaded node. Other loads leave the
+        external work NaN (the audit then reports NaN instead of a wrong number).
+        """
+        self._load_work: dict[str, list] = {}
+        for s in self.structures:
+            st = s.scene
+            if not isinstance(st, Beam) or not st.loads:
+                continue
+            gravity = st.gravity and self.scene.dem is not None and any(self.scene.dem.gravity)
+            if gravity or any(ld.moment is not None or ld.force is None for ld in st.loads):
+                continue
+            x = s.link.participant.read(s.link.name, "surface_position")
+            self._load_work[s.link.name] = [0.0, x.copy(), self._end_forces(st, 0.0)]
+
+    def _end_forces(self, st: Beam, t: float) -> np.ndarray:
+        f = np.zeros((2, 3))
+        for ld in st.loads:
+            r = 1.0 if ld.ramp is None else min(max(t, 0.0) / ld.ramp.until, 1.0)
+            f[0 if ld.at == "start" else 1] += r * np.asarray(ld.force)
+        return f
+
+    def _load_work_step(self) -> None:
+        t = self.coupling.time
+        for s in self.structures:
+            book = self._load_work.get(s.link.name)
+            if book is None:
+                continue
+            x = s.link.participant.read(s.link.name, "surface_position")
+            f = self._end_forces(s.scene, t)
+            du = x[[0, -1]] - book[1][[0, -1]]
+            book[0] += float(np.sum(0.5 * (book[2] + f) * du))
+            book[1], book[2] = x.copy(), f
+
     # ------------------------------------------------------------------ output
     def _open_output(self) -> None:
         parts = self._particle_state()
@@ -275,12 +320,16 @@ class Simulation:
         try:
             with self.timers("coupling"):
                 self.coupling.initialize()
+                self._load_work_init()
             with self.timers("output"):
                 self._open_output()
                 self._frame()
             bar = _Progress(n, enabled=progress and self.rank == 0)
             for i in range(1, n + 1):
                 self.coupling.step()
+                if self._load_work:
+                    with self.timers("coupling"):
+                        self._load_work_step()
                 if i % every == 0 or i == n:
                     with self.timers("output"):
                         self._frame()

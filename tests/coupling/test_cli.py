@@ -68,6 +68,8 @@ def test_run_and_plot_a_tiny_beam_scene(tmp_path):
         assert stage in r.stdout
     with h5py.File(out / "results.h5", "r") as f:
         tip = f["structures/rod/displacement"][-1, -1, 0]
+        strain, work = f["energy/strain"][-1], f["energy/external_work"][-1]
+        injected = f["energy/injected"][-1]
         assert f["time"].shape == (5,)
         assert f.attrs["scene_yaml"].startswith("name: cantilever_static")
     E, nu, r_, P, L = 2.1e11, 0.3, 0.01, 10.0, 1.0
@@ -77,6 +79,10 @@ def test_run_and_plot_a_tiny_beam_scene(tmp_path):
     # 3-node Timoshenko elements reproduce the cubic EB deflection at the nodes almost exactly
     # (observed 2e-6 relative with 8 elements); 1e-4 leaves room for 4 elements.
     assert abs(tip - exact) < 1e-4 * exact, (tip, exact)
+    # energy audit with loads: the work of the end force (trapezoidal, load proportional to
+    # deflection in quasi-static steps) is the strain energy 1/2 P tip; nothing injected.
+    assert abs(strain - 0.5 * P * tip) < 1e-6 * strain
+    assert abs(work - strain) < 1e-9 * strain and abs(injected) < 1e-9 * strain
     r = gipsy("plot", str(out))
     assert r.returncode == 0, r.stderr
     png = out / "structures.png"
