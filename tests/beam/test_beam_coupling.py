@@ -266,3 +266,26 @@ def test_l_shaped_polyline_frame_under_out_of_plane_tip_load(cantilever):
     got = beam.node_displacements()[-1, 2]
     # quadratic reduced-integrated elements are nodally exact under end loads (observed ~1e-10)
     assert abs(got / exact - 1) < 1e-6, f"tip {got:.6e}, expected {exact:.6e}"
+
+
+def test_space_frame_along_x_y_z_nonlinear_matches_linear_at_small_load(cantilever):
+    """A polyline with legs along x, y and z (every section frame choice is exercised)."""
+    from gipsy_cosim.adapters.dolfinx.beam_spec import GeometrySpec, LoadSpec
+
+    geo = GeometrySpec(polyline=((0.0, 0.0, 0.0), (0.4, 0.0, 0.0), (0.4, 0.3, 0.0), (0.4, 0.3, 0.3)))
+    P = 1e-6 * EI / LENGTH**2  # tip deflection ~1e-7 L: geometric nonlinearity ~1e-7 relative
+    out = {}
+    for model in ("linear", "nonlinear"):
+        beam = _static(
+            cantilever(
+                count=10,
+                model=model,
+                geometry=geo,
+                loads=[LoadSpec(at="end", force=(P, -P, 0.5 * P), moment=(0, 0, 0.1 * P))],
+            )
+        )
+        beam.step()
+        out[model] = beam.node_displacements()
+    scale = np.abs(out["linear"]).max()
+    assert np.all(np.isfinite(out["nonlinear"])) and scale > 0
+    assert np.abs(out["nonlinear"] - out["linear"]).max() < 1e-5 * scale

@@ -110,7 +110,12 @@ class BeamModel:
         Jac = ufl.Jacobian(msh)
         t = ufl.as_vector([Jac[0, 0], Jac[1, 0], Jac[2, 0]])
         self.t0 = t / ufl.sqrt(ufl.dot(t, t))
-        o = fem.Constant(msh, np.asarray(spec.geometry.section_axis(), dtype=float))
+        if spec.geometry.orientation is not None:
+            o = fem.Constant(msh, np.asarray(spec.geometry.orientation, dtype=float))
+        else:  # per element: z, or x for elements within ~25 degrees of z
+            o = ufl.conditional(
+                ufl.lt(abs(self.t0[2]), 0.9), ufl.as_vector([0, 0, 1]), ufl.as_vector([1, 0, 0])
+            )
         e2 = o - ufl.dot(o, self.t0) * self.t0
         e2 = e2 / ufl.sqrt(ufl.dot(e2, e2))
         self.D0 = ufl.as_matrix([[self.t0[i], e2[i], ufl.cross(self.t0, e2)[i]] for i in range(3)])
@@ -133,9 +138,6 @@ class BeamModel:
 
     def _split(self, state):
         return (ufl.as_vector([state[i] for i in range(3)]), ufl.as_vector([state[i] for i in range(3, 6)]))
-
-    def _rotation(self, psi, Qn):
-        return rot.expm(psi) * Qn if self.nonlinear else ufl.Identity(3)
 
     def strains(self, state):
         """Section strains ``(Gamma, K)`` in the frame D0 at a state expression (UFL)."""

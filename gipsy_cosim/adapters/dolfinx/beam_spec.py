@@ -76,7 +76,8 @@ class GeometrySpec:
     """A straight axis (``start``, ``end``) or a ``polyline`` of at least 2 distinct points [m].
 
     ``orientation`` (optional) is a vector not parallel to any segment: the section axis e2 is its
-    component normal to the axis. By default the first of z, y, x that is furthest from parallel.
+    component normal to the axis. By default, per element, z (or x for elements within about
+    25 degrees of z).
     """
 
     start: tuple[float, float, float] | None = None
@@ -129,16 +130,6 @@ class GeometrySpec:
     def length(self) -> float:
         """The axis length [m]."""
         return float(np.linalg.norm(np.diff(self.points, axis=0), axis=1).sum())
-
-    def section_axis(self) -> np.ndarray:
-        """The orientation vector used for the section axis e2."""
-        if self.orientation is not None:
-            return np.array(self.orientation)
-        t = np.diff(self.points, axis=0)
-        t /= np.linalg.norm(t, axis=1)[:, None]
-        cands = np.eye(3)[[2, 1, 0]]
-        worst = np.abs(t @ cands.T).max(axis=0)
-        return cands[int(np.argmin(worst))]
 
 
 @dataclass(frozen=True)
