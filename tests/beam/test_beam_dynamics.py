@@ -177,3 +177,31 @@ def test_torque_free_tumbling_conserves_momenta_and_energy():
     assert abs(E1 / E0 - 1) < 2e-5, f"energy drift {E1 / E0 - 1:.2e}"
     # it did tumble: the axis left its initial direction
     assert np.linalg.norm(np.diff(beam.node_positions()[[0, -1]], axis=0)[0] / 0.2 - [1, 0, 0]) > 0.1
+
+
+def test_generalized_alpha_damps_unresolved_modes_and_keeps_resolved_ones(cantilever):
+    """rho_inf = 0.5: modes with omega dt >= 10 lose ~rho^2 of their energy per step, while a mode
+    resolved with 60 steps per period keeps its energy to O((omega dt)^3) per period (Chung-Hulbert).
+    """
+    T2 = 2 * math.pi / _omega(BETA_L[1])
+    beam = _beam(
+        cantilever,
+        10 * T2,
+        model="linear",
+        kind="generalized_alpha",
+        velocity_modes=((1, 1e-3),),
+        integrator={"rho_inf": 0.5},
+    )
+    e0 = _energy(beam)
+    for _ in range(10):
+        beam.step()
+    # spectral radius -> rho_inf = 0.5 as omega dt -> infinity: energy x ~0.25 per step, 0.25^10 ~ 1e-6
+    assert _energy(beam) / e0 < 1e-4, f"unresolved mode kept {_energy(beam) / e0:.2e} of its energy"
+    T1 = 2 * math.pi / _omega(BETA_L[0])
+    beam = _beam(cantilever, T1 / 60, model="linear", kind="generalized_alpha", integrator={"rho_inf": 0.5})
+    e0 = _energy(beam)
+    for _ in range(60):
+        beam.step()
+    loss = 1 - _energy(beam) / e0
+    # numerical damping ratio ~ (omega dt)^3 scale: (2 pi/60)^3 ~ 1e-3 per period at most
+    assert 0 < loss < 1e-2, f"resolved mode lost {loss:.2e} of its energy in one period"
