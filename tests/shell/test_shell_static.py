@@ -62,3 +62,19 @@ def test_pinched_hemisphere_linear():
     # 2 %: the tolerance; this mesh is about 1 % below 0.094 (membrane locking decays slowly).
     assert ua == pytest.approx(0.094, rel=0.02), f"U_A = {ua:.5f}, reference 0.094"
     assert vb == pytest.approx(0.094, rel=0.02), f"-V_B = {vb:.5f}, reference 0.094"
+
+
+@pytest.mark.slow
+def test_pinched_hemisphere_nonlinear():
+    # Mesh: quarter hemisphere, 32 x 32 squares = 2048 six-node triangles (P2 + bubble), full
+    # Newton, 6 load steps at t = (k/6)^1.5 (small first steps: the response stiffens).
+    # P_max = 400 is the full-model force, so each quarter-model point carries 200.
+    steps = (np.arange(1, 7) / 6) ** 1.5
+    s, states = _solve(hemisphere(32, 200.0, "nonlinear"), steps)
+    u = states[-1]
+    ua = u[s.model.surface.groups["A"][0], 0]
+    vb = -u[s.model.surface.groups["B"][0], 1]
+    # 2 %: the tolerance. Observed -0.5 % and -1.6 %; the mesh study (16, 24, 32, 48)
+    # converges from below towards about 4.09 and 8.17 (residual membrane locking).
+    assert ua == pytest.approx(4.067, rel=0.02), f"U_A = {ua:.4f}, Sze et al. 4.067"
+    assert vb == pytest.approx(8.178, rel=0.02), f"-V_B = {vb:.4f}, Sze et al. 8.178"

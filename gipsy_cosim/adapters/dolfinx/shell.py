@@ -270,6 +270,25 @@ class ShellModel:
         """Rows (into the owned nodes) of the nodes that satisfy ``marker`` (coordinates (3, n) -> bool)."""
         return np.flatnonzero(marker(self.nodes.x[self.nodes.owned].T))
 
+    def set_nodal(self, f: fem.Function, owned_values: np.ndarray) -> None:
+        """Set a Function of the shell space from (n_owned, 6) values at the owned nodes.
+
+        The field is the P2 interpolant of the nodal values: it is built in a plain P2 space and
+        interpolated, since the bubble-enriched basis is not nodal (its interior dof is a moment).
+        """
+        if not hasattr(self, "_p2"):
+            Vp = fem.functionspace(self.mesh, ("Lagrange", 2, (3,)))
+            blocks = np.empty(self.nodes.x.shape[0], dtype=np.int64)
+            blocks[np.asarray(self.mesh.geometry.dofmap)[:, :6].ravel()] = np.asarray(Vp.dofmap.list).ravel()
+            self._p2 = (fem.Function(Vp), fem.Function(Vp), blocks[self.nodes.owned])
+        pu, pt, rows = self._p2
+        for func, cols in ((pu, slice(0, 3)), (pt, slice(3, 6))):
+            func.x.array.reshape(-1, 3)[rows] = owned_values[:, cols]
+            func.x.scatter_forward()
+        f.sub(0).interpolate(pu)
+        f.sub(1).interpolate(pt)
+        f.x.scatter_forward()
+
     # ------------------------------------------------------------------ StructuralModel
     def internal_form(self, w):
         """Virtual work of the internal forces at the state ``w`` (linear model: ``K w``)."""
@@ -381,9 +400,7 @@ class ShellStructure:
             self.integrator = self._make_integrator(dt)
             v0 = getattr(self, "_initial_velocity", None)
             if v0 is not None and hasattr(self.integrator, "v_n"):
-                v = self.integrator.v_n
-                v.x.array[self._ensure().nodes.owned_dofs] = self.coupling.scatter(v0)
-                v.x.scatter_forward()
+                self._ensure().set_nodal(self.integrator.v_n, self.coupling.scatter(v0))
         elif dt != self.integrator.dt:
             if isinstance(self.integrator, QuasiStatic):
                 self.integrator.dt = float(dt)
@@ -425,9 +442,7 @@ class ShellStructure:
                 raise ConfigError(
                     f"given {name} of shape {np.shape(arr)}, expected ({self.coupling.n_nodes}, 6)"
                 )
-        model.w.x.array[:] = 0.0
-        model.w.x.array[model.nodes.owned_dofs] = self.coupling.scatter(values)
-        model.w.x.scatter_forward()
+        model.set_nodal(model.w, self.coupling.scatter(values))
         self._initial_velocity = None if velocities is None else np.asarray(velocities, float)
 
     def read(self, mesh: str, field: str) -> np.ndarray:
