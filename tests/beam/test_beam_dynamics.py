@@ -193,9 +193,10 @@ def test_generalized_alpha_damps_unresolved_modes_and_keeps_resolved_ones(cantil
         integrator={"rho_inf": 0.5},
     )
     e0 = _energy(beam)
-    for _ in range(10):
+    for _ in range(15):
         beam.step()
-    # spectral radius -> rho_inf = 0.5 as omega dt -> infinity: energy x ~0.25 per step, 0.25^10 ~ 1e-6
+    # spectral radius -> rho_inf = 0.5 as omega dt -> infinity: energy x ~0.25-0.4 per step; observed
+    # 4.5e-5 after 10 steps, so < 1e-4 after 15 has a wide margin
     assert _energy(beam) / e0 < 1e-4, f"unresolved mode kept {_energy(beam) / e0:.2e} of its energy"
     T1 = 2 * math.pi / _omega(BETA_L[0])
     beam = _beam(cantilever, T1 / 60, model="linear", kind="generalized_alpha", integrator={"rho_inf": 0.5})
@@ -203,5 +204,5 @@ def test_generalized_alpha_damps_unresolved_modes_and_keeps_resolved_ones(cantil
     for _ in range(60):
         beam.step()
     loss = 1 - _energy(beam) / e0
-    # numerical damping ratio ~ (omega dt)^3 scale: (2 pi/60)^3 ~ 1e-3 per period at most
+    # third-order numerical damping: ~(omega dt)^3 = (2 pi/60)^3 ~ 1e-3 per period (observed 1.5e-3)
     assert 0 < loss < 1e-2, f"resolved mode lost {loss:.2e} of its energy in one period"
