@@ -347,10 +347,7 @@ class BeamModel:
         if self.integrator is None:
             self._dt_hint = float(dt)
         elif dt != self.integrator.dt:
-            if isinstance(self.integrator, QuasiStatic):
-                self.integrator.dt = float(dt)
-            else:
-                self.integrator.set_dt(dt)
+            self.integrator.set_dt(dt)
 
     def _build_updates(self) -> None:
         """Expressions of the multiplicative update, evaluated at the quadrature points (built once)."""

@@ -384,6 +384,10 @@ class QuasiStatic(_Integrator):
         self.residual_form = F
         self.solver = make_solver(solver, F, model, options, prefix=f"gipsy_qs{id(self)}_")
 
+    def set_dt(self, dt: float) -> None:
+        """Change the load step (the Jacobian does not depend on it: no refactorization)."""
+        self.dt = _check_dt(dt)
+
     def _one(self, t_new: float) -> NewtonResult:
         h = t_new - self.t
         w = self.model.w.x.array
