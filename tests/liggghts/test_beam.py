@@ -26,7 +26,7 @@ def chain(z: float = 0.0) -> np.ndarray:
     return np.column_stack([x, np.zeros(N), np.full(N, z)])
 
 
-def _engine(tmp_out, e: float, mu: float, v0, x0) -> LiggghtsEngine:
+def _engine(tmp_out, e: float, mu: float, v0, x0, **kw) -> LiggghtsEngine:
     mats = {"ball": Material(1e8, 0.3, 2500.0, e, mu), "rod": Material(2e11, 0.3, 7800.0, e, mu)}
     spec = LiggghtsSpec(
         domain=box(),
@@ -37,6 +37,7 @@ def _engine(tmp_out, e: float, mu: float, v0, x0) -> LiggghtsEngine:
         particles=[Particle("ball", R, x0, v0)],
         beams=[BeamSurface("rod", RB, N, "rod", positions=chain())],
         contacts=[ContactRule(("ball", "rod"), Contact("penalty", stiffness=2e5, friction=mu))],
+        **kw,
     )
     eng = LiggghtsEngine(spec)
     eng.initialize()
@@ -53,12 +54,17 @@ def test_force_read_back_equals_particle_momentum_change(tmp_out):
     impulse, ang_impulse, h = np.zeros(3), np.zeros(3), 5e-6
     centres = chain()
     touched = False
+    worst, v_prev = 0.0, p0.velocity[0]
     for _ in range(200):
         eng.advance(h)
         f, mom = eng.read("rod", "contact_force"), eng.read("rod", "contact_moment")
         touched |= bool(np.any(f))
         impulse += f.sum(axis=0) * h  # time averages times the interval = impulse on the structure
         ang_impulse += (np.cross(centres, f) + mom).sum(axis=0) * h  # about the origin
+        v_now = eng.particles().velocity[0]
+        # balance advance by advance (50 DEM steps each, contacts starting and ending inside them)
+        worst = max(worst, float(np.abs(f.sum(axis=0) * h + m * (v_now - v_prev)).max()))
+        v_prev = v_now
     p1 = eng.particles()
     eng.finalize()
     assert touched
@@ -68,9 +74,10 @@ def test_force_read_back_equals_particle_momentum_change(tmp_out):
     ) + inertia * (p1.spin[0] - p0.spin[0])
     assert np.linalg.norm(p1.spin[0]) > 1.0  # friction did spin the particle
     # 0.5 % is the issue's bound; the balance is exact up to round-off: velocity Verlet changes
-    # momentum by the sum of the step forces times dt when the force is zero at both ends, and
+    # momentum by dt (F_0 / 2 + F_1 + ... + F_n / 2) over n steps, which is what the engine sums, and
     # LIGGGHTS applies the pair torques at one common contact point, so 1e-9 relative holds.
     assert np.allclose(-impulse, dp, rtol=0, atol=1e-9 * np.linalg.norm(dp)), (impulse, dp)
+    assert worst < 1e-9 * np.linalg.norm(dp), f"largest per-advance impulse imbalance {worst:.3g} N s"
     assert np.allclose(-ang_impulse, dl, rtol=0, atol=1e-9 * np.linalg.norm(dl)), (ang_impulse, dl)
 
 
@@ -98,3 +105,31 @@ def test_work_on_a_moving_chain_equals_the_particles_energy_loss(tmp_out):
     assert d_kin > 0 and abs(-work / d_kin - 1) < 1e-3, (d_kin, work)
     v_ref = 1.0 + 2 * u[2]
     assert abs(p.velocity[0, 2] / v_ref - 1) < 2e-3, (p.velocity[0], v_ref)
+
+
+@pytest.mark.engine
+def test_end_of_step_average_is_the_verlet_end_force(tmp_out):
+    """load_average = end_of_step, one DEM step per advance: the particle's momentum change over
+    a step is -h (f_n + f_n+1) / 2 (velocity Verlet), and over the contact the impulses agree."""
+    eng = _engine(
+        tmp_out,
+        e=0.6,
+        mu=0.0,
+        v0=(0.0, 0.0, -1.0),
+        x0=(0.0011, 0.0, R + RB + 1e-6),
+        load_average="end_of_step",
+    )
+    h = eng.spec.dt
+    v, f = [eng.particles().velocity[0, 2]], [0.0]
+    for _ in range(3000):
+        eng.advance(h)
+        v.append(eng.particles().velocity[0, 2])
+        f.append(eng.read("rod", "contact_force")[:, 2].sum())
+    eng.finalize()
+    v, f = np.array(v), np.array(f)
+    m = 2500.0 * 4 / 3 * np.pi * R**3
+    dp = m * np.diff(v)
+    assert np.abs(f).max() > 1.0 and f[-1] == 0.0  # a whole contact in the window
+    # round-off of the sums (1e-9 of the peak force)
+    assert np.abs(dp / h + 0.5 * (f[1:] + f[:-1])).max() < 1e-9 * np.abs(f).max()
+    assert abs(dp.sum() + h * f.sum()) < 1e-9 * abs(dp.sum())

@@ -64,8 +64,8 @@ SIGNATURES: dict[str, dict[str, tuple[list, object]]] = {
         "gh_beam_reset": ([c_void_p, c_int, _dp, _dp, _dp], None),
         "gh_shell_reset": ([c_void_p, c_int, _dp, _dp], None),
         "gh_fix_force_reneighbor": ([c_void_p], None),
-        "gh_beam_loads": ([c_void_p, c_int, _dp, _dp, _dp], c_int),
-        "gh_shell_loads": ([c_void_p, c_int, _dp, _dp], c_int),
+        "gh_beam_loads": ([c_void_p, c_int, c_int, _dp, _dp, _dp], c_int),
+        "gh_shell_loads": ([c_void_p, c_int, c_int, _dp, _dp], c_int),
         "gh_shell_nodes": ([c_void_p, c_int, _dp], None),
         "gh_fix_timers": ([c_void_p, _dp], None),
         "gh_fix_exact_geometry": ([c_void_p, c_int], None),
@@ -347,16 +347,18 @@ class Liggghts:
         """Rebuild neighbour lists at the next step."""
         self.helper.gh_fix_force_reneighbor(self.fix)
 
-    def beam_loads(self, i: int, n: int) -> tuple[np.ndarray, np.ndarray, float, int]:
+    def beam_loads(
+        self, i: int, n: int, end_of_step: bool = False
+    ) -> tuple[np.ndarray, np.ndarray, float, int]:
         """Summed force and torque on a beam's spheres over the advance, its work, the step count."""
         f, t, w = np.zeros((n, 3)), np.zeros((n, 3)), np.zeros(1)
-        steps = self.helper.gh_beam_loads(self.fix, i, _ptr(f), _ptr(t), _ptr(w))
+        steps = self.helper.gh_beam_loads(self.fix, i, int(end_of_step), _ptr(f), _ptr(t), _ptr(w))
         return f, t, float(w[0]), int(steps)
 
-    def shell_loads(self, i: int, n: int) -> tuple[np.ndarray, float, int]:
+    def shell_loads(self, i: int, n: int, end_of_step: bool = False) -> tuple[np.ndarray, float, int]:
         """Summed nodal forces on a shell over the advance, its work, the step count."""
         f, w = np.zeros((n, 3)), np.zeros(1)
-        steps = self.helper.gh_shell_loads(self.fix, i, _ptr(f), _ptr(w))
+        steps = self.helper.gh_shell_loads(self.fix, i, int(end_of_step), _ptr(f), _ptr(w))
         return f, float(w[0]), int(steps)
 
     def shell_geometry_check(self, i: int) -> float:

@@ -26,7 +26,14 @@ from gipsy_cosim.adapters.liggghts.script import (
     setup_commands,
     write_mesh_files,
 )
-from gipsy_cosim.adapters.liggghts.spec import BeamSurface, DragLaw, LiggghtsSpec, PlaneWall, ShellSurface
+from gipsy_cosim.adapters.liggghts.spec import (
+    BeamSurface,
+    DragLaw,
+    LiggghtsSpec,
+    LoadAverage,
+    PlaneWall,
+    ShellSurface,
+)
 from gipsy_cosim.adapters.liggghts.timestep import check_timestep
 from gipsy_cosim.errors import ConfigError, EngineError
 
@@ -94,7 +101,10 @@ class LiggghtsEngine:
     ``surface_velocity`` [m/s] and ``surface_angular_velocity`` [rad/s] of the sphere centres are
     written; for a shell, ``surface_position``/``surface_velocity`` of its nodes (n, 3).
     ``contact_force``/``contact_moment`` (n, 3) [N, N m] read after ``advance(dt)`` are the time
-    averages over that advance of the loads ON THE STRUCTURE (impulse / dt). Beam loads are the
+    averages over that advance of the loads ON THE STRUCTURE: impulse / dt, with the impulse
+    summed as velocity Verlet applies it, dt (F_0 / 2 + F_1 + ... + F_n / 2) over the n DEM steps,
+    so the structure receives exactly the momentum the particles lose (``spec.load_average =
+    "end_of_step"`` gives the mean of the end-of-step loads instead). Beam loads are the
     force and moment about each sphere centre; shell loads are consistent nodal forces (the linear
     shape functions of each contact's triangle at the contact's closest point) and the shell's
     contact moments are zero (the forces act on the surface itself).
@@ -255,11 +265,12 @@ class LiggghtsEngine:
         self.time += n * self.spec.dt
         self.steps += n
         for s in self.surfaces.values():
+            end = self.spec.load_average is LoadAverage.END_OF_STEP
             if isinstance(s.spec, BeamSurface):
-                f, t, w, k = lmp.beam_loads(s.index, s.spec.count)
+                f, t, w, k = lmp.beam_loads(s.index, s.spec.count, end)
                 s.force, s.moment = f / max(k, 1), t / max(k, 1)
             else:
-                f, w, k = lmp.shell_loads(s.index, len(s.spec.nodes))
+                f, w, k = lmp.shell_loads(s.index, len(s.spec.nodes), end)
                 s.force, s.moment = f / max(k, 1), np.zeros_like(f)
             s.work += w
 

@@ -60,6 +60,8 @@ struct Beam {
   int count = 0;
   std::vector<double> x_old, x_new, v, omega;  // count*3
   std::vector<double> force, torque;           // accumulated over the advance, count*3
+  std::vector<double> f_prev, t_prev, f_cur, t_cur;  // loads at the previous / this step
+  std::vector<double> force_end, torque_end;         // sums of the end-of-step loads
   double work = 0.0;
 };
 
@@ -75,6 +77,8 @@ struct Shell {
   std::vector<double> normal;            // ntri*3
   std::vector<char> edge_active, corner_active;  // ntri*3, global
   std::vector<double> force;             // accumulated nodal forces, nnodes*3
+  std::vector<double> f_prev, f_cur;     // nodal forces at the previous / this step
+  std::vector<double> force_end;         // sum of the end-of-step nodal forces
   double work = 0.0;
   bool moving = false;       // a new target was set for this advance
   double applied = -1.0;     // interpolation parameter of the shape now in LIGGGHTS
@@ -193,45 +197,82 @@ class FixGipsyCoupling : public Fix {
     }
   }
 
+  // Loads are accumulated with the trapezoidal rule over the step forces, which is what velocity
+  // Verlet applies: the momentum change over n steps is dt (F_0 / 2 + F_1 + ... + F_n / 2).
+  // Each rank keeps the loads of its own atoms at the previous step (zero for atoms it does not
+  // own), so atoms changing owner are counted once in the sum over ranks.
+  void setup(int) override {
+    for (Beam &b : beams) current_beam(b, b.f_prev, b.t_prev);
+    for (Shell &sh : shells) current_shell(sh, sh.f_prev);
+  }
+
   void end_of_step() override {
     const double t_start = now();
     nacc++;
     const double dt = update->dt;
-    double **f = atom->f, **torque = atom->torque, **x = atom->x;
-    const int nlocal = atom->nlocal;
     for (Beam &b : beams) {
-      for (int s = 0; s < b.count; s++) {
-        const int i = atom->map(b.first_tag + s);
-        if (i < 0 || i >= nlocal) continue;
-        for (int k = 0; k < 3; k++) {
-          b.force[3 * s + k] += f[i][k];
-          b.torque[3 * s + k] += torque[i][k];
-        }
-        b.work += (dot3(f[i], &b.v[3 * s]) + dot3(torque[i], &b.omega[3 * s])) * dt;
+      current_beam(b, b.f_cur, b.t_cur);
+      for (int k = 0; k < 3 * b.count; k++) {
+        const double f = 0.5 * (b.f_prev[k] + b.f_cur[k]), t = 0.5 * (b.t_prev[k] + b.t_cur[k]);
+        b.force[k] += f;
+        b.torque[k] += t;
+        b.force_end[k] += b.f_cur[k];
+        b.torque_end[k] += b.t_cur[k];
+        b.work += (f * b.v[k] + t * b.omega[k]) * dt;
       }
+      std::swap(b.f_prev, b.f_cur);
+      std::swap(b.t_prev, b.t_cur);
     }
     for (Shell &sh : shells) {
-      FixContactPropertyAtomWall *fc = sh.fix_mesh->meshforceContactStress();
-      if (!fc) continue;
-      for (int i = 0; i < nlocal; i++) {
-        const int np = fc->n_partner(i);
-        for (int j = 0; j < np; j++) {
-          const int t = fc->partner(i, j);
-          if (t < 0 || t >= sh.ntri) continue;
-          const double *h = fc->contacthistory(i, j);
-          const double F[3] = {-h[0], -h[1], -h[2]};  // stored: force on the particle
-          const double c[3] = {x[i][0] - h[3], x[i][1] - h[4], x[i][2] - h[5]};
-          const int *n = &sh.tri[3 * t];
-          double w[3];
-          closest_weights(c, &sh.x[3 * n[0]], &sh.x[3 * n[1]], &sh.x[3 * n[2]], w);
-          for (int q = 0; q < 3; q++) {
-            for (int k = 0; k < 3; k++) sh.force[3 * n[q] + k] += w[q] * F[k];
-            sh.work += w[q] * dot3(F, &sh.v[3 * n[q]]) * dt;
-          }
-        }
+      current_shell(sh, sh.f_cur);
+      for (int k = 0; k < 3 * sh.nnodes; k++) {
+        const double f = 0.5 * (sh.f_prev[k] + sh.f_cur[k]);
+        sh.force[k] += f;
+        sh.force_end[k] += sh.f_cur[k];
+        sh.work += f * sh.v[k] * dt;
       }
+      std::swap(sh.f_prev, sh.f_cur);
     }
     timers[3] += now() - t_start;
+  }
+
+  // force and moment on each sphere of a beam now (owned atoms; zero for the others)
+  void current_beam(Beam &b, std::vector<double> &fo, std::vector<double> &to) {
+    double **f = atom->f, **torque = atom->torque;
+    const int nlocal = atom->nlocal;
+    fo.assign(3 * b.count, 0.0);
+    to.assign(3 * b.count, 0.0);
+    for (int s = 0; s < b.count; s++) {
+      const int i = atom->map(b.first_tag + s);
+      if (i < 0 || i >= nlocal) continue;
+      for (int k = 0; k < 3; k++) {
+        fo[3 * s + k] = f[i][k];
+        to[3 * s + k] = torque[i][k];
+      }
+    }
+  }
+
+  // consistent nodal forces on a shell now, from the contacts of this rank's particles
+  void current_shell(Shell &sh, std::vector<double> &out) {
+    out.assign(3 * sh.nnodes, 0.0);
+    FixContactPropertyAtomWall *fc = sh.fix_mesh->meshforceContactStress();
+    if (!fc) return;
+    double **x = atom->x;
+    for (int i = 0; i < atom->nlocal; i++) {
+      const int np = fc->n_partner(i);
+      for (int j = 0; j < np; j++) {
+        const int t = fc->partner(i, j);
+        if (t < 0 || t >= sh.ntri) continue;
+        const double *h = fc->contacthistory(i, j);
+        const double F[3] = {-h[0], -h[1], -h[2]};  // stored: force on the particle
+        const double c[3] = {x[i][0] - h[3], x[i][1] - h[4], x[i][2] - h[5]};
+        const int *n = &sh.tri[3 * t];
+        double w[3];
+        closest_weights(c, &sh.x[3 * n[0]], &sh.x[3 * n[1]], &sh.x[3 * n[2]], w);
+        for (int q = 0; q < 3; q++)
+          for (int k = 0; k < 3; k++) out[3 * n[q] + k] += w[q] * F[k];
+      }
+    }
   }
 
   // write the current node positions into the mesh, refresh geometry and activity
@@ -520,6 +561,10 @@ int gh_beam_add(void *fixp, int first_tag, int count, const double *x) {
   b.omega.assign(3 * count, 0.0);
   b.force.assign(3 * count, 0.0);
   b.torque.assign(3 * count, 0.0);
+  b.f_prev.assign(3 * count, 0.0);
+  b.force_end.assign(3 * count, 0.0);
+  b.torque_end.assign(3 * count, 0.0);
+  b.t_prev.assign(3 * count, 0.0);
   fix->beams.push_back(b);
   return int(fix->beams.size()) - 1;
 }
@@ -546,6 +591,8 @@ double gh_shell_add(void *fixp, const char *mesh_fix_id, int nnodes, int ntri, c
   sh.x = sh.x_old;
   sh.v.assign(3 * nnodes, 0.0);
   sh.force.assign(3 * nnodes, 0.0);
+  sh.f_prev.assign(3 * nnodes, 0.0);
+  sh.force_end.assign(3 * nnodes, 0.0);
   sh.normal.assign(3 * ntri, 0.0);
   sh.edge_active.assign(3 * ntri, 1);
   sh.corner_active.assign(3 * ntri, 0);
@@ -618,10 +665,13 @@ void gh_fix_begin(void *fixp, int nsteps, int interpolate) {
   for (Beam &b : fix->beams) {
     std::fill(b.force.begin(), b.force.end(), 0.0);
     std::fill(b.torque.begin(), b.torque.end(), 0.0);
+    std::fill(b.force_end.begin(), b.force_end.end(), 0.0);
+    std::fill(b.torque_end.begin(), b.torque_end.end(), 0.0);
     b.work = 0.0;
   }
   for (Shell &s : fix->shells) {
     std::fill(s.force.begin(), s.force.end(), 0.0);
+    std::fill(s.force_end.begin(), s.force_end.end(), 0.0);
     s.work = 0.0;
   }
 }
@@ -686,21 +736,24 @@ void gh_fix_force_reneighbor(void *fixp) {
   fix->next_reneighbor = fix->update->ntimestep + 1;
 }
 
-// Collective. The sums over the advance (force [N s/step], torque) and the work [J] of the
-// contact forces on the structure; the caller divides by the step count for time averages.
-int gh_beam_loads(void *fixp, int ib, double *force, double *torque, double *work) {
+// Collective. The sums over the advance of the loads on the structure (trapezoidal: impulse / dt
+// per step; or, with end_of_step, the plain sum of the end-of-step loads) and the work [J]; the
+// caller divides by the step count.
+int gh_beam_loads(void *fixp, int ib, int end_of_step, double *force, double *torque, double *work) {
   FixGipsyCoupling *fix = as_fix(fixp);
   Beam &b = fix->beams[ib];
-  MPI_Allreduce(b.force.data(), force, 3 * b.count, MPI_DOUBLE, MPI_SUM, fix->world);
-  MPI_Allreduce(b.torque.data(), torque, 3 * b.count, MPI_DOUBLE, MPI_SUM, fix->world);
+  const std::vector<double> &f = end_of_step ? b.force_end : b.force, &t = end_of_step ? b.torque_end : b.torque;
+  MPI_Allreduce(f.data(), force, 3 * b.count, MPI_DOUBLE, MPI_SUM, fix->world);
+  MPI_Allreduce(t.data(), torque, 3 * b.count, MPI_DOUBLE, MPI_SUM, fix->world);
   MPI_Allreduce(&b.work, work, 1, MPI_DOUBLE, MPI_SUM, fix->world);
   return fix->nacc;
 }
 
-int gh_shell_loads(void *fixp, int is, double *force, double *work) {
+int gh_shell_loads(void *fixp, int is, int end_of_step, double *force, double *work) {
   FixGipsyCoupling *fix = as_fix(fixp);
   Shell &s = fix->shells[is];
-  MPI_Allreduce(s.force.data(), force, 3 * s.nnodes, MPI_DOUBLE, MPI_SUM, fix->world);
+  const std::vector<double> &f = end_of_step ? s.force_end : s.force;
+  MPI_Allreduce(f.data(), force, 3 * s.nnodes, MPI_DOUBLE, MPI_SUM, fix->world);
   MPI_Allreduce(&s.work, work, 1, MPI_DOUBLE, MPI_SUM, fix->world);
   return fix->nacc;
 }

@@ -70,6 +70,20 @@ class DragLaw(enum.Enum):
     QUADRATIC = "quadratic"
 
 
+class LoadAverage(enum.Enum):
+    """What ``contact_force``/``contact_moment`` hold after ``advance(dt)`` of n DEM steps.
+
+    ``impulse`` (default): impulse / dt, summed as velocity Verlet applies it,
+    (F_0 / 2 + F_1 + ... + F_n / 2) / n: the structure gets exactly the momentum the particles
+    lose in that advance. ``end_of_step``: the mean of the end-of-step loads (F_1 + ... + F_n) / n,
+    which with n = 1 is the load at the end of the advance, the value a trapezoidal (Newmark
+    gamma = 1/2) structure expects at t_n+1; over a whole contact both give the same impulse.
+    """
+
+    IMPULSE = "impulse"
+    END_OF_STEP = "end_of_step"
+
+
 class Axis(enum.Enum):
     """A coordinate axis."""
 
@@ -577,7 +591,7 @@ class LiggghtsSpec:
     """Everything the engine needs. Validated as a whole on construction.
 
     ``dt`` is the DEM step [s]; ``skin`` the neighbour skin [m] (default: the largest particle
-    radius); ``interpolate`` (default True) moves beam spheres and shell nodes linearly from
+    radius); ``load_average`` see :class:`LoadAverage`; ``interpolate`` (default True) moves beam spheres and shell nodes linearly from
     their previous to their newly written positions over the DEM steps of one ``advance``.
     ``contacts`` lists laws between two particle materials or a particle material and a surface
     name; pairs not listed use Hertz with the materials' values (restitution and friction: the
@@ -600,6 +614,7 @@ class LiggghtsSpec:
     interpolate: bool = True
     processors: tuple[int, int, int] | None = None
     timestep_check: bool = True
+    load_average: LoadAverage = LoadAverage.IMPULSE
     _surfaces: dict = field(default_factory=dict, init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -618,6 +633,12 @@ class LiggghtsSpec:
             contacts=tuple(self.contacts),
             interpolate=bool(self.interpolate),
         )
+        try:
+            _set(self, load_average=LoadAverage(self.load_average))
+        except ValueError:
+            raise ConfigError(
+                f"load_average: given {self.load_average!r}, expected 'impulse' or 'end_of_step'"
+            ) from None
         mats = dict(self.materials)
         for k, m in mats.items():
             _name("materials", k)
