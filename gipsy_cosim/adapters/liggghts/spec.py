@@ -591,8 +591,9 @@ class LiggghtsSpec:
     """Everything the engine needs. Validated as a whole on construction.
 
     ``dt`` is the DEM step [s]; ``skin`` the neighbour skin [m] (default: the largest particle
-    radius); ``load_average`` see :class:`LoadAverage`; ``interpolate`` (default True) moves beam spheres and shell nodes linearly from
-    their previous to their newly written positions over the DEM steps of one ``advance``.
+    radius); ``load_average``: see :class:`LoadAverage`; ``interpolate`` (default True) moves
+    beam spheres and shell nodes linearly from their previous to their newly written positions
+    over the DEM steps of one ``advance``.
     ``contacts`` lists laws between two particle materials or a particle material and a surface
     name; pairs not listed use Hertz with the materials' values (restitution and friction: the
     smaller of the two materials').
