@@ -203,6 +203,7 @@ class ShellModel:
         c = self.constants
         self._ramps: list[tuple[ShellLoad, fem.Constant]] = []
         self._nodal: list[tuple[ShellLoad, np.ndarray, np.ndarray, np.ndarray]] = []
+        self._vectors: list[tuple[ShellLoad, np.ndarray, fem.Constant]] = []
         ext = []
         if self.spec.gravity is not None:
             g = fem.Constant(mesh, np.asarray(self.spec.gravity, float))
@@ -223,13 +224,14 @@ class ShellModel:
                     cells = np.flatnonzero(np.isin(orig, sel.cells)).astype(np.int32)
                 else:
                     cells = locate_entities(mesh, tdim, sel)
-                cells = cells[cells < n_owned_cells]
-                if self.comm.allreduce(len(cells), op=MPI.SUM) == 0:
+                n_here = int(np.count_nonzero(cells < n_owned_cells))
+                if self.comm.allreduce(n_here, op=MPI.SUM) == 0:
                     raise ConfigError(f"load {i}: given a pressure on a place with no cell, expected cells")
-                tags = meshtags(mesh, tdim, np.sort(cells).astype(np.int32), np.full(len(cells), 1, np.int32))
-                dxp = ufl.Measure("dx", domain=mesh, subdomain_data=tags, metadata={"quadrature_degree": 4})
+                chi = fem.Function(fem.functionspace(mesh, ("DG", 0)), name=f"pressure_region_{i}")
+                chi.x.array[chi.function_space.dofmap.list[cells, 0]] = 1.0
                 p = fem.Constant(mesh, float(ld.pressure))
-                ext.append(ramp * p * ufl.dot(self._pressure_normal(), vu) * dxp(1))
+                dx4 = ufl.Measure("dx", domain=mesh, metadata={"quadrature_degree": 4})
+                ext.append(ramp * p * chi * ufl.dot(self._pressure_normal(), vu) * dx4)
             if ld.force is None and ld.moment is None:
                 continue
             facets = locate_entities(mesh, tdim - 1, sel)
@@ -242,7 +244,7 @@ class ShellModel:
                 for vec, test in ((ld.force, vu), (ld.moment, vt)):
                     if vec is not None:
                         f = fem.Constant(mesh, np.asarray(vec, float) / length)
-                        ext.append(ramp * ufl.dot(f, test) * ds(1))
+                        self._vectors.append((ld, self._assemble_once(ufl.dot(f, test) * ds(1)), ramp))
                 continue
             owned = self.surface_rows(sel)
             count = self.comm.allreduce(len(owned), op=MPI.SUM)
@@ -256,6 +258,16 @@ class ShellModel:
             self._nodal.append((ld, owned, f, ramp))
         self._ext = sum(ext[1:], ext[0]) if ext else None
         self.contact = np.zeros((len(self.nodes.owned), 6))
+
+    def _assemble_once(self, form) -> np.ndarray:
+        """The owned entries of an assembled load vector (a fixed line load, assembled once)."""
+        from dolfinx.fem import petsc as fem_petsc
+
+        vec = fem_petsc.assemble_vector(fem.form(form))
+        vec.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        out = vec.array.copy()
+        vec.destroy()
+        return out
 
     def _pressure_normal(self):
         """The (unnormalised, area-weighted) normal: deformed in the nonlinear model."""
@@ -315,6 +327,8 @@ class ShellModel:
         arr[dofs] += self.contact
         for _, rows, f, ramp in self._nodal:
             arr[dofs[rows]] += float(ramp.value) * f
+        for _, vec, ramp in self._vectors:
+            arr += float(ramp.value) * vec
 
     def set_time(self, t: float, load_time: float) -> None:
         """Ramps to ``load_time`` (supports are fixed)."""
