@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 import pytest
-from conftest import EI, LENGTH
+from beam_cases import EI, LENGTH
 
 pytestmark = [pytest.mark.engine]
 
@@ -115,7 +115,7 @@ def test_no_shear_locking_as_the_beam_gets_thin(cantilever, nodes):
     10 elements at its slenderness-independent value (2-node: PL^3/(12 EI n^2) relative 1/(4 n^2)
     = 0.25 %; 3-node: nodally exact).
     """
-    from conftest import POISSON, YOUNG
+    from beam_cases import POISSON, YOUNG
 
     from gipsy_cosim.adapters.dolfinx.beam import BeamModel
     from gipsy_cosim.adapters.dolfinx.beam_spec import LoadSpec, SectionSpec

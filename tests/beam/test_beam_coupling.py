@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 import pytest
-from conftest import DENSITY, EI, LENGTH, POISSON, RADIUS, YOUNG
+from beam_cases import DENSITY, EI, LENGTH, POISSON, RADIUS, YOUNG
 
 pytestmark = [pytest.mark.engine]
 

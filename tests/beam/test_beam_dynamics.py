@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 import pytest
-from conftest import DENSITY, LENGTH, YOUNG
+from beam_cases import DENSITY, LENGTH, YOUNG
 
 pytestmark = [pytest.mark.engine]
 

@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 import pytest
-from conftest import EI, LENGTH
+from beam_cases import EI, LENGTH
 
 pytestmark = [pytest.mark.engine]
 

@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 import pytest
-from conftest import LENGTH, YOUNG
+from beam_cases import LENGTH, YOUNG
 
 
 def _rodrigues(psi):
