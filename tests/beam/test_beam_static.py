@@ -50,6 +50,17 @@ def test_end_moment_rolls_the_cantilever_into_circles(cantilever, nodes, count, 
     Q = beam.node_rotations()[-1]
     expected_Q = np.array([[math.cos(phi), -math.sin(phi), 0], [math.sin(phi), math.cos(phi), 0], [0, 0, 1]])
     assert np.abs(Q - expected_Q).max() < 1e-3, f"tip rotation {Q}"
+    # any axis point: on the circle, turned by phi s / L. Between nodes the interpolated position
+    # deviates from the arc by at most the sagitta h^2 / (8 R) (2-node; far less for 3-node); the
+    # interpolated rotation about a fixed axis is exact
+    s = np.array([0.13, 0.5, 0.77]) * LENGTH
+    pts = beam.points(s)
+    a = phi * s / LENGTH
+    on_circle = np.stack([R * np.sin(a), R * (1 - np.cos(a)), 0 * a], axis=1)
+    h = LENGTH / count
+    assert np.abs(beam.positions_at(pts) - on_circle).max() < h**2 / (8 * R)
+    Qs = beam.rotations_at(pts)
+    assert np.abs(Qs[:, 0, 0] - np.cos(a)).max() < 1e-6 and np.abs(Qs[:, 1, 0] - np.sin(a)).max() < 1e-6
 
 
 def test_roll_up_is_objective_on_a_skew_axis(cantilever):
