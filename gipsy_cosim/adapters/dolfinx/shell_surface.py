@@ -108,7 +108,7 @@ class CouplingSurface:
             eta = eta + (a11 * b2 - a12 * b1) / det
             xi, eta = np.clip(xi, 0.0, 1.0), np.clip(eta, 0.0, 1.0)
             over = xi + eta > 1.0
-            s_ = xi + eta
+            s_ = np.maximum(xi + eta, 1.0)
             xi = np.where(over, xi / s_, xi)
             eta = np.where(over, eta / s_, eta)
         N, _, _ = p2_shape(xi, eta)
