@@ -8,6 +8,7 @@ import pytest
 
 from gipsy_cosim.adapters.liggghts.engine import LiggghtsEngine
 from gipsy_cosim.adapters.liggghts.spec import (
+    BeamSurface,
     BoxRegion,
     Contact,
     ContactRule,
@@ -21,6 +22,8 @@ from gipsy_cosim.adapters.liggghts.spec import (
 from gipsy_cosim.errors import ConfigError
 
 from .mpi_case import plate_mesh
+
+ROD = np.column_stack([np.linspace(-0.02, 0.02, 9), np.zeros(9), np.full(9, 0.004)])
 
 
 def _engine(tmp_out, friction: float) -> LiggghtsEngine:
@@ -43,6 +46,7 @@ def _engine(tmp_out, friction: float) -> LiggghtsEngine:
         ],
         walls=[PlaneWall("floor", "z", -0.02, "grain")],
         shells=[ShellSurface("sheet", nodes, tris, "grain")],
+        beams=[BeamSurface("rod", 0.002, 9, "grain", positions=ROD)],
         contacts=[ContactRule(("grain", "sheet"), Contact("penalty", stiffness=5e3, restitution=0.5))],
     )
     eng = LiggghtsEngine(spec)
@@ -50,7 +54,8 @@ def _engine(tmp_out, friction: float) -> LiggghtsEngine:
     return eng
 
 
-def _run(eng, nodes, k0: int, n: int) -> None:
+def _run(eng, nodes, k0: int, n: int) -> list[np.ndarray]:
+    loads = []
     for k in range(k0, k0 + n):
         x = nodes.copy()
         x[:, 2] = -0.003 * np.sin(200.0 * (k + 1) * 1e-4)
@@ -59,6 +64,8 @@ def _run(eng, nodes, k0: int, n: int) -> None:
         eng.write("sheet", "surface_position", x)
         eng.write("sheet", "surface_velocity", v)
         eng.advance(1e-4)
+        loads.append(np.concatenate([eng.read("sheet", "contact_force"), eng.read("rod", "contact_force")]))
+    return loads
 
 
 @pytest.mark.engine
@@ -66,25 +73,33 @@ def _run(eng, nodes, k0: int, n: int) -> None:
 def test_restore_repeats_a_frictionless_run(tmp_out):
     eng = _engine(tmp_out, friction=0.0)
     nodes = eng.read("sheet", "surface_position")
-    _run(eng, nodes, 0, 20)
+    _run(eng, nodes, 0, 36)
     state = eng.save_state()
-    _run(eng, nodes, 20, 30)
+    # saved in the middle of contacts: the forces of the next half-kick and the loads that start
+    # the next trapezoidal sum matter
+    assert np.abs(state.forces[0]).max() > 0 and np.abs(state.surfaces["sheet"]["prev"]).max() > 0
+    assert np.abs(state.surfaces["rod"]["prev"][0]).max() > 0
+    loads_first = _run(eng, nodes, 36, 14)
     first = eng.particles()
     f_first = eng.read("sheet", "contact_force")
     e_first = eng.energy()
     eng.restore_state(state)
-    assert eng.time == pytest.approx(20e-4)
+    assert eng.time == pytest.approx(36e-4)
     back = eng.particles()
     assert np.array_equal(back.position, state.particles.position)  # restored exactly
-    _run(eng, nodes, 20, 30)
+    loads_second = _run(eng, nodes, 36, 14)
     second = eng.particles()
     eng.finalize()
+    lf, ls = np.array(loads_first), np.array(loads_second)
+    assert np.abs(lf[:, -9:]).max() > 0  # the rod was hit after the restore point
+    assert np.abs(ls - lf).max() < 1e-9 * np.abs(lf).max()  # loads repeat advance by advance
     assert (
         e_first["work_sheet"] != state.surfaces["sheet"]["work"]
     )  # the shell was hit after the restore point
     del f_first
-    # 1e-9 relative: without friction no contact history matters, so the repeat differs only by the
-    # summation order of forces after the forced neighbour rebuild (round-off, ~1e-16 per step).
+    # 1e-9 relative: without friction no contact history matters; positions, velocities, the forces
+    # of the next half-kick and the loads starting the next trapezoidal sum are restored, so the
+    # repeat differs only by the summation order after the forced neighbour rebuild (round-off).
     scale = np.abs(first.position).max()
     assert np.abs(second.position - first.position).max() < 1e-9 * scale
     assert np.abs(second.velocity - first.velocity).max() < 1e-9 * np.abs(first.velocity).max()
@@ -95,7 +110,7 @@ def test_restore_repeats_a_frictionless_run(tmp_out):
 def test_particle_state_is_in_id_order_and_energies_match(tmp_out):
     eng = _engine(tmp_out, friction=0.3)
     p = eng.particles()
-    assert np.array_equal(p.ids, np.arange(1, 31))
+    assert np.array_equal(p.ids, np.arange(1, 31))  # particles first; the rod's 9 spheres are not particles
     assert np.allclose(p.radius, 0.003) and np.allclose(p.mass, 2500.0 * 4 / 3 * np.pi * 0.003**3)
     assert np.allclose(p.velocity, [0.2, 0.0, -2.0])
     e = eng.energy()
@@ -107,6 +122,8 @@ def test_particle_state_is_in_id_order_and_energies_match(tmp_out):
         eng.advance(3e-6)
     with pytest.raises(ConfigError, match="expected it inside the DEM domain"):
         eng.write("sheet", "surface_position", np.full((25, 3), 0.2))
+    with pytest.raises(ConfigError, match="expected it inside the DEM domain"):
+        eng.write("rod", "surface_position", ROD + [0.0, 0.0, 1.0])
     with pytest.raises(ConfigError, match=r"given shape \(3, 3\), expected \(25, 3\)"):
         eng.write("sheet", "surface_velocity", np.zeros((3, 3)))
     with pytest.raises(ConfigError, match="mesh: given 'nope'"):

@@ -49,8 +49,10 @@ SIGNATURES: dict[str, dict[str, tuple[list, object]]] = {
     "helper": {
         "gh_version": ([], c_int),
         "gh_exit_report": ([c_char_p, c_int], None),
-        "gh_gather_atoms": ([c_void_p, c_int, _ip, _dp, _dp, _dp, _dp, _dp, _ip, _ip], None),
-        "gh_scatter_atoms": ([c_void_p, c_int, _ip, _dp, _dp, _dp, _dp, _dp], None),
+        "gh_gather_atoms": ([c_void_p, c_int, _ip, _dp, _dp, _dp, _dp, _dp, _ip, _ip, _dp, _dp], None),
+        "gh_scatter_atoms": ([c_void_p, c_int, _ip, _dp, _dp, _dp, _dp, _dp, _dp, _dp], None),
+        "gh_beam_prev": ([c_void_p, c_int, c_int, _dp, _dp], None),
+        "gh_shell_prev": ([c_void_p, c_int, c_int, _dp], None),
         "gh_atom_counts": ([c_void_p, POINTER(c_longlong), _ip], None),
         "gh_fix_create": ([c_void_p], c_void_p),
         "gh_fix_drag": ([c_void_p, c_int, c_double, c_char_p], None),
@@ -233,11 +235,11 @@ class Liggghts:
         self.helper.gh_atom_counts(self.handle, ctypes.byref(n), ctypes.byref(m))
         return int(n.value), int(m.value)
 
-    def gather(self, tags: np.ndarray) -> dict[str, np.ndarray]:
-        """Per-atom x, v, omega, radius, rmass, type, found for the given tags (copies, all ranks)."""
+    def gather(self, tags: np.ndarray, forces: bool = False) -> dict[str, np.ndarray]:
+        """Per-atom x, v, omega, radius, rmass, type, found (and f, torque) by tag (copies, all ranks)."""
         tags = np.ascontiguousarray(tags, dtype=np.intc)
         n = len(tags)
-        out = {k: np.zeros((n, 3)) for k in ("x", "v", "omega")}
+        out = {k: np.zeros((n, 3)) for k in ("x", "v", "omega", *(("f", "torque") if forces else ()))}
         out.update(
             radius=np.zeros(n), rmass=np.zeros(n), type=np.zeros(n, np.intc), found=np.zeros(n, np.intc)
         )
@@ -252,6 +254,8 @@ class Liggghts:
             _ptr(out["rmass"]),
             _ptr(out["type"], c_int),
             _ptr(out["found"], c_int),
+            _ptr(out.get("f")),
+            _ptr(out.get("torque")),
         )
         return out
 
@@ -263,24 +267,38 @@ class Liggghts:
         omega: np.ndarray | None = None,
         radius: np.ndarray | None = None,
         rmass: np.ndarray | None = None,
+        f: np.ndarray | None = None,
+        torque: np.ndarray | None = None,
     ) -> None:
         """Set per-atom values by tag on the owning ranks (None leaves a value alone)."""
         tags = np.ascontiguousarray(tags, dtype=np.intc)
+        arrs = _arrays(x, v, omega, radius, rmass, f, torque)
+        self.helper.gh_scatter_atoms(self.handle, len(tags), _ptr(tags, c_int), *(_ptr(a) for a in arrs))
+        del arrs
 
-        def c(a: np.ndarray | None) -> np.ndarray | None:
-            return None if a is None else np.ascontiguousarray(a, dtype=float)
+    def beam_prev(self, i: int, n: int) -> tuple[np.ndarray, np.ndarray]:
+        """The loads of a beam's spheres at the last step (start of the next trapezoidal sum)."""
+        f, t = np.zeros((n, 3)), np.zeros((n, 3))
+        self.helper.gh_beam_prev(self.fix, i, 0, _ptr(f), _ptr(t))
+        return f, t
 
-        x, v, omega, radius, rmass = c(x), c(v), c(omega), c(radius), c(rmass)
-        self.helper.gh_scatter_atoms(
-            self.handle,
-            len(tags),
-            _ptr(tags, c_int),
-            _ptr(x),
-            _ptr(v),
-            _ptr(omega),
-            _ptr(radius),
-            _ptr(rmass),
-        )
+    def set_beam_prev(self, i: int, f: np.ndarray, t: np.ndarray) -> None:
+        """Put back loads taken by :meth:`beam_prev`."""
+        arrs = _arrays(f, t)
+        self.helper.gh_beam_prev(self.fix, i, 1, *(_ptr(a) for a in arrs))
+        del arrs
+
+    def shell_prev(self, i: int, n: int) -> np.ndarray:
+        """The nodal loads of a shell at the last step."""
+        f = np.zeros((n, 3))
+        self.helper.gh_shell_prev(self.fix, i, 0, _ptr(f))
+        return f
+
+    def set_shell_prev(self, i: int, f: np.ndarray) -> None:
+        """Put back loads taken by :meth:`shell_prev`."""
+        arrs = _arrays(f)
+        self.helper.gh_shell_prev(self.fix, i, 1, _ptr(arrs[0]))
+        del arrs
 
     # ------------------------------------------------------------------ coupling fix
     def create_fix(self) -> None:

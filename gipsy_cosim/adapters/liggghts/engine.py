@@ -88,6 +88,7 @@ class EngineState:
     steps: int
     particles: ParticleState
     surfaces: dict[str, dict[str, Any]] = field(default_factory=dict)
+    forces: tuple[np.ndarray, np.ndarray] | None = None  # per-particle force and torque (id order)
 
 
 class LiggghtsEngine:
@@ -367,9 +368,10 @@ class LiggghtsEngine:
         """Return an in-memory snapshot (collective).
 
         Saved and restored: every particle's position, velocity, spin (radius and mass do not
-        change), each surface's positions, velocities and spins and the last loads, the time and
-        cumulative works; on restore the per-atom forces are recomputed at the restored state (a
-        LIGGGHTS setup run), since velocity Verlet's first half-kick uses them.
+        change) and the force and torque on it at the last step (velocity Verlet's next half-kick
+        uses them), each surface's positions, velocities, spins, last loads and the loads that
+        start the next trapezoidal sum, the time and the cumulative works. Neighbour lists are
+        rebuilt at the first step after a restore.
 
         Not restored: the tangential (friction) spring history of contacts. LIGGGHTS keeps it in
         per-atom partner lists tied to its neighbour lists and restores it only from a restart
@@ -377,20 +379,39 @@ class LiggghtsEngine:
         restore the history keeps its current values. Normal forces (Hertz, penalty) depend only
         on positions and velocities, so frictionless runs repeat to round-off.
         """
-        st = EngineState(time=self.time, steps=self.steps, particles=self.particles())
+        lmp = self._require()
+        n = self.layout.nparticles  # type: ignore[union-attr]
+        d = lmp.gather(np.arange(1, n + 1), forces=True)
+        ok = d["found"] > 0
+        tags = np.arange(1, n + 1)[ok]
+        particles = ParticleState(
+            ids=tags,
+            position=d["x"][ok],
+            velocity=d["v"][ok],
+            spin=d["omega"][ok],
+            radius=d["radius"][ok],
+            mass=d["rmass"][ok],
+        )
+        st = EngineState(time=self.time, steps=self.steps, particles=particles)
+        st.forces = (d["f"][ok], d["torque"][ok])
         for name, s in self.surfaces.items():
             st.surfaces[name] = {
                 k: None if getattr(s, k) is None else np.array(getattr(s, k))
                 for k in ("x", "v", "omega", "force", "moment")
             }
             st.surfaces[name]["work"] = s.work
+            if isinstance(s.spec, BeamSurface):
+                st.surfaces[name]["prev"] = lmp.beam_prev(s.index, s.spec.count)
+            else:
+                st.surfaces[name]["prev"] = lmp.shell_prev(s.index, len(s.spec.nodes))
         return st
 
     def restore_state(self, state: EngineState) -> None:
         """Return to a snapshot taken by :meth:`save_state` (collective)."""
         lmp = self._require()
         p = state.particles
-        lmp.scatter(p.ids, x=p.position, v=p.velocity, omega=p.spin)
+        f, torque = state.forces
+        lmp.scatter(p.ids, x=p.position, v=p.velocity, omega=p.spin, f=f, torque=torque)
         for name, d in state.surfaces.items():
             s = self.surfaces[name]
             for k in ("x", "v", "omega", "force", "moment"):
@@ -398,12 +419,13 @@ class LiggghtsEngine:
             s.work = d["work"]
             if isinstance(s.spec, BeamSurface):
                 lmp.reset_beam(s.index, s.x, s.v, s.omega)
+                lmp.set_beam_prev(s.index, *d["prev"])
             else:
                 lmp.reset_shell(s.index, s.x, s.v)
+                lmp.set_shell_prev(s.index, d["prev"])
             s.dirty = False
-        # Velocity Verlet's first half-kick uses the per-atom forces in memory, which belong to the
-        # discarded future: recompute them at the restored state (a setup run, no step).
-        lmp.command("run 0 post no", log=False)
+        # atoms jumped: rebuild neighbour lists (and ghosts) at the next step, before its forces
+        lmp.force_reneighbor()
         self.time, self.steps = state.time, state.steps
 
     def finalize(self) -> None:

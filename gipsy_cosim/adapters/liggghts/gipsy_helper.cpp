@@ -462,30 +462,30 @@ void gh_exit_report(const char *screen, int armed) {
 
 // Collective. For each tag, every rank receives the owner's values (zeros and found=0 if lost).
 void gh_gather_atoms(void *handle, int n, const int *tags, double *x, double *v, double *omega, double *radius,
-                     double *rmass, int *type, int *found) {
+                     double *rmass, int *type, int *found, double *f, double *torque) {
   LAMMPS *lmp = as_lmp(handle);
   Atom *atom = lmp->atom;
   const int nlocal = atom->nlocal;
-  std::fill(x, x + 3 * n, 0.0); std::fill(v, v + 3 * n, 0.0); std::fill(omega, omega + 3 * n, 0.0);
+  double *vec3[5] = {x, v, omega, f, torque};
+  double **src[5] = {atom->x, atom->v, atom->omega, atom->f, atom->torque};
+  for (double *a : vec3)
+    if (a) std::fill(a, a + 3 * n, 0.0);
   std::fill(radius, radius + n, 0.0); std::fill(rmass, rmass + n, 0.0);
   std::fill(type, type + n, 0); std::fill(found, found + n, 0);
   for (int s = 0; s < n; s++) {
     const int i = atom->map(tags[s]);
     if (i < 0 || i >= nlocal) continue;
-    for (int k = 0; k < 3; k++) {
-      x[3 * s + k] = atom->x[i][k];
-      v[3 * s + k] = atom->v[i][k];
-      omega[3 * s + k] = atom->omega[i][k];
-    }
+    for (int q = 0; q < 5; q++)
+      if (vec3[q])
+        for (int k = 0; k < 3; k++) vec3[q][3 * s + k] = src[q][i][k];
     radius[s] = atom->radius[i];
     rmass[s] = atom->rmass[i];
     type[s] = atom->type[i];
     found[s] = 1;
   }
   MPI_Comm w = lmp->world;
-  MPI_Allreduce(MPI_IN_PLACE, x, 3 * n, MPI_DOUBLE, MPI_SUM, w);
-  MPI_Allreduce(MPI_IN_PLACE, v, 3 * n, MPI_DOUBLE, MPI_SUM, w);
-  MPI_Allreduce(MPI_IN_PLACE, omega, 3 * n, MPI_DOUBLE, MPI_SUM, w);
+  for (double *a : vec3)
+    if (a) MPI_Allreduce(MPI_IN_PLACE, a, 3 * n, MPI_DOUBLE, MPI_SUM, w);
   MPI_Allreduce(MPI_IN_PLACE, radius, n, MPI_DOUBLE, MPI_SUM, w);
   MPI_Allreduce(MPI_IN_PLACE, rmass, n, MPI_DOUBLE, MPI_SUM, w);
   MPI_Allreduce(MPI_IN_PLACE, type, n, MPI_INT, MPI_SUM, w);
@@ -494,17 +494,17 @@ void gh_gather_atoms(void *handle, int n, const int *tags, double *x, double *v,
 
 // Set the given per-atom values (any pointer may be NULL) on the owning rank. Not collective.
 void gh_scatter_atoms(void *handle, int n, const int *tags, const double *x, const double *v, const double *omega,
-                      const double *radius, const double *rmass) {
+                      const double *radius, const double *rmass, const double *f, const double *torque) {
   Atom *atom = as_lmp(handle)->atom;
   const int nlocal = atom->nlocal;
+  const double *vec3[5] = {x, v, omega, f, torque};
+  double **dst[5] = {atom->x, atom->v, atom->omega, atom->f, atom->torque};
   for (int s = 0; s < n; s++) {
     const int i = atom->map(tags[s]);
     if (i < 0 || i >= nlocal) continue;
-    for (int k = 0; k < 3; k++) {
-      if (x) atom->x[i][k] = x[3 * s + k];
-      if (v) atom->v[i][k] = v[3 * s + k];
-      if (omega) atom->omega[i][k] = omega[3 * s + k];
-    }
+    for (int q = 0; q < 5; q++)
+      if (vec3[q])
+        for (int k = 0; k < 3; k++) dst[q][i][k] = vec3[q][3 * s + k];
     if (radius) atom->radius[i] = radius[s];
     if (rmass) atom->rmass[i] = rmass[s];
   }
@@ -729,6 +729,34 @@ void gh_beam_reset(void *fixp, int ib, const double *x, const double *v, const d
   b.v.assign(v, v + 3 * b.count);
   b.omega.assign(omega, omega + 3 * b.count);
   fix->next_reneighbor = fix->update->ntimestep + 1;
+}
+
+// The loads at the last step, which start the next advance's trapezoidal sum: get (collective:
+// summed over ranks) or set (the full value on rank 0, zero elsewhere, so the sum is kept).
+void gh_beam_prev(void *fixp, int ib, int set, double *f, double *t) {
+  FixGipsyCoupling *fix = as_fix(fixp);
+  Beam &b = fix->beams[ib];
+  if (set) {
+    const bool root = fix->comm->me == 0;
+    for (int k = 0; k < 3 * b.count; k++) {
+      b.f_prev[k] = root ? f[k] : 0.0;
+      b.t_prev[k] = root ? t[k] : 0.0;
+    }
+    return;
+  }
+  MPI_Allreduce(b.f_prev.data(), f, 3 * b.count, MPI_DOUBLE, MPI_SUM, fix->world);
+  MPI_Allreduce(b.t_prev.data(), t, 3 * b.count, MPI_DOUBLE, MPI_SUM, fix->world);
+}
+
+void gh_shell_prev(void *fixp, int is, int set, double *f) {
+  FixGipsyCoupling *fix = as_fix(fixp);
+  Shell &s = fix->shells[is];
+  if (set) {
+    const bool root = fix->comm->me == 0;
+    for (int k = 0; k < 3 * s.nnodes; k++) s.f_prev[k] = root ? f[k] : 0.0;
+    return;
+  }
+  MPI_Allreduce(s.f_prev.data(), f, 3 * s.nnodes, MPI_DOUBLE, MPI_SUM, fix->world);
 }
 
 void gh_fix_force_reneighbor(void *fixp) {
