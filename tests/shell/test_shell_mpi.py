@@ -1,0 +1,48 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Serial and distributed shells agree (run serially and under ``mpirun -n 2``).
+
+Each rank solves the problem alone on COMM_SELF and together with the others on COMM_WORLD;
+the global node arrays must agree (on one rank both runs are the same, so the test also holds
+serially).
+"""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from mpi4py import MPI
+
+from gipsy_cosim.adapters.dolfinx.shell import ShellStructure
+
+from ._cases import cantilever, scordelis_lo
+
+pytestmark = [pytest.mark.engine, pytest.mark.mpi]
+
+
+def _run(spec, comm, schedule):
+    s = ShellStructure(spec, comm)
+    s.initialize()
+    for t in schedule:
+        s.advance(t - s.time)
+    out = (s.node_values(), s.read(spec.name, "surface_position"), s.triangles.copy())
+    s.finalize()
+    return out
+
+
+@pytest.mark.parametrize(
+    "spec, schedule",
+    [(scordelis_lo(8), [1.0]), (cantilever(8, 2), [0.5, 1.0])],
+    ids=["scordelis_lo_linear", "cantilever_nonlinear"],
+)
+def test_serial_and_parallel_agree(spec, schedule):
+    alone = _run(spec, MPI.COMM_SELF, schedule)
+    together = _run(spec, MPI.COMM_WORLD, schedule)
+    scale = np.abs(alone[0]).max()
+    # LU solves of differently ordered systems differ by round-off amplified by the condition
+    # number (about 1e8 for these thin shells) and by the 1e-8 Newton tolerance: 1e-7 relative.
+    np.testing.assert_allclose(together[0], alone[0], rtol=0, atol=1e-7 * scale)
+    np.testing.assert_allclose(together[1], alone[1], rtol=0, atol=1e-7 * scale)
+    np.testing.assert_array_equal(together[2], alone[2])
+    # every rank holds the same global arrays
+    gathered = MPI.COMM_WORLD.allgather(together[0])
+    for g in gathered:
+        np.testing.assert_array_equal(g, together[0])
