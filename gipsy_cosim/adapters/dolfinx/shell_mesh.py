@@ -246,14 +246,27 @@ def chute(
 
 
 # ----------------------------------------------------------------------------------- reading
-def _upgrade_p1(points: np.ndarray, tri: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Add straight mid-side nodes to 3-node triangles (shared edges get one node)."""
+def _upgrade_p1(points: np.ndarray, tri: np.ndarray):
+    """Add straight mid-side nodes to 3-node triangles (shared edges get one node).
+
+    Returns the new points, the 6-node cells and ``mid_of(pairs)``: the mid-side node of each
+    given edge (k, 2), or -1 for a pair that is no triangle edge.
+    """
     edges = np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [2, 0]]])
     key = np.sort(edges, axis=1)
     uniq, inv = np.unique(key, axis=0, return_inverse=True)
     mid = 0.5 * (points[uniq[:, 0]] + points[uniq[:, 1]])
-    mids = (len(points) + inv.reshape(3, -1).T).astype(np.int64)
-    return np.vstack([points, mid]), np.hstack([tri, mids])
+    mids = (len(points) + inv.reshape(-1).reshape(3, -1).T).astype(np.int64)
+    n = len(points)
+    codes = uniq[:, 0] * n + uniq[:, 1]  # sorted, since uniq is sorted lexicographically
+
+    def mid_of(pairs: np.ndarray) -> np.ndarray:
+        pr = np.sort(np.asarray(pairs, np.int64).reshape(-1, 2), axis=1)
+        c = pr[:, 0] * n + pr[:, 1]
+        at = np.clip(np.searchsorted(codes, c), 0, len(codes) - 1)
+        return np.where(codes[at] == c, n + at, -1)
+
+    return np.vstack([points, mid]), np.hstack([tri, mids]), mid_of
 
 
 def read_mesh(path: str | Path) -> SurfaceMesh:
@@ -269,7 +282,7 @@ def read_mesh(path: str | Path) -> SurfaceMesh:
         raise ConfigError(f"given mesh file {str(p)!r}, expected an existing file")
     try:
         m = meshio.read(p)
-    except Exception as exc:  # meshio raises many kinds
+    except (Exception, SystemExit) as exc:  # meshio raises many kinds (its gmsh reader may sys.exit)
         raise ConfigError(f"given mesh file {str(p)!r}, expected a mesh meshio can read ({exc})") from exc
     pts = np.asarray(m.points, float)
     if pts.shape[1] == 2:
@@ -278,6 +291,7 @@ def read_mesh(path: str | Path) -> SurfaceMesh:
     names = {int(v[0]): k for k, v in getattr(m, "field_data", {}).items()}
     tri6, tri3, tri6_tag, tri3_tag = [], [], [], []
     groups: dict[str, list] = {}
+    group_edges: dict[str, list] = {}
     for b, block in enumerate(m.cells):
         tags = np.asarray(phys[b]) if phys is not None else None
         if block.type == "triangle6":
@@ -288,16 +302,25 @@ def read_mesh(path: str | Path) -> SurfaceMesh:
             tri3_tag.append(tags if tags is not None else np.full(len(block.data), -1))
         if tags is not None and block.type in ("vertex", "line", "line3", "triangle", "triangle6"):
             for tag in np.unique(tags):
-                groups.setdefault(names.get(int(tag), f"group{int(tag)}"), []).append(
-                    np.unique(block.data[tags == tag])
-                )
+                name = names.get(int(tag), f"group{int(tag)}")
+                groups.setdefault(name, []).append(np.unique(block.data[tags == tag]))
+                if block.type == "line":
+                    group_edges.setdefault(name, []).append(block.data[tags == tag])
+                elif block.type == "triangle":
+                    d = block.data[tags == tag]
+                    group_edges.setdefault(name, []).append(
+                        np.concatenate([d[:, [0, 1]], d[:, [1, 2]], d[:, [2, 0]]])
+                    )
     if tri6 and tri3:
         raise ConfigError(f"given mesh file {str(p)!r} with 3- and 6-node triangles, expected one kind")
     if tri6:
         cells, ctags = np.vstack(tri6).astype(np.int64), np.concatenate(tri6_tag)
     elif tri3:
-        pts, cells = _upgrade_p1(pts, np.vstack(tri3).astype(np.int64))
+        pts, cells, mid_of = _upgrade_p1(pts, np.vstack(tri3).astype(np.int64))
         ctags = np.concatenate(tri3_tag)
+        for name, parts in group_edges.items():  # the new mid-side nodes join their groups
+            mids = mid_of(np.concatenate(parts))
+            groups[name].append(mids[mids >= 0])
     else:
         kinds = ", ".join(sorted({c.type for c in m.cells}))
         raise ConfigError(f"given mesh file {str(p)!r} with cells {kinds}, expected triangle6 (or triangle)")
