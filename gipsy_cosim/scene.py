@@ -742,6 +742,11 @@ def _hint(v: str, options: set[str]) -> str:
 
 
 def _check_dem(d: Dem) -> None:
+    if not d.particles:
+        raise _SceneError(
+            "dem.particles",
+            "given no particles, expected at least one entry (a scene without particles has no dem section)",
+        )
     for i, p in enumerate(d.particles):
         if p.material not in d.materials:
             raise _SceneError(

@@ -164,6 +164,7 @@ BAD = [
     ),
     ("inverted-domain", _set(("dem", "domain"), [[0, 0, 0], [-1, 1, 1]]), "dem.domain", ["min < max"]),
     ("zero-substeps", _set(("coupling", "substeps"), 0), "coupling.substeps", ["given 0", ">= 1"]),
+    ("dem-without-particles", _set(("dem", "particles"), []), "dem.particles", ["given no particles"]),
     ("bad-fix", _set((*S0, "supports", 0, "fix"), "everything"), "structures[0].supports[0].fix", ["'all'"]),
 ]
 
