@@ -703,6 +703,21 @@ def _check_scene(s: Scene) -> None:
                                 f"structures[{i}].geometry",
                                 f"given corner {list(p)}, expected it inside dem.domain",
                             )
+        for st in s.structures:
+            if not isinstance(st, Beam):
+                continue
+            pts = st.geometry.points()
+            for j, p in enumerate(s.dem.particles):
+                if not isinstance(p, SingleParticle):
+                    continue
+                d = min(_segment_distance(p.position, a, b) for a, b in zip(pts[:-1], pts[1:], strict=True))
+                if d < p.radius + st.contact_radius:
+                    raise _SceneError(
+                        f"dem.particles[{j}].position",
+                        f"given {list(p.position)}, {d:.4g} m from the axis of structure {st.name!r}; "
+                        f"expected a start outside its contact surface (distance >= "
+                        f"{p.radius + st.contact_radius:g} m)",
+                    )
     for i, c in enumerate(s.contact):
         a, b = c.between
         if a not in materials:
@@ -734,6 +749,15 @@ def _check_scene(s: Scene) -> None:
         _check_dt(s)
     if s.dem is None and s.coupling.substeps != 1:
         raise _SceneError("coupling.substeps", f"given {s.coupling.substeps} without dem, expected 1")
+
+
+def _segment_distance(p: Vec3, a: Vec3, b: Vec3) -> float:
+    """Distance from point p to the segment a-b."""
+    ab = [b[k] - a[k] for k in range(3)]
+    ap = [p[k] - a[k] for k in range(3)]
+    den = sum(c * c for c in ab)
+    t = 0.0 if den == 0.0 else max(0.0, min(1.0, sum(ab[k] * ap[k] for k in range(3)) / den))
+    return math.dist(p, [a[k] + t * ab[k] for k in range(3)])
 
 
 def _hint(v: str, options: set[str]) -> str:

@@ -165,6 +165,12 @@ BAD = [
     ("inverted-domain", _set(("dem", "domain"), [[0, 0, 0], [-1, 1, 1]]), "dem.domain", ["min < max"]),
     ("zero-substeps", _set(("coupling", "substeps"), 0), "coupling.substeps", ["given 0", ">= 1"]),
     ("dem-without-particles", _set(("dem", "particles"), []), "dem.particles", ["given no particles"]),
+    (
+        "particle-inside-rod",
+        _set((*P0, "position"), [0.03, 0.0, 0.45]),
+        "dem.particles[0].position",
+        ["from the axis of structure 'rod'", ">= 0.035 m"],
+    ),
     ("bad-fix", _set((*S0, "supports", 0, "fix"), "everything"), "structures[0].supports[0].fix", ["'all'"]),
 ]
 
