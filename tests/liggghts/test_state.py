@@ -129,3 +129,49 @@ def test_particle_state_is_in_id_order_and_energies_match(tmp_out):
     with pytest.raises(ConfigError, match="mesh: given 'nope'"):
         eng.read("nope", "contact_force")
     eng.finalize()
+
+
+@pytest.mark.engine
+@pytest.mark.mpi
+def test_restore_repeats_with_friction_in_pair_contacts(tmp_out):
+    """Particles with friction on a beam (pair contacts): the tangential history is restored too."""
+    rod = np.column_stack([np.linspace(-0.03, 0.03, 31), np.zeros(31), np.zeros(31)])
+    mats = {"grain": Material(5e6, 0.3, 2500.0, 0.5, 0.4)}
+    spec = LiggghtsSpec(
+        domain=Domain((-0.05, -0.05, -0.03), (0.05, 0.05, 0.07)),
+        dt=2e-6,
+        output_dir=tmp_out,
+        materials=mats,
+        packs=[
+            Pack(
+                "grain",
+                12,
+                BoxRegion((-0.02, -0.006, 0.004), (0.02, 0.006, 0.03)),
+                radius=0.003,
+                seed=2,
+                velocity=(0.5, 0.2, -1.5),
+            )
+        ],
+        beams=[BeamSurface("rod", 0.002, 31, "grain", positions=rod)],
+    )
+    eng = LiggghtsEngine(spec)
+    eng.initialize()
+    for _ in range(22):  # the first particles reach the rod at advance 19
+        eng.advance(1e-4)
+    state = eng.save_state()
+    assert len(state.history[1]) > 0  # tangential springs exist at the save point
+    runs = []
+    for _attempt in range(2):
+        loads = []
+        for _ in range(15):
+            eng.advance(1e-4)
+            loads.append(eng.read("rod", "contact_force"))
+        runs.append((np.array(loads), eng.particles()))
+        eng.restore_state(state)
+    eng.finalize()
+    (l1, p1), (l2, p2) = runs
+    assert np.abs(l1).max() > 0
+    # round-off only (see the frictionless test); a history left at its later values changes the
+    # friction forces at once (the test fails without the history restore)
+    assert np.abs(l2 - l1).max() < 1e-9 * np.abs(l1).max()
+    assert np.abs(p2.velocity - p1.velocity).max() < 1e-9 * np.abs(p1.velocity).max()

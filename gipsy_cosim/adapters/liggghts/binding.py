@@ -51,6 +51,9 @@ SIGNATURES: dict[str, dict[str, tuple[list, object]]] = {
         "gh_exit_report": ([c_char_p, c_int], None),
         "gh_gather_atoms": ([c_void_p, c_int, _ip, _dp, _dp, _dp, _dp, _dp, _ip, _ip, _dp, _dp], None),
         "gh_scatter_atoms": ([c_void_p, c_int, _ip, _dp, _dp, _dp, _dp, _dp, _dp, _dp], None),
+        "gh_history_save": ([c_void_p, _ip, _ip], None),
+        "gh_history_copy": ([c_void_p, _ip, _dp], None),
+        "gh_history_restore": ([c_void_p, c_int, _ip, c_int, _dp], None),
         "gh_beam_prev": ([c_void_p, c_int, c_int, _dp, _dp], None),
         "gh_shell_prev": ([c_void_p, c_int, c_int, _dp], None),
         "gh_atom_counts": ([c_void_p, POINTER(c_longlong), _ip], None),
@@ -275,6 +278,20 @@ class Liggghts:
         arrs = _arrays(x, v, omega, radius, rmass, f, torque)
         self.helper.gh_scatter_atoms(self.handle, len(tags), _ptr(tags, c_int), *(_ptr(a) for a in arrs))
         del arrs
+
+    def save_history(self) -> tuple[np.ndarray, np.ndarray]:
+        """The pair contact history of all atoms (ints, values), the same on every rank."""
+        ni, nd = np.zeros(1, np.intc), np.zeros(1, np.intc)
+        self.helper.gh_history_save(self.fix, _ptr(ni, c_int), _ptr(nd, c_int))
+        ints, vals = np.zeros(int(ni[0]), np.intc), np.zeros(int(nd[0]))
+        self.helper.gh_history_copy(self.fix, _ptr(ints, c_int), _ptr(vals))
+        return ints, vals
+
+    def restore_history(self, ints: np.ndarray, vals: np.ndarray) -> None:
+        """Put back a history from :meth:`save_history` at the next (forced) re-neighbour."""
+        ints = np.ascontiguousarray(ints, dtype=np.intc)
+        vals = np.ascontiguousarray(vals, dtype=float)
+        self.helper.gh_history_restore(self.fix, len(ints), _ptr(ints, c_int), len(vals), _ptr(vals))
 
     def beam_prev(self, i: int, n: int) -> tuple[np.ndarray, np.ndarray]:
         """The loads of a beam's spheres at the last step (start of the next trapezoidal sum)."""

@@ -89,6 +89,7 @@ class EngineState:
     particles: ParticleState
     surfaces: dict[str, dict[str, Any]] = field(default_factory=dict)
     forces: tuple[np.ndarray, np.ndarray] | None = None  # per-particle force and torque (id order)
+    history: tuple[np.ndarray, np.ndarray] | None = None  # pair contact history (helper format)
 
 
 class LiggghtsEngine:
@@ -373,11 +374,15 @@ class LiggghtsEngine:
         start the next trapezoidal sum, the time and the cumulative works. Neighbour lists are
         rebuilt at the first step after a restore.
 
-        Not restored: the tangential (friction) spring history of contacts. LIGGGHTS keeps it in
-        per-atom partner lists tied to its neighbour lists and restores it only from a restart
-        file into a fresh box (read_restart); its C interface cannot set it in memory. After a
-        restore the history keeps its current values. Normal forces (Hertz, penalty) depend only
-        on positions and velocities, so frictionless runs repeat to round-off.
+        Also saved and restored: the tangential (friction) spring history of pair contacts
+        (particle-particle and particle-beam), taken from LIGGGHTS' neighbour lists and put back
+        into them at the re-neighbour of the first step after the restore (the helper; LIGGGHTS
+        itself restores history only from a restart file into a fresh box).
+
+        Not restored: the tangential history of particle-wall and particle-shell contacts
+        (LIGGGHTS keeps it in per-mesh paged partner lists the helper does not rewrite); after a
+        restore those keep their current values. Without wall/shell friction a restore repeats
+        a run to round-off (tested with and without particle/beam friction).
         """
         lmp = self._require()
         n = self.layout.nparticles  # type: ignore[union-attr]
@@ -394,6 +399,7 @@ class LiggghtsEngine:
         )
         st = EngineState(time=self.time, steps=self.steps, particles=particles)
         st.forces = (d["f"][ok], d["torque"][ok])
+        st.history = lmp.save_history()
         for name, s in self.surfaces.items():
             st.surfaces[name] = {
                 k: None if getattr(s, k) is None else np.array(getattr(s, k))
@@ -424,8 +430,11 @@ class LiggghtsEngine:
                 lmp.reset_shell(s.index, s.x, s.v)
                 lmp.set_shell_prev(s.index, d["prev"])
             s.dirty = False
-        # atoms jumped: rebuild neighbour lists (and ghosts) at the next step, before its forces
+        # atoms jumped: rebuild neighbour lists (and ghosts) at the next step, before its forces,
+        # with the saved pair contact history put into them
         lmp.force_reneighbor()
+        if state.history is not None:
+            lmp.restore_history(*state.history)
         self.time, self.steps = state.time, state.steps
 
     def finalize(self) -> None:

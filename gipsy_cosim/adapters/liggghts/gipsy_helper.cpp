@@ -37,6 +37,7 @@
 #include "domain.h"
 #include "error.h"
 #include "fix.h"
+#include "fix_contact_history.h"
 #include "fix_contact_property_atom_wall.h"
 #include "fix_mesh_surface.h"
 #include "force.h"
@@ -44,7 +45,9 @@
 #include "lammps.h"
 #include "memory.h"
 #include "modify.h"
+#include "neigh_list.h"
 #include "neighbor.h"
+#include "pair.h"
 #include "tri_mesh.h"
 #include "update.h"
 #undef protected
@@ -151,7 +154,53 @@ class FixGipsyCoupling : public Fix {
     nevery = 1;
   }
 
-  int setmask() override { return INITIAL_INTEGRATE | POST_FORCE | END_OF_STEP; }
+  int setmask() override { return INITIAL_INTEGRATE | PRE_NEIGHBOR | POST_FORCE | END_OF_STEP; }
+
+  // Pair contact history (tangential springs) saved by gh_history_save, identical on all ranks:
+  // ints = [dnum, (tag, n, n partner tags)...], values = n * dnum per atom, in the same order.
+  std::vector<int> hist_i, pending_i;
+  std::vector<double> hist_d, pending_d;
+  bool history_pending = false;
+
+  FixContactHistory *pair_history() {
+    return dynamic_cast<FixContactHistory *>(modify->find_fix_style_strict("contacthistory", 0));
+  }
+
+  // At the re-neighbour step after a restore: after LIGGGHTS moved the partner lists with the
+  // atoms (pre_exchange, exchange) and before the neighbour lists are built from them, put the
+  // saved lists in place for the atoms this rank owns now.
+  void pre_neighbor() override {
+    if (!history_pending) return;
+    history_pending = false;
+    FixContactHistory *fh = pair_history();
+    if (!fh || pending_i.empty() || pending_i[0] != fh->dnum_) return;
+    const int dnum = fh->dnum_;
+    std::map<int, std::pair<size_t, size_t>> where;  // tag -> (offset in ints of n, offset in values)
+    size_t oi = 1, od = 0;
+    while (oi < pending_i.size()) {
+      const int tag = pending_i[oi], n = pending_i[oi + 1];
+      where[tag] = std::make_pair(oi + 1, od);
+      oi += 2 + n;
+      od += size_t(n) * dnum;
+    }
+    std::fill_n(fh->npartner_, atom->nmax, 0);
+    fh->ipage_->reset();
+    fh->dpage_->reset();
+    int maxtouch = 0;
+    for (int i = 0; i < atom->nlocal; i++) {
+      auto it = where.find(atom->tag[i]);
+      const int n = it == where.end() ? 0 : pending_i[it->second.first];
+      fh->partner_[i] = fh->ipage_->get(n);
+      fh->contacthistory_[i] = fh->dpage_->get(dnum * n);
+      if (n && (!fh->partner_[i] || !fh->contacthistory_[i])) error->one(FLERR, "gipsy: contact history overflow");
+      for (int k = 0; k < n; k++) fh->partner_[i][k] = pending_i[it->second.first + 1 + k];
+      for (int k = 0; k < n * dnum; k++) fh->contacthistory_[i][k] = pending_d[it->second.second + k];
+      fh->npartner_[i] = n;
+      maxtouch = std::max(maxtouch, n);
+    }
+    fh->maxtouch_ = maxtouch;
+    comm->maxexchange_fix = std::max(comm->maxexchange_fix, (dnum + 1) * maxtouch + 1);
+  }
 
   double alpha() const {
     if (!interpolate) return 1.0;
@@ -757,6 +806,64 @@ void gh_shell_prev(void *fixp, int is, int set, double *f) {
     return;
   }
   MPI_Allreduce(s.f_prev.data(), f, 3 * s.nnodes, MPI_DOUBLE, MPI_SUM, fix->world);
+}
+
+// Collective. Save the pair contact history of all atoms (synchronised from the neighbour lists
+// first, as LIGGGHTS does before each re-neighbour); returns the sizes to copy out.
+void gh_history_save(void *fixp, int *nint, int *ndouble) {
+  FixGipsyCoupling *fix = as_fix(fixp);
+  FixContactHistory *fh = fix->pair_history();
+  std::vector<int> li;
+  std::vector<double> ld;
+  int dnum = 0;
+  if (fh && fh->pair_gran_ && fh->pair_gran_->list) {
+    fh->pre_exchange();
+    dnum = fh->dnum_;
+    for (int i = 0; i < fix->atom->nlocal; i++) {
+      const int n = fh->npartner_[i];
+      if (!n) continue;
+      li.push_back(fix->atom->tag[i]);
+      li.push_back(n);
+      for (int k = 0; k < n; k++) li.push_back(fh->partner_[i][k]);
+      for (int k = 0; k < n * dnum; k++) ld.push_back(fh->contacthistory_[i][k]);
+    }
+  }
+  const int np = fix->comm->nprocs;
+  int sizes[2] = {int(li.size()), int(ld.size())};
+  std::vector<int> all(2 * np);
+  MPI_Allgather(sizes, 2, MPI_INT, all.data(), 2, MPI_INT, fix->world);
+  std::vector<int> ci(np), cd(np), di(np, 0), dd(np, 0);
+  for (int r = 0; r < np; r++) {
+    ci[r] = all[2 * r];
+    cd[r] = all[2 * r + 1];
+    if (r) {
+      di[r] = di[r - 1] + ci[r - 1];
+      dd[r] = dd[r - 1] + cd[r - 1];
+    }
+  }
+  MPI_Allreduce(MPI_IN_PLACE, &dnum, 1, MPI_INT, MPI_MAX, fix->world);
+  fix->hist_i.assign(1 + di[np - 1] + ci[np - 1], 0);
+  fix->hist_d.assign(dd[np - 1] + cd[np - 1], 0.0);
+  fix->hist_i[0] = dnum;
+  MPI_Allgatherv(li.data(), sizes[0], MPI_INT, fix->hist_i.data() + 1, ci.data(), di.data(), MPI_INT, fix->world);
+  MPI_Allgatherv(ld.data(), sizes[1], MPI_DOUBLE, fix->hist_d.data(), cd.data(), dd.data(), MPI_DOUBLE, fix->world);
+  *nint = int(fix->hist_i.size());
+  *ndouble = int(fix->hist_d.size());
+}
+
+void gh_history_copy(void *fixp, int *ints, double *values) {
+  FixGipsyCoupling *fix = as_fix(fixp);
+  std::copy(fix->hist_i.begin(), fix->hist_i.end(), ints);
+  std::copy(fix->hist_d.begin(), fix->hist_d.end(), values);
+}
+
+// Restore a saved history at the next (forced) re-neighbour. Every rank passes the same data.
+void gh_history_restore(void *fixp, int nint, const int *ints, int ndouble, const double *values) {
+  FixGipsyCoupling *fix = as_fix(fixp);
+  fix->pending_i.assign(ints, ints + nint);
+  fix->pending_d.assign(values, values + ndouble);
+  fix->history_pending = true;
+  fix->next_reneighbor = fix->update->ntimestep + 1;
 }
 
 void gh_fix_force_reneighbor(void *fixp) {
