@@ -159,8 +159,6 @@ class ShellModel:
         self.constants = c
         # the energy at a placeholder state z; forms at any state come by replacement
         self._z = fem.Function(V, name="z")
-        self._dz = fem.Function(V, name="dz")
-        self._zero = fem.Function(V, name="reference_state")
         self.forms = shell_forms(
             mesh,
             self._z,
@@ -171,11 +169,10 @@ class ShellModel:
             c["poisson"],
             c["density"],
             drill=c["drill"],
+            linear=spec.model == "linear",
         )
         R = expand_derivatives(ufl.derivative(self.forms.strain_energy, self._z, self.v))
         self._R = R
-        if spec.model == "linear":
-            self._B = expand_derivatives(ufl.derivative(R, self._z, self._dz))
         self.frame = local_frame(mesh)
         self.bcs = self._supports()
         self._loads()
@@ -304,8 +301,6 @@ class ShellModel:
     # ------------------------------------------------------------------ StructuralModel
     def internal_form(self, w):
         """Virtual work of the internal forces at the state ``w`` (linear model: ``K w``)."""
-        if self.spec.model == "linear":
-            return ufl.replace(self._B, {self._z: self._zero, self._dz: w})
         return ufl.replace(self._R, {self._z: w})
 
     def mass_form(self, w, a):
@@ -349,12 +344,7 @@ class ShellModel:
     def strain_energy(self) -> float:
         """Elastic energy of the current state [J] (of the linearised energy for the linear model)."""
         if not hasattr(self, "_energy_form"):
-            if self.spec.model == "linear":
-                e = 0.5 * ufl.replace(self._B, {self._z: self._zero, self._dz: self.w})
-                e = ufl.replace(e, {self.v: self.w})
-            else:
-                e = ufl.replace(self.forms.strain_energy, {self._z: self.w})
-            self._energy_form = fem.form(e)
+            self._energy_form = fem.form(ufl.replace(self.forms.strain_energy, {self._z: self.w}))
         return self.comm.allreduce(fem.assemble_scalar(self._energy_form), op=MPI.SUM)
 
     def kinetic_energy(self, velocity: fem.Function) -> float:

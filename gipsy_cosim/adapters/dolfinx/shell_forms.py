@@ -23,8 +23,8 @@ Kinematics (Simo-Fox type, on the reference mesh; no analytic parametrisation):
   integration): a fraction alpha = t^2/h^2 of the membrane and shear energy is integrated fully
   (degree 4, six points), the rest with the three-point rule (degree 2).
 
-The linear model is the second variation of this energy at q = 0, so both models share one
-definition.
+The linear model uses the same measures linearised at q = 0 (so its energy is the second
+variation of the nonlinear energy there), written out explicitly for cheap kernels.
 """
 
 from __future__ import annotations
@@ -109,7 +109,9 @@ def _plane_stress(e, lam_ps, mu):
     return lam_ps * ufl.tr(e) * ufl.Identity(2) + 2 * mu * e
 
 
-def shell_forms(mesh, q, director, h, thickness, young, poisson, density, drill: float = 1.0) -> ShellForms:
+def shell_forms(
+    mesh, q, director, h, thickness, young, poisson, density, drill: float = 1.0, linear: bool = False
+) -> ShellForms:
     """Build the strain energy (PSRI) and the mass of the shell.
 
     Args:
@@ -122,6 +124,10 @@ def shell_forms(mesh, q, director, h, thickness, young, poisson, density, drill:
         poisson: Poisson's ratio.
         density: mass density [kg/m^3].
         drill: factor of the drilling stiffness E t^3 / h^2.
+        linear: use the strain measures linearised at q = 0 (the small-displacement model; its
+            energy is the second variation of the nonlinear one at q = 0).
+        linear: use the strain measures linearised at q = 0 (the small-displacement model; its
+            energy is the second variation of the nonlinear one at q = 0).
     """
     t, E, nu, rho = thickness, young, poisson, density
     mu = E / (2 * (1 + nu))
@@ -130,31 +136,63 @@ def shell_forms(mesh, q, director, h, thickness, young, poisson, density, drill:
     Es = (e1, e2)
     u = ufl.as_vector([q[0], q[1], q[2]])
     theta = ufl.as_vector([q[3], q[4], q[5]])
-    Lam = rotation_matrix(theta)
     D = director
-    d = Lam * D
     gu = ufl.grad(u)
-    F = [Ea + gu * Ea for Ea in Es]
-    gd = ufl.grad(d)
     gD = ufl.grad(D)
-    dd = [gd * Ea for Ea in Es]
+    du = [gu * Ea for Ea in Es]
     dD = [gD * Ea for Ea in Es]
-    eps = ufl.as_matrix(
-        [[0.5 * (ufl.dot(F[a], F[b]) - (1.0 if a == b else 0.0)) for b in range(2)] for a in range(2)]
-    )
-    gam = ufl.as_vector([ufl.dot(F[a], d) - ufl.dot(Es[a], D) for a in range(2)])
-    kap = ufl.as_matrix(
-        [
+    if linear:
+        # the same measures linearised at q = 0 (d ~ D + theta x D, t_a ~ E_a + theta x E_a)
+        c = ufl.cross(theta, D)
+        gc = ufl.grad(c)
+        dc = [gc * Ea for Ea in Es]
+        eps = ufl.as_matrix(
+            [[0.5 * (ufl.dot(Es[a], du[b]) + ufl.dot(Es[b], du[a])) for b in range(2)] for a in range(2)]
+        )
+        gam = ufl.as_vector([ufl.dot(du[a], D) + ufl.dot(Es[a], c) for a in range(2)])
+        kap = ufl.as_matrix(
             [
-                0.5 * (ufl.dot(F[a], dd[b]) + ufl.dot(F[b], dd[a]))
-                - 0.5 * (ufl.dot(Es[a], dD[b]) + ufl.dot(Es[b], dD[a]))
-                for b in range(2)
+                [
+                    0.5
+                    * (
+                        ufl.dot(du[a], dD[b])
+                        + ufl.dot(Es[a], dc[b])
+                        + ufl.dot(du[b], dD[a])
+                        + ufl.dot(Es[b], dc[a])
+                    )
+                    for b in range(2)
+                ]
+                for a in range(2)
             ]
-            for a in range(2)
-        ]
-    )
-    t1, t2 = Lam * e1, Lam * e2
-    drl = 0.5 * (ufl.dot(t2, F[0]) - ufl.dot(t1, F[1]))
+        )
+        drl = 0.5 * (
+            ufl.dot(ufl.cross(theta, e2), e1)
+            + ufl.dot(e2, du[0])
+            - ufl.dot(ufl.cross(theta, e1), e2)
+            - ufl.dot(e1, du[1])
+        )
+    else:
+        Lam = rotation_matrix(theta)
+        d = Lam * D
+        F = [Ea + dua for Ea, dua in zip(Es, du, strict=True)]
+        gd = ufl.grad(d)
+        dd = [gd * Ea for Ea in Es]
+        eps = ufl.as_matrix(
+            [[0.5 * (ufl.dot(F[a], F[b]) - (1.0 if a == b else 0.0)) for b in range(2)] for a in range(2)]
+        )
+        gam = ufl.as_vector([ufl.dot(F[a], d) - ufl.dot(Es[a], D) for a in range(2)])
+        kap = ufl.as_matrix(
+            [
+                [
+                    0.5 * (ufl.dot(F[a], dd[b]) + ufl.dot(F[b], dd[a]))
+                    - 0.5 * (ufl.dot(Es[a], dD[b]) + ufl.dot(Es[b], dD[a]))
+                    for b in range(2)
+                ]
+                for a in range(2)
+            ]
+        )
+        t1, t2 = Lam * e1, Lam * e2
+        drl = 0.5 * (ufl.dot(t2, F[0]) - ufl.dot(t1, F[1]))
 
     alpha = ufl.min_value(t * t / (h * h), 1.0)
     psi_m = 0.5 * t * ufl.inner(_plane_stress(eps, lam_ps, mu), eps)

@@ -1,0 +1,116 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Cost of the shell's pieces at the paper's shell size (section 6.2: 3000 six-node triangles, 6161 nodes).
+
+An aluminium chute (E 70 GPa, nu 0.3, rho 2700, t 1 mm) clamped at one end, under gravity,
+Newmark with dt = 1e-4 s (the paper's step). Prints the median time of: the Jacobian assembly,
+the LU factorization (MUMPS), a solve that reuses the factorization, the residual assembly, and
+the time per step with full Newton, modified Newton and the linear model. The baseline is the
+linear model's step, measured in the same run.
+
+    docker/env.sh python3 benchmarks/bench_shell.py [--steps 5]
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+
+from mpi4py import MPI
+
+from gipsy_cosim.adapters.dolfinx import shell_mesh as sm
+from gipsy_cosim.adapters.dolfinx.shell import ShellStructure
+from gipsy_cosim.adapters.dolfinx.shell_spec import (
+    ShellIntegrator,
+    ShellMaterial,
+    ShellNewton,
+    ShellSpec,
+    ShellSupport,
+)
+
+DT = 1e-4
+
+
+def _spec(model: str, modified: bool) -> ShellSpec:
+    return ShellSpec(
+        name="chute",
+        thickness=1e-3,
+        material=ShellMaterial(70e9, 0.3, 2700.0),
+        surface=sm.chute(),
+        model=model,
+        integrator=ShellIntegrator("newmark"),
+        newton=ShellNewton(modified=modified),
+        supports=(ShellSupport(group="x0"),),
+        gravity=(0.0, 0.0, -9.81),
+    )
+
+
+def _median(fn, n: int) -> float:
+    times = []
+    for _ in range(n):
+        MPI.COMM_WORLD.Barrier()
+        t0 = time.perf_counter()
+        fn()
+        MPI.COMM_WORLD.Barrier()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times)
+
+
+def _measure(label: str, model: str, modified: bool, steps: int, out: dict, iterations: dict) -> None:
+    """Time one solver kind; the pieces (assembly, factorization, solve) with full Newton."""
+    s = ShellStructure(_spec(model, modified), MPI.COMM_WORLD)
+    t0 = time.perf_counter()
+    s.initialize()
+    s.advance(DT)  # builds the integrator and solver (forms compiled once), first step
+    out[f"setup + first step ({label})"] = time.perf_counter() - t0
+    solver = s.integrator.solver
+    if label == "newton":
+        out["Jacobian assembly"] = _median(solver.assemble_jacobian, 5)
+        out["residual assembly"] = _median(solver.assemble_rhs, 5)
+        solve = _median(lambda: solver.ksp.solve(solver.b, solver.du), 5)
+
+        def factor_and_solve():
+            solver.assemble_jacobian()
+            solver.ksp.solve(solver.b, solver.du)
+
+        out["factorization"] = _median(factor_and_solve, 3) - out["Jacobian assembly"] - solve
+        out["solve reusing the factorization"] = solve
+    its = []
+
+    def one_step():
+        s.advance(DT)
+        its.append(s.last_result.iterations)
+
+    out[f"step ({label})"] = _median(one_step, steps)
+    iterations[label] = statistics.mean(its)
+    s.finalize()
+
+
+def main() -> None:
+    """Run the measurements and print them (rank 0)."""
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--steps", type=int, default=5, help="time steps per solver kind")
+    args = ap.parse_args()
+    out: dict[str, float] = {}
+    iterations: dict[str, float] = {}
+    for label, model, modified in (
+        ("linear", "linear", False),
+        ("newton", "nonlinear", False),
+        ("modified", "nonlinear", True),
+    ):
+        _measure(label, model, modified, args.steps, out, iterations)
+    comm = MPI.COMM_WORLD
+    if comm.rank == 0:
+        n = sm.chute()
+        print(
+            f"bench_shell: {n.n_cells} six-node triangles, {n.n_nodes} nodes, {comm.size} rank(s), dt = {DT:g} s"
+        )
+        base = out["step (linear)"]
+        for k, v in out.items():
+            print(f"  {k:<34s} {1e3 * v:10.2f} ms   {v / base:8.2f} x linear step")
+        for k, v in iterations.items():
+            print(f"  iterations per step ({k}): {v:.1f}")
+
+
+if __name__ == "__main__":
+    main()
