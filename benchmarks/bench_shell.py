@@ -102,9 +102,8 @@ def main() -> None:
     comm = MPI.COMM_WORLD
     if comm.rank == 0:
         n = sm.chute()
-        print(
-            f"bench_shell: {n.n_cells} six-node triangles, {n.n_nodes} nodes, {comm.size} rank(s), dt = {DT:g} s"
-        )
+        head = f"bench_shell: {n.n_cells} six-node triangles, {n.n_nodes} nodes, {comm.size} rank(s)"
+        print(f"{head}, dt = {DT:g} s")
         base = out["step (linear)"]
         for k, v in out.items():
             print(f"  {k:<34s} {1e3 * v:10.2f} ms   {v / base:8.2f} x linear step")

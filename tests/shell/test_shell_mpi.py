@@ -5,6 +5,7 @@ Each rank solves the problem alone on COMM_SELF and together with the others on 
 the global node arrays must agree (on one rank both runs are the same, so the test also holds
 serially).
 """
+
 from __future__ import annotations
 
 import numpy as np
