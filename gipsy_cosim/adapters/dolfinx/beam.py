@@ -23,7 +23,9 @@ rotational inertia ``J_s alpha + omega x J_s omega`` with ``J_s = Q J Q^T``, vir
 ``tangent(psi) dpsi``. The angular velocity and acceleration follow Simo & Vu-Quoc's Newmark
 update: the integrator's generic relations give them in the frame of the last step
 (``Q_n A_{n+1}``), the forms turn them by ``exp(psi)`` into the current frame, and
-:meth:`BeamModel.transport_rates` stores them so after each step.
+:meth:`BeamModel.transport_rates` stores them so after each step. Under generalized-alpha the
+frame of the mid-point state, ``exp((1 - alpha_f) psi) Q_n``, is used (an approximation of a
+Lie-group generalized-alpha; exact for planar motion).
 
 Linear variant: ``Gamma = D0^T (u' - psi x t0)``, ``K = D0^T psi'``, constant mass: assembled and
 factorized once (:class:`~.linear.LinearSolver`), one back-substitution per step.
