@@ -16,6 +16,7 @@ from gipsy_cosim.adapters.liggghts.spec import (
     LiggghtsSpec,
     Material,
     Pack,
+    Particle,
     PlaneWall,
     ShellSurface,
 )
@@ -70,8 +71,10 @@ def _run(eng, nodes, k0: int, n: int) -> list[np.ndarray]:
 
 @pytest.mark.engine
 @pytest.mark.mpi
-def test_restore_repeats_a_frictionless_run(tmp_out):
-    eng = _engine(tmp_out, friction=0.0)
+@pytest.mark.parametrize("friction", [0.0, 0.4])
+def test_restore_repeats_a_run(tmp_out, friction):
+    """Shell, rod, plane and particle contacts; with friction all tangential histories matter."""
+    eng = _engine(tmp_out, friction=friction)
     nodes = eng.read("sheet", "surface_position")
     _run(eng, nodes, 0, 36)
     state = eng.save_state()
@@ -97,9 +100,9 @@ def test_restore_repeats_a_frictionless_run(tmp_out):
         e_first["work_sheet"] != state.surfaces["sheet"]["work"]
     )  # the shell was hit after the restore point
     del f_first
-    # 1e-9 relative: without friction no contact history matters; positions, velocities, the forces
-    # of the next half-kick and the loads starting the next trapezoidal sum are restored, so the
-    # repeat differs only by the summation order after the forced neighbour rebuild (round-off).
+    # 1e-9 relative: positions, velocities, the forces of the next half-kick, the loads starting
+    # the next trapezoidal sum and the pair, mesh and plane contact histories are restored, so
+    # the repeat differs only by the summation order after the forced neighbour rebuild.
     scale = np.abs(first.position).max()
     assert np.abs(second.position - first.position).max() < 1e-9 * scale
     assert np.abs(second.velocity - first.velocity).max() < 1e-9 * np.abs(first.velocity).max()
@@ -175,3 +178,34 @@ def test_restore_repeats_with_friction_in_pair_contacts(tmp_out):
     # friction forces at once (the test fails without the history restore)
     assert np.abs(l2 - l1).max() < 1e-9 * np.abs(l1).max()
     assert np.abs(p2.velocity - p1.velocity).max() < 1e-9 * np.abs(p1.velocity).max()
+
+
+@pytest.mark.engine
+def test_restore_repeats_sliding_on_a_plane(tmp_out):
+    """A sphere rolling on a fixed plane (a primitive wall: its own history store), saved after
+    it stopped sliding, so that the tangential spring sticks and its value matters."""
+    mats = {"ball": Material(2e8, 0.3, 7800.0, 0.3, 0.3)}
+    spec = LiggghtsSpec(
+        domain=Domain((-0.1, -0.1, -0.1), (0.1, 0.1, 0.1)),
+        dt=2e-6,
+        output_dir=tmp_out,
+        materials=mats,
+        particles=[Particle("ball", 0.005, (-0.08, 0.0, 0.005 + 1e-7), (0.5, 0.0, 0.0))],
+        walls=[PlaneWall("floor", "z", 0.0, "ball")],
+    )
+    eng = LiggghtsEngine(spec)
+    eng.initialize()
+    for _ in range(246):  # just after sliding stops at t = 2 v0 / (7 mu g) = 0.0485 s: the spring rings
+        eng.advance(2e-4)
+    state = eng.save_state()
+    assert len(state.wall_history[1]) > 0  # the tangential spring of the plane contact is stored
+    out = []
+    for _ in range(2):
+        for _ in range(10):
+            eng.advance(2e-4)
+        p = eng.particles()
+        out.append(np.concatenate([p.velocity[0], p.spin[0]]))
+        eng.restore_state(state)
+    eng.finalize()
+    # round-off (see the tests above); without the history the sliding force differs at once
+    assert np.abs(out[1] - out[0]).max() < 1e-9 * np.abs(out[0]).max(), out

@@ -54,6 +54,8 @@ SIGNATURES: dict[str, dict[str, tuple[list, object]]] = {
         "gh_history_save": ([c_void_p, _ip, _ip], None),
         "gh_history_copy": ([c_void_p, _ip, _dp], None),
         "gh_history_restore": ([c_void_p, c_int, _ip, c_int, _dp], None),
+        "gh_wall_history_save": ([c_void_p, _ip, _ip], None),
+        "gh_wall_history_restore": ([c_void_p, c_int, _ip, c_int, _dp], None),
         "gh_beam_prev": ([c_void_p, c_int, c_int, _dp, _dp], None),
         "gh_shell_prev": ([c_void_p, c_int, c_int, _dp], None),
         "gh_atom_counts": ([c_void_p, POINTER(c_longlong), _ip], None),
@@ -292,6 +294,20 @@ class Liggghts:
         ints = np.ascontiguousarray(ints, dtype=np.intc)
         vals = np.ascontiguousarray(vals, dtype=float)
         self.helper.gh_history_restore(self.fix, len(ints), _ptr(ints, c_int), len(vals), _ptr(vals))
+
+    def save_wall_history(self) -> tuple[np.ndarray, np.ndarray]:
+        """The wall (mesh and primitive) contact histories of all atoms, the same on every rank."""
+        ni, nd = np.zeros(1, np.intc), np.zeros(1, np.intc)
+        self.helper.gh_wall_history_save(self.fix, _ptr(ni, c_int), _ptr(nd, c_int))
+        ints, vals = np.zeros(int(ni[0]), np.intc), np.zeros(int(nd[0]))
+        self.helper.gh_history_copy(self.fix, _ptr(ints, c_int), _ptr(vals))
+        return ints, vals
+
+    def restore_wall_history(self, ints: np.ndarray, vals: np.ndarray) -> None:
+        """Put back wall histories from :meth:`save_wall_history`."""
+        ints = np.ascontiguousarray(ints, dtype=np.intc)
+        vals = np.ascontiguousarray(vals, dtype=float)
+        self.helper.gh_wall_history_restore(self.fix, len(ints), _ptr(ints, c_int), len(vals), _ptr(vals))
 
     def beam_prev(self, i: int, n: int) -> tuple[np.ndarray, np.ndarray]:
         """The loads of a beam's spheres at the last step (start of the next trapezoidal sum)."""

@@ -90,6 +90,7 @@ class EngineState:
     surfaces: dict[str, dict[str, Any]] = field(default_factory=dict)
     forces: tuple[np.ndarray, np.ndarray] | None = None  # per-particle force and torque (id order)
     history: tuple[np.ndarray, np.ndarray] | None = None  # pair contact history (helper format)
+    wall_history: tuple[np.ndarray, np.ndarray] | None = None  # wall/shell contact histories
 
 
 class LiggghtsEngine:
@@ -374,15 +375,12 @@ class LiggghtsEngine:
         start the next trapezoidal sum, the time and the cumulative works. Neighbour lists are
         rebuilt at the first step after a restore.
 
-        Also saved and restored: the tangential (friction) spring history of pair contacts
-        (particle-particle and particle-beam), taken from LIGGGHTS' neighbour lists and put back
-        into them at the re-neighbour of the first step after the restore (the helper; LIGGGHTS
-        itself restores history only from a restart file into a fresh box).
-
-        Not restored: the tangential history of particle-wall and particle-shell contacts
-        (LIGGGHTS keeps it in per-mesh paged partner lists the helper does not rewrite); after a
-        restore those keep their current values. Without wall/shell friction a restore repeats
-        a run to round-off (tested with and without particle/beam friction).
+        Also saved and restored: the tangential (friction) spring histories, which LIGGGHTS
+        itself restores only from a restart file into a fresh box: pair contacts (particles,
+        beam spheres) from/into LIGGGHTS' neighbour-list history at the re-neighbour of the first
+        step after the restore; mesh contacts (shells, STL walls, moving planes) into the mesh
+        partner lists at that step; fixed planes into their per-atom history. A restore repeats
+        a run to round-off (tests: with and without friction, pair, mesh and plane contacts).
         """
         lmp = self._require()
         n = self.layout.nparticles  # type: ignore[union-attr]
@@ -400,6 +398,7 @@ class LiggghtsEngine:
         st = EngineState(time=self.time, steps=self.steps, particles=particles)
         st.forces = (d["f"][ok], d["torque"][ok])
         st.history = lmp.save_history()
+        st.wall_history = lmp.save_wall_history()
         for name, s in self.surfaces.items():
             st.surfaces[name] = {
                 k: None if getattr(s, k) is None else np.array(getattr(s, k))
@@ -435,6 +434,8 @@ class LiggghtsEngine:
         lmp.force_reneighbor()
         if state.history is not None:
             lmp.restore_history(*state.history)
+        if state.wall_history is not None:
+            lmp.restore_wall_history(*state.wall_history)
         self.time, self.steps = state.time, state.steps
 
     def finalize(self) -> None:

@@ -38,6 +38,8 @@
 #include "error.h"
 #include "fix.h"
 #include "fix_contact_history.h"
+#include "fix_contact_history_mesh.h"
+#include "fix_property_atom.h"
 #include "fix_contact_property_atom_wall.h"
 #include "fix_mesh_surface.h"
 #include "force.h"
@@ -154,7 +156,64 @@ class FixGipsyCoupling : public Fix {
     nevery = 1;
   }
 
-  int setmask() override { return INITIAL_INTEGRATE | PRE_NEIGHBOR | POST_FORCE | END_OF_STEP; }
+  int setmask() override { return INITIAL_INTEGRATE | PRE_NEIGHBOR | PRE_FORCE | POST_FORCE | END_OF_STEP; }
+
+  // Wall contact histories: every mesh's FixContactHistoryMesh and every primitive wall's
+  // per-atom history (fix property/atom "history_<wall id>"), in fix-list order.
+  std::vector<FixContactHistoryMesh *> mesh_histories() {
+    std::vector<FixContactHistoryMesh *> out;
+    for (int k = 0; k < modify->nfix; k++)
+      if (FixContactHistoryMesh *h = dynamic_cast<FixContactHistoryMesh *>(modify->fix[k])) out.push_back(h);
+    return out;
+  }
+  std::vector<FixPropertyAtom *> primitive_histories() {
+    std::vector<FixPropertyAtom *> out;
+    for (int k = 0; k < modify->nfix; k++)
+      if (std::strncmp(modify->fix[k]->id, "history_gp", 10) == 0)
+        if (FixPropertyAtom *h = dynamic_cast<FixPropertyAtom *>(modify->fix[k])) out.push_back(h);
+    return out;
+  }
+  // saved wall history, same on all ranks: ints = entries (kind, fix index, tag, n, dnum, n ids),
+  // values = n * dnum per entry
+  std::vector<int> wall_pending_i;
+  std::vector<double> wall_pending_d;
+  bool wall_pending = false;
+
+  // At the first step after a restore, after FixContactHistoryMesh::pre_force has sized the
+  // partner lists for the new mesh neighbour lists, put the saved mesh contacts in place.
+  void pre_force(int) override {
+    if (!wall_pending) return;
+    wall_pending = false;
+    std::vector<FixContactHistoryMesh *> mh = mesh_histories();
+    for (FixContactHistoryMesh *h : mh)
+      for (int i = 0; i < atom->nlocal; i++) h->npartner_[i] = 0;
+    std::map<std::pair<int, int>, std::pair<size_t, size_t>> where;  // (fix, tag) -> offsets
+    size_t oi = 0, od = 0;
+    while (oi < wall_pending_i.size()) {
+      const int kind = wall_pending_i[oi], idx = wall_pending_i[oi + 1], tag = wall_pending_i[oi + 2];
+      const int n = wall_pending_i[oi + 3], dnum = wall_pending_i[oi + 4];
+      if (kind == 0) where[std::make_pair(idx, tag)] = std::make_pair(oi, od);
+      oi += 5 + n;
+      od += size_t(n) * dnum;
+    }
+    for (int m = 0; m < int(mh.size()); m++) {
+      FixContactHistoryMesh *h = mh[m];
+      for (int i = 0; i < atom->nlocal; i++) {
+        auto it = where.find(std::make_pair(m, atom->tag[i]));
+        if (it == where.end()) continue;
+        const size_t a = it->second.first, b = it->second.second;
+        const int n = wall_pending_i[a + 3], dnum = wall_pending_i[a + 4];
+        if (dnum != h->dnum_) continue;
+        const int cap = h->fix_nneighs_->get_vector_atom_int(i);
+        const int nn = std::min(n, cap);
+        for (int k = 0; k < nn; k++) {
+          h->partner_[i][k] = wall_pending_i[a + 5 + k];
+          for (int d = 0; d < dnum; d++) h->contacthistory_[i][k * dnum + d] = wall_pending_d[b + k * dnum + d];
+        }
+        h->npartner_[i] = nn;
+      }
+    }
+  }
 
   // Pair contact history (tangential springs) saved by gh_history_save, identical on all ranks:
   // ints = [dnum, (tag, n, n partner tags)...], values = n * dnum per atom, in the same order.
@@ -863,6 +922,83 @@ void gh_history_restore(void *fixp, int nint, const int *ints, int ndouble, cons
   fix->pending_i.assign(ints, ints + nint);
   fix->pending_d.assign(values, values + ndouble);
   fix->history_pending = true;
+  fix->next_reneighbor = fix->update->ntimestep + 1;
+}
+
+// Collective. Save the wall contact histories (meshes and primitive walls) of all atoms.
+void gh_wall_history_save(void *fixp, int *nint, int *ndouble) {
+  FixGipsyCoupling *fix = as_fix(fixp);
+  Atom *atom = fix->atom;
+  std::vector<int> li;
+  std::vector<double> ld;
+  std::vector<FixContactHistoryMesh *> mh = fix->mesh_histories();
+  for (int m = 0; m < int(mh.size()); m++) {
+    FixContactHistoryMesh *h = mh[m];
+    for (int i = 0; i < atom->nlocal; i++) {
+      const int n = h->npartner_[i];
+      if (n <= 0) continue;
+      li.insert(li.end(), {0, m, atom->tag[i], n, h->dnum_});
+      for (int k = 0; k < n; k++) li.push_back(h->partner_[i][k]);
+      for (int k = 0; k < n * h->dnum_; k++) ld.push_back(h->contacthistory_[i][k]);
+    }
+  }
+  std::vector<FixPropertyAtom *> ph = fix->primitive_histories();
+  for (int m = 0; m < int(ph.size()); m++) {
+    FixPropertyAtom *h = ph[m];
+    const int dnum = h->nvalues;
+    for (int i = 0; i < atom->nlocal; i++) {
+      const double *v = dnum == 1 ? &h->vector_atom[i] : h->array_atom[i];
+      bool any = false;
+      for (int d = 0; d < dnum; d++) any |= v[d] != 0.0;
+      if (!any) continue;
+      li.insert(li.end(), {1, m, atom->tag[i], 1, dnum, 0});
+      for (int d = 0; d < dnum; d++) ld.push_back(v[d]);
+    }
+  }
+  const int np = fix->comm->nprocs;
+  int sizes[2] = {int(li.size()), int(ld.size())};
+  std::vector<int> all(2 * np), ci(np), cd(np), di(np, 0), dd(np, 0);
+  MPI_Allgather(sizes, 2, MPI_INT, all.data(), 2, MPI_INT, fix->world);
+  for (int r = 0; r < np; r++) {
+    ci[r] = all[2 * r];
+    cd[r] = all[2 * r + 1];
+    if (r) {
+      di[r] = di[r - 1] + ci[r - 1];
+      dd[r] = dd[r - 1] + cd[r - 1];
+    }
+  }
+  fix->hist_i.assign(di[np - 1] + ci[np - 1], 0);
+  fix->hist_d.assign(dd[np - 1] + cd[np - 1], 0.0);
+  MPI_Allgatherv(li.data(), sizes[0], MPI_INT, fix->hist_i.data(), ci.data(), di.data(), MPI_INT, fix->world);
+  MPI_Allgatherv(ld.data(), sizes[1], MPI_DOUBLE, fix->hist_d.data(), cd.data(), dd.data(), MPI_DOUBLE, fix->world);
+  *nint = int(fix->hist_i.size());
+  *ndouble = int(fix->hist_d.size());
+}
+
+// Restore saved wall histories: primitive walls now, meshes at the next step (after LIGGGHTS has
+// rebuilt the mesh neighbour lists). Every rank passes the same data.
+void gh_wall_history_restore(void *fixp, int nint, const int *ints, int ndouble, const double *values) {
+  FixGipsyCoupling *fix = as_fix(fixp);
+  Atom *atom = fix->atom;
+  std::vector<FixPropertyAtom *> ph = fix->primitive_histories();
+  for (FixPropertyAtom *h : ph)
+    for (int i = 0; i < atom->nlocal; i++)
+      for (int d = 0; d < h->nvalues; d++) (h->nvalues == 1 ? h->vector_atom[i] : h->array_atom[i][d]) = 0.0;
+  size_t oi = 0, od = 0;
+  while (oi < size_t(nint)) {
+    const int kind = ints[oi], idx = ints[oi + 1], tag = ints[oi + 2], n = ints[oi + 3], dnum = ints[oi + 4];
+    if (kind == 1 && idx < int(ph.size()) && dnum == ph[idx]->nvalues) {
+      const int i = atom->map(tag);
+      if (i >= 0 && i < atom->nlocal)
+        for (int d = 0; d < dnum; d++)
+          (dnum == 1 ? ph[idx]->vector_atom[i] : ph[idx]->array_atom[i][d]) = values[od + d];
+    }
+    oi += 5 + n;
+    od += size_t(n) * dnum;
+  }
+  fix->wall_pending_i.assign(ints, ints + nint);
+  fix->wall_pending_d.assign(values, values + ndouble);
+  fix->wall_pending = true;
   fix->next_reneighbor = fix->update->ntimestep + 1;
 }
 
