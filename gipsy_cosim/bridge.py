@@ -371,6 +371,7 @@ def liggghts_spec(scene: Scene, links: list[Any], out_dir: Path, base_dir: Path)
         beams=beams,
         shells=shells,
         contacts=contacts,
+        load_average=ls.LoadAverage(scene.coupling.dem_loads),
         **({"skin": d.skin} if d.skin is not None else {}),
     )
 

@@ -590,6 +590,11 @@ class Coupling(Strict):
     tolerance: Pos = 1e-6
     relaxation: Relaxation = Field(default_factory=Relaxation)
     sleep: bool = True
+    # What the DEM hands the structures for a coupling step: the impulse / dt of the interval
+    # (momentum exact per step), or the load at the end of the step, which is what a trapezoidal
+    # (Newmark gamma = 1/2) structure expects at t_n+1 and, with one DEM step per coupling step,
+    # also passes the momentum exactly (the structure's trapezoid is the particles' Verlet sum).
+    dem_loads: Literal["impulse", "end_of_step"] = "impulse"
 
 
 # --------------------------------------------------------------------------- the scene
@@ -747,6 +752,12 @@ def _check_scene(s: Scene) -> None:
                         f"expected an entry 'between: [{m}, {st.name}]'",
                     )
         _check_dt(s)
+    if s.coupling.dem_loads == "end_of_step" and s.coupling.substeps != 1:
+        raise _SceneError(
+            "coupling.dem_loads",
+            f"given end_of_step with {s.coupling.substeps} sub-steps, expected impulse (end_of_step is exact "
+            "only with one DEM step per coupling step)",
+        )
     if s.dem is None and s.coupling.substeps != 1:
         raise _SceneError("coupling.substeps", f"given {s.coupling.substeps} without dem, expected 1")
 

@@ -93,6 +93,14 @@ def test_particle_strikes_linear_rod_against_modal_reference(tmp_out):
     )
     dv3, dtip3, _ = _errors(sub)
     assert dv3 < 0.06 and dtip3 < 0.01, (dv3, dtip3)
+    # The DEM's end-of-step load (coupling.dem_loads: end_of_step) is the load a trapezoidal rod
+    # expects at t_n+1: iterated, the tip error halves again (observed 0.32 % -> 0.17 %).
+    eos = run_case(
+        tmp_out / "eos",
+        [*common, "coupling.iterations=20", "coupling.tolerance=1e-10", "coupling.dem_loads=end_of_step"],
+    )
+    _, dtip4, _ = _errors(eos)
+    assert dtip4 < dtip2 / 1.4, (dtip2, dtip4)
     # the peak contact force: the reference's 16.6 kN (v0 sqrt(k m) for a rigid rod, less here)
     peak = np.max(np.abs(iterated["force"]))
     assert abs(peak - np.max(np.abs(ref["force"]))) < 0.03 * peak  # frames every 10 steps sample the peak
@@ -118,8 +126,8 @@ def test_case_6_1_end_to_end_short_window(tmp_out):
     assert a["dolfinx_version"].startswith("0.9")
 
 
-def _balance_run(out):
-    res = run_case(out, ["time.end=2e-4", "output.every=2e-6", "output.paraview=false"])
+def _balance_run(out, *extra):
+    res = run_case(out, ["time.end=2e-4", "output.every=2e-6", "output.paraview=false", *extra])
     dp = M_P * np.diff(res["vp"])  # particle momentum change over each step
     f = res["force"][1:]  # the DEM's force on the rod for each step, as the manager passes it on
     assert np.max(np.abs(f)) > 1e4  # the contact happened in the window
@@ -134,6 +142,16 @@ def test_interface_balance_each_step_with_liggghts(tmp_out):
     # round-off of 1e4 N forces
     assert np.max(np.abs(dp / H + f)) < 1e-9 * np.max(np.abs(f)), np.max(np.abs(dp / H + f))
     assert abs(dp.sum() + H * f.sum()) < 1e-12 * abs(dp.sum())  # and over the whole contact
+
+
+def test_interface_balance_end_of_step_loads(tmp_out):
+    # With end-of-step loads the rod's trapezoid of two consecutive loads is the particle's
+    # Verlet impulse over one step: dp_n / H = -(f_n-1 + f_n) / 2, to round-off.
+    dp, f = _balance_run(tmp_out / "eos", "coupling.dem_loads=end_of_step")
+    H = 2e-6
+    err = np.max(np.abs(dp[1:] / H + 0.5 * (f[1:] + f[:-1])))
+    assert err < 1e-9 * np.max(np.abs(f)), err
+    assert abs(dp.sum() + H * f.sum()) < 1e-12 * abs(dp.sum())
 
 
 def test_momentum_free_floating_rod(tmp_out):

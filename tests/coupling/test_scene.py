@@ -171,6 +171,12 @@ BAD = [
         "dem.particles[0].position",
         ["from the axis of structure 'rod'", ">= 0.035 m"],
     ),
+    (
+        "end-of-step-with-substeps",
+        lambda d: d["coupling"].update(dem_loads="end_of_step", substeps=2),
+        "coupling.dem_loads",
+        ["end_of_step with 2 sub-steps"],
+    ),
     ("bad-fix", _set((*S0, "supports", 0, "fix"), "everything"), "structures[0].supports[0].fix", ["'all'"]),
 ]
 
