@@ -73,7 +73,7 @@ def test_moving_plane_refuses_to_leave_the_domain(tmp_out):
     eng = LiggghtsEngine(spec)
     eng.initialize()
     eng.advance(1e-3)
-    with pytest.raises(ConfigError, match="expected the plane to stay in the domain"):
+    with pytest.raises(ConfigError, match="expected the wall to stay in the domain"):
         eng.advance(1e-2)
     eng.finalize()
 

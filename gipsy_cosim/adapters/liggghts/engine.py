@@ -31,7 +31,6 @@ from gipsy_cosim.adapters.liggghts.spec import (
     DragLaw,
     LiggghtsSpec,
     LoadAverage,
-    PlaneWall,
     ShellSurface,
 )
 from gipsy_cosim.adapters.liggghts.timestep import check_timestep
@@ -134,7 +133,7 @@ class LiggghtsEngine:
         self.time = 0.0
         self.steps = 0
         self.surfaces = {s.name: _Surface(s) for s in (*spec.beams, *spec.shells)}
-        self._plane_shift = {w.name: 0.0 for w in spec.walls if isinstance(w, PlaneWall)}
+        self._moving: list[tuple[str, np.ndarray, np.ndarray, np.ndarray]] = []  # name, lo, hi, velocity
         self.timestep_limits = []
 
     # ------------------------------------------------------------------ lifecycle
@@ -169,6 +168,13 @@ class LiggghtsEngine:
         self.comm.Barrier()
         rolling = any(m.rolling_friction for m in spec.materials.values())
         mesh_cmds, files = mesh_commands(spec, layout, rolling)
+        names = {str(p): n for n, p in layout.mesh_files.items()}
+        for path, tris in files:
+            w = spec.surfaces[names[str(path)]]
+            vel = np.array(getattr(w, "velocity", (0.0, 0.0, 0.0)))
+            if not isinstance(w, ShellSurface) and vel.any():
+                pts = tris.reshape(-1, 3)
+                self._moving.append((w.name, pts.min(axis=0), pts.max(axis=0), vel))
         if rank == 0:
             write_mesh_files(files)
         self.comm.Barrier()
@@ -245,16 +251,16 @@ class LiggghtsEngine:
             raise ConfigError(
                 f"dt: given {dt!r} s, expected a positive integer multiple of the DEM step {self.spec.dt!r} s"
             )
-        for w in self.spec.walls:
-            if isinstance(w, PlaneWall) and w.velocity[w.axis.value] != 0.0:
-                a = w.axis.value
-                pos = w.position + w.velocity[a] * (self.time + n * self.spec.dt)
-                if not self.spec.domain.lo[a] < pos < self.spec.domain.hi[a]:
-                    raise ConfigError(
-                        f"walls.{w.name}: given velocity {list(w.velocity)}, expected the plane to stay "
-                        f"in the domain; at t = {self.time + n * self.spec.dt:.6g} s it would be at "
-                        f"{pos:.6g} (domain {self.spec.domain.lo[a]}..{self.spec.domain.hi[a]})"
-                    )
+        t_end = self.time + n * self.spec.dt
+        lo_d, hi_d = np.array(self.spec.domain.lo), np.array(self.spec.domain.hi)
+        for name, lo, hi, vel in self._moving:
+            lo_t, hi_t = lo + vel * t_end, hi + vel * t_end
+            if np.any(lo_t < lo_d) or np.any(hi_t > hi_d):
+                raise ConfigError(
+                    f"walls.{name}: given velocity {vel.tolist()}, expected the wall to stay in the domain; "
+                    f"at t = {t_end:.6g} s it would span {lo_t.tolist()}..{hi_t.tolist()} "
+                    f"(domain {lo_d.tolist()}..{hi_d.tolist()}, LIGGGHTS would stop with lost mesh elements)"
+                )
         for s in self.surfaces.values():
             if s.dirty:
                 if isinstance(s.spec, BeamSurface):

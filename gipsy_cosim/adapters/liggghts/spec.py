@@ -652,6 +652,11 @@ class LiggghtsSpec:
             _set(self, processors=tuple(_int("processors", p, 1) for p in self.processors))
             if len(self.processors) != 3:
                 raise ConfigError(f"processors: given {self.processors!r}, expected 3 integers")
+        if not self.particles and not self.packs:
+            raise ConfigError(
+                "particles: given no particles and no packs, expected at least one (a scene "
+                "without particles needs no DEM engine)"
+            )
         self._check_references()
         self._check_geometry()
         if self.skin is None:
