@@ -55,9 +55,11 @@ def test_force_read_back_equals_particle_momentum_change(tmp_out):
     centres = chain()
     touched = False
     worst, v_prev = 0.0, p0.velocity[0]
-    for _ in range(200):
+    for k in range(200):
         eng.advance(h)
         f, mom = eng.read("rod", "contact_force"), eng.read("rod", "contact_moment")
+        if k == 0:  # before the particle arrives: the overlapping chain spheres exert nothing on each other
+            assert not np.any(f) and not np.any(mom)
         touched |= bool(np.any(f))
         impulse += f.sum(axis=0) * h  # time averages times the interval = impulse on the structure
         ang_impulse += (np.cross(centres, f) + mom).sum(axis=0) * h  # about the origin
