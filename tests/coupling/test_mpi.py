@@ -1,9 +1,9 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Serial and parallel coupled runs agree (this file also runs under ``mpirun -n 2``).
 
-Rank 0 first runs case 6.1 serially in a separate process (``gipsy run``, MPI environment of the
-job removed so that it is a singleton), then all ranks run it in this process on COMM_WORLD; the
-two results files are compared. On one rank both runs are serial and must agree as well.
+Rank 0 first runs a scene serially in a separate process (``gipsy run``, the job's MPI environment
+removed so that it is a singleton), then all ranks run it in this process on COMM_WORLD; the two
+results files are compared. On one rank both runs are serial and must agree as well.
 """
 
 from __future__ import annotations
@@ -11,52 +11,88 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
+from pathlib import Path
 
 import h5py
 import numpy as np
 import pytest
-from test_engine_rod import CASE, ROOT, run_case
+from mpi4py import MPI
+from test_engine_rod import CASE, ROOT
 
 pytestmark = [pytest.mark.engine, pytest.mark.mpi]
 
-SETTINGS = ["time.end=6e-4", "output.every=2e-5"]
+SCENES = Path(__file__).parent / "scenes"
 
 
-def _serial_run(out) -> dict[str, np.ndarray]:
-    env = {k: v for k, v in os.environ.items() if not k.startswith(("OMPI_", "PMIX_", "PRTE_", "OPAL_"))}
-    env.update(
-        {
-            k: os.environ[k]
-            for k in ("OMPI_ALLOW_RUN_AS_ROOT", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "OMPI_MCA_btl")
-            if k in os.environ
+def _read(path: Path, structure: str) -> dict[str, np.ndarray]:
+    with h5py.File(path / "results.h5", "r") as f:
+        return {
+            "t": f["time"][:],
+            "v": f["particles/velocity"][:, 0, :],
+            "u": f["structures/" + structure + "/displacement"][:],
+            "force": f["structures/" + structure + "/contact_force"][:],
         }
-    )
-    args = [sys.executable, "-m", "gipsy_cosim.cli", "run", str(CASE), "--out", str(out), "--quiet"]
-    for s in SETTINGS:
+
+
+def _serial_run(out: Path, scene: Path, settings: list[str], structure: str) -> dict[str, np.ndarray]:
+    """``gipsy run`` in a separate serial process (the job's MPI environment removed)."""
+    env = {k: v for k, v in os.environ.items() if not k.startswith(("OMPI_", "PMIX_", "PRTE_", "OPAL_"))}
+    keep = ("OMPI_ALLOW_RUN_AS_ROOT", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "OMPI_MCA_btl")
+    env.update({k: os.environ[k] for k in keep if k in os.environ})
+    args = [sys.executable, "-m", "gipsy_cosim.cli", "run", str(scene), "--out", str(out), "--quiet"]
+    for s in settings:
         args += ["--set", s]
     r = subprocess.run(args, env=env, cwd=ROOT, capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stderr[-2000:]
-    with h5py.File(out / "results.h5", "r") as f:
-        return {
-            "t": f["time"][:],
-            "vp": f["particles/velocity"][:, 0, 0],
-            "tip": f["structures/rod/displacement"][:, -1, 0],
-            "force": f["structures/rod/contact_force"][:, 0],
-        }
+    return _read(out, structure)
 
 
-def test_serial_and_parallel_agree(tmp_out):
+def _world_run(out: Path, scene: Path, settings: list[str], structure: str) -> dict[str, np.ndarray]:
+    """The same run in this process on COMM_WORLD (1 or 2 ranks)."""
+    from mpi4py import MPI
+
+    from gipsy_cosim.run import build
+    from gipsy_cosim.scene import load_scene, scene_to_yaml
+
+    world = MPI.COMM_WORLD
+    sc, raw = load_scene(scene, settings)
+    sim = build(sc, scene_to_yaml(raw), out, scene.parent, comm=world)
+    try:
+        sim.run()
+    finally:
+        sim.finalize()
+    world.Barrier()
+    return world.bcast(_read(out, structure) if world.rank == 0 else None, root=0)
+
+
+def _both(tmp_out, scene, settings, structure):
     from mpi4py import MPI
 
     world = MPI.COMM_WORLD
-    serial = _serial_run(tmp_out / "serial") if world.rank == 0 else None
+    serial = _serial_run(tmp_out / "serial", scene, settings, structure) if world.rank == 0 else None
     serial = world.bcast(serial, root=0)
-    par = run_case(tmp_out / "world", SETTINGS, comm=world)
+    par = _world_run(tmp_out / "world", scene, settings, structure)
     assert par["t"].shape == serial["t"].shape
-    scale = np.max(np.abs(serial["tip"]))
-    assert scale > 1e-5  # the rod was hit
-    # Newton stops at a 1e-8 relative increment and a 2-rank run sums forces in another order:
-    # the histories must agree far below any physical tolerance.
-    assert np.max(np.abs(par["tip"] - serial["tip"])) < 1e-7 * scale
-    assert np.max(np.abs(par["vp"] - serial["vp"])) < 1e-9 * 60.0
-    assert np.max(np.abs(par["force"] - serial["force"])) < 1e-7 * np.max(np.abs(serial["force"]))
+    rel = {k: np.max(np.abs(par[k] - serial[k])) / np.max(np.abs(serial[k])) for k in ("v", "u", "force")}
+    return serial, rel
+
+
+def test_serial_and_parallel_agree_rod(tmp_out):
+    serial, rel = _both(tmp_out, CASE, ["time.end=6e-4", "output.every=2e-5"], "rod")
+    assert np.max(np.abs(serial["u"])) > 1e-5  # the rod was hit
+    # Newton stops at a 1e-8 relative increment and a 2-rank run sums forces in another order;
+    # observed: particle velocity and force bit for bit, rod displacement 4e-13.
+    assert rel["u"] < 1e-7 and rel["v"] < 1e-9 and rel["force"] < 1e-7, rel
+
+
+@pytest.mark.xfail(
+    MPI.COMM_WORLD.size > 1,
+    strict=True,
+    reason="on 2 ranks the moving shell surface in LIGGGHTS gives other contact forces (1e-3); "
+    "the shell alone and LIGGGHTS with a fixed shell agree to 1e-13: to be fixed in the LIGGGHTS adapter",
+)
+def test_serial_and_parallel_agree_shell(tmp_out):
+    serial, rel = _both(tmp_out, SCENES / "drop_on_plate.yaml", ["output.paraview=false"], "plate")
+    assert np.max(np.abs(serial["force"])) > 10.0  # the sphere hit the plate
+    # Linear shell (one factorization), LIGGGHTS domain-decomposed: round-off only.
+    assert rel["u"] < 1e-8 and rel["v"] < 1e-9 and rel["force"] < 1e-8, rel
