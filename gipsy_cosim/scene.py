@@ -597,6 +597,23 @@ class Coupling(Strict):
     dem_loads: Literal["impulse", "end_of_step"] = "impulse"
 
 
+# --------------------------------------------------------------------------- study
+class Study(Strict):
+    """``study``: fidelity settings to compare (run by ``gipsy study``, ignored by ``gipsy run``).
+
+    ``vary`` maps a ``--set`` key path to its values, the finest first; the reference run takes
+    every key at its first value, and each other run changes one key to one of its other values.
+    ``set`` holds overrides applied to every run of the study (e.g. a shorter ``time.end``).
+    """
+
+    vary: dict[str, Annotated[list[Any], Field(min_length=1)]] = Field(default_factory=dict)
+    set: list[str] = Field(default_factory=list)
+    outputs: list[Literal["tip", "peak_force", "rebound"]] = Field(
+        default_factory=lambda: ["tip", "peak_force", "rebound"]
+    )
+    structure: Name | None = None  # whose tip and contact force are compared (default: the first)
+
+
 # --------------------------------------------------------------------------- the scene
 class Scene(Strict):
     """A complete scene."""
@@ -608,6 +625,7 @@ class Scene(Strict):
     structures: list[Structure] = Field(default_factory=list)
     contact: list[Contact] = Field(default_factory=list)
     coupling: Coupling = Field(default_factory=Coupling)
+    study: Study | None = None
 
     @model_validator(mode="after")
     def _cross(self) -> Scene:
