@@ -65,7 +65,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     sim = build(scene, scene_to_yaml(raw), out, Path(args.case).parent)
     try:
-        sim.run(progress=not args.quiet)
+        sim.run(progress=not args.quiet and sys.stderr.isatty())
     finally:
         sim.finalize()
     if sim.rank == 0:
@@ -104,7 +104,7 @@ def build_parser() -> argparse.ArgumentParser:
         default=[],
         help="override a scene value, e.g. --set coupling.substeps=4 (repeatable)",
     )
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--quiet", action="store_true", help="no progress bar (it shows only on a terminal)")
     p.set_defaults(func=cmd_run)
     p = sub.add_parser("validate", help="check a scene without running any engine")
     p.add_argument("case", metavar="CASE.yaml")

@@ -61,6 +61,10 @@ class StageTimers:
         if wall > self.total:
             lines.append(f"{'other':<12}{other:>12.4f}{100.0 * other / wall:>8.1f}%")
         lines.append(f"{'wall':<12}{wall:>12.4f}")
+        engines = self.seconds["structure"] + self.seconds["dem"]
+        if engines > 0:
+            over = self.seconds["exchange"] + self.seconds["coupling"]
+            lines.append(f"coupling overhead (exchange + coupling) = {100.0 * over / engines:.1f} % of engine time")
         return "\n".join(lines)
 
     def as_dict(self) -> dict[str, float]:
