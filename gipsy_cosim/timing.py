@@ -64,7 +64,8 @@ class StageTimers:
         engines = self.seconds["structure"] + self.seconds["dem"]
         if engines > 0:
             over = self.seconds["exchange"] + self.seconds["coupling"]
-            lines.append(f"coupling overhead (exchange + coupling) = {100.0 * over / engines:.1f} % of engine time")
+            share = 100.0 * over / engines
+            lines.append(f"coupling overhead (exchange + coupling) = {share:.1f} % of engine time")
         return "\n".join(lines)
 
     def as_dict(self) -> dict[str, float]:
