@@ -189,7 +189,7 @@ class Liggghts:
         from gipsy_cosim.adapters.liggghts.helper import load_helper
 
         self.lib = load_liggghts()
-        self.helper = load_helper()
+        self.helper = load_helper(comm)
         _declare(self.helper, SIGNATURES["helper"])
         from mpi4py import MPI
 

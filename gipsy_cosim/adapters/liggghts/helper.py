@@ -3,8 +3,9 @@
 
 The cache key is the hash of the source, of the LIGGGHTS library file and of the header
 directory listing, so a new LIGGGHTS or a changed helper rebuilds it. Cache directory:
-``$GIPSY_CACHE`` or ``~/.cache/gipsy-cosim``. Building is done by rank 0 (others wait at a
-barrier); concurrent processes are serialised by a lock file.
+``$GIPSY_CACHE`` or ``~/.cache/gipsy-cosim``. Building is done by rank 0 of the engine's
+communicator (the others wait for its result); concurrent processes are serialised by a lock
+file.
 """
 
 from __future__ import annotations
@@ -111,14 +112,17 @@ def _build(target: Path) -> None:
     os.replace(tmp, target)
 
 
-def load_helper() -> ctypes.CDLL:
-    """Return the helper library, building it first if the cache has no current build. Collective."""
+def load_helper(comm: object = None) -> ctypes.CDLL:
+    """Return the helper library, building it first if the cache has no current build.
+
+    Collective on ``comm`` (default ``MPI.COMM_WORLD``): its rank 0 builds, the others wait.
+    """
     global _HELPER
     if _HELPER is not None:
         return _HELPER
     from mpi4py import MPI
 
-    comm = MPI.COMM_WORLD
+    comm = comm if comm is not None else MPI.COMM_WORLD
     target = helper_path()
     error = None
     if comm.Get_rank() == 0 and not target.exists():
