@@ -85,6 +85,13 @@ def cmd_plot(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_study(args: argparse.Namespace) -> int:
+    """Run a case at several fidelity settings; table and plot of error against cost."""
+    from gipsy_cosim.study import main_study
+
+    return main_study(args.case, args.vary, args.set, args.out)
+
+
 def build_parser() -> argparse.ArgumentParser:
     """Build the argument parser with every subcommand."""
     parser = argparse.ArgumentParser(
@@ -110,6 +117,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("case", metavar="CASE.yaml")
     p.add_argument("--set", metavar="key.path=value", action="append", default=[])
     p.set_defaults(func=cmd_validate)
+    p = sub.add_parser("study", help="run a case at several settings; error against cost (table, PNG)")
+    p.add_argument("case", metavar="CASE.yaml")
+    p.add_argument(
+        "--vary", metavar="key.path=v1,v2,...", action="append", default=[], help="values, finest first"
+    )
+    p.add_argument("--set", metavar="key.path=value", action="append", default=[], help="for every run")
+    p.add_argument("--out", metavar="DIR", help="study folder (default: output.dir/study)")
+    p.set_defaults(func=cmd_study)
     p = sub.add_parser("plot", help="write PNG time-series plots of a results folder")
     p.add_argument("dir", metavar="DIR")
     p.add_argument("--times", metavar="T", type=float, nargs="+", help="snapshot times [s]")
