@@ -8,7 +8,15 @@ import pytest
 
 from gipsy_cosim.adapters.dolfinx import shell_mesh as sm
 from gipsy_cosim.adapters.dolfinx.shell import ShellStructure
-from gipsy_cosim.adapters.dolfinx.shell_spec import ShellIntegrator, ShellMaterial, ShellSpec, ShellSupport
+from gipsy_cosim.adapters.dolfinx.shell_spec import (
+    ShellDamping,
+    ShellIntegrator,
+    ShellLoad,
+    ShellMaterial,
+    ShellNewton,
+    ShellSpec,
+    ShellSupport,
+)
 
 from ._cases import node_at
 
@@ -27,7 +35,10 @@ def _first_mode(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return w, dw
 
 
-def _free_vibration(steps_per_period: int, periods: float):
+F_REF = BETA_L**2 / (2 * np.pi * L**2) * np.sqrt(E * T**2 / (12 * RHO))
+
+
+def _free_vibration(steps_per_period: int, periods: float, damping=None, period=1.0 / F_REF):
     spec = ShellSpec(
         name="plate",
         thickness=T,
@@ -35,10 +46,11 @@ def _free_vibration(steps_per_period: int, periods: float):
         surface=sm.plate(L, B, 10, 1),
         model="linear",
         integrator=ShellIntegrator("newmark"),
+        damping=damping or ShellDamping(),
         supports=(ShellSupport(group="x0"),),
     )
-    f_ref = BETA_L**2 / (2 * np.pi * L**2) * np.sqrt(E * T**2 / (12 * RHO))
-    dt = 1.0 / f_ref / steps_per_period
+    f_ref = F_REF
+    dt = period / steps_per_period
     s = ShellStructure(spec)
     s.initialize()
     X = s.coupling.reference_points
@@ -73,3 +85,47 @@ def test_first_frequency_and_energy_of_linear_free_vibration():
     # 1e-9 leaves room for the round-off of the LU solves and of the energy assembly.
     drift = np.max(np.abs(energy - energy[0])) / energy[0]
     assert drift < 1e-9, f"relative energy drift {drift:.2e}"
+
+
+def test_rayleigh_damping_decay_rate():
+    # mass-proportional Rayleigh damping C = a M gives the first mode the damping ratio
+    # zeta = a / (2 omega); over two damped periods the energy (same phase) falls by exp(-2 zeta omega t)
+    zeta = 0.02
+    omega = 2 * np.pi * F_REF
+    damped = 1.0 / F_REF / np.sqrt(1 - zeta**2)
+    _, t, _, energy = _free_vibration(60, 2.0, ShellDamping(mass=2 * zeta * omega), period=damped)
+    got = -np.log(energy[-1] / energy[0]) / (2 * omega * t[-1])
+    # 3 %: the discrete first frequency is 0.06 % off the analytic one, and the higher modes
+    # excited by the P2 interpolant of the mode shape carry about 0.1 % of the energy.
+    assert got == pytest.approx(zeta, rel=0.03), f"damping ratio {got:.5f}, expected {zeta}"
+
+
+def _tip_loaded_steps(modified: bool, scheme: str):
+    spec = ShellSpec(
+        name="plate",
+        thickness=T,
+        material=ShellMaterial(E, 0.3, RHO),
+        surface=sm.plate(L, B, 8, 1),
+        integrator=ShellIntegrator(scheme),
+        newton=ShellNewton(modified=modified),
+        supports=(ShellSupport(group="x0"),),
+        loads=(ShellLoad(group="x1", force=(0.0, 0.0, -20.0)),),
+    )
+    s = ShellStructure(spec)
+    s.initialize()
+    for _ in range(4):
+        s.advance(2e-3)
+    out = (s.node_values(), s.node_velocities(), s.integrator.counters)
+    s.finalize()
+    return out
+
+
+@pytest.mark.parametrize("scheme", ["newmark", "generalized_alpha"])
+def test_modified_newton_follows_full_newton_in_nonlinear_dynamics(scheme):
+    # a sudden tip load of 20 N: the tip moves ~1.5 cm in 8 ms (geometrically nonlinear).
+    # Modified Newton keeps the factorization across iterations and steps; both stop at 1e-8.
+    u, v, full = _tip_loaded_steps(False, scheme)
+    um, vm, mod = _tip_loaded_steps(True, scheme)
+    np.testing.assert_allclose(um, u, rtol=0, atol=1e-6 * np.abs(u).max())
+    np.testing.assert_allclose(vm, v, rtol=0, atol=1e-6 * np.abs(v).max())
+    assert mod["factor"] < full["factor"], (mod, full)
