@@ -154,3 +154,10 @@ def test_cylinder_pack_is_inside_and_deterministic():
     d = np.linalg.norm(x[:, None] - x[None], axis=2) + np.eye(40)
     assert np.all(d >= r[:, None] + r[None] - 1e-12)  # no overlaps
     assert set(np.round(r, 6)) == {0.01, 0.015}
+
+
+@pytest.mark.parametrize("folder", ["/tmp/out dir", "/tmp/out#x", "/tmp/$HOME", "/tmp/a'b", "/tmp/a&b"])
+def test_output_folder_that_liggghts_would_parse_is_refused(folder):
+    # The output folder appears inside generated 'fix mesh/surface file ...' commands.
+    with pytest.raises(ConfigError, match="output_dir: given .* expected a path of letters"):
+        spec(output_dir=folder)

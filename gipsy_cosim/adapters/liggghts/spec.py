@@ -145,6 +145,23 @@ def _name(what: str, value: object) -> str:
     return value
 
 
+# Characters LIGGGHTS' input parser treats as plain text inside a file-name argument: no blanks
+# (word split), '#' (comment), '$' (variable substitution), quotes or '&' (continuation).
+_PATH = re.compile(r"^[A-Za-z0-9_./+,=@%:~-]+$")
+
+
+def _command_path(what: str, value: object) -> Path:
+    """A path that will appear inside generated LIGGGHTS commands (the output folder)."""
+    path = Path(value).absolute()
+    if not _PATH.match(str(path)):
+        raise ConfigError(
+            f"{what}: given {str(path)!r}, expected a path of letters, digits and ._/+,=@%:~- only "
+            "(LIGGGHTS reads its mesh files from this folder and would split or substitute "
+            "blanks, '#', '$', quotes or '&')"
+        )
+    return path
+
+
 def _int(name: str, value: object, lo: int) -> int:
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or int(value) < lo:
         raise ConfigError(f"{name}: given {value!r}, expected an integer >= {lo}")
@@ -624,7 +641,7 @@ class LiggghtsSpec:
         _set(
             self,
             dt=_positive("dt", self.dt),
-            output_dir=Path(self.output_dir),
+            output_dir=_command_path("output_dir", self.output_dir),
             gravity=_vec3("gravity", self.gravity),
             particles=tuple(self.particles),
             packs=tuple(self.packs),
