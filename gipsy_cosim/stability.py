@@ -1,0 +1,196 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Stability limits: checks before a run and blow-up detection while it goes.
+
+Before the run (:func:`check_scene`, no engine): limits that the scene schema
+(:mod:`gipsy_cosim.scene`, the penalty resolution limit on dt) and the LIGGGHTS adapter's
+:mod:`~gipsy_cosim.adapters.liggghts.timestep` (Rayleigh time, Hertz duration, penalty stability
+limit 2 sqrt(m/k)) do not cover:
+
+* **Overlap at impact.** A sphere of mass m hitting a much heavier structure at speed v through a
+  linear spring k overlaps at most v sqrt(m / k); through a Hertz contact
+  (15 m v^2 / (16 E* sqrt(R)))^(2/5). Beyond ``max_overlap`` (default 0.5) of the particle radius
+  the contact model is outside its range (the force stays linear while the bodies would be
+  crushed) and on a beam the particle may pass between contact spheres: an error that names the
+  overlap, the limit and the stiffness (or speed) that would respect it.
+* **Travel per DEM step.** A particle faster than ``max_travel`` (default 0.2) of its radius per DEM
+  step can jump over a thin contact zone: an error with the dt that would respect it.
+
+While the run goes (:class:`RunMonitor`, called by :class:`gipsy_cosim.run.Simulation` after each
+step): non-finite particle states, penetration of a particle into a beam's contact sphere beyond
+``max_overlap`` of its radius, and energy growth (the energy the scheme injected beyond
+``max_growth`` of the largest mechanical energy so far). It raises
+:class:`~gipsy_cosim.errors.DivergenceError` saying what happened, when, and what to change; the
+run's ``finally`` closes ``results.h5`` with every frame written so far (the last good output).
+The decision is reduced over all ranks, so that every rank stops together.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from gipsy_cosim.errors import ConfigError, DivergenceError
+
+__all__ = ["Limits", "check_scene", "impact_overlap", "RunMonitor"]
+
+
+@dataclass(frozen=True)
+class Limits:
+    """Thresholds of the stability checks (fractions of the particle radius, of the energy)."""
+
+    max_overlap: float = 0.5  # overlap / particle radius, at impact (pre-run) and during the run
+    max_travel: float = 0.2  # distance per DEM step / particle radius
+    max_growth: float = 0.5  # injected energy / largest mechanical energy so far
+
+
+def _speed(scene: Any) -> float:
+    """The fastest speed a particle can reach: its initial speed plus free fall across the domain."""
+    d = scene.dem
+    v = [math.sqrt(sum(c * c for c in p.velocity)) for p in d.particles]
+    lo, hi = d.domain
+    g = math.sqrt(sum(c * c for c in d.gravity))
+    return max(v + [0.0]) + math.sqrt(2.0 * g * max(b - a for a, b in zip(lo, hi, strict=True)))
+
+
+def _min_radius(p: Any) -> float:
+    return p.radius if p.radius is not None else p.distribution.min
+
+
+def impact_overlap(mass: float, speed: float, contact: Any, young_eff: float, r_eff: float) -> float:
+    """Largest overlap of an elastic impact on a much heavier body [m] (penalty or Hertz)."""
+    if contact.model == "penalty":
+        return speed * math.sqrt(mass / contact.stiffness)
+    return (15.0 * mass * speed**2 / (16.0 * young_eff * math.sqrt(r_eff))) ** 0.4
+
+
+def check_scene(scene: Any, limits: Limits | None = None) -> None:
+    """Raise :class:`ConfigError` if a particle-structure impact is outside the stable range."""
+    lim = limits or Limits()
+    if scene.dem is None or not scene.structures:
+        return
+    speed = _speed(scene)
+    if speed <= 0.0:
+        return
+    for j, p in enumerate(scene.dem.particles):
+        r = _min_radius(p)
+        mat = scene.dem.materials[p.material]
+        mass = mat.density * 4.0 / 3.0 * math.pi * r**3
+        travel = speed * scene.dem_dt
+        if travel > lim.max_travel * r:
+            raise ConfigError(
+                f"given DEM dt = {scene.dem_dt:.3g} s, a particle of radius {r:.3g} m at {speed:.3g} m/s "
+                f"moves {travel:.3g} m per step, more than {lim.max_travel:g} of its radius (it can jump "
+                f"through a contact); expected dt <= {lim.max_travel * r / speed:.3g} s or more "
+                "coupling.substeps",
+                "time.dt",
+            )
+        for st in scene.structures:
+            c = scene.contact_for(p.material, st.name)
+            if c is None:
+                continue
+            m_s = st.material
+            y_eff = 1.0 / ((1 - mat.poisson**2) / mat.young + (1 - m_s.poisson**2) / m_s.young)
+            r_s = getattr(st, "contact_radius", 0.0) or math.inf
+            r_eff = 1.0 / (1.0 / r + (0.0 if math.isinf(r_s) else 1.0 / r_s))
+            delta = impact_overlap(mass, speed, c, y_eff, r_eff)
+            if delta <= lim.max_overlap * r:
+                continue
+            k_ci = scene.contact.index(c)
+            if c.model == "penalty":
+                k_min = mass * (speed / (lim.max_overlap * r)) ** 2
+                fix = f"expected stiffness >= {k_min:.3g} N/m (with dt resolving it) or a lower speed"
+            else:
+                fix = "expected stiffer materials or a lower speed"
+            raise ConfigError(
+                f"given contact[{k_ci}] ({c.model}) between {p.material!r} and {st.name!r}: a particle "
+                f"of radius {r:.3g} m and mass {mass:.3g} kg at {speed:.3g} m/s would overlap "
+                f"{delta:.3g} m = {delta / r:.2f} of its radius, beyond the limit {lim.max_overlap:g} "
+                f"(dem.particles[{j}]); {fix}",
+                f"contact[{k_ci}]",
+            )
+
+
+class RunMonitor:
+    """Blow-up detection while a run goes: call ``monitor(sim, step, frame)`` after each step."""
+
+    def __init__(self, limits: Limits | None = None) -> None:
+        """Set the thresholds."""
+        self.lim = limits or Limits()
+        self.energy_scale = 0.0
+        self.checks = 0
+
+    def __call__(self, sim: Any, step: int, frame: bool) -> None:
+        """Check the state after coupling step ``step`` (collective); raise on a blow-up."""
+        problem = self._problem(sim, frame)
+        self.checks += 1
+        if sim.comm is not None and sim.comm.size > 1:
+            problems = sim.comm.allgather(problem)
+            problem = next((p for p in problems if p), None)
+        if problem:
+            t = sim.coupling.time
+            raise DivergenceError(
+                f"run stopped at step {step} (t = {t:.6g} s): {problem}; results.h5 keeps the frames "
+                "written before (the last good output)",
+                step=step,
+            )
+
+    def _problem(self, sim: Any, frame: bool) -> str | None:
+        dem = sim.dem
+        pos = rad = vel = None
+        if dem is not None and hasattr(dem, "particles"):
+            p = dem.particles()
+            if isinstance(p, tuple):
+                pos, rad, vel = (np.asarray(a, dtype=float) for a in p)
+            else:
+                keys = ("position", "radius", "velocity")
+                pos, rad, vel = (np.asarray(getattr(p, k), dtype=float) for k in keys)
+            if not (np.all(np.isfinite(pos)) and np.all(np.isfinite(vel))):
+                return (
+                    "a particle position or velocity is not finite (NaN/inf); reduce time.dt "
+                    "(or raise coupling.substeps) and check the contact stiffness"
+                )
+            msg = self._penetration(sim, pos, rad)
+            if msg:
+                return msg
+        if frame:
+            return self._energy(getattr(sim, "last_energy", None))
+        return None
+
+    def _penetration(self, sim: Any, pos: np.ndarray, rad: np.ndarray) -> str | None:
+        for info in sim.structures:
+            link = info.link
+            if link.contact_radius <= 0.0 or pos.shape[0] == 0:
+                continue  # shells: contact with triangles, the engine's own business
+            x = sim.coupling.buffers[link.name].x1
+            d = np.linalg.norm(pos[:, None, :] - x[None, :, :], axis=2)
+            over = (rad[:, None] + link.contact_radius - d) / rad[:, None]
+            worst = float(np.max(over))
+            if worst > self.lim.max_overlap:
+                return (
+                    f"a particle penetrates structure {link.name!r} by {worst:.2f} of its radius (limit "
+                    f"{self.lim.max_overlap:g}): the contact is too soft for the impact or dt too large; "
+                    "raise the contact stiffness or reduce time.dt"
+                )
+        return None
+
+    def _energy(self, e: dict[str, float] | None) -> str | None:
+        if not e:
+            return None
+        mech = sum(
+            e.get(k, math.nan) for k in ("kinetic_particles", "kinetic_structures", "strain", "contact")
+        ) + abs(e.get("external_work", 0.0))
+        if math.isfinite(mech):
+            self.energy_scale = max(self.energy_scale, mech)
+        inj = e.get("injected", math.nan)
+        if not math.isfinite(inj) or self.energy_scale <= 0.0:
+            return None
+        if inj > self.lim.max_growth * self.energy_scale:
+            return (
+                f"the coupling injected {inj:.3g} J, more than {self.lim.max_growth:g} of the largest "
+                f"mechanical energy {self.energy_scale:.3g} J (energy growth: the staggered scheme is "
+                "unstable here); reduce time.dt, or use coupling.iterations > 1 with relaxation"
+            )
+        return None
