@@ -75,6 +75,9 @@ class Simulation:
     comm: Any = None
     timers: StageTimers = field(default_factory=StageTimers)
     dem_force_sign: float = 1.0
+    # Called as monitor(sim, step, frame_written) after each step; may raise DivergenceError
+    # (gipsy_cosim.stability.RunMonitor, set by build()).
+    monitor: Any = None
 
     def __post_init__(self) -> None:
         self.rank = 0 if self.comm is None else self.comm.rank
@@ -309,6 +312,7 @@ class Simulation:
                 "contact_force": self.coupling.total_contact_force(s.link.name),
             }
         energy = self._energy(parts)
+        self.last_energy = energy  # for the run monitor
         self.writer.frame(self.coupling.time, parts, structs, energy)
 
     # ------------------------------------------------------------------ the run
@@ -333,6 +337,9 @@ class Simulation:
                 if i % every == 0 or i == n:
                     with self.timers("output"):
                         self._frame()
+                if self.monitor is not None:
+                    with self.timers("coupling"):
+                        self.monitor(self, i, i % every == 0 or i == n)
                 bar.update(i, self.coupling.time)
             bar.close()
         finally:
@@ -421,8 +428,13 @@ def build(scene: Scene, raw_yaml: str, out_dir: Path, base_dir: Path, comm: Any 
     if comm.rank == 0:
         out_dir.mkdir(parents=True, exist_ok=True)
     comm.Barrier()
+    from gipsy_cosim import stability
+
+    stability.check_scene(scene)  # impact overlap and travel per step, before any engine
     with timers("setup"):
-        return _build(scene, raw_yaml, out_dir, base_dir, comm, timers)
+        sim = _build(scene, raw_yaml, out_dir, base_dir, comm, timers)
+    sim.monitor = stability.RunMonitor()
+    return sim
 
 
 def _build(
