@@ -95,8 +95,8 @@ def test_rayleigh_damping_decay_rate():
     damped = 1.0 / F_REF / np.sqrt(1 - zeta**2)
     _, t, _, energy = _free_vibration(60, 2.0, ShellDamping(mass=2 * zeta * omega), period=damped)
     got = -np.log(energy[-1] / energy[0]) / (2 * omega * t[-1])
-    # 3 %: the discrete first frequency is 0.06 % off the analytic one, and the higher modes
-    # excited by the P2 interpolant of the mode shape carry about 0.1 % of the energy.
+    # 3 %: observed -1.3 %; the discrete first frequency is 0.06 % off the analytic one, and the
+    # higher modes excited by the P2 interpolant of the mode shape are damped differently.
     assert got == pytest.approx(zeta, rel=0.03), f"damping ratio {got:.5f}, expected {zeta}"
 
 
@@ -122,7 +122,7 @@ def _tip_loaded_steps(modified: bool, scheme: str):
 
 @pytest.mark.parametrize("scheme", ["newmark", "generalized_alpha"])
 def test_modified_newton_follows_full_newton_in_nonlinear_dynamics(scheme):
-    # a sudden tip load of 20 N: the tip moves ~1.5 cm in 8 ms (geometrically nonlinear).
+    # a sudden tip load of 20 N on the nonlinear model: the tip moves 1.5 mm in 8 ms.
     # Modified Newton keeps the factorization across iterations and steps; both stop at 1e-8.
     u, v, full = _tip_loaded_steps(False, scheme)
     um, vm, mod = _tip_loaded_steps(True, scheme)

@@ -73,9 +73,10 @@ class _Selection:
             return np.all((x.T >= self.lo) & (x.T <= self.hi), axis=1)
         out = np.zeros(x.shape[1], bool)
         P = self.points
-        for s in range(0, x.shape[1], 2048):
-            d2 = ((x.T[s : s + 2048, None, :] - P[None]) ** 2).sum(-1)
-            out[s : s + 2048] = d2.min(axis=1) <= self.tol**2
+        chunk = max(1, int(2_000_000 // max(len(P), 1)))  # bounded memory: chunk x len(P) distances
+        for s in range(0, x.shape[1], chunk):
+            d2 = ((x.T[s : s + chunk, None, :] - P[None]) ** 2).sum(-1)
+            out[s : s + chunk] = d2.min(axis=1) <= self.tol**2
         return out
 
 
