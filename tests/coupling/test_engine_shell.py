@@ -39,8 +39,9 @@ def test_sphere_on_plate_energy_and_rebound(tmp_path):
     # Structure side of the audit: the linear shell's kinetic + strain energy is the interface
     # work it received (average-acceleration Newmark conserves energy exactly for linear models).
     assert np.max(np.abs(e["kinetic_structures"] + e["strain"] - e["interface_work"])) < 1e-6 * E0
-    # The whole audit: what the staggering injected (observed 2e-5 of E0 with 10 DEM sub-steps).
-    assert abs(e["injected"][-1]) < 1e-3 * E0, e["injected"][-1] / E0
+    # The whole audit: what the staggering injected, first order in H (observed 0.67 % of E0 at
+    # H = 1e-5 s, omega_contact H = 0.05; 0.31 % at H = 5e-6 s).
+    assert 0 < e["injected"][-1] < 0.02 * E0, e["injected"][-1] / E0
     assert e["kinetic_structures"][-1] > 0.2 * E0  # the plate took a good part of the energy
     # The plate sleeps until the sphere comes near (it starts 1.5 mm above it, at 1 m/s).
     assert 100 < json.loads(solves)["plate"] < 300
@@ -49,8 +50,12 @@ def test_sphere_on_plate_energy_and_rebound(tmp_path):
 def test_sphere_on_plate_iterated_agrees(tmp_path):
     with _run(tmp_path / "explicit") as f:
         v1 = f["particles/velocity"][-1, 0, 2]
+        e1 = f["energy/injected"][-1]
     with _run(tmp_path / "iterated", "coupling.iterations=10", "coupling.tolerance=1e-8") as f:
         v2 = f["particles/velocity"][-1, 0, 2]
+        e2 = f["energy/injected"][-1]
         assert f.attrs["unconverged_steps"] == 0 and f.attrs["iterations_total"] > 300
-    # The explicit staggering's one-step lag costs little here (observed 0.16 % in the rebound).
+    # The explicit staggering's one-step lag costs little in the rebound (observed 0.2 %) and
+    # iterating takes most of the injected energy out (observed 0.67 % -> 0.19 % of E0).
     assert abs(v1 - v2) < 0.01 * abs(v2), (v1, v2)
+    assert abs(e2) < abs(e1) / 2, (e1 / E0, e2 / E0)

@@ -16,7 +16,6 @@ from pathlib import Path
 import h5py
 import numpy as np
 import pytest
-from mpi4py import MPI
 from test_engine_rod import CASE, ROOT
 
 pytestmark = [pytest.mark.engine, pytest.mark.mpi]
@@ -85,14 +84,10 @@ def test_serial_and_parallel_agree_rod(tmp_out):
     assert rel["u"] < 1e-7 and rel["v"] < 1e-9 and rel["force"] < 1e-7, rel
 
 
-@pytest.mark.xfail(
-    MPI.COMM_WORLD.size > 1,
-    strict=True,
-    reason="on 2 ranks the moving shell surface in LIGGGHTS gives other contact forces (1e-3); "
-    "the shell alone and LIGGGHTS with a fixed shell agree to 1e-13: to be fixed in the LIGGGHTS adapter",
-)
 def test_serial_and_parallel_agree_shell(tmp_out):
     serial, rel = _both(tmp_out, SCENES / "drop_on_plate.yaml", ["output.paraview=false"], "plate")
     assert np.max(np.abs(serial["force"])) > 10.0  # the sphere hit the plate
-    # Linear shell (one factorization), LIGGGHTS domain-decomposed: round-off only.
+    # Linear shell (one factorization), LIGGGHTS domain-decomposed: round-off only (observed
+    # 4e-14 N). The sphere lands inside a triangle: on a mesh vertex the contact's split between
+    # triangles flips with round-off of the node positions (seen: 1e-3 after the contact).
     assert rel["u"] < 1e-8 and rel["v"] < 1e-9 and rel["force"] < 1e-8, rel

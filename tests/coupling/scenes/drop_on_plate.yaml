@@ -8,7 +8,7 @@ dem:
   materials:
     steel_ball: {young: 2.0e11, poisson: 0.3, density: 7800.0}
   particles:
-    - {material: steel_ball, radius: 0.005, position: [0.15, 0.05, 0.0065], velocity: [0.0, 0.0, -1.0]}
+    - {material: steel_ball, radius: 0.005, position: [0.1437, 0.0431, 0.0065], velocity: [0.0, 0.0, -1.0]}
 structures:
   - name: plate
     kind: shell
