@@ -7,10 +7,13 @@ analysis of shells", Finite Elem. Anal. Des. 40 (ABAQUS S4R). Linear: MacNeal & 
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
 from gipsy_cosim.adapters.dolfinx.shell import ShellStructure
+from gipsy_cosim.adapters.dolfinx.shell_spec import ShellLoad
 
 from ._cases import cantilever, hemisphere, node_at, scordelis_lo
 
@@ -51,6 +54,25 @@ def test_cantilever_end_shear_nonlinear():
     for k, r in ref.items():
         # 1 %: the issue's tolerance; observed within 0.1 % of Sze's S4R values on this mesh.
         assert got[k] == pytest.approx(r, rel=0.01), f"{k} = {got[k]:.4f}, Sze et al. {r}"
+
+
+def test_end_moment_rolls_the_plate_into_a_half_circle():
+    # Finite rotations: a moment M = pi E I / L bends the cantilever into a half circle of radius
+    # L / pi (Euler's elastica; nu = 0 so the plate is a beam): the tip rotates by pi and sits
+    # at u = -L, w = 2 L / pi. Mesh 16 x 1 squares, 8 load steps, full Newton.
+    L, EI = 10.0, 1.2e6 * 1.0 * 0.1**3 / 12
+    spec = replace(
+        cantilever(16, 1), loads=(ShellLoad(group="x1", moment=(0.0, -np.pi * EI / L, 0.0), ramp_until=1.0),)
+    )
+    s, states = _solve(spec, np.arange(1, 9) / 8)
+    tip = states[-1][node_at(s.coupling.reference_points, (L, 0.5, 0.0))]
+    # 0.5 % of L: observed 0.15 %; the P2 interpolation of a circle of radius L/pi with
+    # 16 elements is 0.1 % off, and the total rotation vector is exact for a planar rotation.
+    assert tip[0] == pytest.approx(-L, abs=5e-3 * L), f"u_tip = {tip[0]:.4f}, exact {-L}"
+    assert tip[2] == pytest.approx(2 * L / np.pi, abs=5e-3 * L), (
+        f"w_tip = {tip[2]:.4f}, exact {2 * L / np.pi:.4f}"
+    )
+    assert tip[4] == pytest.approx(-np.pi, rel=5e-3), f"tip rotation {tip[4]:.4f}, exact -pi"
 
 
 def test_pinched_hemisphere_linear():
