@@ -331,20 +331,32 @@ def liggghts_spec(scene: Scene, links: list[Any], out_dir: Path, base_dir: Path)
     beams, shells = [], []
     contacts = []
     known = set(d.materials) | {link.name for link in links}
+    # A contact with a material that only walls use applies to each of those walls (by name).
+    pmats = {p.material for p in d.particles}
+    wall_names: dict[str, list[str]] = {}
+    for w, spec_w in zip(d.walls, walls, strict=True):
+        wall_names.setdefault(w.material or next(iter(d.materials)), []).append(spec_w.name)
     for c in scene.contact:
         if c.between[1] not in known:
             continue  # a surface left out (shells in :func:`check`)
-        contacts.append(
-            ls.ContactRule(
-                c.between,
-                ls.Contact(
-                    model=c.model,
-                    stiffness=c.stiffness if c.model == "penalty" else None,
-                    damping=c.damping if c.model == "penalty" else None,
-                    friction=c.friction,
-                ),
+        a, b = c.between
+        pairs = [(a, b)]
+        if b not in pmats and b in wall_names:
+            pairs = [(a, name) for name in wall_names[b]]
+        elif a not in pmats and a in wall_names:
+            pairs = [(name, b) for name in wall_names[a]]
+        for pair in pairs:
+            contacts.append(
+                ls.ContactRule(
+                    pair,
+                    ls.Contact(
+                        model=c.model,
+                        stiffness=c.stiffness if c.model == "penalty" else None,
+                        damping=c.damping if c.model == "penalty" else None,
+                        friction=c.friction,
+                    ),
+                )
             )
-        )
     for link in links:
         st = scene.structure(link.name)
         surf = f"{st.name}_surface"
