@@ -1,5 +1,6 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Stage timers: exclusive nesting and the summary."""
+
 from __future__ import annotations
 
 import time
