@@ -12,10 +12,11 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from gipsy_cosim.adapters.dolfinx import shell_mesh as sm
 from gipsy_cosim.adapters.dolfinx.shell import ShellStructure
-from gipsy_cosim.adapters.dolfinx.shell_spec import ShellLoad
+from gipsy_cosim.adapters.dolfinx.shell_spec import ShellLoad, ShellMaterial, ShellSpec, ShellSupport
 
-from ._cases import cantilever, hemisphere, node_at, scordelis_lo
+from ._cases import STATIC, cantilever, hemisphere, node_at, scordelis_lo
 
 pytestmark = pytest.mark.engine
 
@@ -100,3 +101,27 @@ def test_pinched_hemisphere_nonlinear():
     # converges from below towards about 4.09 and 8.17 (residual membrane locking).
     assert ua == pytest.approx(4.067, rel=0.02), f"U_A = {ua:.4f}, Sze et al. 4.067"
     assert vb == pytest.approx(8.178, rel=0.02), f"-V_B = {vb:.4f}, Sze et al. 8.178"
+
+
+def test_folded_surface_transmits_the_bending_moment():
+    # An L-shaped strip (a 90 degree fold, no analytic parametrisation: each facet keeps its own
+    # reference director, the rotation is shared at the fold), clamped at one end, pushed at the
+    # other along the first leg. Frame theory by virtual work: d = P L2^3/(3 EI) + P L2^2 L1/EI
+    # (axial and shear terms are below 1e-5 relative here). Mesh: 8 squares per leg, 1 across.
+    E, b, t, L1, L2, P = 7.0e10, 0.1, 0.01, 1.0, 1.0, 1.0
+    spec = ShellSpec(
+        name="frame",
+        thickness=t,
+        material=ShellMaterial(E, 0.0, 2700.0),
+        surface=sm.extrusion([(0.0, 0.0), (L1, 0.0), (L1, L2)], b, 1, 8),
+        model="linear",
+        integrator=STATIC,
+        supports=(ShellSupport(group="s0"),),
+        loads=(ShellLoad(group="s1", force=(0.0, P, 0.0)),),
+    )
+    s, (u,) = _solve(spec, [1.0])
+    EI = E * b * t**3 / 12
+    ref = P * L2**3 / (3 * EI) + P * L2**2 * L1 / EI
+    tip = u[np.isclose(s.coupling.reference_points[:, 2], L2), 1]
+    # 0.2 %: observed -0.016 % (4 squares per leg: -0.15 %)
+    np.testing.assert_allclose(tip, ref, rtol=2e-3)
