@@ -116,8 +116,12 @@ def test_case_6_1_end_to_end_short_window(tmp_out):
     # Audit, structure side: the rod's kinetic + strain energy is the interface work it received
     # (Newmark conserves energy; Newton tolerance 1e-8 on the increments).
     assert np.max(np.abs(e["kinetic_structures"] + e["strain"] - e["interface_work"])) < 1e-6 * E0
-    # The energy the staggering injects: bounded (observed +0.08 % of E0), of the size of the
-    # difference between the rod's and the DEM's books of the interface work.
+    # DEM side, after the contact: the particle's loss of kinetic energy is the work its contact
+    # forces did on the moving rod as LIGGGHTS books it, to the DEM's own step error (observed
+    # 0.06 % of E0).
+    assert abs(e["kinetic_particles"][-1] - E0 + e["interface_work_dem"][-1]) < 0.002 * E0
+    # The energy the staggering injects: bounded (observed +0.11 % of E0), made of the difference
+    # between the rod's and the DEM's books of the interface work (0.05 %) and the DEM's error.
     assert 0 < e["injected"][-1] < 0.003 * E0
     assert abs(e["injected"][-1] - (e["interface_work"][-1] - e["interface_work_dem"][-1])) < 0.001 * E0
     assert np.isfinite(e["kinetic_particles"]).all() and e["contact"][0] == 0.0
