@@ -56,13 +56,16 @@ def _centre(n: int) -> float:
     s.advance(1.0)
     w = s.node_values()[node_at(s.coupling.reference_points, (A / 2, A / 2, 0.0)), 2]
     s.finalize()
-    return abs(w)
+    return w
 
 
 def test_mesh_convergence_order_simply_supported_plate():
     exact = navier_centre_deflection()
     ns = np.array([4, 8, 16])  # 32, 128, 512 six-node triangles on the quarter
-    errors = np.array([abs(_centre(n) - exact) / exact for n in ns])
+    w = np.array([_centre(n) for n in ns])
+    # the pressure acts along the mesh's normal (right-hand rule on the node order: +z here)
+    assert np.all(w > 0), f"centre deflections {w}, expected along +z"
+    errors = np.abs(w - exact) / exact
     slope = np.polyfit(np.log(1.0 / ns), np.log(errors), 1)[0]
     # P2 displacements: the deflection converges at least as h^2 (observed: 1.1e-2, 2.3e-3,
     # 2.6e-4, a fitted order of 2.7; PSRI's alpha = t^2/h^2 changes with h, so the order is
