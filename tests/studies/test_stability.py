@@ -1,0 +1,266 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Stability at the extremes: each case gives a correct answer or stops with the limit and the fix.
+
+The scene is paper case 6.1 (cases/rod_impact/case.yaml) with ``--set`` overrides. Runs with the
+real engines use the linear rod over a short window and are checked against the independent
+modal-superposition reference (tests/coupling/beam_reference.py, exact in time). Blow-up during a
+run is provoked with the analytic stand-ins (tests/coupling/fakes.py): a structure much lighter
+than the particle makes the explicit staggering unstable (added-mass instability), which no
+pre-run check can rule out.
+
+Not here: shell thickness down to L/t = 1e4 (the shell is in progress; see the report);
+rotations beyond 2 pi are tested statically by the beam engineer
+(tests/beam/test_beam_static.py::test_end_moment_rolls_the_cantilever_into_circles, two full
+turns) and no coupled roll-up check was added.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import sys
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+import yaml
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "coupling"))
+from beam_reference import particle_on_rod  # noqa: E402
+from fakes import PenaltyDem, SpringMass  # noqa: E402
+
+from gipsy_cosim import stability  # noqa: E402
+from gipsy_cosim.cli import main as gipsy  # noqa: E402
+from gipsy_cosim.coupling import StructureLink  # noqa: E402
+from gipsy_cosim.errors import ConfigError, DivergenceError  # noqa: E402
+from gipsy_cosim.run import Simulation, StructureInfo  # noqa: E402
+from gipsy_cosim.scene import load_scene, parse_scene  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[2]
+CASE = ROOT / "cases" / "rod_impact" / "case.yaml"
+PLATE = ROOT / "tests" / "coupling" / "scenes" / "drop_on_plate.yaml"
+K_PAPER = 1.41e7
+M_P = 1300.0 * 4.0 / 3.0 * math.pi * 0.01**3  # 5.45e-3 kg
+OMEGA = math.sqrt(K_PAPER / M_P)
+DT_RESOLVE = 0.5 / OMEGA  # the scene's penalty limit (omega dt <= 0.5), 9.83e-6 s
+DT_STABLE = 2.0 / OMEGA  # the explicit (Verlet) stability limit 2 sqrt(m/k), 3.93e-5 s
+
+
+def _msg(overrides: list[str], case: Path = CASE) -> str:
+    """The ConfigError message of a scene that must be refused before any engine starts."""
+    with pytest.raises(ConfigError) as exc:
+        scene, _ = load_scene(case, overrides)
+        stability.check_scene(scene)
+    return str(exc.value)
+
+
+# ----------------------------------------------------------------------------- refused before the run
+def test_stiffness_x1e3_is_refused_with_the_limit_and_the_fix():
+    m = _msg([f"contact.0.stiffness={K_PAPER * 1e3}"])
+    assert "exceeds the contact limit 3.11e-07 s for penalty 1.41e+10 N/m" in m, m
+    assert "coupling.substeps" in m, m
+
+
+def test_stiffness_x1e_3_is_refused_by_the_impact_overlap():
+    # 60 m/s through 1.41e4 N/m: overlap v sqrt(m/k) = 37 mm, 3.7 particle radii (it would pass
+    # between the rod's contact spheres).
+    m = _msg([f"contact.0.stiffness={K_PAPER * 1e-3}"])
+    assert "would overlap 0.0373 m = 3.73 of its radius, beyond the limit 0.5" in m, m
+    assert "expected stiffness >= 7.84e+05 N/m" in m, m  # m v^2 / (0.5 r)^2
+
+
+def test_speed_x10_is_refused_by_the_impact_overlap():
+    m = _msg(["dem.particles.0.velocity=[-600.0, 0.0, 0.0]"])
+    assert "at 600 m/s would overlap 0.0118 m = 1.18 of its radius" in m, m
+    assert "expected stiffness >= 7.84e+07 N/m" in m, m
+
+
+def test_refused_scene_exits_before_any_engine(tmp_path, capsys):
+    code = gipsy(["run", str(CASE), "--out", str(tmp_path), "--set", f"contact.0.stiffness={K_PAPER * 1e-3}"])
+    assert code == ConfigError.exit_code
+    assert "beyond the limit 0.5" in capsys.readouterr().err
+    assert not (tmp_path / "results.h5").exists()  # refused before the engines and the output
+
+
+@pytest.mark.parametrize("factor", [0.5, 1.0, 2.0])
+def test_dt_at_multiples_of_the_dem_stability_limit_is_refused(factor):
+    # The scene asks omega dt <= 0.5, four times inside the Verlet stability limit omega dt < 2, so
+    # 0.5x, 1x and 2x that limit are all refused, with the limit and the fix in the message.
+    dt = factor * DT_STABLE
+    m = _msg([f"time.dt={dt!r}", f"time.end={100 * dt!r}", f"output.every={dt!r}"])
+    assert "exceeds the contact limit 9.83e-06 s" in m and "expected dt <= 9.83e-06 s" in m, m
+
+
+def test_travel_per_step_limit():
+    # 600 m/s with a stiff enough contact and dt = 3.6e-6 s inside its penalty limit (3.69e-6 s):
+    # 2.16 mm per step, more than 0.2 radius.
+    m = _msg(
+        [
+            "dem.particles.0.velocity=[-600.0, 0.0, 0.0]",
+            "contact.0.stiffness=1.0e8",
+            "time.dt=3.6e-6",
+            "time.end=3.6e-4",
+            "output.every=3.6e-6",
+        ]
+    )
+    assert "moves 0.00216 m per step, more than 0.2 of its radius" in m, m
+    assert "expected dt <= 3.33e-06 s" in m, m
+
+
+@pytest.mark.parametrize(
+    ("override", "path"),
+    [
+        ("structures.rod.material.density=0", "structures[0].material.density"),
+        ("structures.rod.material.young=0", "structures[0].material.young"),
+        ("structures.rod.section.radius=0", "structures[0].section.radius"),
+        ("dem.particles.0.radius=0", "dem.particles[0].radius"),
+        ("dem.materials.particle.density=0", "dem.materials.particle.density"),
+    ],
+)
+def test_zero_mass_or_size_is_a_validation_error(override, path):
+    with pytest.raises(ConfigError) as exc:
+        load_scene(CASE, [override])
+    assert exc.value.path == path, (exc.value.path, str(exc.value))
+    assert "given 0" in str(exc.value), str(exc.value)
+
+
+def test_zero_shell_thickness_is_a_validation_error():
+    with pytest.raises(ConfigError) as exc:
+        load_scene(PLATE, ["structures.0.thickness=0"])
+    assert exc.value.path == "structures[0].thickness", (exc.value.path, str(exc.value))
+
+
+def test_particle_starting_inside_the_rod_is_refused():
+    with pytest.raises(ConfigError) as exc:
+        load_scene(CASE, ["dem.particles.0.position=[0.02, 0.0, 0.45]"])
+    assert exc.value.path == "dem.particles[0].position"
+    assert "expected a start outside its contact surface (distance >= 0.035 m)" in str(exc.value)
+
+
+# ----------------------------------------------------------------------------- correct answers
+def _run_rod(tmp: Path, overrides: list[str]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    from gipsy_cosim.study import run_one
+
+    path = run_one(CASE, ["structures.rod.model=linear", *overrides], tmp)
+    with h5py.File(path, "r") as f:
+        return f["time"][()], f["particles/velocity"][:, 0, 0], f["structures/rod/displacement"][()]
+
+
+def _tip(u: np.ndarray, x0: np.ndarray) -> np.ndarray:
+    return u[:, int(np.argmax(x0[:, 2])), 0]
+
+
+@pytest.mark.engine
+@pytest.mark.parametrize("factor", [0.5, 1.0])
+def test_dt_at_and_below_the_contact_limit_gives_the_reference_rebound(tmp_path, factor):
+    dt = factor * DT_RESOLVE * (1.0 - 1e-9)  # "at the limit": just inside it (round-off)
+    n = round(3.0e-4 / dt)
+    t, vp, _ = _run_rod(tmp_path, [f"time.dt={dt!r}", f"time.end={n * dt!r}", f"output.every={dt!r}"])
+    ref = particle_on_rod(t, m=M_P, r=0.01, x0=0.040, v0=-60.0, k=K_PAPER)
+    err = abs(vp[-1] - ref["vp"][-1]) / abs(ref["vp"][-1])
+    # Observed 0.80 % at 0.5x and 0.18 % at 1x: not monotonic, because where inside a step the
+    # contact (8.5 and 6.3 steps long here) ends jitters the rebound speed by up to ~1 %
+    # (cases/rod_impact/README.md). Bound 2 %: above that jitter, far below the ~100 % of a particle
+    # that passes through the rod or gains speed.
+    assert err < 0.02, f"dt = {dt:.3g} s: rebound {vp[-1]:.4f} m/s, reference {ref['vp'][-1]:.4f} m/s"
+
+
+@pytest.mark.engine
+def test_speed_x10_with_the_suggested_stiffness_gives_the_reference(tmp_path):
+    k = 1.0e8  # >= the 7.84e7 N/m the refusal suggests; dt = 2e-6 s resolves it (limit 3.7e-6 s)
+    t, vp, u = _run_rod(
+        tmp_path,
+        ["dem.particles.0.velocity=[-600.0, 0.0, 0.0]", f"contact.0.stiffness={k}", "time.end=3.0e-4"],
+    )
+    ref = particle_on_rod(t, m=M_P, r=0.01, x0=0.040, v0=-600.0, k=k)
+    err_v = abs(vp[-1] - ref["vp"][-1]) / abs(ref["vp"][-1])
+    with h5py.File(tmp_path / "results.h5", "r") as f:
+        x0 = f["structures/rod/reference_position"][()]
+    tip = _tip(u, x0)
+    err_tip = np.max(np.abs(tip - ref["tip"])) / np.max(np.abs(ref["tip"]))
+    # Observed 0.43 % rebound and 2.7 % tip history over 0.3 ms; the paper's own setting (60 m/s,
+    # 1.41e7 N/m) over the same window gives 0.06 % and 2.6 %: the fix keeps the paper's accuracy.
+    # The contact lasts 11.6 steps here (31 at the paper's speed), hence the larger rebound error.
+    # Bounds 1 % and 5 %: about twice the observed values.
+    assert err_v < 0.01, (vp[-1], ref["vp"][-1])
+    assert err_tip < 0.05, err_tip
+
+
+# ----------------------------------------------------------------------------- blow-up while running
+BASE = yaml.safe_load(CASE.read_text())
+R_S, K_S = 0.025, 2.0e6
+
+
+def _fake_sim(out: Path, mass: float, stiffness: float = K_PAPER, dem_cls: type = PenaltyDem) -> Simulation:
+    """Case 6.1's scene with the analytic stand-ins: a spring-mass 'rod' of ``mass`` kg."""
+    d = copy.deepcopy(BASE)
+    d["time"]["end"] = 3e-4
+    d["output"] = {"dir": "x", "every": 2e-5, "paraview": False}
+    scene = parse_scene(d)
+    st = SpringMass("rod", mass, K_S, (0.0, 0.0, 0.45), R_S)
+    dem = dem_cls(M_P, 0.01, [(0.037, 0, 0.45)], [(-60.0, 0, 0)], stiffness)
+    dem.add_surface("rod", R_S, 1)
+    dem.initialize()
+    info = StructureInfo(StructureLink(st, "rod", contact_radius=R_S), scene.structures[0], penalty=stiffness)
+    return Simulation(scene, yaml.safe_dump(d), out, dem, [info], monitor=stability.RunMonitor())
+
+
+def _frames(out: Path) -> tuple[np.ndarray, np.ndarray]:
+    with h5py.File(out / "results.h5", "r") as f:  # readable: the run closed it
+        return f["time"][()], f["energy/injected"][()]
+
+
+def test_energy_growth_stops_the_run_and_keeps_the_last_good_output(tmp_path):
+    # A 0.3 g structure against the 5.4 g particle: the lagged load pumps energy in (x12 by step 65
+    # without the monitor).
+    sim = _fake_sim(tmp_path, mass=3e-4)
+    with pytest.raises(
+        DivergenceError, match=r"the coupling injected .* J, more than 0.5 of the largest"
+    ) as exc:
+        sim.run()
+    assert "results.h5 keeps the frames" in str(exc.value)
+    t, injected = _frames(tmp_path)
+    assert exc.value.step < sim.scene.n_steps and len(t) == exc.value.step // 10 + 1
+    # the stop comes at the first frame past the threshold: the frame before is below it
+    e0 = 0.5 * M_P * 60.0**2
+    assert injected[-2] < 0.5 * sim.monitor.energy_scale < injected[-1], (
+        injected / e0,
+        sim.monitor.energy_scale,
+    )
+
+
+def test_stable_run_is_not_stopped(tmp_path):
+    sim = _fake_sim(tmp_path, mass=0.05)  # the coupling tests' structure: 4 % injected, no stop
+    sim.run()
+    assert sim.monitor.checks == sim.scene.n_steps
+    assert len(_frames(tmp_path)[0]) == 16
+
+
+class _NanDem(PenaltyDem):
+    """Goes non-finite after 25 steps (as a DEM blow-up would)."""
+
+    def advance(self, h: float) -> None:
+        super().advance(h)
+        if self.steps == 25:
+            self.v[0, 0] = np.nan
+
+
+def test_nan_stops_the_run(tmp_path):
+    sim = _fake_sim(tmp_path, mass=0.05, dem_cls=_NanDem)
+    with pytest.raises(DivergenceError, match="step 25 .*not finite") as exc:
+        sim.run()
+    assert exc.value.step == 25
+    t, _ = _frames(tmp_path)
+    assert np.allclose(t, 2e-5 * np.arange(3))  # frames at steps 0, 10, 20: all before the NaN
+
+
+def test_penetration_stops_the_run(tmp_path):
+    # A contact 1000x softer than the paper's, built without the pre-run check: the particle sinks
+    # past half its radius into the contact sphere.
+    sim = _fake_sim(tmp_path, mass=0.05, stiffness=K_PAPER * 1e-3)
+    with pytest.raises(DivergenceError, match=r"penetrates structure 'rod' by 0\.5\d of its radius") as exc:
+        sim.run()
+    # it stops at the first step past 0.5 r: the gap closes at 60 m/s from 2 mm, 0.5 r deeper
+    # takes (0.002 + 0.005) / 60 = 117 us at most (the soft spring hardly slows it): step <= 59
+    assert exc.value.step <= 59, exc.value.step
