@@ -1,0 +1,317 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""``gipsy bench``: the cost of a coupled run against its engines alone, and files against memory.
+
+In one process (all ranks), for ``N`` coupling steps of a scene:
+
+1. **coupled**: the staggered coupling with the in-memory exchange (no output frames), with the
+   stage timers of :mod:`gipsy_cosim.timing`; the loads each structure receives are recorded.
+2. **DEM alone**: a fresh LIGGGHTS engine on the same scene with every structure frozen in its
+   reference shape (never written), ``N`` advances of the coupling step.
+3. **structure alone**: a fresh copy of each structure, solved under the recorded load history
+   (the same loads, the same steps it was solved in the coupled run).
+4. **file exchange**: the coupled run again, with every field passing through a text file on its
+   way between an engine and the manager (written with ``numpy.savetxt``, read back with
+   ``numpy.loadtxt``), as the paper's earlier scheme exchanged surface states and forces.
+
+Figures: the time of each stage, the coupling overhead ratio (exchange + manager time over engine
+time, from the coupled run's timers), the coupled wall time over the engines-alone sum, and the
+file/memory ratio of wall times. They are printed (rank 0) and written to JSON.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from gipsy_cosim.coupling import StructureLink
+from gipsy_cosim.errors import ConfigError
+from gipsy_cosim.scene import Scene
+
+__all__ = ["FileExchange", "LoadRecorder", "run_bench", "format_report"]
+
+
+class _Proxy:
+    """Forwards everything to the wrapped participant."""
+
+    def __init__(self, inner: Any) -> None:
+        self._inner = inner
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._inner, name)
+
+
+class LoadRecorder(_Proxy):
+    """A structure participant that records the interface load of every step it is solved in."""
+
+    def __init__(self, inner: Any) -> None:
+        super().__init__(inner)
+        self._latest: dict[str, np.ndarray] = {}
+        self.history: list[tuple[int, dict[str, np.ndarray]]] = []  # (step index, fields)
+        self.step = 0
+
+    def write(self, mesh: str, field: str, values: np.ndarray) -> None:
+        """Keep a copy of the load, then pass it on."""
+        self._latest[field] = np.array(values, dtype=float, copy=True)
+        self._inner.write(mesh, field, values)
+
+    def advance(self, dt: float) -> None:
+        """Record the loads of this solve, then solve."""
+        self.history.append((self.step, {k: v.copy() for k, v in self._latest.items()}))
+        self._inner.advance(dt)
+
+
+class FileExchange(_Proxy):
+    """A participant whose coupling fields pass through text files (the paper's earlier scheme).
+
+    Every :meth:`write` puts the values into a text file and reads them back before giving them to
+    the engine; every :meth:`read` takes the engine's values through a file the same way. Each rank
+    uses its own files (every rank holds the full arrays).
+    """
+
+    def __init__(self, inner: Any, folder: Path, rank: int) -> None:
+        super().__init__(inner)
+        self._folder = Path(folder)
+        self._rank = rank
+
+    def _through_file(self, mesh: str, field: str, values: np.ndarray) -> np.ndarray:
+        a = np.asarray(values, dtype=float)
+        path = self._folder / f"{mesh}.{field}.rank{self._rank}.txt"
+        np.savetxt(path, a.reshape(a.shape[0], -1) if a.ndim > 1 else a.reshape(-1, 1))
+        back = np.loadtxt(path, ndmin=2)
+        return back.reshape(a.shape)
+
+    def write(self, mesh: str, field: str, values: np.ndarray) -> None:
+        """Values to the engine, through a file."""
+        self._inner.write(mesh, field, self._through_file(mesh, field, values))
+
+    def read(self, mesh: str, field: str) -> np.ndarray:
+        """Values from the engine, through a file."""
+        return self._through_file(mesh, field, self._inner.read(mesh, field))
+
+
+class _FrozenSurface:
+    """A structure's reference surface only, for building the DEM without the structure engine."""
+
+    def __init__(self, x: np.ndarray, triangles: np.ndarray | None) -> None:
+        self.x = x
+        self.p = self  # the bridge reads shell triangles as ``participant.p.triangles``
+        self.triangles = triangles
+
+    def read(self, mesh: str, field: str) -> np.ndarray:
+        return self.x
+
+
+def _coupled(scene: Scene, raw: str, out: Path, base: Path, comm: Any, steps: int, files: bool) -> dict:
+    """N coupling steps (no output frames); stage times, wall time and recorded loads."""
+    from gipsy_cosim.run import build
+
+    sim = build(scene, raw, out, base, comm=comm)
+    try:
+        recorders = []
+        for s in sim.structures:
+            s.link.participant = LoadRecorder(s.link.participant)
+            recorders.append(s.link.participant)
+        if files:
+            folder = out / "exchange_files"
+            if sim.rank == 0:
+                folder.mkdir(parents=True, exist_ok=True)
+            comm.Barrier()
+            if sim.coupling.dem is not None:
+                sim.coupling.dem = FileExchange(sim.coupling.dem, folder, sim.rank)
+            for s in sim.structures:
+                s.link.participant = FileExchange(s.link.participant, folder, sim.rank)
+        c = sim.coupling
+        comm.Barrier()
+        t0 = time.perf_counter()
+        c.initialize()
+        refs = {}
+        for s in sim.structures:
+            tri = getattr(getattr(s.link.participant, "p", None), "triangles", None)
+            refs[s.link.name] = (c.buffers[s.link.name].x0.copy(), None if tri is None else np.asarray(tri))
+        for i in range(steps):
+            for r in recorders:
+                r.step = i
+            c.step()
+        comm.Barrier()
+        wall = time.perf_counter() - t0
+        result = {
+            "wall": wall,
+            "stages": {k: v for k, v in sim.timers.as_dict().items() if k != "setup"},
+            "setup": sim.timers.as_dict().get("setup", 0.0),
+            "solves": {s.link.name: s.link.solves for s in sim.structures},
+            "histories": {s.link.name: r.history for s, r in zip(sim.structures, recorders, strict=True)},
+            "references": refs,
+        }
+        return result
+    finally:
+        sim.finalize()
+
+
+def _dem_alone(scene: Scene, out: Path, base: Path, comm: Any, steps: int, refs: dict) -> float | None:
+    """N DEM advances with every structure frozen in its reference shape [s]."""
+    from gipsy_cosim import bridge
+
+    if scene.dem is None:
+        return None
+    links = []
+    for st in scene.structures:
+        x, tri = refs[st.name]
+        links.append(StructureLink(_FrozenSurface(x, tri), st.name))  # type: ignore[arg-type]
+    dem = bridge.dem(scene, links, out / "dem_alone", base, comm)
+    dem.initialize()
+    try:
+        comm.Barrier()
+        t0 = time.perf_counter()
+        for _ in range(steps):
+            dem.advance(scene.time.dt)
+        comm.Barrier()
+        return time.perf_counter() - t0
+    finally:
+        dem.finalize()
+
+
+def _structures_alone(scene: Scene, base: Path, comm: Any, histories: dict) -> dict[str, float]:
+    """Each structure solved alone under its recorded loads [s] (the advances only)."""
+    from gipsy_cosim import bridge
+
+    out: dict[str, float] = {}
+    for i, st in enumerate(scene.structures):
+        info = bridge.structure(scene, i, base, comm)
+        p = info.link.participant
+        try:
+            total = 0.0
+            for _, fields in histories[st.name]:
+                for field, values in fields.items():
+                    p.write(st.name, field, values)
+                comm.Barrier()
+                t0 = time.perf_counter()
+                p.advance(scene.time.dt)
+                total += time.perf_counter() - t0
+            out[st.name] = total
+        finally:
+            p.finalize()
+    return out
+
+
+def run_bench(
+    scene: Scene,
+    raw: str,
+    base: Path,
+    out: Path,
+    steps: int | None = None,
+    files: bool = True,
+    comm: Any = None,
+) -> dict[str, Any]:
+    """Run the four stages (collective); the figures as a dict (same on all ranks)."""
+    if comm is None:
+        from mpi4py import MPI
+
+        comm = MPI.COMM_WORLD
+    n = scene.n_steps if steps is None else int(steps)
+    if n < 1:
+        raise ConfigError(f"given --steps {n}, expected at least 1", "--steps")
+    out = Path(out)
+    coupled = _coupled(scene, raw, out / "memory", base, comm, n, files=False)
+    dem = _dem_alone(scene, out, base, comm, n, coupled.pop("references"))
+    st = _structures_alone(scene, base, comm, coupled.pop("histories"))
+    fig: dict[str, Any] = {
+        "case": scene.name,
+        "ranks": comm.size,
+        "steps": n,
+        "dt": scene.time.dt,
+        "dem_dt": scene.dem_dt,
+        "simulated": n * scene.time.dt,
+        "coupled": coupled,
+        "dem_alone": dem,
+        "structures_alone": st,
+    }
+    s = coupled["stages"]
+    engines = s.get("dem", 0.0) + s.get("structure", 0.0)
+    manager = s.get("exchange", 0.0) + s.get("coupling", 0.0)
+    fig["overhead_ratio"] = manager / engines if engines > 0 else None
+    alone = (dem or 0.0) + sum(st.values())
+    fig["engines_alone"] = alone
+    fig["coupled_over_alone"] = coupled["wall"] / alone if alone > 0 else None
+    fig["per_step"] = {
+        "coupled": coupled["wall"] / n,
+        "dem_alone": None if dem is None else dem / n,
+        "structures_alone": {k: v / n for k, v in st.items()},
+    }
+    full = scene.n_steps
+    fig["extrapolated_to_end"] = {"steps": full, "coupled": coupled["wall"] / n * full, "end": scene.time.end}
+    if files:
+        fx = _coupled(scene, raw, out / "files", base, comm, n, files=True)
+        fx.pop("histories")
+        fx.pop("references")
+        fig["file_exchange"] = fx
+        fig["file_over_memory"] = fx["wall"] / coupled["wall"]
+        mem_x = s.get("exchange", 0.0)
+        fig["file_over_memory_exchange"] = fx["stages"]["exchange"] / mem_x if mem_x > 0 else None
+    return fig
+
+
+def format_report(fig: dict[str, Any]) -> str:
+    """The figures as a short text table."""
+    c = fig["coupled"]
+    lines = [
+        f"gipsy bench: {fig['case']}, {fig['steps']} coupling steps of {fig['dt']:g} s "
+        f"(DEM dt {fig['dem_dt']:g} s, {fig['simulated']:g} s simulated), {fig['ranks']} rank(s)",
+        f"{'stage':<28}{'time [s]':>12}{'per step [ms]':>16}",
+    ]
+
+    def row(name: str, sec: float | None) -> None:
+        if sec is not None:
+            lines.append(f"{name:<28}{sec:>12.4f}{1e3 * sec / fig['steps']:>16.3f}")
+
+    row("coupled (wall)", c["wall"])
+    for k, v in c["stages"].items():
+        row(f"  {k}", v)
+    row("DEM alone", fig["dem_alone"])
+    for k, v in fig["structures_alone"].items():
+        row(f"structure {k} alone", v)
+    row("engines alone (sum)", fig["engines_alone"])
+    if fig["overhead_ratio"] is not None:
+        lines.append(
+            f"coupling overhead (exchange + manager) / engines = {100 * fig['overhead_ratio']:.2f} %"
+        )
+    if fig["coupled_over_alone"] is not None:
+        lines.append(f"coupled wall / engines alone = {fig['coupled_over_alone']:.3f}")
+    e = fig["extrapolated_to_end"]
+    lines.append(
+        f"extrapolated to time.end = {e['end']:g} s ({e['steps']} steps): {e['coupled']:.1f} s coupled"
+    )
+    if "file_exchange" in fig:
+        f = fig["file_exchange"]
+        row("coupled, text-file exchange", f["wall"])
+        row("  exchange (files)", f["stages"]["exchange"])
+        lines.append(f"file / memory exchange: wall x{fig['file_over_memory']:.2f}")
+        if fig.get("file_over_memory_exchange") is not None:
+            lines.append(f"file / memory exchange: exchange stage x{fig['file_over_memory_exchange']:.1f}")
+    return "\n".join(lines)
+
+
+def main_bench(
+    case: str, steps: int | None, json_path: str | None, sets: list[str], out: str | None, files: bool
+) -> int:
+    """Entry point of ``gipsy bench`` (collective)."""
+    from mpi4py import MPI
+
+    from gipsy_cosim.bridge import check
+    from gipsy_cosim.scene import load_scene, scene_to_yaml
+
+    comm = MPI.COMM_WORLD
+    scene, raw = load_scene(case, sets)
+    base = Path(case).parent
+    out_dir = Path(out) if out else base / scene.output.dir / "bench"
+    check(scene, base, out_dir)
+    fig = run_bench(scene, scene_to_yaml(raw), base, out_dir, steps, files, comm)
+    if comm.rank == 0:
+        print(format_report(fig))
+        if json_path:
+            Path(json_path).write_text(json.dumps(fig, indent=2, default=float) + "\n")
+            print(f"figures: {json_path}")
+    return 0
