@@ -92,6 +92,13 @@ def cmd_study(args: argparse.Namespace) -> int:
     return main_study(args.case, args.vary, args.set, args.out)
 
 
+def cmd_bench(args: argparse.Namespace) -> int:
+    """Time a coupled run against its engines alone, and the text-file exchange against memory."""
+    from gipsy_cosim.bench import main_bench
+
+    return main_bench(args.case, args.steps, args.json, args.set, args.out, not args.no_files)
+
+
 def build_parser() -> argparse.ArgumentParser:
     """Build the argument parser with every subcommand."""
     parser = argparse.ArgumentParser(
@@ -130,6 +137,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--times", metavar="T", type=float, nargs="+", help="snapshot times [s]")
     p.add_argument("--magnify", metavar="F", type=float, default=1.0, help="scale structure displacements")
     p.set_defaults(func=cmd_plot)
+    p = sub.add_parser(
+        "bench", help="time a run against its engines alone; text-file against in-memory exchange"
+    )
+    p.add_argument("case", metavar="CASE.yaml")
+    p.add_argument("--steps", metavar="N", type=int, help="coupling steps to run (default: the whole case)")
+    p.add_argument("--json", metavar="FILE", help="write the figures to this JSON file")
+    p.add_argument("--set", metavar="key.path=value", action="append", default=[])
+    p.add_argument("--out", metavar="DIR", help="work folder (default: output.dir/bench)")
+    p.add_argument("--no-files", action="store_true", help="skip the text-file exchange run")
+    p.set_defaults(func=cmd_bench)
     return parser
 
 
