@@ -43,9 +43,9 @@ def cmd_validate(args: argparse.Namespace) -> int:
         n = len(scene.dem.particles)
         parts.append(f"{n} particle entr{'y' if n == 1 else 'ies'}")
     parts.append(f"{len(scene.structures)} structure(s)")
+    dem_dt = f", DEM dt {scene.dem_dt:g} s" if scene.dem is not None else ""
     print(
-        f"{args.case}: valid scene {scene.name!r} ({', '.join(parts)}; {scene.n_steps} steps of "
-        f"{scene.time.dt:g} s, DEM dt {scene.dem_dt:g} s)"
+        f"{args.case}: valid scene {scene.name!r} ({', '.join(parts)}; {scene.n_steps} steps of {scene.time.dt:g} s{dem_dt})"
     )
     return 0
 

@@ -51,10 +51,18 @@ __all__ = [
 MAX_NAME = 32
 NAME_PATTERN = rf"^[A-Za-z][A-Za-z0-9_]{{0,{MAX_NAME - 1}}}$"
 
+
+def _no_bool(v: Any) -> Any:
+    if isinstance(v, bool):
+        raise ValueError(f"given {str(v).lower()}, expected a number")
+    return v
+
+
+NoBool = BeforeValidator(_no_bool)
 Name = Annotated[str, Field(pattern=NAME_PATTERN)]
-Pos = Annotated[float, Field(gt=0, allow_inf_nan=False)]
-NonNeg = Annotated[float, Field(ge=0, allow_inf_nan=False)]
-Real = Annotated[float, Field(allow_inf_nan=False)]
+Pos = Annotated[float, NoBool, Field(gt=0, allow_inf_nan=False)]
+NonNeg = Annotated[float, NoBool, Field(ge=0, allow_inf_nan=False)]
+Real = Annotated[float, NoBool, Field(allow_inf_nan=False)]
 
 
 def _n_items(n: int, what: str) -> Any:
@@ -126,9 +134,9 @@ class Material(Strict):
     """A particle material."""
 
     young: Pos
-    poisson: Annotated[float, Field(gt=-1.0, lt=0.5)]
+    poisson: Annotated[float, NoBool, Field(gt=-1.0, lt=0.5)]
     density: Pos
-    restitution: Annotated[float, Field(gt=0.0, le=1.0)] = 1.0
+    restitution: Annotated[float, NoBool, Field(gt=0.0, le=1.0)] = 1.0
     friction: NonNeg = 0.0
     rolling_friction: NonNeg = 0.0
 
@@ -177,16 +185,25 @@ class CylinderRegion(Strict):
     length: Pos
 
 
+def _region_kind(v: Any) -> str:
+    if isinstance(v, dict):
+        return "region_box" if "box" in v else "region_cylinder"
+    return "region_box" if isinstance(v, BoxRegion) else "region_cylinder"
+
+
 class Pack(Strict):
     """A pack of ``count`` particles filling a region."""
 
     material: Name
     radius: Pos | None = None
     distribution: SizeDistribution | None = None
-    count: Annotated[int, Field(ge=1, le=10_000_000)]
-    region: BoxRegion | CylinderRegion
+    count: Annotated[int, NoBool, Field(ge=1, le=10_000_000)]
+    region: Annotated[
+        Annotated[BoxRegion, Tag("region_box")] | Annotated[CylinderRegion, Tag("region_cylinder")],
+        Discriminator(_region_kind),
+    ]
     velocity: Vec3 = (0.0, 0.0, 0.0)
-    seed: Annotated[int, Field(ge=1, lt=2**31)] = 12345
+    seed: Annotated[int, NoBool, Field(ge=1, lt=2**31)] = 12345
 
     @model_validator(mode="after")
     def _size(self) -> Pack:
@@ -202,12 +219,12 @@ class Pack(Strict):
 
 def _particle_kind(v: Any) -> str:
     if isinstance(v, dict):
-        return "pack" if ("count" in v or "region" in v) else "single"
-    return "pack" if isinstance(v, Pack) else "single"
+        return "particle_pack" if ("count" in v or "region" in v) else "particle_single"
+    return "particle_pack" if isinstance(v, Pack) else "particle_single"
 
 
 ParticleEntry = Annotated[
-    Annotated[SingleParticle, Tag("single")] | Annotated[Pack, Tag("pack")],
+    Annotated[SingleParticle, Tag("particle_single")] | Annotated[Pack, Tag("particle_pack")],
     Discriminator(_particle_kind),
 ]
 
@@ -241,12 +258,12 @@ class MeshWall(Strict):
 
 def _wall_kind(v: Any) -> str:
     if isinstance(v, dict):
-        return "mesh" if "mesh" in v else "plane"
-    return "mesh" if isinstance(v, MeshWall) else "plane"
+        return "wall_mesh" if "mesh" in v else "wall_plane"
+    return "wall_mesh" if isinstance(v, MeshWall) else "wall_plane"
 
 
 WallEntry = Annotated[
-    Annotated[PlaneWall, Tag("plane")] | Annotated[MeshWall, Tag("mesh")],
+    Annotated[PlaneWall, Tag("wall_plane")] | Annotated[MeshWall, Tag("wall_mesh")],
     Discriminator(_wall_kind),
 ]
 
@@ -281,7 +298,7 @@ class StructureMaterial(Strict):
     """Isotropic linear-elastic material of a structure."""
 
     young: Pos
-    poisson: Annotated[float, Field(ge=0.0, lt=0.5)]
+    poisson: Annotated[float, NoBool, Field(ge=0.0, lt=0.5)]
     density: Pos
 
 
@@ -296,16 +313,16 @@ class Integrator(Strict):
     """Implicit time integrator of a structure."""
 
     scheme: Literal["newmark", "generalized_alpha", "static"] = "newmark"
-    beta: Annotated[float, Field(gt=0.0, le=0.5)] = 0.25
-    gamma: Annotated[float, Field(ge=0.5, le=1.0)] = 0.5
-    rho_inf: Annotated[float, Field(ge=0.0, le=1.0)] = 1.0
+    beta: Annotated[float, NoBool, Field(gt=0.0, le=0.5)] = 0.25
+    gamma: Annotated[float, NoBool, Field(ge=0.5, le=1.0)] = 0.5
+    rho_inf: Annotated[float, NoBool, Field(ge=0.0, le=1.0)] = 1.0
 
 
 class Newton(Strict):
     """Newton loop settings of a nonlinear structure."""
 
     tolerance: Pos = 1e-8
-    max_iterations: Annotated[int, Field(ge=1, le=1000)] = 25
+    max_iterations: Annotated[int, NoBool, Field(ge=1, le=1000)] = 25
     modified: bool = False
 
 
@@ -335,10 +352,30 @@ class Place(Strict):
         return self
 
 
+_DOFS = ("ux", "uy", "uz", "rx", "ry", "rz")
+
+
+def _check_fix(v: Any) -> Any:
+    if isinstance(v, str):
+        if v not in ("all", "translations", "rotations"):
+            raise ValueError(
+                f"given {v!r}, expected all, translations, rotations or a list of {', '.join(_DOFS)}"
+            )
+    elif isinstance(v, list):
+        bad = [d for d in v if d not in _DOFS]
+        if bad or not v:
+            raise ValueError(f"given {v!r}, expected a non-empty list of {', '.join(_DOFS)}")
+    else:
+        raise ValueError(f"given {v!r}, expected all, translations, rotations or a list of dofs")
+    return v
+
+
 class Support(Place):
     """A support: ``fix`` all, translations, rotations, or a list of dofs; ``value`` for prescribed motion."""
 
-    fix: Literal["all", "translations", "rotations"] | list[Dof] = "all"
+    fix: Annotated[Literal["all", "translations", "rotations"] | list[Dof], BeforeValidator(_check_fix)] = (
+        "all"
+    )
 
     def dofs(self) -> tuple[str, ...]:
         """The fixed dofs as names."""
@@ -423,7 +460,7 @@ class LineGeometry(Strict):
 class Elements(Strict):
     """Beam discretization: element count and nodes per element."""
 
-    count: Annotated[int, Field(ge=1, le=100_000)]
+    count: Annotated[int, NoBool, Field(ge=1, le=100_000)]
     nodes: Literal[2, 3] = 3
 
 
@@ -489,12 +526,12 @@ class ShellGeometry(Strict):
     length: Pos | None = None
     width: Pos | None = None
     radius: Pos | None = None
-    angle: Annotated[float, Field(gt=0.0, le=360.0)] | None = None
-    hole: Annotated[float, Field(ge=0.0, lt=90.0)] | None = None
+    angle: Annotated[float, NoBool, Field(gt=0.0, le=360.0)] | None = None
+    hole: Annotated[float, NoBool, Field(ge=0.0, lt=90.0)] | None = None
     wall: Pos | None = None
     divisions: (
-        Annotated[int, Field(ge=1, le=2000)]
-        | tuple[Annotated[int, Field(ge=1, le=2000)], Annotated[int, Field(ge=1, le=2000)]]
+        Annotated[int, NoBool, Field(ge=1, le=2000)]
+        | tuple[Annotated[int, NoBool, Field(ge=1, le=2000)], Annotated[int, NoBool, Field(ge=1, le=2000)]]
     )
 
     @model_validator(mode="after")
@@ -568,8 +605,8 @@ class Relaxation(Strict):
     """Under-relaxation of the interface force in iterated coupling."""
 
     method: Literal["none", "constant", "aitken"] = "none"
-    factor: Annotated[float, Field(gt=0.0, le=1.0)] = 0.5
-    max_factor: Annotated[float, Field(gt=0.0, le=2.0)] = 1.0
+    factor: Annotated[float, NoBool, Field(gt=0.0, le=1.0)] = 0.5
+    max_factor: Annotated[float, NoBool, Field(gt=0.0, le=2.0)] = 1.0
 
     @model_validator(mode="before")
     @classmethod
@@ -585,8 +622,8 @@ class Coupling(Strict):
     """``coupling``: the staggered scheme and its options."""
 
     scheme: Literal["staggered"] = "staggered"
-    substeps: Annotated[int, Field(ge=1, le=100_000)] = 1
-    iterations: Annotated[int, Field(ge=1, le=1000)] = 1
+    substeps: Annotated[int, NoBool, Field(ge=1, le=100_000)] = 1
+    iterations: Annotated[int, NoBool, Field(ge=1, le=1000)] = 1
     tolerance: Pos = 1e-6
     relaxation: Relaxation = Field(default_factory=Relaxation)
     sleep: bool = True
@@ -878,10 +915,12 @@ def _check_dt(s: Scene) -> None:
 
 # --------------------------------------------------------------------------- errors
 _TAGS = {
-    "single",
-    "pack",
-    "plane",
-    "mesh",
+    "particle_single",
+    "particle_pack",
+    "wall_plane",
+    "wall_mesh",
+    "region_box",
+    "region_cylinder",
     "beam",
     "shell",
     "circle",

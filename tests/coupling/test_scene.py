@@ -177,7 +177,39 @@ BAD = [
         "coupling.dem_loads",
         ["end_of_step with 2 sub-steps"],
     ),
-    ("bad-fix", _set((*S0, "supports", 0, "fix"), "everything"), "structures[0].supports[0].fix", ["'all'"]),
+    (
+        "bad-fix",
+        _set((*S0, "supports", 0, "fix"), "everything"),
+        "structures[0].supports[0].fix",
+        ["expected all, translations, rotations"],
+    ),
+    (
+        "bad-dof",
+        _set((*S0, "supports", 0, "fix"), ["ux", "ww"]),
+        "structures[0].supports[0].fix",
+        ["given ['ux', 'ww']", "ux, uy, uz, rx, ry, rz"],
+    ),
+    ("bool-for-number", _set(("time", "dt"), True), "time.dt", ["given true", "a number"]),
+    (
+        "bool-for-count",
+        _set((*S0, "elements", "count"), True),
+        "structures[0].elements.count",
+        ["given true"],
+    ),
+    (
+        "unknown-region",
+        lambda d: d["dem"]["particles"].append(
+            {"material": "particle", "radius": 0.01, "count": 5, "region": {"sphere": 1.0}}
+        ),
+        "dem.particles[1].region.sphere",
+        ["unknown key 'sphere'"],
+    ),
+    (
+        "wall-mesh-not-a-string",
+        _set(("dem", "walls"), [{"mesh": 3}]),
+        "dem.walls[0].mesh",
+        ["given 3", "a string"],
+    ),
 ]
 
 
