@@ -44,9 +44,8 @@ def cmd_validate(args: argparse.Namespace) -> int:
         parts.append(f"{n} particle entr{'y' if n == 1 else 'ies'}")
     parts.append(f"{len(scene.structures)} structure(s)")
     dem_dt = f", DEM dt {scene.dem_dt:g} s" if scene.dem is not None else ""
-    print(
-        f"{args.case}: valid scene {scene.name!r} ({', '.join(parts)}; {scene.n_steps} steps of {scene.time.dt:g} s{dem_dt})"
-    )
+    steps = f"{scene.n_steps} steps of {scene.time.dt:g} s{dem_dt}"
+    print(f"{args.case}: valid scene {scene.name!r} ({', '.join(parts)}; {steps})")
     return 0
 
 
