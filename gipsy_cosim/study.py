@@ -91,8 +91,18 @@ def parse_vary(items: list[str]) -> dict[str, list[Any]]:
             raise ConfigError(
                 f"given {item!r}, expected key.path=v1,v2,... (the finest value first)", "--vary"
             )
-        vary[key] = [yaml.safe_load(v) for v in values]
+        vary[key] = [_number(yaml.safe_load(v)) for v in values]
     return vary
+
+
+def _number(v: Any) -> Any:
+    """YAML 1.1 reads ``1e-6`` (no dot) as a string: take it as the number it is."""
+    if isinstance(v, str):
+        try:
+            return float(v)
+        except ValueError:
+            return v
+    return v
 
 
 def _yaml_value(v: Any) -> str:
@@ -224,11 +234,11 @@ def run_study(
             row["status"] = f"refused: {exc}"
             rows.append(row)
             continue
-        if comm is None or comm.rank == 0:
+        row["status"] = "ok"
+        if comm is None or comm.rank == 0:  # only rank 0 wrote results.h5
             data = read_run(path, structure)
             if s.label == "reference":
                 ref = data
-            row["status"] = "ok"
             row["timings"] = data.timings
             row["compute"] = compute_cost(data.timings)
             row["wall"] = data.timings.get("wall", math.nan)
@@ -307,7 +317,7 @@ def _plot(rows: list[dict[str, Any]], path: Path, outputs: list[str] | tuple[str
                 ax.annotate(lab, (x, y), fontsize=7, xytext=(3, 3), textcoords="offset points")
     ax.set_xscale("log")
     ax.set_yscale("log")
-    ax.set_xlabel("compute wall time (no setup, no output) [s]")
+    ax.set_xlabel("compute: wall time of the time loop without output [s]")
     ax.set_ylabel("relative error against the reference")
     ax.set_title("error against cost (reference drawn at 1e-7)")
     ax.grid(True, which="both", alpha=0.3)
