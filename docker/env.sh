@@ -8,6 +8,8 @@
 #   3. tree    : as root, a Debian trixie tree built once with debootstrap, cached outside the
 #                checkout and keyed by docker/packages.txt and docker/install.sh, entered with
 #                chroot inside a private mount namespace (no mount outlives the command).
+#                The checkout appears at /mnt/src and the host's /tmp at /tmp; nothing else
+#                of the host is visible inside.
 #
 # Settings (environment): GIPSY_ENV=native|docker|tree forces a path;
 # GIPSY_TREE_CACHE (default /var/cache/gipsy-cosim) holds the tree;
@@ -147,5 +149,6 @@ exec unshare --mount --propagation private bash -c '
   set -e; R=$1; src=$2; shift 2
   mount -t proc proc "$R/proc"; mount --rbind /dev "$R/dev"; mount --rbind /sys "$R/sys"
   mount --bind "$src" "$R/mnt/src"
+  mount --bind /tmp "$R/tmp"        # so that --out /tmp/... is the host'"'"'s /tmp too
   exec chroot "$R" "$@"
 ' _ "$tree" "$repo" /usr/bin/env -i "${pass[@]}" bash /mnt/src/docker/enter-venv.sh "$@"

@@ -70,6 +70,11 @@ def cmd_run(args: argparse.Namespace) -> int:
     if sim.rank == 0:
         print(f"results: {out / 'results.h5'}")
         print(sim.timers.summary(time.perf_counter() - t0))
+        if args.plot:
+            from gipsy_cosim.plot import plot_results
+
+            for f in plot_results(out):
+                print(f"plot: {f}")
     return 0
 
 
@@ -118,6 +123,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="override a scene value, e.g. --set coupling.substeps=4 (repeatable)",
     )
     p.add_argument("--quiet", action="store_true", help="no progress bar (it shows only on a terminal)")
+    p.add_argument("--plot", action="store_true", help="also write the PNG plots of `gipsy plot DIR` at the end")
     p.set_defaults(func=cmd_run)
     p = sub.add_parser("validate", help="check a scene without running any engine")
     p.add_argument("case", metavar="CASE.yaml")
