@@ -8,8 +8,7 @@ run is provoked with the analytic stand-ins (tests/coupling/fakes.py): a structu
 than the particle makes the explicit staggering unstable (added-mass instability), which no
 pre-run check can rule out.
 
-Not here: shell thickness down to L/t = 1e4 (the shell is in progress; see the report);
-rotations beyond 2 pi are tested statically by the beam engineer
+Shell thickness down to L/t = 1e4 (locking): tests/studies/test_shell_thin.py. Rotations beyond 2 pi are tested statically by the beam engineer
 (tests/beam/test_beam_static.py::test_end_moment_rolls_the_cantilever_into_circles, two full
 turns) and no coupled roll-up check was added.
 """
