@@ -69,6 +69,7 @@ def hemisphere(n: int, load: float, model: str) -> ShellSpec:
         surface=surf,
         model=model,
         integrator=STATIC,
+        bubble=True,  # P2 + B3: far less membrane locking under these point loads
         newton=ShellNewton(max_iterations=40),
         supports=(
             ShellSupport(group="y0", fix=("uy", "rx", "rz")),

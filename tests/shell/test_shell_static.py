@@ -125,3 +125,32 @@ def test_folded_surface_transmits_the_bending_moment():
     tip = u[np.isclose(s.coupling.reference_points[:, 2], L2), 1]
     # 0.2 %: observed -0.016 % (4 squares per leg: -0.15 %)
     np.testing.assert_allclose(tip, ref, rtol=2e-3)
+
+
+@pytest.mark.parametrize("model", ["linear", "nonlinear"])
+def test_inflated_cylinder_follower_pressure(model):
+    # A long cylinder (quarter ring, plane sections held) under internal pressure p, nu = 0:
+    # pure hoop stretch. Linear: r = R (1 + k), k = p R / (E t). Nonlinear (Green-Lagrange
+    # membrane, pressure following the deformed surface): hoop force lambda S = p lambda R with
+    # S = E t (lambda^2 - 1)/2, so lambda = sqrt(1 + 2 k). k = 0.1 (10 % stretch), 4 load steps.
+    R, t, E, k = 1.0, 0.01, 1.0e6, 0.1
+    spec = ShellSpec(
+        name="tube",
+        thickness=t,
+        material=ShellMaterial(E, 0.0, 1.0),
+        surface=sm.cylinder_panel(R, 0.2, 90.0, 1, 8),
+        model=model,
+        integrator=STATIC,
+        supports=(
+            ShellSupport(group="crown", fix=("uy", "rx", "rz")),  # symmetry plane y = 0
+            ShellSupport(group="edge", fix=("uz", "rx", "ry")),  # symmetry plane z = 0
+            ShellSupport(group="x0", fix=("ux", "ry", "rz")),
+            ShellSupport(group="x1", fix=("ux", "ry", "rz")),
+        ),
+        loads=(ShellLoad(group="all", pressure=k * E * t / R, ramp_until=1.0),),
+    )
+    s, _ = _solve(spec, [0.25, 0.5, 0.75, 1.0])
+    r = np.linalg.norm(s.read("tube", "surface_position")[:, 1:], axis=1)
+    exact = R * (1 + k) if model == "linear" else R * np.sqrt(1 + 2 * k)
+    # 1e-4: observed 7e-6 (the P2 arc of 8 cells and the t^2/R^2 bending of the Naghdi measure)
+    np.testing.assert_allclose(r, exact, rtol=1e-4)

@@ -275,7 +275,10 @@ class ShellSpec:
     :class:`~.shell_mesh.SurfaceMesh`, for programs and tests).
     ``gravity`` [m/s^2] is the acceleration of gravity acting on the shell's mass, or None.
     ``drilling``: factor of the drilling stiffness ``E t^3 / h^2``.
-    ``bubble``: enrich the displacement with the cubic bubble (P2 + B3; against membrane locking).
+    ``bubble``: enrich the displacement with the cubic bubble (P2 + B3). It reduces membrane
+    locking markedly where point loads dominate (the pinched hemisphere), but together with the
+    three-point reduced integration it lets a spurious membrane mode appear under distributed
+    loads on curved shells (an inflated cylinder shows nodal oscillations), so it is off by default.
     """
 
     name: str
@@ -292,7 +295,7 @@ class ShellSpec:
     loads: tuple[ShellLoad, ...] = ()
     gravity: tuple[float, float, float] | None = None
     drilling: float = 1.0
-    bubble: bool = True
+    bubble: bool = False
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name:
