@@ -145,10 +145,28 @@ def _coupled(scene: Scene, raw: str, out: Path, base: Path, comm: Any, steps: in
             "solves": {s.link.name: s.link.solves for s in sim.structures},
             "histories": {s.link.name: r.history for s, r in zip(sim.structures, recorders, strict=True)},
             "references": refs,
+            # what the run arrived at, to check that the other stages did the same work
+            "final": {
+                name: {
+                    "displacement_norm": float(np.linalg.norm(c.buffers[name].x1 - refs[name][0])),
+                    "contact_force": c.total_contact_force(name).tolist(),
+                    "load_impulse": _impulse(r.history, sim.scene.time.dt),
+                }
+                for name, r in zip(refs, recorders, strict=True)
+            },
         }
         return result
     finally:
         sim.finalize()
+
+
+def _impulse(history: list[tuple[int, dict[str, np.ndarray]]], dt: float) -> list[float]:
+    """Impulse of the recorded interface forces over the run [N s] (resultant)."""
+    total = np.zeros(3)
+    for _, fields in history:
+        if "contact_force" in fields:
+            total += fields["contact_force"].sum(axis=0) * dt
+    return total.tolist()
 
 
 def _dem_alone(scene: Scene, out: Path, base: Path, comm: Any, steps: int, refs: dict) -> float | None:
@@ -174,15 +192,22 @@ def _dem_alone(scene: Scene, out: Path, base: Path, comm: Any, steps: int, refs:
         dem.finalize()
 
 
-def _structures_alone(scene: Scene, base: Path, comm: Any, histories: dict) -> dict[str, float]:
-    """Each structure solved alone under its recorded loads [s] (the advances only)."""
+def _structures_alone(
+    scene: Scene, base: Path, comm: Any, histories: dict
+) -> tuple[dict[str, float], dict[str, float]]:
+    """Each structure alone under its recorded loads: times [s] and final displacement norms [m].
+
+    Only the advances are timed.
+    """
     from gipsy_cosim import bridge
 
     out: dict[str, float] = {}
+    final: dict[str, float] = {}
     for i, st in enumerate(scene.structures):
         info = bridge.structure(scene, i, base, comm)
         p = info.link.participant
         try:
+            x0 = np.array(p.read(st.name, "surface_position"), copy=True)
             total = 0.0
             for _, fields in histories[st.name]:
                 for field, values in fields.items():
@@ -192,9 +217,10 @@ def _structures_alone(scene: Scene, base: Path, comm: Any, histories: dict) -> d
                 p.advance(scene.time.dt)
                 total += time.perf_counter() - t0
             out[st.name] = total
+            final[st.name] = float(np.linalg.norm(p.read(st.name, "surface_position") - x0))
         finally:
             p.finalize()
-    return out
+    return out, final
 
 
 def run_bench(
@@ -217,7 +243,7 @@ def run_bench(
     out = Path(out)
     coupled = _coupled(scene, raw, out / "memory", base, comm, n, files=False)
     dem = _dem_alone(scene, out, base, comm, n, coupled.pop("references"))
-    st = _structures_alone(scene, base, comm, coupled.pop("histories"))
+    st, st_final = _structures_alone(scene, base, comm, coupled.pop("histories"))
     fig: dict[str, Any] = {
         "case": scene.name,
         "ranks": comm.size,
@@ -228,6 +254,7 @@ def run_bench(
         "coupled": coupled,
         "dem_alone": dem,
         "structures_alone": st,
+        "structures_alone_displacement_norm": st_final,
     }
     s = coupled["stages"]
     engines = s.get("dem", 0.0) + s.get("structure", 0.0)
