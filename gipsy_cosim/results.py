@@ -197,6 +197,50 @@ class ResultsWriter:
             for name in structures:
                 self._pvd[name] = _Pvd(self.dir / "paraview" / f"{name}.pvd")
 
+    def reopen(
+        self,
+        frames: int,
+        pvd: dict[str, list[tuple[float, str]]] | None = None,
+        cells: dict[str, tuple[str, np.ndarray] | None] | None = None,
+    ) -> None:
+        """Continue an existing ``results.h5`` (a restart) after its first ``frames`` frames.
+
+        Frames written after the checkpoint the run restarts from are cut off first, so the file
+        never mixes two runs' frames; later frames are appended to it.
+        """
+        if self.rank != 0:
+            return
+        import h5py
+
+        if not self.path.is_file():
+            raise FileNotFoundError(f"{self.path}: no results file to continue")
+        f = h5py.File(self.path, "a")
+        self.h5 = f
+        have = f["time"].shape[0]
+        if have < frames:
+            f.close()
+            self.h5 = None
+            raise ValueError(f"{self.path} holds {have} frames, fewer than the checkpoint's {frames}")
+
+        def cut(name: str, obj: Any) -> None:
+            if isinstance(obj, h5py.Dataset) and obj.maxshape and obj.maxshape[0] is None:
+                obj.resize(frames, axis=0)
+
+        f.visititems(cut)
+        f.flush()
+        self.n = frames
+        if self.paraview:
+            (self.dir / "paraview").mkdir(exist_ok=True)
+            names = ["particles"] if "particles" in f else []
+            names += list(f["structures"])
+            for name in names:
+                p = self._pvd[name] = _Pvd(self.dir / "paraview" / f"{name}.pvd")
+                p.entries = list((pvd or {}).get(name, []))[:frames]
+            for name in f["structures"]:
+                self._cells[name] = (cells or {}).get(name)
+        self.attrs_restarts = int(f.attrs.get("restarts", 0)) + 1
+        f.attrs["restarts"] = self.attrs_restarts
+
     @staticmethod
     def _append(ds: Any, value: np.ndarray) -> None:
         ds.resize(ds.shape[0] + 1, axis=0)
