@@ -29,12 +29,12 @@ import numpy as np
 
 from gipsy_cosim import __version__
 from gipsy_cosim.coupling import CouplingOptions, StaggeredCoupling, StructureLink
-from gipsy_cosim.errors import ConfigError, EngineError
+from gipsy_cosim.errors import ConfigError, EngineError, GipsyError
 from gipsy_cosim.results import ResultsWriter, timing_attrs
 from gipsy_cosim.scene import Beam, Scene, Shell
 from gipsy_cosim.timing import StageTimers
 
-__all__ = ["Simulation", "build", "coupling_options", "StructureInfo"]
+__all__ = ["Simulation", "build", "coupling_options", "StructureInfo", "RunInterrupted"]
 
 
 def coupling_options(scene: Scene, dem_interpolates: bool = False) -> CouplingOptions:
@@ -78,6 +78,8 @@ class Simulation:
     # Called as monitor(sim, step, frame_written) after each step; may raise DivergenceError
     # (gipsy_cosim.stability.RunMonitor, set by build()).
     monitor: Any = None
+    # Set to a signal number (SIGINT, SIGTERM) to stop cleanly after the current step.
+    stop: int = 0
 
     def __post_init__(self) -> None:
         self.rank = 0 if self.comm is None else self.comm.rank
@@ -316,20 +318,38 @@ class Simulation:
         self.writer.frame(self.coupling.time, parts, structs, energy)
 
     # ------------------------------------------------------------------ the run
-    def run(self, progress: bool = False) -> dict[str, float]:
-        """Run to ``time.end``; returns the stage timings [s] (incl. ``wall``)."""
+    def run(self, progress: bool = False, checkpoint_every: int = 0) -> dict[str, float]:
+        """Run to ``time.end``; returns the stage timings [s] (incl. ``wall``).
+
+        Args:
+            progress: show a progress bar (rank 0).
+            checkpoint_every: write a checkpoint (:mod:`gipsy_cosim.checkpoint`) every this many
+                coupling steps and at the last step; 0: none.
+
+        After :func:`gipsy_cosim.checkpoint.restore_checkpoint` the run continues from the
+        checkpoint's step and appends to the existing ``results.h5``. When :attr:`stop` is set
+        (a signal handler does so; see :mod:`gipsy_cosim.cli`), the run stops after the current
+        step, writes a checkpoint if checkpoints are on, and raises :class:`RunInterrupted`.
+        """
         t0 = time.perf_counter()
         n = self.scene.n_steps
         every = self.scene.output_every
+        resume = getattr(self, "resume_frames", None)
         try:
-            with self.timers("coupling"):
-                self.coupling.initialize()
-                self._load_work_init()
-            with self.timers("output"):
-                self._open_output()
-                self._frame()
+            if resume is None:
+                with self.timers("coupling"):
+                    self.coupling.initialize()
+                    self._load_work_init()
+                with self.timers("output"):
+                    self._open_output()
+                    self._frame()
+            else:
+                with self.timers("output"):
+                    cells = {s.link.name: self._structure_nodes(s).get("cells") for s in self.structures}
+                    self.writer.reopen(resume, getattr(self, "resume_pvd", None), cells)
+            first = self.coupling.step_index + 1
             bar = _Progress(n, enabled=progress and self.rank == 0)
-            for i in range(1, n + 1):
+            for i in range(first, n + 1):
                 self.coupling.step()
                 if self._load_work:
                     with self.timers("coupling"):
@@ -340,6 +360,15 @@ class Simulation:
                 if self.monitor is not None:
                     with self.timers("coupling"):
                         self.monitor(self, i, i % every == 0 or i == n)
+                stop = self._stop_requested()
+                if checkpoint_every > 0 and (i % checkpoint_every == 0 or i == n or stop):
+                    from gipsy_cosim.checkpoint import write_checkpoint
+
+                    with self.timers("output"):
+                        write_checkpoint(self)
+                if stop:
+                    bar.close()
+                    raise RunInterrupted(stop, i, self.coupling.time, checkpoint_every > 0)
                 bar.update(i, self.coupling.time)
             bar.close()
         finally:
@@ -356,12 +385,36 @@ class Simulation:
                 )
         return secs
 
+    def _stop_requested(self) -> int:
+        """The signal number that asked to stop (0: none), agreed by all ranks (collective)."""
+        stop = int(self.stop)
+        if self.comm is not None and self.comm.size > 1:
+            from mpi4py import MPI
+
+            stop = int(self.comm.allreduce(stop, op=MPI.MAX))
+        return stop
+
     def finalize(self) -> None:
         """Finalize every engine (collective)."""
         for s in self.structures:
             s.link.participant.finalize()
         if self.dem is not None:
             self.dem.finalize()
+
+
+class RunInterrupted(GipsyError):
+    """A run stopped on a signal; ``results.h5`` holds every frame written, and a checkpoint if on."""
+
+    def __init__(self, signum: int, step: int, t: float, checkpoint: bool) -> None:
+        import signal
+
+        self.exit_code = 128 + signum
+        name = signal.Signals(signum).name
+        keep = "a checkpoint to restart from (gipsy run --restart DIR)" if checkpoint else "no checkpoint"
+        super().__init__(
+            f"stopped by {name} after step {step} (t = {t:.6g} s); results.h5 keeps the frames written "
+            f"so far, and there is {keep}"
+        )
 
 
 class _Progress:
