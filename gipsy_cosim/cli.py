@@ -53,18 +53,29 @@ def cmd_run(args: argparse.Namespace) -> int:
     """Run a scene: validate everything, build the engines, step, write results."""
     from pathlib import Path
 
+    from gipsy_cosim import checkpoint
     from gipsy_cosim.bridge import check
     from gipsy_cosim.run import build
     from gipsy_cosim.scene import load_scene, scene_to_yaml
 
     scene, raw = load_scene(args.case, args.set)  # everything is validated before any engine starts
-    out = Path(args.out) if args.out else Path(args.case).parent / scene.output.dir
+    out = checkpoint.output_folder(args, Path(args.case).parent / scene.output.dir)
     for w in check(scene, Path(args.case).parent, out):  # the adapters' own checks, still no engine
         print(f"warning: {w}", file=sys.stderr)
+    from mpi4py import MPI
+
+    comm = MPI.COMM_WORLD
+    found = checkpoint.newest_checkpoint(out, comm) if args.restart else None
+    checkpoint.prepare_output(out, args.overwrite, comm, restart=bool(args.restart))
     t0 = time.perf_counter()
-    sim = build(scene, scene_to_yaml(raw), out, Path(args.case).parent)
+    sim = build(scene, scene_to_yaml(raw), out, Path(args.case).parent, comm=comm)
     try:
-        sim.run(progress=not args.quiet and sys.stderr.isatty())
+        if found is not None:
+            checkpoint.restore_checkpoint(sim, *found)
+            if sim.rank == 0:
+                print(f"restart: from {found[0]} (step {found[1]['step']}, t = {found[1]['time']:.6g} s)")
+        with checkpoint.stop_on_signals(sim):
+            sim.run(progress=not args.quiet and sys.stderr.isatty(), checkpoint_every=args.checkpoint_every)
     finally:
         sim.finalize()
     if sim.rank == 0:
@@ -123,7 +134,22 @@ def build_parser() -> argparse.ArgumentParser:
         help="override a scene value, e.g. --set coupling.substeps=4 (repeatable)",
     )
     p.add_argument("--quiet", action="store_true", help="no progress bar (it shows only on a terminal)")
-    p.add_argument("--plot", action="store_true", help="also write the PNG plots of `gipsy plot DIR` at the end")
+    p.add_argument(
+        "--plot", action="store_true", help="also write the PNG plots of `gipsy plot DIR` at the end"
+    )
+    p.add_argument(
+        "--checkpoint-every",
+        metavar="N",
+        type=int,
+        default=0,
+        help="write a checkpoint every N coupling steps, at the end and on SIGINT/SIGTERM (DIR/checkpoints)",
+    )
+    p.add_argument(
+        "--restart", metavar="DIR", help="continue the run in folder DIR from its newest valid checkpoint"
+    )
+    p.add_argument(
+        "--overwrite", action="store_true", help="replace the results of an earlier run in the output folder"
+    )
     p.set_defaults(func=cmd_run)
     p = sub.add_parser("validate", help="check a scene without running any engine")
     p.add_argument("case", metavar="CASE.yaml")
