@@ -17,8 +17,10 @@ limit 2 sqrt(m/k)) do not cover:
 
 While the run goes (:class:`RunMonitor`, called by :class:`gipsy_cosim.run.Simulation` after each
 step): non-finite particle states, penetration of a particle into a beam's contact sphere beyond
-``max_overlap`` of its radius, and energy growth (the energy the scheme injected beyond
-``max_growth`` of the largest mechanical energy so far). It raises
+``max_overlap`` of its radius, and energy growth: the energy the scheme injected (``injected`` of
+the energy audit) beyond ``max_growth`` of the energy the system can have (its mechanical energy
+at the first frame plus the magnitude of the external work so far). Case 6.1 injects 0.11 %; a
+rod 8000x lighter than the paper's injects 64 % in 0.4 ms and is stopped. It raises
 :class:`~gipsy_cosim.errors.DivergenceError` saying what happened, when, and what to change; the
 run's ``finally`` closes ``results.h5`` with every frame written so far (the last good output).
 The decision is reduced over all ranks, so that every rank stops together.
@@ -43,7 +45,7 @@ class Limits:
 
     max_overlap: float = 0.5  # overlap / particle radius, at impact (pre-run) and during the run
     max_travel: float = 0.2  # distance per DEM step / particle radius
-    max_growth: float = 0.5  # injected energy / largest mechanical energy so far
+    max_growth: float = 0.25  # injected energy / (initial mechanical energy + |external work|)
 
 
 def _speed(scene: Any) -> float:
@@ -132,8 +134,8 @@ class RunMonitor:
         if problem:
             t = sim.coupling.time
             raise DivergenceError(
-                f"run stopped at step {step} (t = {t:.6g} s): {problem}; results.h5 keeps the frames "
-                "written before (the last good output)",
+                f"run stopped at step {step} (t = {t:.6g} s): {problem}; results.h5 keeps every frame "
+                "written up to here (the last good output)",
                 step=step,
             )
 
@@ -177,20 +179,24 @@ class RunMonitor:
         return None
 
     def _energy(self, e: dict[str, float] | None) -> str | None:
+        """Energy growth, from the audit of the last frame (see :meth:`Simulation._energy`)."""
         if not e:
             return None
-        mech = sum(
-            e.get(k, math.nan) for k in ("kinetic_particles", "kinetic_structures", "strain", "contact")
-        ) + abs(e.get("external_work", 0.0))
-        if math.isfinite(mech):
-            self.energy_scale = max(self.energy_scale, mech)
-        inj = e.get("injected", math.nan)
-        if not math.isfinite(inj) or self.energy_scale <= 0.0:
+        terms = ("kinetic_particles", "kinetic_structures", "strain", "contact", "dissipated")
+        mech = sum(e.get(k, math.nan) for k in terms)
+        ext, inj = e.get("external_work", math.nan), e.get("injected", math.nan)
+        if not (math.isfinite(mech) and math.isfinite(ext) and math.isfinite(inj)):
+            return None  # the audit is incomplete for this scene: no energy check
+        # injected = total - total(t=0), total = mechanical + dissipated - external work
+        e0 = mech - ext - inj
+        self.energy_scale = e0 + abs(ext)
+        if self.energy_scale <= 0.0:
             return None
         if inj > self.lim.max_growth * self.energy_scale:
             return (
-                f"the coupling injected {inj:.3g} J, more than {self.lim.max_growth:g} of the largest "
-                f"mechanical energy {self.energy_scale:.3g} J (energy growth: the staggered scheme is "
-                "unstable here); reduce time.dt, or use coupling.iterations > 1 with relaxation"
+                f"the coupling injected {inj:.3g} J, more than {self.lim.max_growth:g} of the energy "
+                f"{self.energy_scale:.3g} J (initial + external work): energy growth, the staggered "
+                "scheme is unstable here (e.g. a structure much lighter than the particles); reduce "
+                "time.dt, or use coupling.iterations > 1 with relaxation"
             )
         return None

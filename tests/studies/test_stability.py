@@ -8,9 +8,10 @@ run is provoked with the analytic stand-ins (tests/coupling/fakes.py): a structu
 than the particle makes the explicit staggering unstable (added-mass instability), which no
 pre-run check can rule out.
 
-Shell thickness down to L/t = 1e4 (locking): tests/studies/test_shell_thin.py. Rotations beyond 2 pi are tested statically by the beam engineer
+Shell thickness down to L/t = 1e4 (locking): tests/studies/test_shell_thin.py. Rotations beyond
+2 pi are tested statically by the beam engineer
 (tests/beam/test_beam_static.py::test_end_moment_rolls_the_cantilever_into_circles, two full
-turns) and no coupled roll-up check was added.
+turns); no coupled roll-up check was added.
 """
 
 from __future__ import annotations
@@ -215,15 +216,15 @@ def test_energy_growth_stops_the_run_and_keeps_the_last_good_output(tmp_path):
     # without the monitor).
     sim = _fake_sim(tmp_path, mass=3e-4)
     with pytest.raises(
-        DivergenceError, match=r"the coupling injected .* J, more than 0.5 of the largest"
+        DivergenceError, match=r"the coupling injected .* J, more than 0.25 of the energy"
     ) as exc:
         sim.run()
-    assert "results.h5 keeps the frames" in str(exc.value)
+    assert "results.h5 keeps every frame" in str(exc.value)
     t, injected = _frames(tmp_path)
     assert exc.value.step < sim.scene.n_steps and len(t) == exc.value.step // 10 + 1
     # the stop comes at the first frame past the threshold: the frame before is below it
     e0 = 0.5 * M_P * 60.0**2
-    assert injected[-2] < 0.5 * sim.monitor.energy_scale < injected[-1], (
+    assert injected[-2] < 0.25 * sim.monitor.energy_scale < injected[-1], (
         injected / e0,
         sim.monitor.energy_scale,
     )
@@ -263,3 +264,25 @@ def test_penetration_stops_the_run(tmp_path):
     # it stops at the first step past 0.5 r: the gap closes at 60 m/s from 2 mm, 0.5 r deeper
     # takes (0.002 + 0.005) / 60 = 117 us at most (the soft spring hardly slows it): step <= 59
     assert exc.value.step <= 59, exc.value.step
+
+
+@pytest.mark.engine
+def test_real_light_rod_blow_up_is_stopped(tmp_path):
+    # The paper's rod with density 1 kg/m^3 (0.98 g, against the 5.4 g particle): the explicit
+    # staggering's added-mass instability, with the real engines. No pre-run check catches it.
+    from gipsy_cosim.study import run_one
+
+    with pytest.raises(DivergenceError, match="energy growth") as exc:
+        run_one(
+            CASE,
+            ["structures.rod.model=linear", "structures.rod.material.density=1", "time.end=4e-4"],
+            tmp_path,
+        )
+    step = exc.value.step
+    assert 40 < step < 200, step  # after the contact starts (step 42), before the end
+    with h5py.File(tmp_path / "results.h5", "r") as f:  # closed cleanly, readable
+        t, inj = f["time"][()], f["energy/injected"][()]
+        u = f["structures/rod/displacement"][()]
+    assert len(t) == step + 1 and np.all(np.isfinite(u))  # one frame per step, up to the stop
+    e0 = 0.5 * M_P * 60.0**2
+    assert inj[-2] < 0.25 * e0 < inj[-1], inj[-3:] / e0  # stopped at the first frame past 25 %
