@@ -38,6 +38,9 @@ def cmd_validate(args: argparse.Namespace) -> int:
     case_dir = Path(args.case).parent
     for w in check(scene, case_dir, case_dir / scene.output.dir):
         print(f"warning: {w}", file=sys.stderr)
+    from gipsy_cosim.stability import check_scene
+
+    check_scene(scene)  # the pre-run stability limits that `gipsy run` applies
     parts = []
     if scene.dem is not None:
         n = len(scene.dem.particles)
