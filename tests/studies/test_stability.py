@@ -81,6 +81,11 @@ def test_refused_scene_exits_before_any_engine(tmp_path, capsys):
     assert code == ConfigError.exit_code
     assert "beyond the limit 0.5" in capsys.readouterr().err
     assert not (tmp_path / "results.h5").exists()  # refused before the engines and the output
+    assert (
+        gipsy(["validate", str(CASE), "--set", f"contact.0.stiffness={K_PAPER * 1e-3}"])
+        == ConfigError.exit_code
+    )
+    assert "beyond the limit 0.5" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize("factor", [0.5, 1.0, 2.0])
