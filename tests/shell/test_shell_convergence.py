@@ -67,8 +67,8 @@ def test_mesh_convergence_order_simply_supported_plate():
     assert np.all(w > 0), f"centre deflections {w}, expected along +z"
     errors = np.abs(w - exact) / exact
     slope = np.polyfit(np.log(1.0 / ns), np.log(errors), 1)[0]
-    # P2 displacements: the deflection converges at least as h^2 (observed: 1.1e-2, 2.3e-3,
-    # 2.6e-4, a fitted order of 2.7; PSRI's alpha = t^2/h^2 changes with h, so the order is
+    # P2 displacements: the deflection converges at least as h^2 (observed: 3.0e-2, 3.2e-3,
+    # 2.9e-4, a fitted order of 3.35; PSRI's alpha = t^2/h^2 changes with h, so the order is
     # not exactly constant). Bound 2.0: clearly above a first-order (locking) behaviour.
     assert slope > 2.0, f"fitted order {slope:.2f}, relative errors {errors}"
     assert errors[-1] < 1e-3, f"finest mesh relative error {errors[-1]:.2e}"

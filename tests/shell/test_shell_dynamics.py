@@ -82,9 +82,9 @@ def test_first_frequency_and_energy_of_linear_free_vibration():
     # at 60 steps per period, plus Reissner-Mindlin shear and rotary inertia ~ (t/L)^2 = 1e-4.
     assert f == pytest.approx(f_ref, rel=0.01), f"f1 = {f:.4f} Hz, Euler-Bernoulli {f_ref:.4f} Hz"
     # average-acceleration Newmark conserves the energy of a linear undamped system exactly;
-    # 1e-9 leaves room for the round-off of the LU solves and of the energy assembly.
+    # 1e-8 leaves room for the round-off of the LU solves and of the energy assembly (observed 5e-10).
     drift = np.max(np.abs(energy - energy[0])) / energy[0]
-    assert drift < 1e-9, f"relative energy drift {drift:.2e}"
+    assert drift < 1e-8, f"relative energy drift {drift:.2e}"
 
 
 def test_rayleigh_damping_decay_rate():

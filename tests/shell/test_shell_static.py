@@ -37,7 +37,7 @@ def test_scordelis_lo_roof_linear():
     s, (u,) = _solve(scordelis_lo(12), [1.0])
     i = node_at(s.coupling.reference_points, (25.0, 25 * np.sin(np.deg2rad(40)), 25 * np.cos(np.deg2rad(40))))
     w = -u[i, 2]
-    # 1 %: the tolerance of the issue; this mesh is 0.4 % below 0.3024 (16 x 16: 0.2 %).
+    # 1 %: the tolerance of the issue; this mesh is 0.56 % below 0.3024 (16 x 16: 0.34 %).
     assert w == pytest.approx(0.3024, rel=0.01), f"midpoint deflection {w:.5f}, reference 0.3024"
 
 
@@ -53,7 +53,7 @@ def test_cantilever_end_shear_nonlinear():
     }
     ref = {"-U(P/2)": 1.604, "W(P/2)": 4.933, "-U(P)": 3.286, "W(P)": 6.698}
     for k, r in ref.items():
-        # 1 %: the issue's tolerance; observed within 0.1 % of Sze's S4R values on this mesh.
+        # 1 %: the issue's tolerance; observed within 0.07 % of Sze's S4R values on this mesh.
         assert got[k] == pytest.approx(r, rel=0.01), f"{k} = {got[k]:.4f}, Sze et al. {r}"
 
 
