@@ -47,3 +47,42 @@ def test_serial_and_parallel_agree(spec, schedule):
     gathered = MPI.COMM_WORLD.allgather(together[0])
     for g in gathered:
         np.testing.assert_array_equal(g, together[0])
+
+
+def test_dynamic_contact_loads_serial_and_parallel_agree():
+    # nonlinear Newmark steps of a plate pushed by nodal contact forces written as a global array
+    from gipsy_cosim.adapters.dolfinx import shell_mesh as sm
+    from gipsy_cosim.adapters.dolfinx.shell_spec import (
+        ShellIntegrator,
+        ShellMaterial,
+        ShellSpec,
+        ShellSupport,
+    )
+
+    spec = ShellSpec(
+        name="plate",
+        thickness=0.01,
+        material=ShellMaterial(7.0e10, 0.3, 2700.0),
+        surface=sm.plate(1.0, 0.2, 8, 2),
+        integrator=ShellIntegrator("newmark"),
+        supports=(ShellSupport(group="x0"),),
+    )
+
+    def run(comm):
+        s = ShellStructure(spec, comm)
+        s.initialize()
+        X = s.coupling.reference_points
+        f = np.zeros((len(X), 3))
+        f[np.isclose(X[:, 0], 1.0), 2] = -10.0
+        s.write("plate", "contact_force", f)
+        for _ in range(3):
+            s.advance(1e-3)
+        out = (s.read("plate", "surface_position") - X, s.read("plate", "surface_velocity"))
+        s.finalize()
+        return out
+
+    alone, together = run(MPI.COMM_SELF), run(MPI.COMM_WORLD)
+    assert np.abs(alone[0]).max() > 1e-5  # it moved
+    for a, b in zip(alone, together, strict=True):
+        # same bound as above: round-off of differently ordered LU solves, Newton at 1e-8
+        np.testing.assert_allclose(b, a, rtol=0, atol=1e-7 * max(np.abs(a).max(), 1e-300))
