@@ -53,14 +53,6 @@ def test_serial_and_parallel_agree(spec, schedule):
 
 def test_dynamic_contact_loads_serial_and_parallel_agree():
     # nonlinear Newmark steps of a plate pushed by nodal contact forces written as a global array
-    from gipsy_cosim.adapters.dolfinx import shell_mesh as sm
-    from gipsy_cosim.adapters.dolfinx.shell_spec import (
-        ShellIntegrator,
-        ShellMaterial,
-        ShellSpec,
-        ShellSupport,
-    )
-
     spec = ShellSpec(
         name="plate",
         thickness=0.01,
