@@ -88,18 +88,21 @@ class CouplingSurface:
         centroids = X.mean(axis=1)
         k = min(candidates, len(self.cells))
         cand = np.empty((len(pts), k), np.int64)
-        for s in range(0, len(pts), 512):
-            d2 = ((pts[s : s + 512, None, :] - centroids[None]) ** 2).sum(-1)
-            cand[s : s + 512] = np.argpartition(d2, k - 1, axis=1)[:, :k]
+        c2 = (centroids**2).sum(1)
+        for s in range(0, len(pts), 1024):  # |p - c|^2 up to |p|^2, by one matrix product per chunk
+            d2 = c2[None, :] - 2.0 * (pts[s : s + 1024] @ centroids.T)
+            cand[s : s + 1024] = np.argpartition(d2, k - 1, axis=1)[:, :k]
         Xc = X[cand]  # (p, k, 6, 3)
         xi = np.full(cand.shape, 1 / 3)
         eta = np.full(cand.shape, 1 / 3)
         target = pts[:, None, :]
+
+        def at(w):  # (p, k, 6) weights x (p, k, 6, 3) nodes -> (p, k, 3)
+            return np.matmul(w[..., None, :], Xc)[..., 0, :]
+
         for _ in range(iterations):
             N, dN1, dN2 = p2_shape(xi, eta)
-            x = np.einsum("pki,pkid->pkd", N, Xc)
-            t1 = np.einsum("pki,pkid->pkd", dN1, Xc)
-            t2 = np.einsum("pki,pkid->pkd", dN2, Xc)
+            x, t1, t2 = at(N), at(dN1), at(dN2)
             r = target - x
             a11, a12, a22 = (t1 * t1).sum(-1), (t1 * t2).sum(-1), (t2 * t2).sum(-1)
             b1, b2 = (t1 * r).sum(-1), (t2 * r).sum(-1)
@@ -112,8 +115,7 @@ class CouplingSurface:
             xi = np.where(over, xi / s_, xi)
             eta = np.where(over, eta / s_, eta)
         N, _, _ = p2_shape(xi, eta)
-        x = np.einsum("pki,pkid->pkd", N, Xc)
-        dist = np.linalg.norm(target - x, axis=-1)
+        dist = np.linalg.norm(target - at(N), axis=-1)
         best = np.argmin(dist, axis=1)
         rows = np.arange(len(pts))
         return cand[rows, best], xi[rows, best], eta[rows, best], dist[rows, best]
