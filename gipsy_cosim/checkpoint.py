@@ -260,7 +260,10 @@ def restore_checkpoint(sim: Any, folder: Path, manifest: dict[str, Any]) -> None
     sim._load_work = run["load_work"]
     if sim.monitor is not None and run["monitor"] is not None and hasattr(sim.monitor, "energy_scale"):
         sim.monitor.energy_scale = run["monitor"]["energy_scale"]
-    sim.resume_frames = int(run["frames"])
+    # frames on the output grid up to the checkpoint; a run that ended off the grid also wrote
+    # its last step, which the continued run must not keep (it would appear out of the series)
+    step = int(manifest["step"])
+    sim.resume_frames = min(int(run["frames"]), step // sim.scene.output_every + 1)
     sim.resume_pvd = run["pvd"]
 
 

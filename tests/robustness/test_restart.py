@@ -1,0 +1,225 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Checkpoints and restarts through the real ``gipsy run`` (subprocesses), and the output-folder guard.
+
+A run of 2N steps and a run of N steps + restart + N steps agree: the structure state bitwise (same
+build, same rank count), the particles within 1e-12 relative. What LIGGGHTS allows: a restart
+builds a fresh LIGGGHTS and scatters the saved positions, velocities, spins, forces and torques and
+the contact histories into it, then re-neighbours before the first step. Velocity Verlet is then
+the same arithmetic on the same numbers, but the fresh engine's neighbour lists (and atom sort
+order) may list the contacts in another order, so the pair forces on an atom may be summed in
+another order: round-off, 1e-16 relative per step, which can grow over the steps that follow.
+Observed on this build: 0 (bitwise) for the rod impact and for a 40-sphere pile with friction;
+1e-12 leaves room for the summation order, not for a lost contact history (which gives 1e-3).
+"""
+
+from __future__ import annotations
+
+import json
+import pickle
+import shutil
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+
+from tests.robustness._cli import CASE, SCENES, gipsy
+
+ROD = ["--set", "output.every=2e-5", "--quiet"]  # rod impact: contact from step 42 on, dt 2e-6 s
+PILE = SCENES / "pile.yaml"
+
+
+def _frames(path: Path) -> dict[str, np.ndarray]:
+    out = {}
+    with h5py.File(path / "results.h5", "r") as f:
+        f.visititems(lambda n, o: out.__setitem__(n, o[()]) if isinstance(o, h5py.Dataset) else None)
+        out["@restarts"] = np.array(f.attrs.get("restarts", 0))
+    return out
+
+
+def _ckpt(path: Path, step: int) -> tuple[dict, object]:
+    d = path / "checkpoints" / f"step_{step:08d}"
+    st = pickle.loads((d / "structures_rank_0000.pkl").read_bytes())
+    dem = pickle.loads((d / "dem.pkl").read_bytes())
+    return st, dem
+
+
+def _assert_same_arrays(a, b, where: str) -> None:
+    """Bitwise equality of nested dicts of arrays and numbers."""
+    if isinstance(a, dict):
+        assert a.keys() == b.keys(), where
+        for k in a:
+            _assert_same_arrays(a[k], b[k], f"{where}.{k}")
+    elif a is None:
+        assert b is None, where
+    else:
+        assert np.array_equal(np.asarray(a), np.asarray(b)), f"{where}: not bitwise equal"
+
+
+def _particles_close(a, b) -> float:
+    """Largest relative difference of positions, velocities, spins (scaled by each array's largest value)."""
+    assert np.array_equal(a.particles.ids, b.particles.ids)
+    worst = 0.0
+    for k in ("position", "velocity", "spin"):
+        x, y = getattr(a.particles, k), getattr(b.particles, k)
+        scale = max(float(np.abs(x).max()), 1e-300)
+        worst = max(worst, float(np.abs(x - y).max()) / scale)
+    return worst
+
+
+def _stale_pairs(dem) -> list[tuple[int, int]]:
+    """Pairs in the saved pair history that no longer touch.
+
+    LIGGGHTS 3.8 keeps the tangential spring of a pair that separated until the next re-neighbour
+    (observed here: a pair that separated at step ~235 kept its spring, and when it touched again
+    at step 305 it resumed from it). A restart re-neighbours at once and so starts such a pair
+    afresh, as the continuous run would have done after its next re-neighbour. With stale pairs at
+    the checkpoint the two runs then differ by whatever that old spring does (observed 5e-3
+    relative); the restart tests therefore restart where every saved pair touches.
+    """
+    ints, p = dem.history[0], dem.particles
+    index = {int(t): k for k, t in enumerate(p.ids)}
+    out, o = [], 1
+    while o < len(ints):
+        tag, n = int(ints[o]), int(ints[o + 1])
+        for j in ints[o + 2 : o + 2 + n]:
+            a, b = index[tag], index[int(j)]
+            if np.linalg.norm(p.position[a] - p.position[b]) > p.radius[a] + p.radius[b]:
+                out.append((tag, int(j)))
+        o += 2 + n
+    return out
+
+
+def _run(*args: str) -> None:
+    r = gipsy("run", *args)
+    assert r.returncode == 0, r.stderr[-3000:]
+    assert "Traceback" not in r.stderr
+
+
+@pytest.mark.engine
+def test_rod_impact_restart_is_bitwise(tmp_path):
+    whole, split = tmp_path / "whole", tmp_path / "split"
+    _run(str(CASE), "--out", str(whole), "--set", "time.end=2e-4", "--checkpoint-every", "50", *ROD)
+    _run(str(CASE), "--out", str(split), "--set", "time.end=1e-4", "--checkpoint-every", "50", *ROD)
+    # the checkpoint at step 50 is inside the contact (it starts at step 42)
+    with h5py.File(split / "results.h5", "r") as f:
+        assert np.abs(f["structures/rod/contact_force"][-1]).max() > 100.0
+    more = ["--set", "time.end=2e-4", "--checkpoint-every", "50"]
+    r = gipsy("run", str(CASE), "--restart", str(split), *more, *ROD)
+    assert r.returncode == 0, r.stderr[-3000:]
+    assert "restart: from" in r.stdout and "step_00000050" in r.stdout
+    # the complete states at step 100: beam (displacement, rotations at nodes and quadrature
+    # points, curvatures, velocity, acceleration, integrator history) bitwise, particle within 1e-12
+    st_a, dem_a = _ckpt(whole, 100)
+    st_b, dem_b = _ckpt(split, 100)
+    _assert_same_arrays(st_a, st_b, "structures")
+    assert set(st_a["rod"]["model"]) >= {"Qn", "kn", "Qm", "Q_nodes"}
+    err = _particles_close(dem_a, dem_b)
+    print(f"restart: particles differ by {err:.3g} relative")
+    assert err <= 1e-12, f"particles differ by {err:.3g} relative after the restart"
+    # results.h5 was appended to, not overwritten: the same 11 frames as the whole run
+    fa, fb = _frames(whole), _frames(split)
+    assert fa["time"].shape == (11,) and fb["@restarts"] == 1 and fa["@restarts"] == 0
+    for name, val in fa.items():
+        if name.startswith("@"):
+            continue
+        assert np.array_equal(val, fb[name], equal_nan=True), f"results.h5 {name} differs after the restart"
+    # the ParaView series continues too (11 entries, no duplicates)
+    pvd = (split / "paraview" / "rod.pvd").read_text()
+    assert pvd.count("<DataSet") == 11 and pvd.count('file="rod_000010.vtu"') == 1
+
+
+@pytest.mark.engine
+def test_pile_with_friction_restart_matches(tmp_path):
+    whole, split = tmp_path / "whole", tmp_path / "split"
+    _run(str(PILE), "--out", str(whole), "--checkpoint-every", "220", "--quiet")
+    _run(str(PILE), "--out", str(split), "--set", "time.end=4.4e-4", "--checkpoint-every", "220", "--quiet")
+    _run(str(PILE), "--restart", str(split), "--checkpoint-every", "220", "--quiet")
+    _, dem_a = _ckpt(whole, 440)
+    _, dem_b = _ckpt(split, 440)
+    # the restart happened amid pair and floor contacts with tangential springs (friction acted)
+    _, at_restart = _ckpt(split, 220)
+    assert len(at_restart.history[1]) > 0 and len(at_restart.wall_history[1]) > 0
+    assert _stale_pairs(at_restart) == []  # see _stale_pairs: why the restart point matters
+    assert np.abs(dem_a.particles.spin).max() > 1.0
+    err = _particles_close(dem_a, dem_b)
+    print(f"restart: particles differ by {err:.3g} relative")
+    assert err <= 1e-12, f"particles differ by {err:.3g} relative after the restart"
+    fa, fb = _frames(whole), _frames(split)
+    for name in ("time", "particles/position", "particles/velocity"):
+        scale = np.abs(fa[name]).max()
+        assert np.abs(fa[name] - fb[name]).max() <= 1e-12 * scale, name
+
+
+@pytest.mark.engine
+def test_restart_on_another_rank_count(tmp_path):
+    # The DEM and coupling states are global (gathered in id order): a checkpoint written on 2
+    # ranks restarts on 1. The structures' states are partitioned by rank: refused, clearly.
+    whole, split = tmp_path / "whole", tmp_path / "split"
+    _run(str(PILE), "--out", str(whole), "--checkpoint-every", "220", "--quiet")
+    r = gipsy("run", str(PILE), "--out", str(split), "--set", "time.end=4.4e-4", "--checkpoint-every", "220",
+              "--quiet", ranks=2)
+    assert r.returncode == 0, r.stderr[-3000:]
+    assert json.loads((split / "checkpoints" / "step_00000220" / "manifest.json").read_text())["ranks"] == 2
+    _run(str(PILE), "--restart", str(split), "--checkpoint-every", "220", "--quiet")
+    _, dem_a = _ckpt(whole, 440)
+    _, dem_b = _ckpt(split, 440)
+    # 1e-10: the 2-rank half sums forces across ranks in another order (round-off 1e-16 per
+    # step, amplified by a few dozen contacts over 100 steps); the LIGGGHTS adapter's own
+    # serial-vs-2-ranks bound.
+    err = _particles_close(dem_a, dem_b)
+    print(f"restart 2 -> 1 ranks: particles differ by {err:.3g} relative")
+    assert err <= 1e-10, f"particles differ by {err:.3g} relative (2 ranks, then restart on 1)"
+    rod = tmp_path / "rod"
+    r = gipsy("run", str(CASE), "--out", str(rod), "--set", "time.end=2e-5", "--checkpoint-every", "5", *ROD,
+              ranks=2)
+    assert r.returncode == 0, r.stderr[-3000:]
+    r = gipsy("run", str(CASE), "--restart", str(rod), "--set", "time.end=4e-5", *ROD)
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    assert "given 1 MPI rank(s), expected 2" in r.stderr and "same rank count" in r.stderr, r.stderr
+
+
+@pytest.mark.engine
+def test_an_earlier_run_is_neither_overwritten_nor_mixed(tmp_path):
+    out = tmp_path / "o"
+    args = [str(PILE), "--out", str(out), "--set", "time.end=8e-5", "--quiet"]
+    _run(*args, "--checkpoint-every", "10")
+    before = (out / "results.h5").read_bytes()
+    r = gipsy("run", *args)
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    msg = r.stderr.strip().splitlines()
+    assert len(msg) == 1 and "holds results.h5 and checkpoints of an earlier run" in msg[0], r.stderr
+    assert "--overwrite" in msg[0] and f"--restart {out}" in msg[0]
+    assert (out / "results.h5").read_bytes() == before  # untouched
+    r = gipsy("run", *args, "--overwrite", "--restart", str(out))
+    assert r.returncode == 2 and "given both --restart and --overwrite" in r.stderr
+    _run(*args, "--overwrite", "--set", "output.every=4e-5")
+    with h5py.File(out / "results.h5", "r") as f:
+        assert f["time"].shape == (3,)  # the new run's frames only
+    assert not (out / "checkpoints").exists()  # the old run's checkpoints went with it
+    r = gipsy("run", str(PILE), "--restart", str(tmp_path / "nothing"))
+    assert r.returncode == 2 and "expected an output folder holding results.h5" in r.stderr
+    r = gipsy("run", str(PILE), "--restart", str(out))
+    assert r.returncode == 2 and "expected an output folder with a valid checkpoint" in r.stderr
+
+
+@pytest.mark.engine
+def test_restart_takes_the_newest_valid_checkpoint(tmp_path):
+    out = tmp_path / "o"
+    _run(str(PILE), "--out", str(out), "--set", "time.end=4e-4", "--checkpoint-every", "80", "--quiet")
+    ck = out / "checkpoints"
+    assert sorted(p.name for p in ck.iterdir()) == ["step_00000160", "step_00000200"]  # keeps 2
+    # a checkpoint whose file was cut short, and a folder left half-written by a killed run,
+    # are not checkpoints: the restart takes step 160 (t = 3.2e-4 s, 5 frames written by then)
+    dem = ck / "step_00000200" / "dem.pkl"
+    dem.write_bytes(dem.read_bytes()[:100])
+    shutil.copytree(ck / "step_00000160", ck / ".tmp_step_00000240")
+    r = gipsy("run", str(PILE), "--restart", str(out), "--quiet")
+    assert r.returncode == 0, r.stderr[-3000:]
+    assert "step_00000160" in r.stdout
+    with h5py.File(out / "results.h5", "r") as f:
+        t = f["time"][:]
+    assert np.allclose(t, np.arange(12) * 8e-5, rtol=0, atol=1e-15), t  # frames 0..11, none twice
+    # a changed scene is refused (only time.end may change)
+    r = gipsy("run", str(PILE), "--restart", str(out), "--set", "dem.gravity=[0,0,-1]", "--quiet")
+    assert r.returncode == 2 and "differs from the one checkpoint" in r.stderr, r.stderr
