@@ -1,0 +1,65 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Killed runs: SIGINT or SIGTERM to a real ``gipsy run`` leaves a valid results.h5 and a checkpoint."""
+
+from __future__ import annotations
+
+import json
+import re
+import signal
+import subprocess
+import time
+
+import h5py
+import numpy as np
+import pytest
+
+from tests.robustness._cli import ROOT, SCENES, clean_env, command, gipsy
+
+PILE = SCENES / "pile.yaml"
+DT, EVERY = 2.0e-6, 40  # the pile's step [s] and its output interval [steps]
+
+
+@pytest.mark.engine
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT])
+def test_a_signalled_run_keeps_its_results_and_restarts(tmp_path, sig):
+    out = tmp_path / "o"
+    args = ["run", str(PILE), "--out", str(out), "--set", "time.end=0.02", "--checkpoint-every", "100"]
+    args.append("--quiet")
+    proc = subprocess.Popen(
+        command(*args), cwd=ROOT, env=clean_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
+    try:
+        deadline = time.monotonic() + 120
+        while not list((out / "checkpoints").glob("step_*")):  # running, past its first checkpoint
+            assert proc.poll() is None, proc.communicate()[1][-3000:]
+            assert time.monotonic() < deadline, "no checkpoint within 120 s"
+            time.sleep(0.05)
+        proc.send_signal(sig)
+        _, err = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 128 + sig, (proc.returncode, err[-3000:])
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in err, err[-3000:]
+    m = re.search(rf"stopped by {sig.name} after step (\d+) .*a checkpoint to restart from", lines[0])
+    assert m, lines[0]
+    step = int(m.group(1))
+    assert 100 <= step < 10_000  # stopped mid-run, after the first checkpoint
+    # results.h5 is a valid, closed file with every frame up to the stop and nothing after
+    with h5py.File(out / "results.h5", "r") as f:
+        t = f["time"][:]
+        assert f["particles/position"].shape[0] == len(t) and f["energy/kinetic_particles"].shape == t.shape
+        assert "timings" in f.attrs  # written at close
+    assert len(t) == step // EVERY + 1
+    assert np.allclose(t, np.arange(len(t)) * EVERY * DT, rtol=0, atol=1e-15)
+    # the checkpoint is at the stop step; the run continues from it to a nearer end
+    manifest = json.loads((out / "checkpoints" / f"step_{step:08d}" / "manifest.json").read_text())
+    assert manifest["step"] == step
+    end = (step + 2 * EVERY) * DT
+    r = gipsy("run", str(PILE), "--restart", str(out), "--set", f"time.end={end!r}", "--quiet")
+    assert r.returncode == 0, r.stderr[-3000:]
+    with h5py.File(out / "results.h5", "r") as f:
+        t2 = f["time"][:]
+    n = (step + 2 * EVERY) // EVERY + 1
+    assert len(t2) == n and np.allclose(t2, np.arange(n) * EVERY * DT, rtol=0, atol=1e-15), t2
