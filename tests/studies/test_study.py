@@ -129,3 +129,41 @@ def test_study_of_case_61(tmp_out):
         assert r["timings"]["structure"] > 0 and r["timings"]["dem"] > 0 and r["compute"] > 0
     data = read_run(tmp_out / "run01" / "results.h5")  # the reference: one frame per step
     assert len(data.time) == 241 and data.force.max() > 1.0e4  # the 16.6 kN impact is seen
+
+
+@pytest.mark.engine
+def test_gipsy_study_from_the_scene_study_section(tmp_path, capsys):
+    import yaml
+
+    from gipsy_cosim.cli import main as gipsy
+
+    d = yaml.safe_load(CASE.read_text())
+    d["study"] = {
+        "vary": {"time.dt": [2.0e-6, 4.0e-6]},
+        "set": ["time.end=1.6e-4"],
+        "outputs": ["peak_force"],
+    }
+    case = tmp_path / "case.yaml"
+    case.write_text(yaml.safe_dump(d))
+    # --vary adds a knob to the section's; --set applies to every run
+    args = [
+        "study",
+        str(case),
+        "--out",
+        str(tmp_path / "s"),
+        "--vary",
+        "structures.rod.model=nonlinear,linear",
+    ]
+    assert gipsy(args + ["--set", "coupling.tolerance=1e-9"]) == 0
+    table = list(csv.reader((tmp_path / "s" / "study.csv").open()))
+    assert table[0][:3] == ["setting", "err peak_force", "compute [s]"]
+    assert [r[0] for r in table[1:]] == [
+        "case",
+        "reference",
+        "time.dt=4.0e-06",
+        "structures.rod.model=linear",
+    ]
+    assert float(table[2][1]) == 0.0 and float(table[3][1]) > 0.0  # the reference, and a coarser dt
+    assert "| reference | 0 |" in capsys.readouterr().out
+    runs = json.loads((tmp_path / "s" / "study.json").read_text())
+    assert "coupling.tolerance=1e-9" in runs[1]["overrides"] and "time.end=1.6e-4" in runs[1]["overrides"]
