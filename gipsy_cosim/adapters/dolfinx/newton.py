@@ -16,7 +16,10 @@ a model's ``update`` hook). Convergence needs BOTH
 so it never waits on the raw residual, which stalls at round-off. With ``modified=True`` the
 factorization is kept across iterations and across solves; it is renewed when the contraction rate
 ``||du_k|| / ||du_{k-1}||`` exceeds ``refactor_rate`` (and at the first iteration after
-:meth:`NewtonSolver.invalidate`). On failure (max iterations, a non-finite norm, a failed
+:meth:`NewtonSolver.invalidate`). An increment computed with a stale factorization that is more than
+``reject_rate`` times the previous one (or not finite) is rejected, not applied: the iteration
+is repeated from the same state with a fresh Jacobian (it is marked ``rejected`` in the history).
+On failure (max iterations, a non-finite norm, a failed
 factorization) the unknown is put back to its value at the start of :meth:`NewtonSolver.solve` and
 :class:`gipsy_cosim.errors.DivergenceError` is raised with the step and the iteration history.
 
@@ -63,6 +66,8 @@ class NewtonOptions:
         max_it: iterations before giving up.
         modified: reuse the factorization across iterations and solves (modified Newton).
         refactor_rate: with ``modified``, refactor when ``||du_k||/||du_{k-1}||`` exceeds this.
+        reject_rate: with ``modified``, an increment from a stale factorization larger than this
+            times the previous one is rejected and redone with a fresh Jacobian.
         divergence_limit: give up when ``||du_k|| > divergence_limit * ||du_0||``.
     """
 
@@ -73,12 +78,13 @@ class NewtonOptions:
     max_it: int = 30
     modified: bool = False
     refactor_rate: float = 0.3
+    reject_rate: float = 2.0
     divergence_limit: float = 1e8
 
     def __post_init__(self) -> None:
         from gipsy_cosim.errors import ConfigError
 
-        for name in ("rtol", "etol", "atol", "eatol", "refactor_rate", "divergence_limit"):
+        for name in ("rtol", "etol", "atol", "eatol", "refactor_rate", "reject_rate", "divergence_limit"):
             v = getattr(self, name)
             if not (isinstance(v, int | float) and math.isfinite(v) and v > 0):
                 raise ConfigError(f"given {name}={v!r}, expected a positive finite number")
@@ -257,7 +263,15 @@ class NewtonSolver:
             dnorm = self.du.norm()
             energy = abs(self.du.dot(self.b))
             history.append({"it": k, "du": dnorm, "energy": energy, "refactored": bool(refactor)})
-            if not (math.isfinite(dnorm) and math.isfinite(energy)):
+            finite = math.isfinite(dnorm) and math.isfinite(energy)
+            grew = prev is not None and dnorm > o.reject_rate * prev
+            if o.modified and not refactor and (not finite or grew):
+                # A stale factorization gave a growing (or non-finite) increment: reject it, keep
+                # the state, and retry this iteration with a Jacobian assembled here.
+                history[-1]["rejected"] = True
+                refactor = True
+                continue
+            if not finite:
                 self._fail(step, history, "a non-finite increment")
             if du0 is None:
                 du0, e0 = dnorm, energy
@@ -282,7 +296,8 @@ class NewtonSolver:
         self.x.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
         self._factored = False
         lines = "; ".join(f"it {h['it']}: |du|={h['du']:.3e} |du.R|={h['energy']:.3e}"
-                          + (" (new J)" if h["refactored"] else "") for h in history)
+                          + (" (new J)" if h["refactored"] else "")
+                          + (" (rejected)" if h.get("rejected") else "") for h in history)
         raise DivergenceError(f"Newton failed in step {step}: {reason}. History: {lines or 'none'}. "
                               "The state of the last converged step is kept.", step=step, history=history)
 
