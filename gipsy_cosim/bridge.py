@@ -432,11 +432,35 @@ def check(scene: Scene, base_dir: Path, out_dir: Path) -> list[str]:
             links.append(StructureLink(_Frozen(_axis_points(st)), st.name))  # type: ignore[arg-type]
         else:
             shell_spec(scene, i, base_dir)
+            if st.mesh is not None:
+                _check_mesh_file(base_dir / st.mesh, f"structures[{i}].mesh")
+    if scene.dem is not None:
+        from gipsy_cosim.adapters.liggghts.stl import read_stl
+
+        for k, w in enumerate(scene.dem.walls):
+            if getattr(w, "mesh", None) is not None:
+                read_stl(base_dir / w.mesh, f"dem.walls[{k}].mesh")
     if scene.dem is None:
         return []
     from gipsy_cosim.adapters.liggghts.timestep import check_timestep
 
+    spec = liggghts_spec(scene, links, out_dir, base_dir)
+    from gipsy_cosim.adapters.liggghts.packing import pack_positions
+
+    pack_entries = [k for k, p in enumerate(scene.dem.particles) if isinstance(p, Pack)]
+    for k, pk in zip(pack_entries, spec.packs, strict=True):  # the packs fit their regions
+        pack_positions(pk, f"dem.particles[{k}]")
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        check_timestep(liggghts_spec(scene, links, out_dir, base_dir))
+        check_timestep(spec)
     return [str(w.message) for w in caught]
+
+
+def _check_mesh_file(path: Path, where: str) -> None:
+    """Read a shell's mesh file as the shell engine will (meshio; no dolfinx): ConfigError if unusable."""
+    from gipsy_cosim.adapters.dolfinx.shell_mesh import read_mesh
+
+    try:
+        read_mesh(path)
+    except ConfigError as exc:
+        raise ConfigError(str(exc), where) from None
