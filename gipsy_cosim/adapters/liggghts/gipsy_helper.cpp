@@ -544,9 +544,12 @@ void exit_report() {
   std::fclose(f);
   const size_t i = text.rfind("ERROR");
   if (i == std::string::npos) return;
-  std::fprintf(stderr, "gipsy-cosim: LIGGGHTS ended the process with a fatal error (screen file %s):\n%s\n",
+  std::fprintf(stderr, "gipsy-cosim: engine error: LIGGGHTS ended the process with a fatal error (screen file %s):\n%s\n",
                g_screen.c_str(), text.substr(i, 2000).c_str());
   std::fflush(stderr);
+  // the exit code of gipsy_cosim.errors.EngineError (LIGGGHTS itself exits with 1, which is any
+  // GipsyError's); _Exit from an exit handler ends at once (MPI is already finalized)
+  std::_Exit(3);
 }
 
 }  // namespace
