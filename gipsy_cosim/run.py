@@ -349,7 +349,12 @@ class Simulation:
                     self.writer.reopen(resume, getattr(self, "resume_pvd", None), cells)
             first = self.coupling.step_index + 1
             bar = _Progress(n, enabled=progress and self.rank == 0)
+            from gipsy_cosim import faults
+
+            fault = faults.from_env()  # a test hook; None in every ordinary run
             for i in range(first, n + 1):
+                if fault is not None and i == fault[1]:
+                    faults.inject(self, fault[0])
                 self.coupling.step()
                 if self._load_work:
                     with self.timers("coupling"):
