@@ -1,0 +1,62 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Engine faults mid-run through the real ``gipsy run`` (subprocesses): how they are reported."""
+
+from __future__ import annotations
+
+import re
+
+import h5py
+import numpy as np
+import pytest
+
+from gipsy_cosim.adapters.liggghts.binding import engine_failure
+from gipsy_cosim.errors import DivergenceError, EngineError
+from tests.robustness._cli import CASE, SCENES, gipsy
+
+ROD = ["--set", "time.end=2e-4", "--set", "output.every=2e-5", "--quiet"]  # frames every 10 steps
+
+
+@pytest.mark.engine
+def test_a_liggghts_fatal_error_is_an_engine_error_with_the_screen_text(tmp_path, monkeypatch):
+    out = tmp_path / "o"
+    monkeypatch.setenv("GIPSY_TEST_FAULT", "liggghts_fatal@30")  # an unknown fix style before step 30
+    r = gipsy("run", str(CASE), "--out", str(out), *ROD)
+    assert r.returncode == EngineError.exit_code, (r.returncode, r.stderr[-3000:])
+    assert "Traceback" not in r.stderr
+    assert r.stderr.startswith("gipsy-cosim: engine error: LIGGGHTS ended the process with a fatal error")
+    assert 'ERROR: Invalid fix style: "no_such_style"' in r.stderr, r.stderr
+    # the text is LIGGGHTS' own, from its screen file (as a launcher would read it)
+    screen = engine_failure(out, r.returncode)
+    line = re.search(r"ERROR: .*", str(screen)).group(0)
+    assert line in r.stderr
+    # results.h5 keeps the frames written before the fault (steps 0, 10, 20)
+    with h5py.File(out / "results.h5", "r") as f:
+        assert np.allclose(f["time"][:], [0.0, 2e-5, 4e-5], rtol=0, atol=1e-15)
+        assert f["particles/position"].shape == (3, 1, 3)
+        assert np.all(np.isfinite(f["structures/rod/displacement"][:]))
+
+
+@pytest.mark.engine
+def test_a_newton_step_that_does_not_converge_reports_the_step_and_its_residuals(tmp_path):
+    out = tmp_path / "o"
+    r = gipsy("run", str(SCENES / "newton_fails.yaml"), "--out", str(out), "--quiet")
+    assert r.returncode == DivergenceError.exit_code, (r.returncode, r.stderr[-3000:])
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in r.stderr, r.stderr[-3000:]
+    msg = lines[0]
+    assert msg.startswith("gipsy run: error: Newton failed in step 4: no convergence in 5 iterations"), msg
+    history = re.findall(r"it (\d+): \|du\|=([0-9.e+-]+) \|du\.R\|=([0-9.e+-]+)", msg)
+    assert [int(h[0]) for h in history] == [0, 1, 2, 3, 4], msg
+    assert all(np.isfinite(float(h[1])) for h in history)
+    # the last good output is kept: frames at steps 0..3, finite
+    with h5py.File(out / "results.h5", "r") as f:
+        assert np.allclose(f["time"][:], [0.0, 1e-3, 2e-3, 3e-3], rtol=0, atol=1e-15)
+        u = f["structures/rod/displacement"][:]
+    assert np.all(np.isfinite(u)) and np.abs(u[-1]).max() > np.abs(u[1]).max() > 0.0
+
+
+@pytest.mark.engine
+def test_the_fault_hook_accepts_only_its_names(monkeypatch, tmp_path):
+    monkeypatch.setenv("GIPSY_TEST_FAULT", "fix x all shell rm@1")
+    r = gipsy("run", str(CASE), "--out", str(tmp_path / "o"), *ROD)
+    assert r.returncode == 2 and "GIPSY_TEST_FAULT: given" in r.stderr and "Traceback" not in r.stderr
