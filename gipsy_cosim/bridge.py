@@ -83,6 +83,7 @@ def beam_spec(scene: Scene, i: int) -> Any:
         material=bs.MaterialSpec(st.material.young, st.material.poisson, st.material.density),
         elements=bs.ElementsSpec(count=st.elements.count, nodes=st.elements.nodes),
         model=st.model,
+        switch_rotation=st.switch_rotation,
         damping=bs.DampingSpec(alpha=st.damping.mass, beta=st.damping.stiffness),
         integrator=integ,
         supports=tuple(supports),
@@ -213,6 +214,10 @@ def _beam_participant(spec: Any, comm: Any, dt: float) -> Any:
         raise ConfigError(
             "given a beam, but this build has no beam participant (beam_structure) yet", "structures"
         ) from exc
+    if spec.model == "auto":
+        from gipsy_cosim.adapters.dolfinx.beam_auto import AutoBeamStructure
+
+        return AutoBeamStructure(spec, comm, dt=dt)
     return BeamStructure(spec, comm, dt=dt)
 
 

@@ -387,8 +387,18 @@ class Simulation:
                         "unconverged_steps": self.coupling.unconverged_steps,
                         "structure_solves": json.dumps({s.link.name: s.link.solves for s in self.structures}),
                     }
+                    | self._model_switches()
                 )
         return secs
+
+    def _model_switches(self) -> dict[str, str]:
+        """``model_switch_time``: per ``model: auto`` structure, its switch time [s] (null: none)."""
+        out = {}
+        for s in self.structures:
+            p = getattr(s.link.participant, "p", None)
+            if hasattr(p, "switch_time"):
+                out[s.link.name] = p.switch_time
+        return {"model_switch_time": json.dumps(out)} if out else {}
 
     def _stop_requested(self) -> int:
         """The signal number that asked to stop (0: none), agreed by all ranks (collective)."""

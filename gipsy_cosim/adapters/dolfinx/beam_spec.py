@@ -382,7 +382,11 @@ def ramp_factor(ramp: float | None, t: float) -> float:
 
 @dataclass(frozen=True)
 class BeamSpec:
-    """A whole beam: ``model`` nonlinear (Simo-Reissner) or linear (small displacements).
+    """A whole beam: ``model`` nonlinear (Simo-Reissner), linear (small displacements) or auto.
+
+    ``auto`` runs the linear model until the largest nodal rotation passes ``switch_rotation``
+    [rad], then the nonlinear one (:class:`~.beam_auto.AutoBeamStructure`); a
+    :class:`~.beam.BeamModel` built from an ``auto`` spec is the linear model.
 
     ``gravity`` [m/s^2] acts on the beam's mass. ``coupling_points`` are arc-length parameters
     [m] in [0, L] of the contact-sphere centres (default: the FE nodes, in axis order).
@@ -393,13 +397,14 @@ class BeamSpec:
     section: SectionSpec
     material: MaterialSpec
     elements: ElementsSpec = field(default_factory=ElementsSpec)
-    model: Literal["nonlinear", "linear"] = "nonlinear"
+    model: Literal["nonlinear", "linear", "auto"] = "nonlinear"
     damping: DampingSpec = field(default_factory=DampingSpec)
     integrator: IntegratorSpec = field(default_factory=IntegratorSpec)
     supports: tuple[SupportSpec, ...] = ()
     loads: tuple[LoadSpec, ...] = ()
     gravity: tuple[float, float, float] = (0.0, 0.0, 0.0)
     coupling_points: tuple[float, ...] | None = None
+    switch_rotation: float = 0.1
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name.isidentifier():
@@ -414,8 +419,12 @@ class BeamSpec:
         ):
             if not isinstance(getattr(self, n), cls):
                 raise ConfigError(f"given {type(getattr(self, n)).__name__}, expected {cls.__name__}", n)
-        if self.model not in ("nonlinear", "linear"):
-            raise ConfigError(f"given {self.model!r}, expected nonlinear or linear", "model")
+        if self.model not in ("nonlinear", "linear", "auto"):
+            raise ConfigError(f"given {self.model!r}, expected nonlinear, linear or auto", "model")
+        if not 0 < _positive(self.switch_rotation, "switch_rotation") <= np.pi:
+            raise ConfigError(
+                f"given {self.switch_rotation!r}, expected 0 < switch_rotation <= pi", "switch_rotation"
+            )
         object.__setattr__(self, "supports", tuple(self.supports))
         object.__setattr__(self, "loads", tuple(self.loads))
         for i, s in enumerate(self.supports):
