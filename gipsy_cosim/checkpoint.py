@@ -201,6 +201,23 @@ def newest_checkpoint(out_dir: Path, comm: Any) -> tuple[Path, dict[str, Any]]:
     return found
 
 
+def _ensure_integrator(participant: Any, state: Any, dt: float) -> None:
+    """Build a shell's time integrator before restoring into it.
+
+    The dolfinx shell makes its integrator at its first ``advance``, and its ``restore_state``
+    skips the integrator's snapshot while it has none: a freshly built shell would silently keep
+    its t = 0 state (observed: the plate's step counter and unknowns differed after a restart).
+    """
+    inner = getattr(participant, "p", participant)
+    if (
+        isinstance(state, dict)
+        and state.get("integrator") is not None
+        and getattr(inner, "integrator", False) is None
+        and hasattr(inner, "_make_integrator")
+    ):
+        inner.integrator = inner._make_integrator(dt)
+
+
 def restore_checkpoint(sim: Any, folder: Path, manifest: dict[str, Any]) -> None:
     """Put a freshly built ``sim`` into the state of a checkpoint (collective).
 
@@ -244,6 +261,7 @@ def restore_checkpoint(sim: Any, folder: Path, manifest: dict[str, Any]) -> None
     for s in sim.structures:
         sim._structure_nodes(s)
     for s in sim.structures:
+        _ensure_integrator(s.link.participant, st_states[s.link.name], sim.scene.time.dt)
         s.link.participant.restore_state(st_states[s.link.name])
     if sim.dem is not None:
         n_fresh = int(sim.dem.layout.nparticles) if hasattr(sim.dem, "layout") else None

@@ -23,7 +23,7 @@ import h5py
 import numpy as np
 import pytest
 
-from tests.robustness._cli import CASE, SCENES, gipsy
+from tests.robustness._cli import CASE, ROOT, SCENES, gipsy
 
 ROD = ["--set", "output.every=2e-5", "--quiet"]  # rod impact: contact from step 42 on, dt 2e-6 s
 PILE = SCENES / "pile.yaml"
@@ -223,3 +223,26 @@ def test_restart_takes_the_newest_valid_checkpoint(tmp_path):
     # a changed scene is refused (only time.end may change)
     r = gipsy("run", str(PILE), "--restart", str(out), "--set", "dem.gravity=[0,0,-1]", "--quiet")
     assert r.returncode == 2 and "differs from the one checkpoint" in r.stderr, r.stderr
+
+
+@pytest.mark.engine
+def test_shell_restart_is_bitwise(tmp_path):
+    # A sphere on a dynamic (Newmark) cantilever plate: the plate is solved twice, sleeps until
+    # the sphere comes near, then carries it; the restart at step 150 is where the contact starts.
+    scene = str(ROOT / "tests" / "coupling" / "scenes" / "drop_on_plate.yaml")
+    common = ["--quiet", "--checkpoint-every", "150", "--set", "structures.plate.integrator.scheme=newmark"]
+    whole, split = tmp_path / "whole", tmp_path / "split"
+    _run(scene, "--out", str(whole), "--set", "time.end=3e-3", *common)
+    _run(scene, "--out", str(split), "--set", "time.end=1.5e-3", *common)
+    _run(scene, "--restart", str(split), "--set", "time.end=3e-3", *common)
+    st_a, dem_a = _ckpt(whole, 300)
+    st_b, dem_b = _ckpt(split, 300)
+    assert st_a["plate"]["integrator"] is not None
+    _assert_same_arrays(st_a, st_b, "structures")  # unknowns, velocity, acceleration, history
+    err = _particles_close(dem_a, dem_b)
+    print(f"shell restart: particles differ by {err:.3g} relative")
+    assert err <= 1e-12, f"particles differ by {err:.3g} relative after the restart"
+    fa, fb = _frames(whole), _frames(split)
+    assert np.abs(fa["structures/plate/contact_force"]).max() > 1.0  # the sphere did land
+    for name in ("structures/plate/displacement", "structures/plate/contact_force", "time"):
+        assert np.array_equal(fa[name], fb[name]), name
