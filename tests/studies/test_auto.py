@@ -62,6 +62,7 @@ def _error(tip: np.ndarray, ref: np.ndarray) -> float:
     return float(np.max(np.linalg.norm(tip - ref, axis=1)) / np.max(np.linalg.norm(ref - [1, 0, 0], axis=1)))
 
 
+@pytest.mark.mpi
 def test_small_deflection_auto_is_the_linear_model():
     ref, _ = _history("nonlinear", 0.01)
     lin, _ = _history("linear", 0.01)
@@ -73,6 +74,7 @@ def test_small_deflection_auto_is_the_linear_model():
     assert _error(lin, ref) < 1e-2, _error(lin, ref)
 
 
+@pytest.mark.mpi
 def test_large_deflection_auto_switches_and_follows_the_nonlinear_model():
     ref, _ = _history("nonlinear", 2.0)
     lin, _ = _history("linear", 2.0)
@@ -88,6 +90,7 @@ def test_large_deflection_auto_switches_and_follows_the_nonlinear_model():
     assert e_lin > 10 * e_auto, (e_lin, e_auto)
 
 
+@pytest.mark.mpi
 def test_switch_carries_the_state_over_and_builds_once():
     s = AutoBeamStructure(_spec("auto", 2.0), dt=DT)
     s.initialize()
