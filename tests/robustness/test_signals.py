@@ -56,10 +56,11 @@ def test_a_signalled_run_keeps_its_results_and_restarts(tmp_path, sig):
     # the checkpoint is at the stop step; the run continues from it to a nearer end
     manifest = json.loads((out / "checkpoints" / f"step_{step:08d}" / "manifest.json").read_text())
     assert manifest["step"] == step
-    end = (step + 2 * EVERY) * DT
+    last = (step // EVERY + 2) * EVERY  # an end on the output grid, two frames on
+    end = last * DT
     r = gipsy("run", str(PILE), "--restart", str(out), "--set", f"time.end={end!r}", "--quiet")
     assert r.returncode == 0, r.stderr[-3000:]
     with h5py.File(out / "results.h5", "r") as f:
         t2 = f["time"][:]
-    n = (step + 2 * EVERY) // EVERY + 1
+    n = last // EVERY + 1
     assert len(t2) == n and np.allclose(t2, np.arange(n) * EVERY * DT, rtol=0, atol=1e-15), t2
