@@ -64,8 +64,8 @@ def main() -> None:
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 3.5))
     a1.plot(t, -force[:, 2], lw=0.4, color="#bbb", label="vertical contact force on the chute")
     w = max(1, int(round(0.01 / (t[1] - t[0])))) if len(t) > 1 else 1
-    run = np.convolve(-force[:, 2], np.ones(w) / w, mode="same")
-    a1.plot(t, run, color="C0", label=f"its running mean over {w} frames")
+    run = np.convolve(-force[:, 2], np.ones(w) / w, mode="valid")  # full windows only
+    a1.plot(t[w // 2 : w // 2 + len(run)], run, color="C0", label=f"its running mean over {w} frames")
     a1.axhline(weight, color="k", ls="--", label=f"weight of the grains, {weight:.3g} N")
     a1.set_xlabel("t [s]"), a1.set_ylabel("force [N]"), a1.legend(fontsize=8)
     a1.set_ylim(0, 3 * weight)
