@@ -12,6 +12,8 @@ A checkpoint is a folder ``OUT/checkpoints/step_NNNNNNNN/`` holding:
 - ``structures_rank_RRRR.pkl``: each rank's part of every structure's snapshot (the integrator's
   unknowns, history, velocity and acceleration; for beams the nodal and quadrature-point
   rotations and curvatures), written by its rank;
+- ``structures_global.pkl`` (beams only): the same states keyed by original cell and local dof,
+  independent of the partition, for a restart on another rank count (rank 0);
 - ``manifest.json``, written last: step, time, rank count, frames, the scene, and the SHA-256 of
   every file.
 
@@ -20,8 +22,10 @@ fsyncs its files, rank 0 writes the manifest and renames the folder (an atomic `
 A folder without a manifest, or whose files do not match their hashes, is not a checkpoint.
 Only the newest ``keep`` checkpoints are kept.
 
-The structures' state is split by rank the way dolfinx partitions the mesh, so a restart needs the
-same rank count when the scene has structures; the DEM and coupling states are global.
+The structures' states are split by rank the way dolfinx partitions the mesh; a restart on the same
+rank count reads each rank's file (bitwise), one on another rank count maps the beams'
+partition-free form onto the new partition (shells: refused). The DEM and coupling states are
+global.
 """
 
 from __future__ import annotations
@@ -108,6 +112,7 @@ def write_checkpoint(sim: Any, keep: int = 2) -> Path:
     # every engine call is collective: all ranks take the snapshots in the same order
     dem_state = sim.dem.save_state() if sim.dem is not None else None
     st_states = {s.link.name: s.link.participant.save_state() for s in sim.structures}
+    st_global = _global_structures(sim, st_states)  # collective; None if a structure has no such form
     if rank == 0:
         shutil.rmtree(tmp, ignore_errors=True)
         tmp.mkdir(parents=True)
@@ -120,6 +125,8 @@ def write_checkpoint(sim: Any, keep: int = 2) -> Path:
         if rank == 0:
             files["dem.pkl"] = _dump(dem_state, tmp / "dem.pkl")
             files["run.pkl"] = _dump(_run_state(sim), tmp / "run.pkl")
+            if st_global is not None and sim.structures:
+                files["structures_global.pkl"] = _dump(st_global, tmp / "structures_global.pkl")
     except OSError as exc:
         err = f"{type(exc).__name__}: {exc}"
     errors = [e for e in comm.allgather(err) if e]
@@ -136,6 +143,7 @@ def write_checkpoint(sim: Any, keep: int = 2) -> Path:
             "ranks": size,
             "frames": sim.writer.n,
             "has_structures": bool(sim.structures),
+            "structures_global": st_global is not None and bool(sim.structures),
             "scene_yaml": sim.raw_yaml,
             "files": allfiles,
         }
@@ -201,6 +209,35 @@ def newest_checkpoint(out_dir: Path, comm: Any) -> tuple[Path, dict[str, Any]]:
     return found
 
 
+def _beam_model(participant: Any) -> Any:
+    """The dolfinx beam model behind a participant, or None for any other structure."""
+    from gipsy_cosim.adapters.dolfinx.beam_structure import BeamStructure
+
+    inner = getattr(participant, "p", participant)
+    return inner.model if type(inner) is BeamStructure else None  # not the auto (switching) beam
+
+
+def _global_structures(sim: Any, states: dict[str, Any]) -> dict[str, Any] | None:
+    """Partition-free forms of the structure states (beams only; collective), or None."""
+    if not sim.structures:
+        return None
+    models = {s.link.name: _beam_model(s.link.participant) for s in sim.structures}
+    if any(m is None for m in models.values()):  # the same answer on every rank
+        return None
+    from gipsy_cosim.adapters.dolfinx.beam_checkpoint import to_global
+
+    return {name: to_global(models[name], states[name], sim.comm) for name in sorted(models)}
+
+
+def _local_structures(sim: Any, forms: dict[str, Any]) -> dict[str, Any]:
+    from gipsy_cosim.adapters.dolfinx.beam_checkpoint import from_global
+
+    out = {}
+    for s in sim.structures:
+        out[s.link.name] = from_global(_beam_model(s.link.participant), forms[s.link.name])
+    return out
+
+
 def _ensure_integrator(participant: Any, state: Any, dt: float) -> None:
     """Build a shell's time integrator before restoring into it.
 
@@ -231,7 +268,8 @@ def restore_checkpoint(sim: Any, folder: Path, manifest: dict[str, Any]) -> None
             "the same scene (only time.end may change on a restart)",
             "--restart",
         )
-    if manifest["has_structures"] and manifest["ranks"] != comm.size:
+    repartition = manifest["has_structures"] and manifest["ranks"] != comm.size
+    if repartition and not manifest.get("structures_global"):
         raise ConfigError(
             f"given {comm.size} MPI rank(s), expected {manifest['ranks']}: checkpoint {folder} holds "
             "structure states partitioned over that many ranks; restart on the same rank count",
@@ -253,7 +291,10 @@ def restore_checkpoint(sim: Any, folder: Path, manifest: dict[str, Any]) -> None
     run = _load(folder / "run.pkl")
     dem_state = _load(folder / "dem.pkl") if sim.dem is not None else None
     rank_file = folder / f"structures_rank_{comm.rank:04d}.pkl"
-    st_states = _load(rank_file) if manifest["has_structures"] else {}
+    if repartition:  # written on another rank count: map the partition-free form onto this one
+        st_states = _local_structures(sim, _load(folder / "structures_global.pkl"))
+    else:
+        st_states = _load(rank_file) if manifest["has_structures"] else {}
     # the fresh engines' own t = 0 state first: buffers sized, reference positions and ids cached
     sim.coupling.initialize()
     sim._load_work_init()

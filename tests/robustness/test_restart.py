@@ -152,9 +152,9 @@ def test_pile_with_friction_restart_matches(tmp_path):
 
 
 @pytest.mark.engine
-def test_restart_on_another_rank_count(tmp_path):
+def test_dem_restart_on_another_rank_count(tmp_path):
     # The DEM and coupling states are global (gathered in id order): a checkpoint written on 2
-    # ranks restarts on 1. The structures' states are partitioned by rank: refused, clearly.
+    # ranks restarts on 1.
     whole, split = tmp_path / "whole", tmp_path / "split"
     _run(str(PILE), "--out", str(whole), "--checkpoint-every", "220", "--quiet")
     r = gipsy("run", str(PILE), "--out", str(split), "--set", "time.end=4.4e-4", "--checkpoint-every", "220",
@@ -170,11 +170,56 @@ def test_restart_on_another_rank_count(tmp_path):
     err = _particles_close(dem_a, dem_b)
     print(f"restart 2 -> 1 ranks: particles differ by {err:.3g} relative")
     assert err <= 1e-10, f"particles differ by {err:.3g} relative (2 ranks, then restart on 1)"
-    rod = tmp_path / "rod"
-    r = gipsy("run", str(CASE), "--out", str(rod), "--set", "time.end=2e-5", "--checkpoint-every", "5", *ROD,
+
+
+def _global_beam(path: Path, step: int) -> dict:
+    f = path / "checkpoints" / f"step_{step:08d}" / "structures_global.pkl"
+    return pickle.loads(f.read_bytes())["rod"]
+
+
+@pytest.mark.engine
+def test_beam_restart_on_another_rank_count(tmp_path):
+    # The beam's state is also saved keyed by original cell and local dof (partition-free), so a
+    # checkpoint written on 2 ranks restarts on 1 and one written on 1 restarts on 2.
+    whole, down, up = tmp_path / "whole", tmp_path / "down", tmp_path / "up"
+    _run(str(CASE), "--out", str(whole), "--set", "time.end=2e-4", "--checkpoint-every", "50", *ROD)
+    half = ["--set", "time.end=1e-4", "--checkpoint-every", "50", *ROD]
+    rest = ["--set", "time.end=2e-4", "--checkpoint-every", "50", *ROD]
+    for out, first, second in ((down, 2, 1), (up, 1, 2)):
+        r = gipsy("run", str(CASE), "--out", str(out), *half, ranks=first)
+        assert r.returncode == 0, r.stderr[-3000:]
+        r = gipsy("run", str(CASE), "--restart", str(out), *rest, ranks=second)
+        assert r.returncode == 0, r.stderr[-3000:]
+        manifest = json.loads((out / "checkpoints" / "step_00000100" / "manifest.json").read_text())
+        assert manifest["ranks"] == second
+    ref, fa = _global_beam(whole, 100), _frames(whole)
+    for out in (down, up):
+        got, fb = _global_beam(out, 100), _frames(out)
+        # 1e-9 relative: a different rank count sums the assembled forces in another order
+        # (round-off 1e-16), which the impact amplifies over 100 steps; observed 2e-14 in the
+        # displacements, 2e-12 in the accelerations. A wrong mapping would give O(1).
+        for key in ("w", "v", "a"):
+            assert np.array_equal(ref[key]["keys"], got[key]["keys"])
+            x, y = ref[key]["values"], got[key]["values"]
+            err = float(np.abs(x - y).max() / np.abs(x).max())
+            print(f"{out.name} {key}: {err:.3g}")
+            assert err < 1e-9, f"{out.name}: {key} differs by {err:.3g} relative"
+        for key in ("Qn", "kn", "Qm", "Q_nodes"):
+            x, y = ref["model"][key]["values"], got["model"][key]["values"]
+            assert float(np.abs(x - y).max()) < 1e-9 * float(np.abs(x).max()), key
+        u, v = fa["structures/rod/displacement"], fb["structures/rod/displacement"]
+        assert u.shape == v.shape == (11, 21, 3)
+        assert float(np.abs(u - v).max()) < 1e-9 * float(np.abs(u).max())
+
+
+@pytest.mark.engine
+def test_shell_restart_on_another_rank_count_is_refused(tmp_path):
+    scene = str(ROOT / "tests" / "coupling" / "scenes" / "drop_on_plate.yaml")
+    out = tmp_path / "plate"
+    r = gipsy("run", scene, "--out", str(out), "--set", "time.end=1e-4", "--checkpoint-every", "5", "--quiet",
               ranks=2)
     assert r.returncode == 0, r.stderr[-3000:]
-    r = gipsy("run", str(CASE), "--restart", str(rod), "--set", "time.end=4e-5", *ROD)
+    r = gipsy("run", scene, "--restart", str(out), "--set", "time.end=2e-4", "--quiet")
     assert r.returncode == 2 and "Traceback" not in r.stderr
     assert "given 1 MPI rank(s), expected 2" in r.stderr and "same rank count" in r.stderr, r.stderr
 

@@ -1,0 +1,103 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""A beam's saved state in a partition-independent form, for restarts on another rank count.
+
+:meth:`BeamStructure.save_state` holds each rank's local arrays (its dofs, with ghosts, in its
+own order). :func:`to_global` keys every value by the mesh's original cell index and the value's
+place in that cell (``original cell * dofs per cell + local dof``), which does not depend on the
+partition, and gathers them on every rank; :func:`from_global` fills a beam built on any number of
+ranks from that form. Arrays on the displacement/rotation space (unknowns, velocity,
+acceleration, increments, nodal rotation matrices) and on the quadrature spaces (rotations and
+curvatures at the quadrature points) are mapped; scalars and the global contact loads are copied.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+__all__ = ["to_global", "from_global"]
+
+_ON_V = ("w", "w_n", "v", "a", "dw")  # integrator arrays on the beam's space V (block size 6)
+_ON_Q = ("Qn", "kn", "Qm")  # model arrays on the quadrature spaces
+
+
+def _layout(space: Any) -> tuple[np.ndarray, np.ndarray, int]:
+    """(local block dofs per local cell (c, d), partition-free keys (c, d), block size)."""
+    msh = space.mesh
+    tdim = msh.topology.dim
+    imap = msh.topology.index_map(tdim)
+    n = imap.size_local + imap.num_ghosts
+    cells = np.asarray(space.dofmap.list)[:n]
+    orig = np.asarray(msh.topology.original_cell_index, dtype=np.int64)[:n]
+    per = cells.shape[1]
+    keys = orig[:, None] * per + np.arange(per)[None, :]
+    return cells, keys, int(space.dofmap.index_map_bs)
+
+
+def _gather(space: Any, values: np.ndarray, comm: Any, width: int | None = None) -> dict[str, np.ndarray]:
+    """Key and gather the block values ``values`` (local blocks x width) of a space's dofs."""
+    cells, keys, bs = _layout(space)
+    width = bs if width is None else width
+    blocks = np.asarray(values).reshape(-1, width)
+    k = keys.ravel()
+    v = blocks[cells.ravel()]
+    allk = np.concatenate(comm.allgather(k))
+    allv = np.concatenate(comm.allgather(v))
+    uniq, first = np.unique(allk, return_index=True)
+    return {"keys": uniq, "values": allv[first]}
+
+
+def _scatter(
+    space: Any, g: dict[str, np.ndarray], shape: tuple[int, ...], width: int | None = None
+) -> np.ndarray:
+    cells, keys, bs = _layout(space)
+    width = bs if width is None else width
+    out = np.zeros((int(np.prod(shape)) // width, width))
+    idx = np.searchsorted(g["keys"], keys.ravel())
+    out[cells.ravel()] = g["values"][idx]
+    return out.reshape(shape)
+
+
+def to_global(model: Any, state: dict[str, Any], comm: Any) -> dict[str, Any]:
+    """The partition-free form of a beam integrator's ``save_state`` (collective)."""
+    out: dict[str, Any] = {}
+    for key, val in state.items():
+        if key in _ON_V and val is not None:
+            out[key] = _gather(model.V, val, comm)
+        elif key == "model":
+            m = {}
+            for mk, mv in val.items():
+                if mk in _ON_Q:
+                    m[mk] = _gather(getattr(model, mk).function_space, mv, comm)
+                elif mk == "Q_nodes":
+                    m[mk] = _gather(model.V, mv, comm, width=9)
+                else:
+                    m[mk] = mv
+            out[key] = m
+        else:
+            out[key] = val
+    return out
+
+
+def from_global(model: Any, g: dict[str, Any]) -> dict[str, Any]:
+    """A beam integrator state for this partition from :func:`to_global`'s form."""
+    nv = model.w.x.array.shape
+    out: dict[str, Any] = {}
+    for key, val in g.items():
+        if key in _ON_V and val is not None:
+            out[key] = _scatter(model.V, val, nv)
+        elif key == "model":
+            m = {}
+            for mk, mv in val.items():
+                if mk in _ON_Q:
+                    f = getattr(model, mk)
+                    m[mk] = _scatter(f.function_space, mv, f.x.array.shape)
+                elif mk == "Q_nodes":
+                    m[mk] = _scatter(model.V, mv, (nv[0] // 6, 3, 3), width=9)
+                else:
+                    m[mk] = mv
+            out[key] = m
+        else:
+            out[key] = val
+    return out
