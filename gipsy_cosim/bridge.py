@@ -127,6 +127,7 @@ def shell_spec(scene: Scene, i: int, base_dir: Path) -> Any:
         mesh=None if st.mesh is None else str(base_dir / st.mesh),
         geometry=geometry,
         model=st.model,
+        switch_rotation=st.switch_rotation,
         damping=ss.ShellDamping(st.damping.mass, st.damping.stiffness),
         integrator=ss.ShellIntegrator(
             scheme="quasi_static" if st.integrator.scheme == "static" else st.integrator.scheme,
@@ -237,8 +238,10 @@ def structure(scene: Scene, i: int, base_dir: Path, comm: Any) -> StructureInfo:
         )
     else:
         from gipsy_cosim.adapters.dolfinx.shell import ShellStructure
+        from gipsy_cosim.adapters.dolfinx.shell_auto import AutoShellStructure
 
-        view = StructureView(ShellStructure(shell_spec(scene, i, base_dir), comm), "shell")
+        cls = AutoShellStructure if st.model == "auto" else ShellStructure
+        view = StructureView(cls(shell_spec(scene, i, base_dir), comm), "shell")
         radius = 0.0
         rotations = False
     view.initialize()

@@ -468,7 +468,7 @@ class StructureBase(Strict):
     """Keys common to beams and shells."""
 
     name: Name
-    #: auto (beams): linear until the largest rotation passes ``switch_rotation`` [rad], then nonlinear
+    #: auto: linear until the largest nodal rotation passes ``switch_rotation`` [rad], then nonlinear
     model: Literal["nonlinear", "linear", "auto"] = "nonlinear"
     switch_rotation: Annotated[float, NoBool, Field(gt=0, le=math.pi, allow_inf_nan=False)] = 0.1
     material: StructureMaterial
@@ -572,8 +572,6 @@ class Shell(StructureBase):
     def _source(self) -> Shell:
         if (self.mesh is None) == (self.geometry is None):
             raise ValueError("given both or neither of mesh and geometry, expected exactly one")
-        if self.model == "auto":
-            raise ValueError("given model: auto on a shell, expected nonlinear or linear (auto is for beams)")
         for i, s in enumerate(self.supports + self.loads):
             if s.at is not None:
                 raise ValueError(f"given at: {s.at} on a shell (entry {i}), expected box or group")

@@ -120,11 +120,12 @@ class ShellModel:
     jit_options: dict | None = None
     newton_update = None
 
-    def __init__(self, spec: ShellSpec, comm=MPI.COMM_WORLD) -> None:
+    def __init__(self, spec: ShellSpec, comm=MPI.COMM_WORLD, mesh_of: ShellModel | None = None) -> None:
         self.spec = spec
         self.comm = comm
-        self.surface = _broadcast_surface(spec, comm)
-        self.mesh = sm.to_dolfinx(self.surface, comm)
+        # mesh_of: share another model's surface and dolfinx mesh (same dofs: the auto model's switch)
+        self.surface = _broadcast_surface(spec, comm) if mesh_of is None else mesh_of.surface
+        self.mesh = sm.to_dolfinx(self.surface, comm) if mesh_of is None else mesh_of.mesh
         mesh = self.mesh
         extent = np.ptp(self.surface.points, axis=0).max()
         self.tol = 1e-7 * max(extent, 1e-300)
@@ -170,7 +171,7 @@ class ShellModel:
             c["poisson"],
             c["density"],
             drill=c["drill"],
-            linear=spec.model == "linear",
+            linear=spec.model != "nonlinear",  # auto: starts linear
         )
         R = expand_derivatives(ufl.derivative(self.forms.strain_energy, self._z, self.v))
         self._R = R
@@ -270,7 +271,7 @@ class ShellModel:
     def _pressure_normal(self):
         """The (unnormalised, area-weighted) normal: deformed in the nonlinear model."""
         e1, e2, e3 = self.frame
-        if self.spec.model == "linear":
+        if self.spec.model != "nonlinear":
             return e3
         u = ufl.as_vector([self.w[0], self.w[1], self.w[2]])
         gu = ufl.grad(u)
@@ -386,7 +387,7 @@ class ShellStructure:
         spec, model = self.spec, self._ensure()
         n = spec.newton
         options = NewtonOptions(rtol=n.tolerance, etol=n.tolerance, max_it=n.max_iterations)
-        kind = "linear" if spec.model == "linear" else ("modified" if n.modified else "newton")
+        kind = "linear" if spec.model != "nonlinear" else ("modified" if n.modified else "newton")
         integ = spec.integrator
         if integ.scheme == "quasi_static":
             return QuasiStatic(model, dt, solver=kind, options=options)

@@ -5,7 +5,8 @@ The names follow the scene YAML (``structures: [{kind: shell, ...}]``): ``mesh``
 ``geometry`` (generated), ``thickness``, ``material: {young, poisson, density}``,
 ``damping: {mass, stiffness}``, ``integrator: {scheme, beta, gamma, rho_inf}``,
 ``newton: {tolerance, max_iterations, modified}``, ``supports: [{box | group, fix}]``,
-``loads: [{box | group, force, moment, pressure, ramp: {until}}]``, ``model: nonlinear | linear``.
+``loads: [{box | group, force, moment, pressure, ramp: {until}}]``,
+``model: nonlinear | linear | auto`` (:mod:`.shell_auto`).
 Every check raises :class:`~gipsy_cosim.errors.ConfigError` saying what was given and expected,
 before any engine object is built.
 """
@@ -296,6 +297,8 @@ class ShellSpec:
     gravity: tuple[float, float, float] | None = None
     drilling: float = 1.0
     bubble: bool = False
+    #: model auto: switch to nonlinear when the largest nodal rotation passes this [rad]
+    switch_rotation: float = 0.1
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name:
@@ -309,8 +312,10 @@ class ShellSpec:
             )
         if not isinstance(self.bubble, bool):
             raise ConfigError(f"given bubble={self.bubble!r}, expected true or false")
-        if self.model not in ("nonlinear", "linear"):
-            raise ConfigError(f"given model={self.model!r}, expected nonlinear or linear")
+        if self.model not in ("nonlinear", "linear", "auto"):
+            raise ConfigError(f"given model={self.model!r}, expected nonlinear or linear, or auto")
+        if not (isinstance(self.switch_rotation, int | float) and 0 < self.switch_rotation <= math.pi):
+            raise ConfigError(f"given switch_rotation={self.switch_rotation!r}, expected 0 < value <= pi")
         if not isinstance(self.material, ShellMaterial):
             raise ConfigError(f"given material={self.material!r}, expected a ShellMaterial")
         if self.gravity is not None:
