@@ -68,7 +68,8 @@ def test_small_deflection_auto_is_the_linear_model():
     lin, _ = _history("linear", 0.01)
     auto, s = _history("auto", 0.01)
     assert s.switch_time is None and s.nonlinear is None  # never switched, nonlinear never built
-    assert np.array_equal(auto, lin)
+    # the same computation: bitwise serially; 1e-14 m allows the 2-rank run-to-run noise (~5e-17)
+    assert np.allclose(auto, lin, rtol=0, atol=1e-14), np.max(np.abs(auto - lin))
     # at tip rotation ~0.005 rad the linear model's error is ~psi/2 of the deflection (the axial
     # shortening it ignores, ~psi^2 L/2, against psi L): observed 2.1e-3; 1e-2 is 5x that
     assert _error(lin, ref) < 1e-2, _error(lin, ref)
@@ -118,7 +119,7 @@ def test_switch_carries_the_state_over_and_builds_once():
     assert s.model is lin
     s.advance(DT)
     assert s.nonlinear is nl
-    assert np.array_equal(s.read("rod", "surface_position"), after)
+    assert np.allclose(s.read("rod", "surface_position"), after, rtol=0, atol=1e-14)
     s.finalize()
 
 
