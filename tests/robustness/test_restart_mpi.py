@@ -48,7 +48,7 @@ def test_checkpoint_and_restart_on_this_rank_count(tmp_out, comm):
     done = whole / "checkpoints" / "step_00000100"
     files = json.loads((done / "manifest.json").read_text())["files"]
     ranks = [f"structures_rank_{r:04d}.pkl" for r in range(comm.size)]
-    assert sorted(files) == sorted(["dem.pkl", "run.pkl", *ranks])
+    assert sorted(files) == sorted(["dem.pkl", "run.pkl", "structures_global.pkl", *ranks])
     name = f"structures_rank_{comm.rank:04d}.pkl"
     a = pickle.loads((done / name).read_bytes())["rod"]
     b = pickle.loads((split / "checkpoints" / "step_00000100" / name).read_bytes())["rod"]
