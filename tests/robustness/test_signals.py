@@ -64,3 +64,46 @@ def test_a_signalled_run_keeps_its_results_and_restarts(tmp_path, sig):
         t2 = f["time"][:]
     n = last // EVERY + 1
     assert len(t2) == n and np.allclose(t2, np.arange(n) * EVERY * DT, rtol=0, atol=1e-15), t2
+
+
+@pytest.mark.engine
+def test_sigterm_to_mpirun_stops_both_ranks_cleanly(tmp_path):
+    # mpirun passes SIGTERM to its ranks; they agree on the stop after the same step (an
+    # allreduce of the flag), write one checkpoint together and close results.h5. (mpirun exits
+    # with its own code and may drop the ranks' last stderr line.)
+    out = tmp_path / "o"
+    args = ["run", str(PILE), "--out", str(out), "--set", "time.end=0.02", "--checkpoint-every", "100"]
+    proc = subprocess.Popen(
+        command(*args, "--quiet", ranks=2),
+        cwd=ROOT,
+        env=clean_env(),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        deadline = time.monotonic() + 120
+        while not list((out / "checkpoints").glob("step_*")):
+            assert proc.poll() is None, proc.communicate()[1][-3000:]
+            assert time.monotonic() < deadline, "no checkpoint within 120 s"
+            time.sleep(0.05)
+        proc.send_signal(signal.SIGTERM)
+        proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode != 0
+    newest = sorted((out / "checkpoints").glob("step_*"))[-1]
+    manifest = json.loads((newest / "manifest.json").read_text())
+    step = manifest["step"]
+    assert manifest["ranks"] == 2 and step >= 100
+    with h5py.File(out / "results.h5", "r") as f:
+        t = f["time"][:]
+        assert "timings" in f.attrs  # closed by the run, not cut off
+    assert len(t) == step // EVERY + 1  # the checkpoint is at the stop: no frame after it
+    last = (step // EVERY + 2) * EVERY
+    r = gipsy("run", str(PILE), "--restart", str(out), "--set", f"time.end={last * DT!r}", "--quiet", ranks=2)
+    assert r.returncode == 0, r.stderr[-3000:]
+    with h5py.File(out / "results.h5", "r") as f:
+        t2 = f["time"][:]
+    assert np.allclose(t2, np.arange(last // EVERY + 1) * EVERY * DT, rtol=0, atol=1e-15), t2
