@@ -458,6 +458,9 @@ def check(scene: Scene, base_dir: Path, out_dir: Path) -> list[str]:
     pack_entries = [k for k, p in enumerate(scene.dem.particles) if isinstance(p, Pack)]
     for k, pk in zip(pack_entries, spec.packs, strict=True):  # the packs fit their regions
         pack_positions(pk, f"dem.particles[{k}]")
+    from gipsy_cosim.shell_starts import check_shell_starts
+
+    check_shell_starts(scene, base_dir, out_dir)  # no particle starts inside a shell
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         check_timestep(spec)

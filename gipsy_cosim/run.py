@@ -499,6 +499,9 @@ def build(scene: Scene, raw_yaml: str, out_dir: Path, base_dir: Path, comm: Any 
     from gipsy_cosim import stability
 
     stability.check_scene(scene)  # impact overlap and travel per step, before any engine
+    from gipsy_cosim.shell_starts import check_shell_starts
+
+    check_shell_starts(scene, base_dir, out_dir)  # no particle starts inside a shell
     with timers("setup"):
         sim = _build(scene, raw_yaml, out_dir, base_dir, comm, timers)
     sim.monitor = stability.RunMonitor()
