@@ -113,13 +113,18 @@ def write_checkpoint(sim: Any, keep: int = 2) -> Path:
     dem_state = sim.dem.save_state() if sim.dem is not None else None
     st_states = {s.link.name: s.link.participant.save_state() for s in sim.structures}
     st_global = _global_structures(sim, st_states)  # collective; None if a structure has no such form
-    if rank == 0:
-        shutil.rmtree(tmp, ignore_errors=True)
-        tmp.mkdir(parents=True)
-    comm.Barrier()
-    files = {}
     err = None
+    if rank == 0:
+        try:
+            shutil.rmtree(tmp, ignore_errors=True)
+            tmp.mkdir(parents=True)
+        except OSError as exc:
+            err = f"{type(exc).__name__}: {exc}"
+    err = comm.bcast(err, root=0)
+    files = {}
     try:
+        if err is not None:
+            raise OSError(err)
         fname = f"structures_rank_{rank:04d}.pkl"
         files[fname] = _dump(st_states, tmp / fname)
         if rank == 0:
@@ -142,6 +147,9 @@ def write_checkpoint(sim: Any, keep: int = 2) -> Path:
             "time": sim.coupling.time,
             "ranks": size,
             "frames": sim.writer.n,
+            # frames on the output grid up to here; a run that ended off the grid also wrote its
+            # last step, which a continued run must not keep (it would appear out of the series)
+            "grid_frames": min(sim.writer.n, step // sim.scene.output_every + 1),
             "has_structures": bool(sim.structures),
             "structures_global": st_global is not None and bool(sim.structures),
             "scene_yaml": sim.raw_yaml,
@@ -185,6 +193,23 @@ def _valid(folder: Path) -> dict[str, Any] | None:
         return None
 
 
+def _results_problem(path: Path, manifest: dict[str, Any]) -> str | None:
+    """Why ``results.h5`` cannot be continued from this checkpoint, or None."""
+    import h5py
+
+    try:
+        with h5py.File(path, "r") as f:
+            have = int(f["time"].shape[0])
+    except (OSError, KeyError) as exc:
+        return f"given {path}, expected a readable results file to continue ({exc})"
+    if have < int(manifest["grid_frames"]):
+        return (
+            f"given {path} with {have} frames, expected at least the {manifest['grid_frames']} frames "
+            "written before the checkpoint; the results file does not belong to this checkpoint"
+        )
+    return None
+
+
 def newest_checkpoint(out_dir: Path, comm: Any) -> tuple[Path, dict[str, Any]]:
     """The newest valid checkpoint of an output folder and its manifest (collective).
 
@@ -199,7 +224,13 @@ def newest_checkpoint(out_dir: Path, comm: Any) -> tuple[Path, dict[str, Any]]:
             if m is not None:
                 found = (folder, m)
                 break
+        if found is not None:
+            problem = _results_problem(Path(out_dir) / "results.h5", found[1])
+            if problem:
+                found = problem
     found = comm.bcast(found, root=0)
+    if isinstance(found, str):
+        raise ConfigError(found, "--restart")
     if found is None:
         raise ConfigError(
             f"given {out_dir}, expected an output folder with a valid checkpoint in "
@@ -319,10 +350,7 @@ def restore_checkpoint(sim: Any, folder: Path, manifest: dict[str, Any]) -> None
     sim._load_work = run["load_work"]
     if sim.monitor is not None and run["monitor"] is not None and hasattr(sim.monitor, "energy_scale"):
         sim.monitor.energy_scale = run["monitor"]["energy_scale"]
-    # frames on the output grid up to the checkpoint; a run that ended off the grid also wrote
-    # its last step, which the continued run must not keep (it would appear out of the series)
-    step = int(manifest["step"])
-    sim.resume_frames = min(int(run["frames"]), step // sim.scene.output_every + 1)
+    sim.resume_frames = int(manifest["grid_frames"])
     sim.resume_pvd = run["pvd"]
 
 

@@ -291,3 +291,18 @@ def test_shell_restart_is_bitwise(tmp_path):
     assert np.abs(fa["structures/plate/contact_force"]).max() > 1.0  # the sphere did land
     for name in ("structures/plate/displacement", "structures/plate/contact_force", "time"):
         assert np.array_equal(fa[name], fb[name]), name
+
+
+@pytest.mark.engine
+def test_restart_refuses_a_results_file_that_is_not_the_checkpoints(tmp_path):
+    out = tmp_path / "o"
+    _run(str(PILE), "--out", str(out), "--set", "time.end=4e-4", "--checkpoint-every", "100", "--quiet")
+    other = tmp_path / "other"
+    _run(str(PILE), "--out", str(other), "--set", "time.end=8e-5", "--quiet")  # 2 frames only
+    shutil.copy(other / "results.h5", out / "results.h5")
+    r = gipsy("run", str(PILE), "--restart", str(out), "--quiet")
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    assert "with 2 frames, expected at least the 6 frames" in r.stderr, r.stderr
+    (out / "results.h5").write_bytes(b"not hdf5")
+    r = gipsy("run", str(PILE), "--restart", str(out), "--quiet")
+    assert r.returncode == 2 and "expected a readable results file" in r.stderr, r.stderr
