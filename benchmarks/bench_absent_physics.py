@@ -19,8 +19,10 @@ that no structure, DEM engine, gravity, drag or wall fix is built for a scene wi
 Observed (2000 steps, 1 rank): particles only 0.039 s alone, 0.171 s through gipsy run (4.4x,
 ~66 us per step of driver: output, stability monitor, coupling bookkeeping; nothing of a
 structure); structures only 3.39 s alone, 5.12 s through gipsy run (1.51x, ~0.9 ms per step of
-driver on top of the beam's ~1.7 ms; no LIGGGHTS instance). The structures-only overhead is
-larger than the output alone explains and is worth profiling (the per-step monitor is a suspect).
+driver on top of the beam's ~1.7 ms; no LIGGGHTS instance). A profile of the structures-only
+run (1000 steps) puts it in: the energy forms compiled at the first frame (0.45 s, once), and the
+coupling still reading position, velocity and angular velocity of the rod every step (0.31 s)
+although no DEM engine consumes them -- a cost for absent physics left to the coupling's owner.
 """
 
 from __future__ import annotations
