@@ -150,3 +150,26 @@ def test_gipsy_run_case_6_1_auto_vs_nonlinear_and_linear(tmp_path):
     # tiny rotations in the first 0.3 ms (peak displacement 8e-5 m): the geometric terms are a
     # small fraction of the response; observed 1.6e-4 of the peak; 2e-3 is ~10x that
     assert 0 < err < 2e-3, err
+
+
+@pytest.mark.mpi
+@pytest.mark.parametrize("steps", [30, 60])  # before and after the switch (step 46)
+def test_a_fresh_auto_beam_restores_a_snapshot(steps):
+    """As a restart does: a new structure, restored, continues as the old one."""
+    s = AutoBeamStructure(_spec("auto", 2.0), dt=DT)
+    s.initialize()
+    for _ in range(steps):
+        s.advance(DT)
+    snap = s.save_state()
+    for _ in range(10):
+        s.advance(DT)
+    fresh = AutoBeamStructure(_spec("auto", 2.0), dt=DT)
+    fresh.initialize()
+    fresh.restore_state(snap)
+    assert fresh.switched == (steps > 46) and fresh.switch_time == snap["switch"][0]
+    for _ in range(10):
+        fresh.advance(DT)
+    assert np.allclose(fresh.read("rod", "surface_position"), s.read("rod", "surface_position"),
+                       rtol=0, atol=1e-14)
+    s.finalize()
+    fresh.finalize()

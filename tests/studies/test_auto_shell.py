@@ -111,3 +111,23 @@ def test_shell_switch_copies_the_state_and_a_linear_snapshot_switches_again():
     assert s._nl is nl  # built once
     s.finalize()
     s2.finalize()
+
+
+@pytest.mark.parametrize("steps", [20, 40])  # before and after the switch (step 28)
+def test_a_fresh_auto_shell_restores_a_snapshot(steps):
+    """As a restart does: a new structure, restored, continues as the old one."""
+    s = _structure("auto", 2.0)
+    for _ in range(steps):
+        s.advance(DT)
+    snap = s.save_state()
+    for _ in range(10):
+        s.advance(DT)
+    fresh = _structure("auto", 2.0)
+    fresh.restore_state(snap)
+    assert fresh.time == pytest.approx(steps * DT) and fresh.switched == (steps > 28)
+    for _ in range(10):
+        fresh.advance(DT)
+    assert np.allclose(fresh.read("plate", "surface_position"), s.read("plate", "surface_position"),
+                       rtol=0, atol=1e-14)
+    s.finalize()
+    fresh.finalize()

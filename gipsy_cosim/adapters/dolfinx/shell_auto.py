@@ -125,8 +125,14 @@ class AutoShellStructure(ShellStructure):
         """Return to :meth:`save_state` (in the model the snapshot belongs to)."""
         if state["auto_model"] == "nonlinear":
             self._use(self._nonlinear(), self._nl_spec)
-        elif self._lin is not None:
-            self._use(self._lin, dataclasses.replace(self.auto_spec, model="linear"))
+        else:
+            if self._lin is None or self._lin[1] is None:  # a fresh shell (restart): its integrator
+                snap = state["state"]["integrator"]
+                if snap is not None:
+                    self.integrator = self._make_integrator(snap.get("dt", 1.0))
+                    self._lin = (self._ensure(), self.integrator)
+            if self._lin is not None:
+                self._use(self._lin, dataclasses.replace(self.auto_spec, model="linear"))
         super().restore_state(state["state"])
         self.switch_time, self.switch_step, self.switch_indicator = state["switch"]
 
