@@ -12,8 +12,9 @@ A checkpoint is a folder ``OUT/checkpoints/step_NNNNNNNN/`` holding:
 - ``structures_rank_RRRR.pkl``: each rank's part of every structure's snapshot (the integrator's
   unknowns, history, velocity and acceleration; for beams the nodal and quadrature-point
   rotations and curvatures), written by its rank;
-- ``structures_global.pkl`` (beams only): the same states keyed by original cell and local dof,
-  independent of the partition, for a restart on another rank count (rank 0);
+- ``structures_global.pkl`` (beams and shells, not the auto ones): the same states keyed by
+  original cell and local dof (a shell's contact loads by input node), independent of the
+  partition, for a restart on another rank count (rank 0);
 - ``manifest.json``, written last: step, time, rank count, frames, the scene, and the SHA-256 of
   every file.
 
@@ -23,9 +24,9 @@ A folder without a manifest, or whose files do not match their hashes, is not a 
 Only the newest ``keep`` checkpoints are kept.
 
 The structures' states are split by rank the way dolfinx partitions the mesh; a restart on the same
-rank count reads each rank's file (bitwise), one on another rank count maps the beams'
-partition-free form onto the new partition (shells: refused). The DEM and coupling states are
-global.
+rank count reads each rank's file (bitwise), one on another rank count maps the beams' and
+shells' partition-free form onto the new partition (auto beams and shells: refused). The DEM and
+coupling states are global.
 """
 
 from __future__ import annotations
@@ -240,50 +241,43 @@ def newest_checkpoint(out_dir: Path, comm: Any) -> tuple[Path, dict[str, Any]]:
     return found
 
 
-def _beam_model(participant: Any) -> Any:
-    """The dolfinx beam model behind a participant, or None for any other structure."""
+def _mapper(participant: Any) -> Any:
+    """The partition-free form's module and the object it maps, for a dolfinx beam or shell; or None.
+
+    Not for the auto (switching) beam and shell, whose snapshots are tagged with their running model.
+    """
     from gipsy_cosim.adapters.dolfinx.beam_structure import BeamStructure
+    from gipsy_cosim.adapters.dolfinx.shell import ShellStructure
 
     inner = getattr(participant, "p", participant)
-    return inner.model if type(inner) is BeamStructure else None  # not the auto (switching) beam
+    if type(inner) is BeamStructure:
+        from gipsy_cosim.adapters.dolfinx import beam_checkpoint
+
+        return beam_checkpoint, inner.model
+    if type(inner) is ShellStructure:
+        from gipsy_cosim.adapters.dolfinx import shell_checkpoint
+
+        return shell_checkpoint, inner
+    return None
 
 
 def _global_structures(sim: Any, states: dict[str, Any]) -> dict[str, Any] | None:
-    """Partition-free forms of the structure states (beams only; collective), or None."""
+    """Partition-free forms of the structure states (beams and shells; collective), or None."""
     if not sim.structures:
         return None
-    models = {s.link.name: _beam_model(s.link.participant) for s in sim.structures}
-    if any(m is None for m in models.values()):  # the same answer on every rank
+    maps = {s.link.name: _mapper(s.link.participant) for s in sim.structures}
+    if any(m is None for m in maps.values()):  # the same answer on every rank
         return None
-    from gipsy_cosim.adapters.dolfinx.beam_checkpoint import to_global
-
-    return {name: to_global(models[name], states[name], sim.comm) for name in sorted(models)}
+    return {name: maps[name][0].to_global(maps[name][1], states[name], sim.comm) for name in sorted(maps)}
 
 
 def _local_structures(sim: Any, forms: dict[str, Any]) -> dict[str, Any]:
-    from gipsy_cosim.adapters.dolfinx.beam_checkpoint import from_global
-
+    """The structure states on this partition, from their partition-free forms (after ``initialize``)."""
     out = {}
     for s in sim.structures:
-        out[s.link.name] = from_global(_beam_model(s.link.participant), forms[s.link.name])
+        module, obj = _mapper(s.link.participant)
+        out[s.link.name] = module.from_global(obj, forms[s.link.name])
     return out
-
-
-def _ensure_integrator(participant: Any, state: Any, dt: float) -> None:
-    """Build a shell's time integrator before restoring into it.
-
-    The dolfinx shell makes its integrator at its first ``advance``, and its ``restore_state``
-    skips the integrator's snapshot while it has none: a freshly built shell would silently keep
-    its t = 0 state (observed: the plate's step counter and unknowns differed after a restart).
-    """
-    inner = getattr(participant, "p", participant)
-    if (
-        isinstance(state, dict)
-        and state.get("integrator") is not None
-        and getattr(inner, "integrator", False) is None
-        and hasattr(inner, "_make_integrator")
-    ):
-        inner.integrator = inner._make_integrator(dt)
 
 
 def restore_checkpoint(sim: Any, folder: Path, manifest: dict[str, Any]) -> None:
@@ -322,8 +316,8 @@ def restore_checkpoint(sim: Any, folder: Path, manifest: dict[str, Any]) -> None
     run = _load(folder / "run.pkl")
     dem_state = _load(folder / "dem.pkl") if sim.dem is not None else None
     rank_file = folder / f"structures_rank_{comm.rank:04d}.pkl"
-    if repartition:  # written on another rank count: map the partition-free form onto this one
-        st_states = _local_structures(sim, _load(folder / "structures_global.pkl"))
+    if repartition:  # written on another rank count: the partition-free form, mapped below
+        st_global = _load(folder / "structures_global.pkl")
     else:
         st_states = _load(rank_file) if manifest["has_structures"] else {}
     # the fresh engines' own t = 0 state first: buffers sized, reference positions and ids cached
@@ -332,8 +326,9 @@ def restore_checkpoint(sim: Any, folder: Path, manifest: dict[str, Any]) -> None
     sim._particle_state()
     for s in sim.structures:
         sim._structure_nodes(s)
+    if repartition:  # onto this partition (the shells' meshes exist only after initialize)
+        st_states = _local_structures(sim, st_global)
     for s in sim.structures:
-        _ensure_integrator(s.link.participant, st_states[s.link.name], sim.scene.time.dt)
         s.link.participant.restore_state(st_states[s.link.name])
     if sim.dem is not None:
         n_fresh = int(sim.dem.layout.nparticles) if hasattr(sim.dem, "layout") else None

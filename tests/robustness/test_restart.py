@@ -212,16 +212,61 @@ def test_beam_restart_on_another_rank_count(tmp_path):
         assert float(np.abs(u - v).max()) < 1e-9 * float(np.abs(u).max())
 
 
+def _global_shell(path: Path, step: int) -> dict:
+    f = path / "checkpoints" / f"step_{step:08d}" / "structures_global.pkl"
+    return pickle.loads(f.read_bytes())["plate"]
+
+
 @pytest.mark.engine
-def test_shell_restart_on_another_rank_count_is_refused(tmp_path):
+def test_shell_restart_on_another_rank_count(tmp_path):
+    # The shell's state is saved keyed by original cell and local dof too (its contact loads by
+    # input node): the sphere on the dynamic plate, checkpointed at step 200 while it carries the
+    # sphere, written on 2 ranks restarts on 1 and written on 1 restarts on 2.
     scene = str(ROOT / "tests" / "coupling" / "scenes" / "drop_on_plate.yaml")
-    out = tmp_path / "plate"
-    r = gipsy("run", scene, "--out", str(out), "--set", "time.end=1e-4", "--checkpoint-every", "5", "--quiet",
-              ranks=2)
-    assert r.returncode == 0, r.stderr[-3000:]
-    r = gipsy("run", scene, "--restart", str(out), "--set", "time.end=2e-4", "--quiet")
-    assert r.returncode == 2 and "Traceback" not in r.stderr
-    assert "given 1 MPI rank(s), expected 2" in r.stderr and "same rank count" in r.stderr, r.stderr
+    common = ["--quiet", "--checkpoint-every", "200", "--set", "structures.plate.integrator.scheme=newmark"]
+    whole, down, up = tmp_path / "whole", tmp_path / "down", tmp_path / "up"
+    _run(scene, "--out", str(whole), "--set", "time.end=3e-3", *common)
+    for out, first, second in ((down, 2, 1), (up, 1, 2)):
+        r = gipsy("run", scene, "--out", str(out), "--set", "time.end=2e-3", *common, ranks=first)
+        assert r.returncode == 0, r.stderr[-3000:]
+        r = gipsy("run", scene, "--restart", str(out), "--set", "time.end=3e-3", *common, ranks=second)
+        assert r.returncode == 0, r.stderr[-3000:]
+        manifest = json.loads((out / "checkpoints" / "step_00000300" / "manifest.json").read_text())
+        assert manifest["ranks"] == second
+    fa = _frames(whole)
+    assert np.abs(fa["structures/plate/contact_force"]).max() > 1.0  # the sphere did land
+    _, dem_a = _ckpt(whole, 300)
+    # step 200 (down's written on 2 ranks, up's on 1): the partition-free form; step 300: the run
+    # restarted on the other rank count
+    for out, step in ((down, 200), (up, 200), (down, 300), (up, 300)):
+        ref, got = (_global_shell(p, step) for p in (whole, out))
+        # Another rank count assembles and LU-solves in another order (round-off 1e-16 per step),
+        # amplified over the 100 steps of contact. Observed (printout): <= 7e-14 in w, 3e-12 in v,
+        # 1e-14 in the contact loads, 2.3e-9 in a (Newmark's a takes the unknown's round-off over
+        # beta dt^2 = 2.5e-11 s^2: the most amplified), hence 1e-9, and 1e-7 for a. A wrong
+        # mapping of dofs or nodes gives O(1).
+        pairs = [(k, ref["integrator"][k], got["integrator"][k]) for k in ("w", "w_n", "v", "a")]
+        pairs.append(("contact", {"values": ref["contact"]}, {"values": got["contact"]}))
+        for key, a, b in pairs:
+            if "keys" in a:
+                assert np.array_equal(a["keys"], b["keys"]), key
+            x, y = a["values"], b["values"]
+            err = float(np.abs(x - y).max() / max(np.abs(x).max(), 1e-300))
+            print(f"shell {out.name} step {step} {key}: {err:.3g} (largest {np.abs(x).max():.3g})")
+            bound = 1e-7 if key == "a" else 1e-9
+            assert err < bound, f"{out.name} step {step}: {key} differs by {err:.3g} relative"
+        assert got["integrator"]["step"] == ref["integrator"]["step"]
+    for out in (down, up):
+        fb = _frames(out)
+        err = _particles_close(dem_a, _ckpt(out, 300)[1])  # the DEM state is global
+        print(f"shell {out.name} particles: {err:.3g}")
+        assert err <= 1e-9, f"{out.name}: particles differ by {err:.3g} relative"
+        for name in ("structures/plate/displacement", "structures/plate/contact_force"):
+            u, v = fa[name], fb[name]
+            assert u.shape == v.shape, name
+            err = float(np.abs(u - v).max() / np.abs(u).max())
+            print(f"shell {out.name} {name}: {err:.3g}")
+            assert err < 1e-9, f"{out.name}: {name} differs by {err:.3g} relative"
 
 
 @pytest.mark.engine

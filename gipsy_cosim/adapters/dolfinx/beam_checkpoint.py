@@ -8,6 +8,9 @@ partition, and gathers them on every rank; :func:`from_global` fills a beam buil
 ranks from that form. Arrays on the displacement/rotation space (unknowns, velocity,
 acceleration, increments, nodal rotation matrices) and on the quadrature spaces (rotations and
 curvatures at the quadrature points) are mapped; scalars and the global contact loads are copied.
+The same functions map any integrator snapshot of :mod:`.integrators` whose model keeps no state
+of its own (``"model": None``: the shell, see :mod:`.shell_checkpoint`), and :func:`gather_dofs` /
+:func:`scatter_dofs` map any array on a dolfinx space.
 """
 
 from __future__ import annotations
@@ -16,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["to_global", "from_global"]
+__all__ = ["to_global", "from_global", "gather_dofs", "scatter_dofs"]
 
 _ON_V = ("w", "w_n", "v", "a", "dw")  # integrator arrays on the beam's space V (block size 6)
 _ON_Q = ("Qn", "kn", "Qm")  # model arrays on the quadrature spaces
@@ -35,8 +38,8 @@ def _layout(space: Any) -> tuple[np.ndarray, np.ndarray, int]:
     return cells, keys, int(space.dofmap.index_map_bs)
 
 
-def _gather(space: Any, values: np.ndarray, comm: Any, width: int | None = None) -> dict[str, np.ndarray]:
-    """Key and gather the block values ``values`` (local blocks x width) of a space's dofs."""
+def gather_dofs(space: Any, values: np.ndarray, comm: Any, width: int | None = None) -> dict[str, np.ndarray]:
+    """Key and gather the block values ``values`` (local blocks x width) of a space's dofs (collective)."""
     cells, keys, bs = _layout(space)
     width = bs if width is None else width
     blocks = np.asarray(values).reshape(-1, width)
@@ -48,9 +51,10 @@ def _gather(space: Any, values: np.ndarray, comm: Any, width: int | None = None)
     return {"keys": uniq, "values": allv[first]}
 
 
-def _scatter(
+def scatter_dofs(
     space: Any, g: dict[str, np.ndarray], shape: tuple[int, ...], width: int | None = None
 ) -> np.ndarray:
+    """The local array (``shape``, ghosts included) of a space from :func:`gather_dofs`'s form."""
     cells, keys, bs = _layout(space)
     width = bs if width is None else width
     out = np.zeros((int(np.prod(shape)) // width, width))
@@ -60,18 +64,18 @@ def _scatter(
 
 
 def to_global(model: Any, state: dict[str, Any], comm: Any) -> dict[str, Any]:
-    """The partition-free form of a beam integrator's ``save_state`` (collective)."""
+    """The partition-free form of a beam (or stateless-model) integrator's ``save_state`` (collective)."""
     out: dict[str, Any] = {}
     for key, val in state.items():
         if key in _ON_V and val is not None:
-            out[key] = _gather(model.V, val, comm)
-        elif key == "model":
+            out[key] = gather_dofs(model.V, val, comm)
+        elif key == "model" and val is not None:
             m = {}
             for mk, mv in val.items():
                 if mk in _ON_Q:
-                    m[mk] = _gather(getattr(model, mk).function_space, mv, comm)
+                    m[mk] = gather_dofs(getattr(model, mk).function_space, mv, comm)
                 elif mk == "Q_nodes":
-                    m[mk] = _gather(model.V, mv, comm, width=9)
+                    m[mk] = gather_dofs(model.V, mv, comm, width=9)
                 else:
                     m[mk] = mv
             out[key] = m
@@ -81,20 +85,20 @@ def to_global(model: Any, state: dict[str, Any], comm: Any) -> dict[str, Any]:
 
 
 def from_global(model: Any, g: dict[str, Any]) -> dict[str, Any]:
-    """A beam integrator state for this partition from :func:`to_global`'s form."""
+    """An integrator state for this partition from :func:`to_global`'s form."""
     nv = model.w.x.array.shape
     out: dict[str, Any] = {}
     for key, val in g.items():
         if key in _ON_V and val is not None:
-            out[key] = _scatter(model.V, val, nv)
-        elif key == "model":
+            out[key] = scatter_dofs(model.V, val, nv)
+        elif key == "model" and val is not None:
             m = {}
             for mk, mv in val.items():
                 if mk in _ON_Q:
                     f = getattr(model, mk)
-                    m[mk] = _scatter(f.function_space, mv, f.x.array.shape)
+                    m[mk] = scatter_dofs(f.function_space, mv, f.x.array.shape)
                 elif mk == "Q_nodes":
-                    m[mk] = _scatter(model.V, mv, (nv[0] // 6, 3, 3), width=9)
+                    m[mk] = scatter_dofs(model.V, mv, (nv[0] // 6, 3, 3), width=9)
                 else:
                     m[mk] = mv
             out[key] = m

@@ -514,11 +514,14 @@ class ShellStructure:
         return {"integrator": integ, "contact": model.contact.copy(), "w": model.w.x.array.copy()}
 
     def restore_state(self, state: Any) -> None:
-        """Return to a :meth:`save_state` snapshot."""
+        """Return to a :meth:`save_state` snapshot (a fresh shell builds its integrator for it)."""
         model = self._ensure()
         model.contact[:] = state["contact"]
-        if state["integrator"] is not None and self.integrator is not None:
-            self.integrator.restore_state(state["integrator"])
+        snap = state["integrator"]
+        if snap is not None:
+            if self.integrator is None:  # a restart: the snapshot's dt (quasi-static: advance sets it)
+                self.integrator = self._make_integrator(snap.get("dt", 1.0))
+            self.integrator.restore_state(snap)
         model.w.x.array[:] = state["w"]
 
     def finalize(self) -> None:
