@@ -23,6 +23,13 @@ the converged step is the implicit (iterated) solution.
 A structure out of every particle's reach and at rest is not solved (it "sleeps"); it wakes as soon
 as a particle enters its inflated bounding box.
 
+Multirate (opt-in, ``step(max_steps=k)`` with ``multirate > 1``): when no contact load is on any
+structure (this interval's and the last one's) and no particle can reach any structure's inflated
+bounding box within k steps (travel ``safety (|v| + g k H) k H`` for the particles, ``safety |v_s| k H``
+for the surface), the structures take ONE step of k H and the DEM advances k H in its own steps
+with the structures frozen: a free vibration between impacts is not resolved at the contact's step.
+Otherwise the step is the single coupling step above, unchanged.
+
 Engines are :class:`gipsy_cosim.protocol.Participant`. The DEM returns forces on the structures
 (protocol convention); a DEM adapter that returns forces on particles is wrapped with
 ``dem_force_sign=-1``.
@@ -56,6 +63,9 @@ class CouplingOptions:
     sleep: bool = True
     rest_velocity: float = 1e-10  # [m/s] below this a structure counts as at rest
     dem_interpolates: bool = False  # the DEM moves surfaces linearly to the written state itself
+    multirate: int = 1  # largest macro-step, in coupling steps (1: off)
+    multirate_safety: float = 2.0  # factor on the reach distances of the multirate test
+    gravity: float = 0.0  # |g| of the DEM [m/s^2], for the multirate reach test
 
 
 @dataclass
@@ -89,6 +99,7 @@ class StepReport:
     residual: float = 0.0
     converged: bool = True
     solved: dict[str, bool] = field(default_factory=dict)
+    steps: int = 1  # coupling steps taken (k > 1: one multirate macro-step)
 
 
 class StaggeredCoupling:
@@ -131,6 +142,8 @@ class StaggeredCoupling:
         self.unconverged_steps = 0
         self.last = StepReport()
         self._force_scale = 0.0  # largest interface force norm so far: the residual's floor
+        self.macro_steps = 0  # multirate macro-steps taken
+        self.macro_contacts = 0  # macro-steps after which a contact load appeared (reach test missed)
         self._initialized = False
 
     # ------------------------------------------------------------------ set-up
@@ -165,6 +178,42 @@ class StaggeredCoupling:
         pos, rad, vel = self.particles()
         return pos, rad + np.linalg.norm(vel, axis=1) * self.dt * 2.0
 
+    @staticmethod
+    def _near_box(pos: np.ndarray, r: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> bool:
+        """Whether any sphere (pos, r) touches the box [lo, hi] inflated by r per axis."""
+        return bool(np.any(np.all((pos >= lo - r[:, None]) & (pos <= hi + r[:, None]), axis=1)))
+
+    def _macro_ratio(self, k: int) -> int:
+        """The macro-step allowed now: k if nothing can touch any structure in k steps, else 1."""
+        if k <= 1 or self.dem is None or self.particles is None or not self.links:
+            return 1
+        for link in self.links:
+            buf = self.buffers[link.name]
+            if self.time < link.loaded_until:
+                return 1
+            if (
+                float(np.max(np.abs(buf.force), initial=0.0)) != 0.0
+                or float(np.max(np.abs(buf.moment), initial=0.0)) != 0.0
+                or float(np.max(np.abs(buf.applied_prev), initial=0.0)) != 0.0
+            ):
+                return 1
+        pos, rad, vel = self.particles()
+        if pos.shape[0] == 0:
+            return k
+        if not (np.all(np.isfinite(pos)) and np.all(np.isfinite(vel))):
+            return 1
+        big = k * self.dt
+        c = self.opt.multirate_safety
+        travel = c * (np.linalg.norm(vel, axis=1) + self.opt.gravity * big) * big
+        for link in self.links:
+            buf = self.buffers[link.name]
+            sweep = c * float(np.max(np.linalg.norm(buf.v1, axis=1), initial=0.0)) * big
+            lo = buf.x1.min(axis=0) - link.contact_radius - sweep
+            hi = buf.x1.max(axis=0) + link.contact_radius + sweep
+            if self._near_box(pos, rad + travel, lo, hi):
+                return 1
+        return k
+
     def _update_sleep(self) -> None:
         """Decide which structures sleep this step."""
         reach = None
@@ -198,12 +247,14 @@ class StaggeredCoupling:
                 continue
             lo = buf.x1.min(axis=0) - link.contact_radius
             hi = buf.x1.max(axis=0) + link.contact_radius
-            near = np.all((pos >= lo - r[:, None]) & (pos <= hi + r[:, None]), axis=1)
-            link.asleep = not bool(np.any(near))
+            link.asleep = not self._near_box(pos, r, lo, hi)
 
     # ------------------------------------------------------------------ the step
-    def _solve_structures(self, active: list[StructureLink], forces: dict[str, np.ndarray]) -> None:
+    def _solve_structures(
+        self, active: list[StructureLink], forces: dict[str, np.ndarray], dt: float | None = None
+    ) -> None:
         t = self.timers
+        dt = self.dt if dt is None else dt
         for link in active:
             p = link.participant
             buf = self.buffers[link.name]
@@ -212,17 +263,17 @@ class StaggeredCoupling:
                 if link.rotations:
                     p.write(link.name, "contact_moment", buf.moment)
             with t("structure"):
-                p.advance(self.dt)
+                p.advance(dt)
             with t("exchange"):
                 x = p.read(link.name, "surface_position")
                 v = p.read(link.name, "surface_velocity")
                 w = p.read(link.name, "surface_angular_velocity") if link.rotations else None
             buf.set_end(x, v, w)
 
-    def _advance_dem(self, active: list[StructureLink]) -> None:
+    def _advance_dem(self, active: list[StructureLink], k: int = 1) -> None:
         t = self.timers
-        m = 1 if self.opt.dem_interpolates else self.opt.substeps
-        h = self.dt / m
+        m = 1 if self.opt.dem_interpolates else self.opt.substeps * k
+        h = self.dt * k / m if k > 1 else self.dt / m
         for buf in self.buffers.values():
             buf.clear_accumulator()
         for j in range(1, m + 1):
@@ -242,11 +293,22 @@ class StaggeredCoupling:
                     mo = None if mo is None else self.sign * mo
                     self.buffers[link.name].accumulate(self.sign * f, mo, 1.0 / m)
 
-    def step(self) -> StepReport:
-        """Advance the coupled system by one coupling step H."""
+    def step(self, max_steps: int = 1) -> StepReport:
+        """Advance the coupled system by one coupling step H, or by k <= ``max_steps`` steps.
+
+        ``max_steps > 1`` (and ``multirate > 1`` in the options) allows one multirate macro-step of
+        k = min(max_steps, multirate) coupling steps when the reach test passes; the report's
+        ``steps`` says how many steps were taken.
+        """
         if not self._initialized:
             self.initialize()
         t = self.timers
+        k = min(int(max_steps), self.opt.multirate)
+        if k > 1:
+            with t("coupling"):
+                k = self._macro_ratio(k)
+            if k > 1:
+                return self._macro_step(k)
         with t("coupling"):
             self._update_sleep()
         active = [link for link in self.links if not link.asleep]
@@ -325,6 +387,46 @@ class StaggeredCoupling:
         self.iterations_total += report.iterations
         self.unconverged_steps += int(not report.converged)
         self.step_index += 1
+        self.time = self.step_index * self.dt
+        self.last = report
+        return report
+
+    def _macro_step(self, k: int) -> StepReport:
+        """One multirate macro-step of k coupling steps (no contact load, nothing within reach)."""
+        t = self.timers
+        with t("coupling"):
+            self._update_sleep()
+        active = [link for link in self.links if not link.asleep]
+        for link in self.links:
+            if link.asleep:
+                buf = self.buffers[link.name]
+                buf.x1[...] = buf.x0
+                buf.v1.fill(0.0)
+        report = StepReport(solved={link.name: not link.asleep for link in self.links}, steps=k)
+        applied = {name: buf.force.copy() for name, buf in self.buffers.items()}
+        self._solve_structures(active, applied, dt=k * self.dt)
+        self._advance_dem(active, k)
+        with t("coupling"):
+            hit = False
+            for link in self.links:
+                buf = self.buffers[link.name]
+                if not (np.all(np.isfinite(buf.acc_force)) and np.all(np.isfinite(buf.x1))):
+                    raise DivergenceError(
+                        f"coupling steps {self.step_index + 1}..{self.step_index + k}: structure "
+                        f"{link.name!r} got a non-finite contact force or surface position; "
+                        "the last output frame is the last good state",
+                        step=self.step_index + k,
+                    )
+                buf.commit_step(applied[link.name])
+                buf.force[...] = buf.acc_force
+                buf.moment[...] = buf.acc_moment
+                hit = hit or float(np.max(np.abs(buf.acc_force), initial=0.0)) != 0.0
+                if not link.asleep:
+                    link.solves += 1
+        self.macro_steps += 1
+        self.macro_contacts += int(hit)
+        self.iterations_total += k
+        self.step_index += k
         self.time = self.step_index * self.dt
         self.last = report
         return report

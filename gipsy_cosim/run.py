@@ -40,7 +40,12 @@ __all__ = ["Simulation", "build", "coupling_options", "StructureInfo", "RunInter
 def coupling_options(scene: Scene, dem_interpolates: bool = False) -> CouplingOptions:
     """The manager's options from the ``coupling`` section."""
     c = scene.coupling
+    mr = c.multirate
+    g = float(np.linalg.norm(scene.dem.gravity)) if scene.dem is not None else 0.0
     return CouplingOptions(
+        multirate=1 if mr is None else mr.max_ratio,
+        multirate_safety=2.0 if mr is None else mr.safety,
+        gravity=g,
         dem_interpolates=dem_interpolates,
         substeps=c.substeps,
         iterations=c.iterations,
@@ -352,10 +357,16 @@ class Simulation:
             from gipsy_cosim import faults
 
             fault = faults.from_env()  # a test hook; None in every ordinary run
-            for i in range(first, n + 1):
+            ratio = self.coupling.opt.multirate
+            i = first
+            while i <= n:
                 if fault is not None and i == fault[1]:
                     faults.inject(self, fault[0])
-                self.coupling.step()
+                if ratio > 1 and not self._load_work:
+                    k = self._macro_limit(i, ratio, every, n, checkpoint_every, fault)
+                    i += self.coupling.step(k).steps - 1
+                else:
+                    self.coupling.step()
                 if self._load_work:
                     with self.timers("coupling"):
                         self._load_work_step()
@@ -375,6 +386,7 @@ class Simulation:
                     bar.close()
                     raise RunInterrupted(stop, i, self.coupling.time, checkpoint_every > 0)
                 bar.update(i, self.coupling.time)
+                i += 1
             bar.close()
         finally:
             wall = time.perf_counter() - t0
@@ -388,8 +400,26 @@ class Simulation:
                         "structure_solves": json.dumps({s.link.name: s.link.solves for s in self.structures}),
                     }
                     | self._model_switches()
+                    | self._multirate_attrs()
                 )
         return secs
+
+    def _multirate_attrs(self) -> dict[str, int]:
+        """``multirate_steps`` / ``multirate_contacts`` when multirate is on (nothing otherwise)."""
+        if self.coupling.opt.multirate <= 1:
+            return {}
+        c = self.coupling
+        return {"multirate_steps": c.macro_steps, "multirate_contacts": c.macro_contacts}
+
+    @staticmethod
+    def _macro_limit(i: int, ratio: int, every: int, n: int, checkpoint_every: int, fault: Any) -> int:
+        """Most steps a multirate macro-step from step i may take: it ends on frames, checkpoints, n."""
+        last = min(i + ratio - 1, n, -(-i // every) * every)
+        if checkpoint_every > 0:
+            last = min(last, -(-i // checkpoint_every) * checkpoint_every)
+        if fault is not None and i < fault[1] <= last:
+            last = fault[1] - 1
+        return last - i + 1
 
     def _model_switches(self) -> dict[str, str]:
         """``model_switch_time``: per ``model: auto`` structure, its switch time [s] (null: none)."""

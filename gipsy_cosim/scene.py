@@ -620,6 +620,19 @@ class Relaxation(Strict):
         return data
 
 
+class Multirate(Strict):
+    """``coupling.multirate``: structure macro-steps of up to ``max_ratio`` coupling steps.
+
+    While no particle can reach any structure within the next ``max_ratio`` coupling steps and no
+    contact load is on them, each structure takes one step of k H (k <= max_ratio, cut so that a
+    macro-step ends on every output frame, checkpoint and the end) and the DEM advances k H in its
+    own steps with the structures frozen. Absent: every step is a single coupling step.
+    """
+
+    max_ratio: Annotated[int, NoBool, Field(ge=2, le=10_000)]
+    safety: Annotated[float, NoBool, Field(ge=1.0, le=100.0)] = 2.0  # factor on the reach distance
+
+
 class Coupling(Strict):
     """``coupling``: the staggered scheme and its options."""
 
@@ -634,6 +647,7 @@ class Coupling(Strict):
     # (Newmark gamma = 1/2) structure expects at t_n+1 and, with one DEM step per coupling step,
     # also passes the momentum exactly (the structure's trapezoid is the particles' Verlet sum).
     dem_loads: Literal["impulse", "end_of_step"] = "impulse"
+    multirate: Multirate | None = None
 
 
 # --------------------------------------------------------------------------- study
