@@ -19,7 +19,9 @@ While the run goes (:class:`RunMonitor`, called by :class:`gipsy_cosim.run.Simul
 step): non-finite particle states, penetration of a particle into a beam's contact sphere beyond
 ``max_overlap`` of its radius, and energy growth: the energy the scheme injected (``injected`` of
 the energy audit) beyond ``max_growth`` of the energy the system can have (its mechanical energy
-at the first frame plus the magnitude of the external work so far). Case 6.1 injects 0.11 %; a
+at the first frame plus the magnitude of the external work so far; where the audit is incomplete,
+e.g. the work of gravity is not booked, the gap between the structure's and the DEM's books of the
+interface work against the larger of them and the peak particle kinetic energy). Case 6.1 injects 0.11 %; a
 rod 8000x lighter than the paper's injects 64 % in 0.4 ms and is stopped. It raises
 :class:`~gipsy_cosim.errors.DivergenceError` saying what happened, when, and what to change; the
 run's ``finally`` closes ``results.h5`` with every frame written so far (the last good output).
@@ -186,7 +188,10 @@ class RunMonitor:
         mech = sum(e.get(k, math.nan) for k in terms)
         ext, inj = e.get("external_work", math.nan), e.get("injected", math.nan)
         if not (math.isfinite(mech) and math.isfinite(ext) and math.isfinite(inj)):
-            return None  # the audit is incomplete for this scene: no energy check
+            # The audit is incomplete (e.g. the work of gravity is not booked): judge the interface
+            # alone. The structure's and the DEM's books of the interface work differ only by what
+            # the staggering creates or destroys there.
+            return self._interface(e)
         # injected = total - total(t=0), total = mechanical + dissipated - external work
         e0 = mech - ext - inj
         self.energy_scale = e0 + abs(ext)
@@ -198,5 +203,28 @@ class RunMonitor:
                 f"{self.energy_scale:.3g} J (initial + external work): energy growth, the staggered "
                 "scheme is unstable here (e.g. a structure much lighter than the particles); reduce "
                 "time.dt, or use coupling.iterations > 1 with relaxation"
+            )
+        return None
+
+    def _interface(self, e: dict[str, float]) -> str | None:
+        """Energy created at the interface: |W_structure - W_dem| against the energy scale.
+
+        The scale is the larger of the two books of the interface work and of the largest particle
+        kinetic energy seen so far; the latter does not grow with an instability of the structure.
+        """
+        w_s, w_d = e.get("interface_work", math.nan), e.get("interface_work_dem", math.nan)
+        kin = e.get("kinetic_particles", math.nan)
+        if not (math.isfinite(w_s) and math.isfinite(w_d)):
+            return None
+        if math.isfinite(kin):
+            self.kinetic_peak = max(getattr(self, "kinetic_peak", 0.0), kin)
+        scale = max(abs(w_s), abs(w_d), getattr(self, "kinetic_peak", 0.0))
+        gap = abs(w_s - w_d)
+        if scale > 0.0 and gap > self.lim.max_growth * scale:
+            return (
+                f"the structure and the DEM disagree by {gap:.3g} J on the interface work (structure "
+                f"{w_s:.3g} J, DEM {w_d:.3g} J), more than {self.lim.max_growth:g} of the energy scale "
+                f"{scale:.3g} J: energy created at the interface, the staggered scheme is unstable "
+                "here; reduce time.dt, or use coupling.iterations > 1 with relaxation"
             )
         return None

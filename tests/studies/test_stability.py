@@ -291,3 +291,23 @@ def test_real_light_rod_blow_up_is_stopped(tmp_path):
     assert len(t) == step + 1 and np.all(np.isfinite(u))  # one frame per step, up to the stop
     e0 = 0.5 * M_P * 60.0**2
     assert inj[-2] < 0.25 * e0 < inj[-1], inj[-3:] / e0  # stopped at the first frame past 25 %
+
+
+def test_interface_gap_stops_a_run_whose_energy_audit_is_incomplete():
+    # Frames of the paper-size case 6.2 with the linear shell (0.5 s, 2 ranks, measured): gravity's
+    # work is not booked, so 'injected' is NaN and only the two books of the interface work can
+    # tell. The structure's and the DEM's books agree while the grains land (t = 0.10 s) and part
+    # as the staggering pumps the chute (the shell's energy grew x1e4 by 0.5 s).
+    mon = stability.RunMonitor()
+    nan = float("nan")
+
+    def frame(kin, w_s, w_d):
+        return {"kinetic_particles": kin, "kinetic_structures": 0.0, "strain": 0.0, "contact": nan,
+                "dissipated": nan, "external_work": nan, "injected": nan,
+                "interface_work": w_s, "interface_work_dem": w_d}
+
+    assert mon._energy(frame(4.659e-3, 2.418e-7, 2.40e-7)) is None   # t = 0.075 s
+    assert mon._energy(frame(3.079e-3, 1.136e-6, 1.104e-6)) is None   # t = 0.100 s
+    assert mon._energy(frame(3.291e-5, 2.948e-5, -8.092e-5)) is None  # t = 0.200 s: gap 2 % of the scale
+    msg = mon._energy(frame(2.524e-5, 6.347e-4, -1.862e-3))           # t = 0.250 s: 54 %
+    assert msg and "disagree by 0.0025 J on the interface work" in msg and "coupling.iterations" in msg
