@@ -301,6 +301,14 @@ class Particle:
         )
 
 
+def _validate_box(box: object) -> None:
+    """Check and normalise the ``lo``/``hi`` corners of a frozen box dataclass."""
+    lo, hi = _vec3("lo", box.lo), _vec3("hi", box.hi)
+    if not all(h > low for low, h in zip(lo, hi, strict=True)):
+        raise ConfigError(f"hi: given lo {list(lo)} and hi {list(hi)}, expected hi > lo in x, y and z")
+    _set(box, lo=lo, hi=hi)
+
+
 @dataclass(frozen=True)
 class BoxRegion:
     """An axis-aligned box [lo, hi]."""
@@ -309,10 +317,7 @@ class BoxRegion:
     hi: tuple[float, float, float]
 
     def __post_init__(self) -> None:
-        lo, hi = _vec3("lo", self.lo), _vec3("hi", self.hi)
-        if not all(h > low for low, h in zip(lo, hi, strict=True)):
-            raise ConfigError(f"hi: given lo {list(lo)} and hi {list(hi)}, expected hi > lo in x, y and z")
-        _set(self, lo=lo, hi=hi)
+        _validate_box(self)
 
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
         """Return the bounding box (lo, hi)."""
@@ -589,10 +594,7 @@ class Domain:
     hi: tuple[float, float, float]
 
     def __post_init__(self) -> None:
-        lo, hi = _vec3("lo", self.lo), _vec3("hi", self.hi)
-        if not all(h > low for low, h in zip(lo, hi, strict=True)):
-            raise ConfigError(f"hi: given lo {list(lo)} and hi {list(hi)}, expected hi > lo in x, y and z")
-        _set(self, lo=lo, hi=hi)
+        _validate_box(self)
 
     def contains(self, points: np.ndarray, margin: float = 0.0) -> np.ndarray:
         """Return which points lie at least ``margin`` inside the box."""
