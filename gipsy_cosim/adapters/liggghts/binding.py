@@ -49,6 +49,7 @@ SIGNATURES: dict[str, dict[str, tuple[list, object]]] = {
     "helper": {
         "gh_version": ([], c_int),
         "gh_exit_report": ([c_char_p, c_int], None),
+        "gh_line_buffer_screens": ([c_void_p, c_char_p], c_int),
         "gh_gather_atoms": ([c_void_p, c_int, _ip, _dp, _dp, _dp, _dp, _dp, _ip, _ip, _dp, _dp], None),
         "gh_scatter_atoms": ([c_void_p, c_int, _ip, _dp, _dp, _dp, _dp, _dp, _dp, _dp], None),
         "gh_history_save": ([c_void_p, _ip, _ip], None),
@@ -154,7 +155,10 @@ def engine_failure(output_dir: Path, returncode: int) -> EngineError | None:
     """
     if returncode == 0:
         return None
-    text = screen_error(Path(output_dir) / "screen.txt")
+    out = Path(output_dir)
+    text = screen_error(out / "screen.txt")
+    for rank_screen in sorted(out.glob("screen.rank*.txt")):
+        text = text or screen_error(rank_screen)
     return EngineError(
         f"LIGGGHTS ended the process (exit code {returncode}): "
         + (text or "no ERROR line in the screen file")
@@ -209,6 +213,8 @@ class Liggghts:
         if not handle.value:
             raise EngineError(f"lammps_open failed; {screen_error(self.screen) or 'no message on screen'}")
         self.handle = handle
+        # so that a message LIGGGHTS prints just before MPI_Abort reaches a file, on every rank
+        self.helper.gh_line_buffer_screens(handle, str(self.output_dir / f"screen.rank{self.rank}.txt").encode())
         if self.rank == 0:
             self.input.write_text("")
         self.fix: int | None = None

@@ -146,6 +146,13 @@ class FixGipsyCoupling : public Fix {
   double timers[4] = {0, 0, 0, 0};
   bool exact_geometry = false;  // true: LIGGGHTS' own (slower) geometry routines  // seconds: set nodes + geometry, activity, rebuild check, loads
 
+  // error->one, with the message also on stderr first: it aborts without flushing any file
+  void fatal(const char *file, int line, const char *msg) {
+    std::fprintf(stderr, "gipsy-cosim: engine error on rank %d: %s\n", comm->me, msg);
+    std::fflush(stderr);
+    error->one(file, line, msg);
+  }
+
   static double now() {
     return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
   }
@@ -185,8 +192,16 @@ class FixGipsyCoupling : public Fix {
     if (!wall_pending) return;
     wall_pending = false;
     std::vector<FixContactHistoryMesh *> mh = mesh_histories();
+    // Empty every slot, not just the count: LIGGGHTS keeps the first npartner_ slots filled and
+    // the rest at -1, and a contact made after the save would otherwise survive uncounted (its
+    // later clean-up then punches a hole in the filled slots: "internal error").
     for (FixContactHistoryMesh *h : mh)
-      for (int i = 0; i < atom->nlocal; i++) h->npartner_[i] = 0;
+      for (int i = 0; i < atom->nlocal; i++) {
+        const int cap = h->fix_nneighs_->get_vector_atom_int(i);
+        std::fill_n(h->partner_[i], cap, -1);
+        std::fill_n(h->contacthistory_[i], size_t(cap) * h->dnum_, 0.0);
+        h->npartner_[i] = 0;
+      }
     std::map<std::pair<int, int>, std::pair<size_t, size_t>> where;  // (fix, tag) -> offsets
     size_t oi = 0, od = 0;
     while (oi < wall_pending_i.size()) {
@@ -251,7 +266,7 @@ class FixGipsyCoupling : public Fix {
       const int n = it == where.end() ? 0 : pending_i[it->second.first];
       fh->partner_[i] = fh->ipage_->get(n);
       fh->contacthistory_[i] = fh->dpage_->get(dnum * n);
-      if (n && (!fh->partner_[i] || !fh->contacthistory_[i])) error->one(FLERR, "gipsy: contact history overflow");
+      if (n && (!fh->partner_[i] || !fh->contacthistory_[i])) fatal(FLERR, "gipsy: contact history overflow");
       for (int k = 0; k < n; k++) fh->partner_[i][k] = pending_i[it->second.first + 1 + k];
       for (int k = 0; k < n * dnum; k++) fh->contacthistory_[i][k] = pending_d[it->second.second + k];
       fh->npartner_[i] = n;
@@ -567,6 +582,29 @@ void gh_exit_report(const char *screen, int armed) {
     std::atexit(exit_report);
     registered = true;
   }
+}
+
+// Make fatal messages survive MPI_Abort. Error::one prints to the rank's screen and aborts without
+// flushing, and ranks other than 0 have no screen at all: rank 0's screen becomes line-buffered and
+// every other rank gets its own line-buffered file (`rank_screen`, e.g. screen.rank1.txt), which only
+// warnings and errors reach (LIGGGHTS prints everything else from rank 0 alone).
+int gh_line_buffer_screens(void *handle, const char *rank_screen) {
+  LAMMPS *lmp = as_lmp(handle);
+  int me = 0;
+  MPI_Comm_rank(lmp->world, &me);
+  if (me == 0) {
+    if (lmp->screen) {
+      std::fflush(lmp->screen);
+      std::setvbuf(lmp->screen, nullptr, _IOLBF, 0);
+    }
+    return 0;
+  }
+  if (lmp->screen) return 0;
+  FILE *f = std::fopen(rank_screen, "w");
+  if (!f) return 1;
+  std::setvbuf(f, nullptr, _IOLBF, 0);
+  lmp->screen = f;
+  return 0;
 }
 
 // ------------------------------------------------------------------------------------------ atoms
@@ -938,11 +976,18 @@ void gh_wall_history_save(void *fixp, int *nint, int *ndouble) {
   for (int m = 0; m < int(mh.size()); m++) {
     FixContactHistoryMesh *h = mh[m];
     for (int i = 0; i < atom->nlocal; i++) {
-      const int n = h->npartner_[i];
-      if (n <= 0) continue;
-      li.insert(li.end(), {0, m, atom->tag[i], n, h->dnum_});
-      for (int k = 0; k < n; k++) li.push_back(h->partner_[i][k]);
-      for (int k = 0; k < n * h->dnum_; k++) ld.push_back(h->contacthistory_[i][k]);
+      if (h->npartner_[i] <= 0) continue;
+      // Between re-neighbourings the filled slots are not contiguous (a contact that ends leaves
+      // a -1 hole; a new one takes any free slot): collect them from all slots, compacted.
+      const int cap = h->fix_nneighs_->get_vector_atom_int(i);
+      std::vector<int> slots;
+      for (int k = 0; k < cap; k++)
+        if (h->partner_[i][k] >= 0) slots.push_back(k);
+      if (slots.empty()) continue;
+      li.insert(li.end(), {0, m, atom->tag[i], int(slots.size()), h->dnum_});
+      for (int k : slots) li.push_back(h->partner_[i][k]);
+      for (int k : slots)
+        for (int d = 0; d < h->dnum_; d++) ld.push_back(h->contacthistory_[i][k * h->dnum_ + d]);
     }
   }
   std::vector<FixPropertyAtom *> ph = fix->primitive_histories();
