@@ -20,6 +20,16 @@ and structures, in memory) until the interface force converges,
 ``|F_k+1 - F_k| <= tolerance * max(|F_k|, largest |F| so far)``, with constant or Aitken under-relaxation;
 the converged step is the implicit (iterated) solution.
 
+Explicit relaxation (``iterations`` 1 with a constant relaxation factor w): the structure gets
+``F_app,n+1 = F_app,n + w (F_dem,n - F_app,n)``, one relaxed fixed-point pass per step instead of
+the plain lagged load. For particles resting on a lighter structure through stiff contacts (an
+added mass m_a on a structure of mass m_s), the plain lag is unstable at any step size once
+m_a > 2 m_s: the load answers the last interval's acceleration, L_n+1 = -m_a (a_n-1 + a_n) / 2, and
+the roots of the recursion grow as sqrt(m_a / 2 m_s) per step. Relaxed, the product of the roots is
+w m_a / (2 m_s): stable for w < 2 m_s / m_a, at the price of a lag of the load with time constant
+about H (1 - w) / w; its mean is unchanged. Forces only: beam moments pass unrelaxed.
+(tests/coupling/test_added_mass.py.)
+
 A structure out of every particle's reach and at rest is not solved (it "sleeps"); it wakes as soon
 as a particle enters its inflated bounding box.
 
@@ -321,6 +331,12 @@ class StaggeredCoupling:
         iterate = self.opt.iterations > 1 and coupled
         report = StepReport(solved={link.name: not link.asleep for link in self.links})
         applied = {name: buf.force.copy() for name, buf in self.buffers.items()}
+        if coupled and not iterate and self.opt.relaxation == "constant":
+            # explicit relaxation: one relaxed fixed-point pass per step, from the load applied
+            # last step (see the module docstring)
+            w = self.opt.factor
+            for name, buf in self.buffers.items():
+                applied[name] = buf.applied_prev + w * (buf.force - buf.applied_prev)
         if iterate:
             with t("coupling"):
                 dem_state = self.dem.save_state()

@@ -604,7 +604,8 @@ class Contact(Strict):
 
 
 class Relaxation(Strict):
-    """Under-relaxation of the interface force in iterated coupling."""
+    """Under-relaxation of the interface force: of each iterate (iterations > 1), or, with one
+    iteration and ``constant``, of the lagged load in time (explicit relaxation)."""
 
     method: Literal["none", "constant", "aitken"] = "none"
     factor: Annotated[float, NoBool, Field(gt=0.0, le=1.0)] = 0.5
@@ -739,6 +740,12 @@ def _check_scene(s: Scene) -> None:
             raise _SceneError(f"structures[{i}].name", f"given {n!r} twice, expected unique names")
     if s.dem is None and not s.structures:
         raise _SceneError("", "given neither dem nor structures, expected at least one of them")
+    if s.coupling.iterations == 1 and s.coupling.relaxation.method == "aitken":
+        raise _SceneError(
+            "coupling.relaxation.method",
+            "given 'aitken' with iterations: 1, expected iterations > 1 (Aitken needs two iterates) "
+            "or 'constant' (explicit relaxation of the lagged load)",
+        )
     steps = s.time.end / s.time.dt
     if abs(steps - round(steps)) > 1e-6 * max(1.0, steps):
         raise _SceneError(
