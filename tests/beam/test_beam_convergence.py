@@ -138,7 +138,11 @@ def test_no_shear_locking_as_the_beam_gets_thin(cantilever, nodes):
 
 @pytest.mark.parametrize("model", ["linear", "nonlinear"])
 def test_a_beam_without_supports_is_reported_as_singular(cantilever, model):
-    """A static beam with no support has rigid-body motions: MUMPS' null pivots name the cause."""
+    """A static beam with no support has rigid-body motions: the LU's null pivot names the cause.
+
+    Serially the beam factorizes with PETSc's LU (a zero pivot fails the factorization); on more
+    ranks with MUMPS (its null-pivot count).
+    """
     from gipsy_cosim.adapters.dolfinx.beam import BeamModel
     from gipsy_cosim.adapters.dolfinx.beam_spec import LoadSpec
     from gipsy_cosim.errors import DivergenceError
@@ -148,3 +152,37 @@ def test_a_beam_without_supports_is_reported_as_singular(cantilever, model):
     with pytest.raises(DivergenceError, match="singular.*supports"):
         beam.step()
     assert np.all(beam.w.x.array == 0)  # nothing was applied
+
+
+def test_the_serial_lu_and_mumps_give_the_same_dynamic_run(cantilever):
+    """PETSc's LU (the serial default) and MUMPS: the same steps to round-off, with a prescribed
+    root motion (the lifting of non-zero Dirichlet values) and contact forces and moments."""
+    from mpi4py import MPI
+
+    from gipsy_cosim.adapters.dolfinx.beam import BeamModel
+    from gipsy_cosim.adapters.dolfinx.beam_spec import SupportSpec
+
+    if MPI.COMM_WORLD.size > 1:
+        pytest.skip("the serial LU is serial")
+    out = {}
+    for lu in ("petsc", "mumps"):
+        spec = cantilever(
+            kind="newmark",
+            supports=(SupportSpec(at="start", fix="all", displacement=(0.0, 1e-3, 0.0), rotation=(0, 0, 0.05),
+                                  ramp=0.02),),
+        )
+        beam = BeamModel(spec)
+        beam.serial_factor_solver = lu
+        beam.set_dt(2e-3)
+        beam.initialize()
+        assert beam.integrator.solver.factor_solver == lu
+        beam.contact.force[-3] = (0.0, 0.0, -2.0)
+        beam.contact.moment[-1] = (0.1, 0.0, 0.0)
+        for _ in range(15):
+            beam.step()
+        out[lu] = (beam.node_positions(), beam.node_rotations(), beam.integrator.counters)
+    (x_p, q_p, c_p), (x_m, q_m, c_m) = out["petsc"], out["mumps"]
+    assert np.abs(x_p - x_m).max() < 1e-12 * LENGTH
+    assert np.abs(q_p - q_m).max() < 1e-12
+    assert np.abs(x_p[-1] - x_p[0]).max() > 1e-4  # it moved
+    assert c_p == c_m  # the same Newton iterations

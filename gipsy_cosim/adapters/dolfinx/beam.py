@@ -75,6 +75,9 @@ class BeamModel:
     #: carry the angular velocity/acceleration to the new frame each step (Simo & Vu-Quoc);
     #: False gives the untransported spatial update (exact for planar motion only)
     transport_angular_rates: bool = True
+    #: the LU of a serial run: PETSc's own, which for a beam's few hundred unknowns factorizes
+    #: and back-substitutes in a tenth of MUMPS' time (MUMPS on more ranks)
+    serial_factor_solver: str = "petsc"
 
     def __init__(self, spec: BeamSpec, comm: MPI.Comm = MPI.COMM_WORLD) -> None:
         if not isinstance(spec, BeamSpec):
@@ -130,6 +133,7 @@ class BeamModel:
         self._make_supports()
         self._make_point_loads()
         self.Q_nodes = np.tile(np.eye(3), (self.w.x.array.size // 6, 1, 1))
+        self._expm_cache: tuple[np.ndarray, np.ndarray] | None = None
         self.integrator: Any = None
         self._energy_forms: tuple | None = None
 
@@ -225,22 +229,30 @@ class BeamModel:
         return ufl.dot(self._q + self.section.rhoA * self._g, du) * self.dx_m
 
     def set_time(self, t: float, load_time: float) -> None:
-        """Prescribed motions at ``t``, loads at ``load_time``."""
+        """Prescribed motions at ``t``, loads at ``load_time``.
+
+        Only values that change are written (a clamp's zeros and an unloaded beam's zero loads
+        are set once, not every step).
+        """
         self.t_target, self.load_time = float(t), float(load_time)
-        for spec, comp, const in self._bc_values:
+        for i, (spec, comp, const) in enumerate(self._bc_values):
             r = ramp_factor(spec.ramp, t)
             if comp < 3:
-                const.value = spec.displacement[comp] * r
+                value = spec.displacement[comp] * r
             elif self.nonlinear:  # the increment of a fixed-axis rotation over the step
-                const.value = spec.rotation[comp - 3] * (r - ramp_factor(spec.ramp, self.t_prev))
+                value = spec.rotation[comp - 3] * (r - ramp_factor(spec.ramp, self.t_prev))
             else:
-                const.value = spec.rotation[comp - 3] * r
-        q = np.zeros(3)
-        for ld in self.spec.loads:
-            if ld.distributed is not None:
+                value = spec.rotation[comp - 3] * r
+            if value != self._bc_set[i]:
+                const.value = value
+                self._bc_set[i] = value
+        if self._distributed:
+            q = np.zeros(3)
+            for ld in self._distributed:
                 q += np.array(ld.distributed) * ramp_factor(ld.ramp, load_time)
-        self._q.value = q
-        self._end_force[:], self._end_moment[:] = self._end_force_of(load_time)
+            self._q.value = q
+        if self._end_loads:
+            self._end_force[:], self._end_moment[:] = self._end_force_of(load_time)
 
     def transport_rates(self, v: fem.Function, a: fem.Function) -> None:
         """After a converged step: ``omega, alpha <- exp(psi) omega, exp(psi) alpha`` at the nodes.
@@ -251,23 +263,41 @@ class BeamModel:
         """
         if not (self.nonlinear and self.transport_angular_rates):
             return
-        R = rot.np_expm(self.w.x.array.reshape(-1, 6)[:, 3:])
+        R = self._step_rotations()
         for f in (v, a):
             r = f.x.array.reshape(-1, 6)
             r[:, 3:] = np.einsum("nij,nj->ni", R, r[:, 3:])
 
+    def _step_rotations(self) -> np.ndarray:
+        """``exp(psi)`` at the nodes for the current ``psi``, computed once per step.
+
+        :meth:`transport_rates` and :meth:`accept_step` both need it; it is kept with the ``psi``
+        it was made from and used again only for that same ``psi``.
+        """
+        psi = self.w.x.array.reshape(-1, 6)[:, 3:]
+        cached = self._expm_cache
+        if cached is not None and np.array_equal(cached[0], psi):
+            return cached[1]
+        R = rot.np_expm(psi)
+        self._expm_cache = (psi.copy(), R)
+        return R
+
     def accept_step(self) -> None:
         """Multiplicative update of the rotations and curvatures; reset ``psi`` to zero."""
         self.t_prev = self.t_target
+        R = self._step_rotations()
+        self._expm_cache = None
         if not self.nonlinear:
-            arr = self.w.x.array.reshape(-1, 6)
-            self.Q_nodes = rot.np_expm(arr[:, 3:])
+            self.Q_nodes = R
             return
-        new = [expr.eval(self.msh, self._all_cells).reshape(-1) for expr, _, _ in self._updates]
-        for (_, f, idx), vals in zip(self._updates, new, strict=True):
-            f.x.array[idx] = vals
+        # every update is evaluated (from the old Q_n, kappa_n) before any is written
+        for expr, _, values in self._updates:
+            expr.eval(self.msh, self._all_cells, values)
+        for _, parts, values in self._updates:
+            for f, idx, comps in parts:
+                f.x.array[idx] = values.reshape(idx.shape[0], idx.shape[1], -1)[:, :, comps]
         arr = self.w.x.array.reshape(-1, 6)
-        self.Q_nodes = rot.np_expm(arr[:, 3:]) @ self.Q_nodes
+        self.Q_nodes = R @ self.Q_nodes
         arr[:, 3:] = 0.0
 
     def save_state(self) -> dict:
@@ -294,7 +324,14 @@ class BeamModel:
         self.contact.moment[:] = state["contact_moment"]
 
     def add_point_loads(self, rhs: PETSc.Vec) -> None:
-        """End loads and contact loads, consistently with the shape functions (owned entries)."""
+        """End loads and contact loads, consistently with the shape functions (owned entries).
+
+        Nothing is done while every point load is zero (a beam between impacts): adding the
+        zeros would not change ``rhs``.
+        """
+        c = self.contact
+        if not (c.force.any() or c.moment.any() or self._end_force.any() or self._end_moment.any()):
+            return
         local = self._point_buffer
         with local.localForm() as loc:
             loc.set(0.0)
@@ -307,7 +344,7 @@ class BeamModel:
 
     def add_point_stiffness(self, A: PETSc.Mat) -> None:
         """The load stiffness of point moments (they act through ``tangent(psi)^T m``)."""
-        if not self.nonlinear:
+        if not self.nonlinear or not (self._end_moment.any() or self.contact.moment.any()):
             return
         psi = self.w.x.array.reshape(-1, 6)[:, 3:]
         self._ends.add_moment_stiffness(A, self._end_moment, psi)
@@ -341,6 +378,8 @@ class BeamModel:
             self.integrator = GeneralizedAlpha(
                 self, dt, rho_inf=ispec.rho_inf, rayleigh=damping, solver=solver, options=opts
             )
+        if self.comm.size == 1:
+            self.integrator.solver.use_factor_solver(self.serial_factor_solver)
 
     _dt_hint = 1.0
 
@@ -352,7 +391,11 @@ class BeamModel:
             self.integrator.set_dt(dt)
 
     def _build_updates(self) -> None:
-        """Expressions of the multiplicative update, evaluated at the quadrature points (built once)."""
+        """Expressions of the multiplicative update, evaluated at the quadrature points (built once).
+
+        One expression per point set: ``(exp(psi) Q_n, kappa)`` at the strain points (12
+        components), ``exp(psi) Q_m`` at the inertia points; their value arrays are preallocated.
+        """
         msh = self.msh
         n_cells = msh.topology.index_map(1).size_local + msh.topology.index_map(1).num_ghosts
         self._all_cells = np.arange(n_cells, dtype=np.int32)
@@ -362,18 +405,23 @@ class BeamModel:
         _, psi = self._split(self.w)
         Lam = rot.expm(psi)
         kappa = self.Qn.T * rot.axial(Lam.T * self._d(Lam)) + self.kn
+        LQn, LQm = Lam * self.Qn, Lam * self.Qm
         cell = msh.basix_cell()
-        for expr, f, q in (
-            (Lam * self.Qn, self.Qn, self.q_stiff),
-            (kappa, self.kn, self.q_stiff),
-            (Lam * self.Qm, self.Qm, self.q_mass),
+        flat = [LQn[i, j] for i in range(3) for j in range(3)]
+        stiff = ufl.as_vector(flat + [kappa[i] for i in range(3)])
+        for expr, parts, q in (
+            (stiff, ((self.Qn, slice(0, 9)), (self.kn, slice(9, 12))), self.q_stiff),
+            (LQm, ((self.Qm, slice(0, 9)),), self.q_mass),
         ):
             X, _ = basix.make_quadrature(cell, q)
             e = fem.Expression(expr, X)
-            bs = f.function_space.dofmap.index_map_bs
-            dofs = np.asarray(f.function_space.dofmap.list[self._all_cells], dtype=np.int64)  # (c, p)
-            idx = (dofs[:, :, None] * bs + np.arange(bs)[None, None, :]).reshape(-1)
-            self._updates.append((e, f, idx))
+            out = []
+            for f, comps in parts:
+                bs = f.function_space.dofmap.index_map_bs
+                dofs = np.asarray(f.function_space.dofmap.list[self._all_cells], dtype=np.int64)  # (c, p)
+                out.append((f, dofs[:, :, None] * bs + np.arange(bs)[None, None, :], comps))
+            values = np.zeros((n_cells, X.shape[0] * e.value_size), dtype=e.dtype)
+            self._updates.append((e, tuple(out), values))
 
     @property
     def velocity_function(self) -> fem.Function:
@@ -494,10 +542,12 @@ class BeamModel:
                 c = fem.Constant(msh, 0.0)
                 self.bcs.append(fem.dirichletbc(c, dofs, Vi))
                 self._bc_values.append((sp, comp, c))
+        self._bc_set = [0.0] * len(self._bc_values)  # the values the constants hold
 
     def _make_point_loads(self) -> None:
         L = self.axis.length
         self._end_loads = [ld for ld in self.spec.loads if ld.distributed is None]
+        self._distributed = [ld for ld in self.spec.loads if ld.distributed is not None]
         self._ends = AxisPoints(self.msh, self.V, self.axis, np.array([0.0, L]))
         self._end_force = np.zeros((2, 3))
         self._end_moment = np.zeros((2, 3))

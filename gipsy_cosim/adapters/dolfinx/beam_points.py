@@ -132,10 +132,14 @@ class AxisPoints:
         counts = self.comm.allgather(int(self.idx.size))
         if sum(counts) != self.n:
             raise RuntimeError(f"axis points: {sum(counts)} of {self.n} points found an owner")
+        # one rank owning every point in the given order: a gather is the identity
+        self._serial = self.comm.size == 1 and bool(np.array_equal(self.idx, np.arange(self.n)))
 
     def gather(self, local: np.ndarray) -> np.ndarray:
         """Place per-owned-point rows (n_mine, c) into a global (n, c) array on every rank."""
         local = np.asarray(local, dtype=float).reshape(self.idx.size, -1)
+        if self._serial:
+            return local.copy()
         parts = self.comm.allgather((self.idx, local))
         out = np.zeros((self.n, local.shape[1]))
         for idx, vals in parts:  # one entry per rank

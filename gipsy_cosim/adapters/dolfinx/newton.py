@@ -4,7 +4,15 @@
 One :class:`NewtonSolver` is built per problem, once: the residual form ``F`` and its Jacobian ``J``
 are compiled at construction, the matrix, the vectors and the KSP (``preonly`` + LU with MUMPS) are
 created then and reused by every :meth:`NewtonSolver.solve`. It only uses ``assemble_matrix``,
-``assemble_vector``, ``apply_lifting`` and ``set_bc`` (stable across dolfinx 0.9 and 0.10).
+``assemble_vector``, ``apply_lifting`` and ``DirichletBC.set`` (stable across dolfinx 0.9 and 0.10).
+A model may switch the LU to PETSc's own (:meth:`NewtonSolver.use_factor_solver`), which is much
+cheaper than MUMPS for a small serial system (a beam).
+
+The residual's per-iteration work is kept to what changes: the Dirichlet values ``g - w`` are
+computed once per iteration into a preallocated array (they give both the lifting test and the
+Dirichlet rows of the right-hand side), and the lifting ``-J (g - w)`` is assembled only when
+``g - w`` is not exactly zero on some Dirichlet dof (a clamp after its first step: the lifting
+would add exact zeros).
 
 Each iteration solves ``J du = -R(w)`` (with ``du = g - w`` on Dirichlet dofs, so prescribed values
 are reached in the first iteration), then applies the increment (additively by default, or through
@@ -43,7 +51,9 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from typing import Literal
 
+import numpy as np
 import ufl
 from dolfinx import fem
 from dolfinx.fem import petsc as fem_petsc
@@ -51,7 +61,11 @@ from petsc4py import PETSc
 
 from gipsy_cosim.errors import DivergenceError
 
-__all__ = ["NewtonOptions", "NewtonResult", "NewtonSolver", "make_lu_solver", "null_pivots"]
+__all__ = ["NewtonOptions", "NewtonResult", "NewtonSolver", "make_lu_solver", "null_pivots", "FactorSolver"]
+
+#: the sparse LU behind the KSP: MUMPS (parallel, null-pivot detection) or PETSc's own (serial only;
+#: a zero pivot fails the factorization, which the KSP reports as a negative converged reason)
+FactorSolver = Literal["mumps", "petsc"]
 
 
 @dataclass(frozen=True)
@@ -105,27 +119,37 @@ class NewtonResult:
     history: list[dict] = field(default_factory=list)
 
 
-def make_lu_solver(comm, A: PETSc.Mat, prefix: str) -> PETSc.KSP:
-    """A KSP ``preonly`` + LU with MUMPS on ``A`` (created once; reused for every solve).
+def make_lu_solver(comm, A: PETSc.Mat, prefix: str, solver: FactorSolver = "mumps") -> PETSc.KSP:
+    """A KSP ``preonly`` + LU on ``A`` (created once; reused for every solve).
 
-    MUMPS' null-pivot detection (ICNTL(24)) is on, so that :func:`null_pivots` can tell a singular
-    matrix (a structure without enough supports) instead of returning a huge solution.
+    With MUMPS (the default) its null-pivot detection (ICNTL(24)) is on, so that
+    :func:`null_pivots` can tell a singular matrix (a structure without enough supports) instead
+    of returning a huge solution. ``solver="petsc"`` takes PETSc's own sparse LU (serial only):
+    for a small system (a beam: a few hundred unknowns) a factorization and a back-substitution
+    cost a tenth of MUMPS'; a zero pivot makes the solve fail with a negative converged reason.
     """
+    if solver not in ("mumps", "petsc"):
+        raise ValueError(f"given factor solver {solver!r}, expected mumps or petsc")
+    if solver == "petsc" and comm.size > 1:
+        raise ValueError(f"given factor solver petsc on {comm.size} ranks, expected mumps (petsc is serial)")
     ksp = PETSc.KSP().create(comm)
     ksp.setOptionsPrefix(prefix)
     ksp.setOperators(A)
     ksp.setType(PETSc.KSP.Type.PREONLY)
     pc = ksp.getPC()
     pc.setType(PETSc.PC.Type.LU)
-    pc.setFactorSolverType("mumps")
+    pc.setFactorSolverType(solver)
     ksp.setFromOptions()
-    pc.setFactorSetUpSolverType()
-    pc.getFactorMatrix().setMumpsIcntl(24, 1)
+    if solver == "mumps":
+        pc.setFactorSetUpSolverType()
+        pc.getFactorMatrix().setMumpsIcntl(24, 1)
     return ksp
 
 
 def null_pivots(ksp: PETSc.KSP) -> int:
     """Null pivots MUMPS found in the last factorization of ``ksp`` (0 if it cannot tell)."""
+    if ksp.getPC().getFactorSolverType() != "mumps":
+        return 0  # PETSc's LU fails the factorization on a zero pivot instead (a negative reason)
     try:
         return int(ksp.getPC().getFactorMatrix().getMumpsInfog(28))
     except (AttributeError, PETSc.Error):  # pragma: no cover - a PETSc without MUMPS info access
@@ -184,12 +208,31 @@ class NewtonSolver:
         self._backup = self.x.duplicate()
         comm = w.function_space.mesh.comm
         self.comm = comm
+        self.prefix = prefix
+        self.factor_solver: FactorSolver = "mumps"
         self.ksp = make_lu_solver(comm, self.A, prefix)
+        # Dirichlet data, built once: the values g - w of every condition go into _gw (local
+        # array with ghosts); the lifting is needed where they are not zero
+        self._gw = np.zeros_like(w.x.array)
+        dofs = [bc.dof_indices() for bc in self.bcs]
+        self._bc_all = np.unique(np.concatenate([d for d, _ in dofs])) if dofs else np.zeros(0, np.int32)
+        self._bc_owned = (np.unique(np.concatenate([d[:n] for d, n in dofs])) if dofs
+                          else np.zeros(0, np.int32))
         self._factored = False
         self._fresh = False
         self.n_jacobian = self.n_factor = self.n_residual = self.n_solve = 0
 
     # -- pieces -----------------------------------------------------------------------------
+    def use_factor_solver(self, solver: FactorSolver) -> None:
+        """Factorize with ``solver`` from now on (a new KSP; the next solve refactorizes)."""
+        if solver == self.factor_solver:
+            return
+        ksp = make_lu_solver(self.comm, self.A, self.prefix, solver)
+        self.ksp.destroy()
+        self.ksp = ksp
+        self.factor_solver = solver
+        self._factored = False
+
     def _additive_update(self, du: PETSc.Vec) -> None:
         self.x.axpy(1.0, du)
         self.x.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
@@ -197,17 +240,25 @@ class NewtonSolver:
     def assemble_rhs(self) -> PETSc.Vec:
         """Assemble ``rhs = -R(w)`` with the Dirichlet rows set to ``g - w``; return it."""
         b = self.b
+        x = self.w.x.array  # the local array of w, ghosts included (the memory of self.x)
+        gw = self._gw
+        for bc in self.bcs:  # what set_bc(b, bcs, x0=w, alpha=1) would write: g - w
+            bc.set(gw, x, 1.0)
+        lift = bool(np.any(gw[self._bc_all]))
         with b.localForm() as bl:
-            bl.set(0.0)
-        fem_petsc.assemble_vector(b, self.F_form)
-        # b = F + J (g - w) on the free rows, then -b; scale only after the reverse scatter, since
-        # VecScale does not touch the ghost entries
-        fem_petsc.apply_lifting(b, [self.J_form], bcs=[self.bcs], x0=[self.x], alpha=-1.0)
+            arr = bl.array_w
+            arr[:] = 0.0
+            fem.assemble_vector(arr, self.F_form)
+            # b = F + J (g - w) on the free rows (skipped when g - w is exactly zero), then -b;
+            # scale only after the reverse scatter, since VecScale does not touch the ghost entries
+            if lift:
+                fem.apply_lifting(arr, [self.J_form], bcs=[self.bcs], x0=[x], alpha=-1.0)
         b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
         b.scale(-1.0)
         if self.rhs_hook is not None:
             self.rhs_hook(b)
-        fem_petsc.set_bc(b, self.bcs, x0=self.x, alpha=1.0)
+        if self._bc_owned.size:
+            b.array_w[self._bc_owned] = gw[self._bc_owned]
         self.n_residual += 1
         return b
 
