@@ -11,12 +11,37 @@ counted again in the outer one.
 from __future__ import annotations
 
 import time
-from collections.abc import Iterator
-from contextlib import contextmanager
 
 __all__ = ["StageTimers", "STAGES"]
 
 STAGES = ("setup", "structure", "dem", "exchange", "output", "coupling")
+
+_clock = time.perf_counter
+
+
+class _Stage:
+    """The context manager of one stage, made once per stage and reused (no per-use objects).
+
+    Re-entrant: a stage nested in itself keeps one start per open use on the timers' stack.
+    """
+
+    __slots__ = ("name", "timers")
+
+    def __init__(self, timers: StageTimers, name: str) -> None:
+        self.timers = timers
+        self.name = name
+
+    def __enter__(self) -> None:
+        self.timers._stack.append([_clock(), 0.0])
+
+    def __exit__(self, *exc: object) -> None:
+        t = self.timers
+        start, inner = t._stack.pop()
+        total = _clock() - start
+        t.seconds[self.name] += total - inner
+        t.calls[self.name] += 1
+        if t._stack:
+            t._stack[-1][1] += total
 
 
 class StageTimers:
@@ -26,24 +51,17 @@ class StageTimers:
         self.seconds: dict[str, float] = dict.fromkeys(STAGES, 0.0)
         self.calls: dict[str, int] = dict.fromkeys(STAGES, 0)
         self._stack: list[list[float]] = []  # [start, time spent in children]
+        self._stages: dict[str, _Stage] = {}
 
-    @contextmanager
-    def __call__(self, stage: str) -> Iterator[None]:
-        """Time a block as ``stage`` (exclusive of nested stages)."""
-        if stage not in self.seconds:
-            self.seconds[stage] = 0.0
-            self.calls[stage] = 0
-        frame = [time.perf_counter(), 0.0]
-        self._stack.append(frame)
-        try:
-            yield
-        finally:
-            self._stack.pop()
-            total = time.perf_counter() - frame[0]
-            self.seconds[stage] += total - frame[1]
-            self.calls[stage] += 1
-            if self._stack:
-                self._stack[-1][1] += total
+    def __call__(self, stage: str) -> _Stage:
+        """Time a block as ``stage`` (exclusive of nested stages): ``with timers(stage): ...``."""
+        ctx = self._stages.get(stage)
+        if ctx is None:
+            if stage not in self.seconds:
+                self.seconds[stage] = 0.0
+                self.calls[stage] = 0
+            ctx = self._stages[stage] = _Stage(self, stage)
+        return ctx
 
     @property
     def total(self) -> float:
