@@ -56,6 +56,14 @@ def _vtk_type(cell: str) -> int:
     return {"vertex": 1, "line": 3, "triangle": 5}[cell]
 
 
+def _ascii(values: np.ndarray, fmt: str) -> str:
+    """Space-separated values, one ``%`` formatting of the whole array (``fmt`` per value)."""
+    flat = values.ravel().tolist()
+    if not flat:
+        return ""
+    return " ".join([fmt] * len(flat)) % tuple(flat)
+
+
 def write_vtu(
     path: Path, points: np.ndarray, cells: tuple[str, np.ndarray] | None, point_data: dict[str, np.ndarray]
 ) -> None:
@@ -81,21 +89,21 @@ def write_vtu(
         lines.append(
             f'<DataArray type="Float64" Name="{name}" NumberOfComponents="{v.shape[1]}" format="ascii">'
         )
-        lines.append(" ".join(f"{x:.9g}" for x in v.ravel()))
+        lines.append(_ascii(v, "%.9g"))
         lines.append("</DataArray>")
     lines += [
         "</PointData>",
         "<Points>",
         '<DataArray type="Float64" NumberOfComponents="3" format="ascii">',
-        " ".join(f"{x:.9g}" for x in pts.ravel()),
+        _ascii(pts, "%.9g"),
         "</DataArray>",
         "</Points>",
         "<Cells>",
         '<DataArray type="Int64" Name="connectivity" format="ascii">',
-        " ".join(str(int(i)) for i in conn.ravel()),
+        _ascii(conn, "%d"),
         "</DataArray>",
         '<DataArray type="Int64" Name="offsets" format="ascii">',
-        " ".join(str(int(i)) for i in offsets),
+        _ascii(offsets, "%d"),
         "</DataArray>",
         '<DataArray type="UInt8" Name="types" format="ascii">',
         " ".join([str(_vtk_type(kind))] * conn.shape[0]),
@@ -109,19 +117,46 @@ def write_vtu(
 
 
 class _Pvd:
-    """A ParaView collection, rewritten at each frame so that it is always valid."""
+    """A ParaView collection, valid after every frame.
+
+    The file is written whole at its first entry (and after a restart's cut); each later entry is
+    written in place over the closing tags, followed by them again, through the handle kept open.
+    The file only grows: it is never truncated and rewritten, which on ext4 forces the data to
+    disk at each close (``auto_da_alloc``) and cost milliseconds per frame.
+    """
+
+    _HEAD = '<?xml version="1.0"?>\n<VTKFile type="Collection" version="0.1">\n<Collection>\n'
+    _TAIL = "</Collection>\n</VTKFile>\n"
 
     def __init__(self, path: Path) -> None:
         self.path = path
         self.entries: list[tuple[float, str]] = []
+        self._fh: Any = None
+        self._end = 0  # byte offset of the closing tags
+
+    @staticmethod
+    def _line(t: float, file: str) -> str:
+        return f'<DataSet timestep="{t:.9g}" part="0" file="{file}"/>\n'
 
     def add(self, t: float, file: str) -> None:
         self.entries.append((t, file))
-        body = "\n".join(f'<DataSet timestep="{t:.9g}" part="0" file="{f}"/>' for t, f in self.entries)
-        self.path.write_text(
-            '<?xml version="1.0"?>\n<VTKFile type="Collection" version="0.1">\n<Collection>\n'
-            f"{body}\n</Collection>\n</VTKFile>\n"
-        )
+        if self._fh is None:
+            body = self._HEAD + "".join(self._line(tt, f) for tt, f in self.entries)
+            self._fh = open(self.path, "wb")  # noqa: SIM115 - kept open until close()
+            data = body.encode()
+            self._end = len(data)
+            self._fh.write(data + self._TAIL.encode())
+        else:
+            data = self._line(t, file).encode()
+            self._fh.seek(self._end)
+            self._fh.write(data + self._TAIL.encode())
+            self._end += len(data)
+        self._fh.flush()
+
+    def close(self) -> None:
+        if self._fh is not None:
+            self._fh.close()
+            self._fh = None
 
 
 class ResultsWriter:
@@ -307,6 +342,8 @@ class ResultsWriter:
         """Write final attributes (timings) and close."""
         if self.rank != 0 or self.h5 is None:
             return
+        for pvd in self._pvd.values():
+            pvd.close()
         for k, v in (attrs or {}).items():
             self.h5.attrs[k] = v
         self.h5.flush()
