@@ -60,3 +60,8 @@ contact:
 coupling:
   scheme: staggered
   substeps: 5           # DEM dt 2e-5 s: 8 % of the grains' Rayleigh time (2.5e-4 s)
+  # Explicit relaxation of the lagged load: without it the grains resting on the light chute make
+  # the plain staggering unstable after about 0.2 s at any step size (an added-mass instability;
+  # measured in README.md). w = 0.1 lags the load by about 9 steps (0.9 ms). The lag-free
+  # alternative is `iterations: 2` with `relaxation: aitken`, at 1.8x the cost.
+  relaxation: 0.1

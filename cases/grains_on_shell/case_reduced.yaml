@@ -60,3 +60,4 @@ contact:
 coupling:
   scheme: staggered
   substeps: 5           # DEM dt 2e-5 s: 8 % of the grains' Rayleigh time (2.5e-4 s)
+  relaxation: 0.1       # as case.yaml (explicit relaxation of the lagged load; see README.md)
