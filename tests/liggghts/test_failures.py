@@ -47,3 +47,22 @@ def test_helper_is_cached_outside_the_checkout():
     path = helper.helper_path()
     assert path.is_file() and ROOT not in path.parents
     assert "liggghts" in path.name
+
+
+@pytest.mark.engine
+def test_an_error_on_one_rank_reaches_the_screen_file_and_stderr(tmp_out):
+    """Error::one aborts through MPI_Abort, with no exit handler: its message used to be lost in
+    the screen file's buffer. It now reaches the file and stderr at once."""
+    out = tmp_out / "run"
+    res = subprocess.run(
+        [sys.executable, "-m", "tests.liggghts.fatal_one_case", str(out)],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        errors="replace",
+        timeout=120,
+    )
+    assert res.returncode != 0 and "not reached" not in res.stdout
+    assert "gipsy-cosim: engine error: ERROR on proc 0" in res.stderr, res.stderr[-2000:]
+    err = engine_failure(out, res.returncode)
+    assert "ERROR on proc 0" in str(err) and "overflow" in str(err).lower(), str(err)

@@ -50,6 +50,7 @@ SIGNATURES: dict[str, dict[str, tuple[list, object]]] = {
         "gh_version": ([], c_int),
         "gh_exit_report": ([c_char_p, c_int], None),
         "gh_line_buffer_screens": ([c_void_p, c_char_p], c_int),
+        "gh_close_screens": ([c_void_p], None),
         "gh_gather_atoms": ([c_void_p, c_int, _ip, _dp, _dp, _dp, _dp, _dp, _ip, _ip, _dp, _dp], None),
         "gh_scatter_atoms": ([c_void_p, c_int, _ip, _dp, _dp, _dp, _dp, _dp, _dp, _dp], None),
         "gh_history_save": ([c_void_p, _ip, _ip], None),
@@ -213,7 +214,7 @@ class Liggghts:
         if not handle.value:
             raise EngineError(f"lammps_open failed; {screen_error(self.screen) or 'no message on screen'}")
         self.handle = handle
-        # so that a message LIGGGHTS prints just before MPI_Abort reaches a file, on every rank
+        # so that a message LIGGGHTS prints just before MPI_Abort reaches a file and stderr, on every rank
         self.helper.gh_line_buffer_screens(handle, str(self.output_dir / f"screen.rank{self.rank}.txt").encode())
         if self.rank == 0:
             self.input.write_text("")
@@ -235,6 +236,7 @@ class Liggghts:
     def close(self) -> None:
         """Close the instance (collective)."""
         if self.handle is not None and self.handle.value:
+            self.helper.gh_close_screens(self.handle)
             self.lib.lammps_close(self.handle)
         self.handle = None
         self.helper.gh_exit_report(str(self.screen).encode(), 0)

@@ -584,27 +584,75 @@ void gh_exit_report(const char *screen, int armed) {
   }
 }
 
-// Make fatal messages survive MPI_Abort. Error::one prints to the rank's screen and aborts without
-// flushing, and ranks other than 0 have no screen at all: rank 0's screen becomes line-buffered and
-// every other rank gets its own line-buffered file (`rank_screen`, e.g. screen.rank1.txt), which only
-// warnings and errors reach (LIGGGHTS prints everything else from rank 0 alone).
+// Make fatal messages survive MPI_Abort and reach the user. Error::one prints to the rank's screen
+// and aborts without flushing, and ranks other than 0 have no screen at all. So every rank's screen
+// becomes a line-buffered "tee": lines go to the file at once (rank 0: its screen file; other
+// ranks: `rank_screen`, which only warnings and errors reach), and Error::one's "ERROR on proc"
+// lines also to stderr. (Error::all's message is reported at exit by exit_report.)
+struct ScreenTee {
+  FILE *file;
+  bool owns;  // close the file with the tee (the rank file), or leave it open (LIGGGHTS' own)
+};
+
+ssize_t tee_write(void *cookie, const char *buf, size_t n) {
+  ScreenTee *t = static_cast<ScreenTee *>(cookie);
+  std::fwrite(buf, 1, n, t->file);
+  std::fflush(t->file);
+  if (memmem(buf, n, "ERROR on proc", 13)) {
+    std::fputs("gipsy-cosim: engine error: ", stderr);
+    std::fwrite(buf, 1, n, stderr);
+    std::fflush(stderr);
+  }
+  return ssize_t(n);
+}
+
+int tee_close(void *cookie) {
+  ScreenTee *t = static_cast<ScreenTee *>(cookie);
+  if (t->owns) std::fclose(t->file); else std::fflush(t->file);
+  delete t;
+  return 0;
+}
+
+std::map<void *, FILE *> g_screen_original;  // rank 0: each instance's own screen, put back on close
+
 int gh_line_buffer_screens(void *handle, const char *rank_screen) {
   LAMMPS *lmp = as_lmp(handle);
   int me = 0;
   MPI_Comm_rank(lmp->world, &me);
+  ScreenTee *t = nullptr;
   if (me == 0) {
-    if (lmp->screen) {
-      std::fflush(lmp->screen);
-      std::setvbuf(lmp->screen, nullptr, _IOLBF, 0);
-    }
-    return 0;
+    if (!lmp->screen) return 0;
+    std::fflush(lmp->screen);
+    g_screen_original[handle] = lmp->screen;
+    t = new ScreenTee{lmp->screen, false};
+  } else {
+    if (lmp->screen) return 0;
+    FILE *f = std::fopen(rank_screen, "w");
+    if (!f) return 1;
+    t = new ScreenTee{f, true};
   }
-  if (lmp->screen) return 0;
-  FILE *f = std::fopen(rank_screen, "w");
-  if (!f) return 1;
-  std::setvbuf(f, nullptr, _IOLBF, 0);
-  lmp->screen = f;
+  cookie_io_functions_t io = {nullptr, tee_write, nullptr, tee_close};
+  FILE *tee = fopencookie(t, "w", io);
+  if (!tee) {
+    if (t->owns) std::fclose(t->file);
+    delete t;
+    return 1;
+  }
+  std::setvbuf(tee, nullptr, _IOLBF, 0);
+  lmp->screen = tee;
   return 0;
+}
+
+// Before lammps_close: close the tee and give LIGGGHTS its own screen back (rank 0) or none.
+void gh_close_screens(void *handle) {
+  LAMMPS *lmp = as_lmp(handle);
+  int me = 0;
+  MPI_Comm_rank(lmp->world, &me);
+  auto it = g_screen_original.find(handle);
+  if (me == 0 && it == g_screen_original.end()) return;
+  if (lmp->screen) std::fclose(lmp->screen);
+  lmp->screen = me == 0 ? it->second : nullptr;
+  if (me == 0) g_screen_original.erase(it);
 }
 
 // ------------------------------------------------------------------------------------------ atoms
