@@ -604,8 +604,11 @@ class Contact(Strict):
 
 
 class Relaxation(Strict):
-    """Under-relaxation of the interface force: of each iterate (iterations > 1), or, with one
-    iteration and ``constant``, of the lagged load in time (explicit relaxation)."""
+    """Under-relaxation of the interface force.
+
+    Of each iterate (iterations > 1), or, with one iteration and ``constant``, of the lagged load
+    in time (explicit relaxation).
+    """
 
     method: Literal["none", "constant", "aitken"] = "none"
     factor: Annotated[float, NoBool, Field(gt=0.0, le=1.0)] = 0.5

@@ -56,7 +56,9 @@ def run_case(out: Path) -> dict[str, np.ndarray]:
         ],
         walls=[PlaneWall("floor", "z", -0.02, "grain")],  # keeps grains that fall off the sheet
         shells=[ShellSurface("sheet", nodes, tris, "grain")],
-        contacts=[ContactRule(("grain", "sheet"), Contact("penalty", stiffness=2e3, restitution=0.5, friction=0.4))],
+        contacts=[
+            ContactRule(("grain", "sheet"), Contact("penalty", stiffness=2e3, restitution=0.5, friction=0.4))
+        ],
     )
     eng = LiggghtsEngine(spec)
     eng.initialize()

@@ -215,7 +215,8 @@ class Liggghts:
             raise EngineError(f"lammps_open failed; {screen_error(self.screen) or 'no message on screen'}")
         self.handle = handle
         # so that a message LIGGGHTS prints just before MPI_Abort reaches a file and stderr, on every rank
-        self.helper.gh_line_buffer_screens(handle, str(self.output_dir / f"screen.rank{self.rank}.txt").encode())
+        rank_screen = self.output_dir / f"screen.rank{self.rank}.txt"
+        self.helper.gh_line_buffer_screens(handle, str(rank_screen).encode())
         if self.rank == 0:
             self.input.write_text("")
         self.fix: int | None = None
