@@ -15,7 +15,7 @@ import time
 from collections.abc import Callable
 
 from gipsy_cosim import __version__
-from gipsy_cosim.errors import GipsyError
+from gipsy_cosim.errors import ConfigError, GipsyError
 
 __all__ = ["build_parser", "main"]
 
@@ -184,6 +184,15 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _launcher_rank() -> int:
+    """The rank the MPI launcher gave this process (0 when not launched by mpirun)."""
+    for key in ("OMPI_COMM_WORLD_RANK", "PMI_RANK", "PMIX_RANK"):
+        value = os.environ.get(key, "")
+        if value.isdigit():
+            return int(value)
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``gipsy`` console command."""
     parser = build_parser()
@@ -197,7 +206,13 @@ def main(argv: list[str] | None = None) -> int:
     except GipsyError as exc:
         if os.environ.get("GIPSY_DEBUG"):
             raise
-        print(f"gipsy {args.command}: error: {exc}", file=sys.stderr)
+        rank = _launcher_rank()
+        if rank == 0:
+            print(f"gipsy {args.command}: error: {exc}", file=sys.stderr)
+        elif not isinstance(exc, ConfigError):
+            # every rank validates the same input, so a ConfigError is said once, by rank 0;
+            # other errors may be one rank's own
+            print(f"gipsy {args.command}: error (rank {rank}): {exc}", file=sys.stderr)
         return exc.exit_code
     except KeyboardInterrupt:
         print(f"gipsy {args.command}: interrupted", file=sys.stderr)
