@@ -179,6 +179,43 @@ def test_save_and_restore_reproduce_a_dynamic_run(cantilever):
     assert np.abs(runs[0][0][-1] - [LENGTH, 0, 0]).max() > 1e-6  # it did move
 
 
+def test_modified_newton_restore_repeats_the_run_bitwise(cantilever):
+    """Modified Newton keeps a factorization across steps: a snapshot carries its matrix, so a
+    restore in the same beam and one into a fresh beam (as a restart) repeat the steps bit for bit,
+    also when the original made a new factorization after the snapshot."""
+    import pickle
+
+    from gipsy_cosim.adapters.dolfinx.beam_spec import LoadSpec
+    from gipsy_cosim.adapters.dolfinx.beam_structure import BeamStructure
+
+    P = 2 * EI / LENGTH**2
+    load = LoadSpec(at="end", force=(0, -P, 0), ramp=0.2)
+    spec = cantilever(kind="newmark", solver="modified", loads=[load])
+
+    def run(beam, steps):
+        for _ in range(steps):
+            beam.advance(0.02)
+        return beam.read("rod", "surface_position"), beam.model.integrator.counters["factor"]
+
+    beam = BeamStructure(spec, dt=0.02)
+    beam.initialize()
+    _, f_0 = run(beam, 4)
+    state = beam.save_state()
+    assert state["model"]["factorization"] is not None
+    blob = pickle.dumps(state)
+    x_a, f_a = run(beam, 8)
+    beam.restore_state(state)
+    x_b, _ = run(beam, 8)
+    fresh = BeamStructure(spec, dt=0.02)
+    fresh.initialize()
+    fresh.restore_state(pickle.loads(blob))
+    x_c, _ = run(fresh, 8)
+    assert f_a > f_0  # the original made a new factorization after the snapshot
+    assert np.array_equal(x_a, x_b)
+    assert np.array_equal(x_a, x_c)
+    assert np.abs(x_a[-1, 1]) > 0.02 * LENGTH
+
+
 def test_participant_rejects_bad_calls(cantilever):
     from gipsy_cosim.adapters.dolfinx.beam_structure import BeamStructure
     from gipsy_cosim.errors import ConfigError

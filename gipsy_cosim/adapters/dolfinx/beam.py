@@ -301,7 +301,13 @@ class BeamModel:
         arr[:, 3:] = 0.0
 
     def save_state(self) -> dict:
-        """Copies of the quadrature rotations/curvatures, nodal rotations, times, contact loads."""
+        """Copies of the quadrature rotations/curvatures, nodal rotations, times, contact loads.
+
+        With modified Newton also the matrix of the kept factorization (``factorization``; see
+        :meth:`~.newton.NewtonSolver.save_factorization`), so that a restored run repeats the
+        original bit for bit.
+        """
+        solver = getattr(self.integrator, "solver", None)
         return {
             "Qn": self.Qn.x.array.copy(),
             "kn": self.kn.x.array.copy(),
@@ -311,6 +317,7 @@ class BeamModel:
             "t_target": self.t_target,
             "contact_force": self.contact.force.copy(),
             "contact_moment": self.contact.moment.copy(),
+            "factorization": None if solver is None else solver.save_factorization(),
         }
 
     def restore_state(self, state: dict) -> None:
@@ -322,6 +329,9 @@ class BeamModel:
         self.t_prev, self.t_target = state["t_prev"], state["t_target"]
         self.contact.force[:] = state["contact_force"]
         self.contact.moment[:] = state["contact_moment"]
+        solver = getattr(self.integrator, "solver", None)
+        if solver is not None:
+            solver.restore_factorization(state.get("factorization"))
 
     def add_point_loads(self, rhs: PETSc.Vec) -> None:
         """End loads and contact loads, consistently with the shape functions (owned entries).

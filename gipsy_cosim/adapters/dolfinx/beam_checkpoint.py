@@ -8,6 +8,8 @@ partition, and gathers them on every rank; :func:`from_global` fills a beam buil
 ranks from that form. Arrays on the displacement/rotation space (unknowns, velocity,
 acceleration, increments, nodal rotation matrices) and on the quadrature spaces (rotations and
 curvatures at the quadrature points) are mapped; scalars and the global contact loads are copied.
+The matrix of a modified-Newton factorization (``factorization``, this rank's rows) is not kept:
+on another partition the restarted run makes a new Jacobian at its first step.
 The same functions map any integrator snapshot of :mod:`.integrators` whose model keeps no state
 of its own (``"model": None``: the shell, see :mod:`.shell_checkpoint`), and :func:`gather_dofs` /
 :func:`scatter_dofs` map any array on a dolfinx space.
@@ -76,6 +78,8 @@ def to_global(model: Any, state: dict[str, Any], comm: Any) -> dict[str, Any]:
                     m[mk] = gather_dofs(getattr(model, mk).function_space, mv, comm)
                 elif mk == "Q_nodes":
                     m[mk] = gather_dofs(model.V, mv, comm, width=9)
+                elif mk == "factorization":
+                    m[mk] = None  # this rank's matrix rows: meaningless on another partition
                 else:
                     m[mk] = mv
             out[key] = m

@@ -220,6 +220,7 @@ class NewtonSolver:
                           else np.zeros(0, np.int32))
         self._factored = False
         self._fresh = False
+        self._last_saved: tuple[dict, int] | None = None  # (snapshot, n_jacobian when taken)
         self.n_jacobian = self.n_factor = self.n_residual = self.n_solve = 0
 
     # -- pieces -----------------------------------------------------------------------------
@@ -278,6 +279,44 @@ class NewtonSolver:
     def invalidate(self) -> None:
         """Force a new Jacobian and factorization at the next iteration (e.g. after a new dt)."""
         self._factored = False
+
+    def save_factorization(self) -> dict | None:
+        """The matrix behind the kept factorization (modified Newton), for :meth:`restore_factorization`.
+
+        A modified-Newton solve starts from the factorization of an earlier solve, so a snapshot of
+        the unknowns alone does not say how the next steps go; with this one, a restored run
+        factorizes the same matrix again and repeats the original bit for bit. ``None`` for full
+        Newton and the linear solver (their next solve does not depend on earlier ones) and before
+        the first factorization. The values are this rank's rows (local CSR, global columns).
+        """
+        if not (self.options.modified and self._factored):
+            return None
+        indptr, cols, vals = self.A.getValuesCSR()
+        saved = {"indptr": indptr, "cols": cols, "values": vals}
+        self._last_saved = (saved, self.n_jacobian)
+        return saved
+
+    def restore_factorization(self, saved: dict | None) -> None:
+        """Return to :meth:`save_factorization` (``None``: the next solve makes a new Jacobian).
+
+        Nothing is done when this solver made that snapshot and has assembled no Jacobian since (an
+        in-memory restore within the same steps, e.g. coupling iterations). Otherwise the values
+        are put back into the matrix, which the next solve factorizes.
+        """
+        if not self.options.modified:
+            return
+        if saved is None:
+            self._factored = False
+            return
+        last = self._last_saved
+        if self._factored and last is not None and last[0] is saved and last[1] == self.n_jacobian:
+            return
+        start, end = self.A.getOwnershipRange()
+        rows = np.arange(start, end, dtype=PETSc.IntType)
+        self.A.setValuesIJV(saved["indptr"], saved["cols"], saved["values"], rowmap=rows)
+        self.A.assemble()
+        self._factored = True
+        self._fresh = True
 
     def _linear_solve(self, step) -> None:
         self.ksp.solve(self.b, self.du)
