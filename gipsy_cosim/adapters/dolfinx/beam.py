@@ -272,13 +272,18 @@ class BeamModel:
         """``exp(psi)`` at the nodes for the current ``psi``, computed once per step.
 
         :meth:`transport_rates` and :meth:`accept_step` both need it; it is kept with the ``psi``
-        it was made from and used again only for that same ``psi``.
+        it was made from and used again only for that same ``psi``. It is evaluated by a compiled
+        expression of :func:`.rotations.expm` at the element nodes (a few microseconds, where the
+        numpy twin's two dozen small-array operations took tens).
         """
         psi = self.w.x.array.reshape(-1, 6)[:, 3:]
         cached = self._expm_cache
         if cached is not None and np.array_equal(cached[0], psi):
             return cached[1]
-        R = rot.np_expm(psi)
+        expr, nodes, values = self._node_expm
+        expr.eval(self.msh, self._all_cells, values)
+        R = np.empty((psi.shape[0], 3, 3))
+        R[nodes] = values.reshape(nodes.shape[0], nodes.shape[1], 3, 3)
         self._expm_cache = (psi.copy(), R)
         return R
 
@@ -410,10 +415,14 @@ class BeamModel:
         n_cells = msh.topology.index_map(1).size_local + msh.topology.index_map(1).num_ghosts
         self._all_cells = np.arange(n_cells, dtype=np.int32)
         self._updates = []
-        if not self.nonlinear:
-            return
         _, psi = self._split(self.w)
         Lam = rot.expm(psi)
+        # exp(psi) at the nodes of every local cell (they cover every local node, ghosts included)
+        e = fem.Expression(Lam, self.V.element.interpolation_points())
+        nodes = np.asarray(self.V.dofmap.list[self._all_cells], dtype=np.int64)  # (c, nodes) blocks
+        self._node_expm = (e, nodes, np.zeros((n_cells, nodes.shape[1] * 9), dtype=e.dtype))
+        if not self.nonlinear:
+            return
         kappa = self.Qn.T * rot.axial(Lam.T * self._d(Lam)) + self.kn
         LQn, LQm = Lam * self.Qn, Lam * self.Qm
         cell = msh.basix_cell()
