@@ -134,6 +134,7 @@ class BeamModel:
         self._make_point_loads()
         self.Q_nodes = np.tile(np.eye(3), (self.w.x.array.size // 6, 1, 1))
         self._expm_cache: tuple[np.ndarray, np.ndarray] | None = None
+        self._end_on = self._end_moment_on = False  # end loads on (set with them in set_time)
         self.integrator: Any = None
         self._energy_forms: tuple | None = None
 
@@ -253,6 +254,8 @@ class BeamModel:
             self._q.value = q
         if self._end_loads:
             self._end_force[:], self._end_moment[:] = self._end_force_of(load_time)
+            self._end_moment_on = bool(self._end_moment.any())
+            self._end_on = self._end_moment_on or bool(self._end_force.any())
 
     def transport_rates(self, v: fem.Function, a: fem.Function) -> None:
         """After a converged step: ``omega, alpha <- exp(psi) omega, exp(psi) alpha`` at the nodes.
@@ -345,7 +348,7 @@ class BeamModel:
         zeros would not change ``rhs``.
         """
         c = self.contact
-        if not (c.force.any() or c.moment.any() or self._end_force.any() or self._end_moment.any()):
+        if not (self._end_on or c.force.any() or c.moment.any()):
             return
         local = self._point_buffer
         with local.localForm() as loc:
@@ -359,7 +362,7 @@ class BeamModel:
 
     def add_point_stiffness(self, A: PETSc.Mat) -> None:
         """The load stiffness of point moments (they act through ``tangent(psi)^T m``)."""
-        if not self.nonlinear or not (self._end_moment.any() or self.contact.moment.any()):
+        if not (self.nonlinear and (self._end_moment_on or self.contact.moment.any())):
             return
         psi = self.w.x.array.reshape(-1, 6)[:, 3:]
         self._ends.add_moment_stiffness(A, self._end_moment, psi)

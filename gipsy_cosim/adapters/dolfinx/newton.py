@@ -8,11 +8,11 @@ created then and reused by every :meth:`NewtonSolver.solve`. It only uses ``asse
 A model may switch the LU to PETSc's own (:meth:`NewtonSolver.use_factor_solver`), which is much
 cheaper than MUMPS for a small serial system (a beam).
 
-The residual's per-iteration work is kept to what changes: the Dirichlet values ``g - w`` are
-computed once per iteration into a preallocated array (they give both the lifting test and the
-Dirichlet rows of the right-hand side), and the lifting ``-J (g - w)`` is assembled only when
-``g - w`` is not exactly zero on some Dirichlet dof (a clamp after its first step: the lifting
-would add exact zeros).
+The residual's per-iteration work is kept to what changes: the prescribed values ``g`` are read
+from the conditions once per solve (they do not change within it), ``g - w`` once per iteration
+into a preallocated array (it gives both the lifting test and the Dirichlet rows of the
+right-hand side), and the lifting ``-J (g - w)`` is assembled only when ``g - w`` is not exactly
+zero on some Dirichlet dof (a clamp after its first step: the lifting would add exact zeros).
 
 Each iteration solves ``J du = -R(w)`` (with ``du = g - w`` on Dirichlet dofs, so prescribed values
 are reached in the first iteration), then applies the increment (additively by default, or through
@@ -214,6 +214,7 @@ class NewtonSolver:
         # Dirichlet data, built once: the values g - w of every condition go into _gw (local
         # array with ghosts); the lifting is needed where they are not zero
         self._gw = np.zeros_like(w.x.array)
+        self._g = np.zeros_like(w.x.array)  # the prescribed values g at the Dirichlet dofs
         dofs = [bc.dof_indices() for bc in self.bcs]
         self._bc_all = np.unique(np.concatenate([d for d, _ in dofs])) if dofs else np.zeros(0, np.int32)
         self._bc_owned = (np.unique(np.concatenate([d[:n] for d, n in dofs])) if dofs
@@ -238,14 +239,25 @@ class NewtonSolver:
         self.x.axpy(1.0, du)
         self.x.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
 
-    def assemble_rhs(self) -> PETSc.Vec:
-        """Assemble ``rhs = -R(w)`` with the Dirichlet rows set to ``g - w``; return it."""
+    def _read_bc_values(self) -> None:
+        """``g`` of every condition into :attr:`_g` (in order: a later condition wins, as in set_bc)."""
+        for bc in self.bcs:
+            bc.set(self._g, None, 1.0)
+
+    def assemble_rhs(self, bc_values: bool = True) -> PETSc.Vec:
+        """Assemble ``rhs = -R(w)`` with the Dirichlet rows set to ``g - w``; return it.
+
+        ``bc_values=False`` reuses the prescribed values read at the last call (within a solve).
+        """
         b = self.b
         x = self.w.x.array  # the local array of w, ghosts included (the memory of self.x)
         gw = self._gw
-        for bc in self.bcs:  # what set_bc(b, bcs, x0=w, alpha=1) would write: g - w
-            bc.set(gw, x, 1.0)
-        lift = bool(np.any(gw[self._bc_all]))
+        if bc_values:
+            self._read_bc_values()
+        bc = self._bc_all
+        # what set_bc(b, bcs, x0=w, alpha=1) would write, alpha * (g - w) with alpha = 1: g - w
+        gw[bc] = self._g[bc] - x[bc]
+        lift = bool(np.any(gw[bc]))
         with b.localForm() as bl:
             arr = bl.array_w
             arr[:] = 0.0
@@ -342,7 +354,7 @@ class NewtonSolver:
         factorizations = 0
         refactor = (not o.modified) or (not self._factored)
         for k in range(o.max_it):
-            self.assemble_rhs()
+            self.assemble_rhs(bc_values=k == 0)
             if refactor:
                 self.assemble_jacobian()
                 factorizations += 1
