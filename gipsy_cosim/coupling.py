@@ -289,8 +289,12 @@ class StaggeredCoupling:
         for j in range(1, m + 1):
             alpha = j / m
             for link in active:
-                with t("coupling"):
-                    x, v, w = self.buffers[link.name].at(alpha)
+                buf = self.buffers[link.name]
+                if j < m:
+                    with t("coupling"):
+                        x, v, w = buf.at(alpha)
+                else:  # the end state, as the structure gave it
+                    x, v, w = buf.x1, buf.v1, buf.w1
                 with t("exchange"):
                     self._write_surface(link, x, v, w if link.rotations else None)
             with t("dem"):
@@ -385,7 +389,7 @@ class StaggeredCoupling:
         with t("coupling"):
             for link in self.links:
                 buf = self.buffers[link.name]
-                if not (np.all(np.isfinite(buf.acc_force)) and np.all(np.isfinite(buf.x1))):
+                if not (np.isfinite(buf.acc_force).all() and np.isfinite(buf.x1).all()):
                     raise DivergenceError(
                         f"coupling step {self.step_index + 1} (t = {(self.step_index + 1) * self.dt:.6g} s): "
                         f"structure {link.name!r} got a non-finite contact force or surface position; "

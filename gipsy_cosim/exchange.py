@@ -78,6 +78,11 @@ class InterfaceBuffer:
 
     def accumulate(self, force: np.ndarray, moment: np.ndarray | None, weight: float) -> None:
         """Add a sub-step's averaged load with its weight (fraction of the step)."""
+        if weight == 1.0:  # one sub-step: the load itself (1.0 * force is exact)
+            self.acc_force += force
+            if moment is not None:
+                self.acc_moment += moment
+            return
         self.acc_force += weight * force
         if moment is not None:
             self.acc_moment += weight * moment
@@ -90,7 +95,10 @@ class InterfaceBuffer:
         ``(F_prev + F) / 2 . (x1 - x0)``. Moments times spins are left out (spins come only from
         friction). This is the structure side of the interface energy audit. Returns the step's work.
         """
-        dw = float(np.sum(0.5 * (self.applied_prev + applied_force) * (self.x1 - self.x0)))
+        if self.applied_prev.any() or np.any(applied_force):
+            dw = float(np.sum(0.5 * (self.applied_prev + applied_force) * (self.x1 - self.x0)))
+        else:  # no load before or now (a structure between impacts): no work, exactly
+            dw = 0.0
         self.applied_prev[...] = applied_force
         self.work += dw
         self.x0[...] = self.x1
