@@ -134,6 +134,12 @@ class AxisPoints:
             raise RuntimeError(f"axis points: {sum(counts)} of {self.n} points found an owner")
         # one rank owning every point in the given order: a gather is the identity
         self._serial = self.comm.size == 1 and bool(np.array_equal(self.idx, np.arange(self.n)))
+        # points at FE nodes (the default coupling points): the shape functions there are exactly
+        # one 1 and zeros, so the interpolation is the node's value; its block index per point
+        node = (np.count_nonzero(self.N == 1.0, axis=1) == 1) & (np.count_nonzero(self.N, axis=1) == 1)
+        self._node_blocks = (
+            self.dofs[np.arange(self.N.shape[0]), np.argmax(self.N, axis=1)] if node.all() else None
+        )
 
     def gather(self, local: np.ndarray) -> np.ndarray:
         """Place per-owned-point rows (n_mine, c) into a global (n, c) array on every rank."""
@@ -148,6 +154,9 @@ class AxisPoints:
 
     def interpolate(self, values6: np.ndarray, comps: slice) -> np.ndarray:
         """``sum_i N_i f_i`` of the columns ``comps`` of a (n_blocks, 6) array, global (n, c)."""
+        if self._node_blocks is not None:  # at nodes: the nodal values (a copy)
+            loc = values6[self._node_blocks, comps]
+            return loc if self._serial else self.gather(loc)
         loc = np.einsum("pk,pkc->pc", self.N, values6[self.dofs][:, :, comps])
         return self.gather(loc)
 
