@@ -208,6 +208,7 @@ class NewtonSolver:
         self._backup = self.x.duplicate()
         comm = w.function_space.mesh.comm
         self.comm = comm
+        self._ghosts = comm.size > 1  # on one rank there are no ghosts: their updates are no-ops
         self.prefix = prefix
         self.factor_solver: FactorSolver = "mumps"
         self.ksp = make_lu_solver(comm, self.A, prefix)
@@ -237,7 +238,8 @@ class NewtonSolver:
 
     def _additive_update(self, du: PETSc.Vec) -> None:
         self.x.axpy(1.0, du)
-        self.x.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
+        if self._ghosts:
+            self.x.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
 
     def _read_bc_values(self) -> None:
         """``g`` of every condition into :attr:`_g` (in order: a later condition wins, as in set_bc)."""
@@ -266,7 +268,8 @@ class NewtonSolver:
             # scale only after the reverse scatter, since VecScale does not touch the ghost entries
             if lift:
                 fem.apply_lifting(arr, [self.J_form], bcs=[self.bcs], x0=[x], alpha=-1.0)
-        b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        if self._ghosts:
+            b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
         b.scale(-1.0)
         if self.rhs_hook is not None:
             self.rhs_hook(b)
@@ -341,7 +344,8 @@ class NewtonSolver:
             raise DivergenceError(f"step {step}: the Jacobian is singular ({what}); given supports that "
                                   "leave a rigid-body motion or a mechanism free, expected enough supports",
                                   step=step, history=[])
-        self.du.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
+        if self._ghosts:
+            self.du.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
 
     # -- the loop -------------------------------------------------------------------------
     def solve(self, step: int | str = 0) -> NewtonResult:
