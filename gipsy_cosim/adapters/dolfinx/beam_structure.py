@@ -41,11 +41,16 @@ class BeamStructure:
         self.model: BeamModel | None = None
 
     def initialize(self) -> None:
-        """Build the mesh, forms and integrator (collective, once)."""
+        """Build the mesh, forms and integrator (collective, once).
+
+        With a time step given, the forms are compiled and the integrator built here (engine
+        set-up), not at the first read of energies or the first step.
+        """
         if self.model is None:
             self.model = BeamModel(self.spec, self.comm)
             if self._dt is not None:
                 self.model.set_dt(self._dt)
+                self.model.initialize()
 
     def _ensure(self) -> BeamModel:
         if self.model is None:
