@@ -120,14 +120,22 @@ def check_scene(scene: Any, limits: Limits | None = None) -> None:
 class RunMonitor:
     """Blow-up detection while a run goes: call ``monitor(sim, step, frame)`` after each step."""
 
-    def __init__(self, limits: Limits | None = None) -> None:
-        """Set the thresholds."""
+    def __init__(self, limits: Limits | None = None, every: int = 5) -> None:
+        """Set the thresholds; the particle checks run every ``every`` steps and at each frame.
+
+        Every step would cost a gather of all particles (and, on several ranks, an allgather)
+        per step: 75 us of case 6.1's 0.6 ms step. A blow-up is still caught within ``every``
+        steps, and a penetration that lasts that long (case 6.1's impact lasts 31 steps).
+        """
         self.lim = limits or Limits()
+        self.every = max(1, int(every))
         self.energy_scale = 0.0
         self.checks = 0
 
     def __call__(self, sim: Any, step: int, frame: bool) -> None:
         """Check the state after coupling step ``step`` (collective); raise on a blow-up."""
+        if not frame and step % self.every:
+            return  # the same decision on every rank: no collective is skipped on one alone
         problem = self._problem(sim, frame)
         self.checks += 1
         if sim.comm is not None and sim.comm.size > 1:

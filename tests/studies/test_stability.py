@@ -238,7 +238,10 @@ def test_energy_growth_stops_the_run_and_keeps_the_last_good_output(tmp_path):
 def test_stable_run_is_not_stopped(tmp_path):
     sim = _fake_sim(tmp_path, mass=0.05)  # the coupling tests' structure: 4 % injected, no stop
     sim.run()
-    assert sim.monitor.checks == sim.scene.n_steps
+    n, out = sim.scene.n_steps, sim.scene.output_every
+    # checked every monitor.every steps and at every frame
+    want = sum(1 for i in range(1, n + 1) if i % sim.monitor.every == 0 or i % out == 0 or i == n)
+    assert sim.monitor.checks == want and 0 < want < n
     assert len(_frames(tmp_path)[0]) == 16
 
 
@@ -264,11 +267,13 @@ def test_penetration_stops_the_run(tmp_path):
     # A contact 1000x softer than the paper's, built without the pre-run check: the particle sinks
     # past half its radius into the contact sphere.
     sim = _fake_sim(tmp_path, mass=0.05, stiffness=K_PAPER * 1e-3)
-    with pytest.raises(DivergenceError, match=r"penetrates structure 'rod' by 0\.5\d of its radius") as exc:
+    deep = r"penetrates structure 'rod' by 0\.[5-9]\d of its radius"
+    with pytest.raises(DivergenceError, match=deep) as exc:
         sim.run()
-    # it stops at the first step past 0.5 r: the gap closes at 60 m/s from 2 mm, 0.5 r deeper
-    # takes (0.002 + 0.005) / 60 = 117 us at most (the soft spring hardly slows it): step <= 59
-    assert exc.value.step <= 59, exc.value.step
+    # it stops at the first check past 0.5 r: the gap closes at 60 m/s from 2 mm, 0.5 r deeper
+    # takes (0.002 + 0.005) / 60 = 117 us at most (the soft spring hardly slows it): step 59,
+    # and the monitor looks every `every` (5) steps: step <= 63
+    assert exc.value.step <= 59 + sim.monitor.every - 1, exc.value.step
 
 
 @pytest.mark.engine
