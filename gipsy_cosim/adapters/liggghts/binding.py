@@ -15,9 +15,13 @@ parent process reads after a failure (:func:`screen_error`).
 
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import os
 import re
+import sys
+import tempfile
+from collections.abc import Iterator
 from ctypes import POINTER, c_char_p, c_double, c_int, c_longlong, c_void_p
 from pathlib import Path
 
@@ -166,6 +170,33 @@ def engine_failure(output_dir: Path, returncode: int) -> EngineError | None:
     )
 
 
+@contextlib.contextmanager
+def _without_style_collisions() -> Iterator[None]:
+    """Drop LIGGGHTS' "Style (or VariantSelector) collision detected!" lines from stderr meanwhile.
+
+    Each LIGGGHTS instance registers its granular styles in a process-wide table when it is
+    created; from the second instance in one process on (``gipsy bench``, the tests) every style
+    is reported as a collision (about 60 harmless lines, through std::cerr). Everything else
+    written to stderr meanwhile is passed on (if LIGGGHTS ends the process while it is being
+    created, its message is still in the screen file).
+    """
+    sys.stderr.flush()
+    saved = os.dup(2)
+    with tempfile.TemporaryFile() as tmp:
+        os.dup2(tmp.fileno(), 2)
+        try:
+            yield
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+            tmp.seek(0)
+            text = tmp.read().decode(errors="replace")
+            kept = [ln for ln in text.splitlines(keepends=True) if "collision detected!" not in ln]
+            if kept:
+                sys.stderr.write("".join(kept))
+                sys.stderr.flush()
+
+
 def _ptr(a: np.ndarray | None, ctype: type = c_double) -> int | None:
     if a is None:
         return None
@@ -210,7 +241,8 @@ class Liggghts:
         handle = c_void_p()
         comm_type = self.lib.lammps_open.argtypes[2]
         comm_value = comm_type(MPI._handleof(comm))
-        self.lib.lammps_open(len(args), argv, comm_value, ctypes.byref(handle))
+        with _without_style_collisions():
+            self.lib.lammps_open(len(args), argv, comm_value, ctypes.byref(handle))
         if not handle.value:
             raise EngineError(f"lammps_open failed; {screen_error(self.screen) or 'no message on screen'}")
         self.handle = handle
