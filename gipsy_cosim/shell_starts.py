@@ -4,9 +4,9 @@
 A particle whose centre is nearer than its radius to a shell's contact triangles (the 4 linear
 sub-triangles of each 6-node triangle, as LIGGGHTS sees them) starts in contact with a deep
 overlap: the penalty force of the first step throws it off (or through the shell). The check
-takes the exact point-to-triangle distance of every particle centre to every triangle,
-vectorized over (centres x triangles) in chunks, before any engine is built. Beams have their own
-check (:mod:`gipsy_cosim.scene`, distance to the axis).
+takes the exact point-to-triangle distance of each particle centre to the triangles whose
+bounding boxes, inflated by its radius, contain it (vectorized), before any engine is built.
+Beams have their own check (:mod:`gipsy_cosim.scene`, distance to the axis).
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ import numpy as np
 
 from gipsy_cosim.errors import ConfigError
 
-__all__ = ["point_triangle_distance", "check_shell_starts"]
+__all__ = ["point_triangle_distance", "nearest_within", "check_shell_starts"]
 
 
 def _segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -26,6 +26,21 @@ def _segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray
     ab = b - a
     t = np.clip(np.sum((p - a) * ab, axis=-1) / np.maximum(np.sum(ab * ab, axis=-1), 1e-300), 0.0, 1.0)
     return np.linalg.norm(p - (a + t[..., None] * ab), axis=-1)
+
+
+def _distance(p: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """Point-to-triangle distances for broadcastable points p and triangle corners a, b, c (..., 3)."""
+    n = np.cross(b - a, c - a)
+    nn = np.linalg.norm(n, axis=-1, keepdims=True)
+    unit = n / np.maximum(nn, 1e-300)
+    h = np.sum((p - a) * unit, axis=-1)
+    q = p - h[..., None] * unit
+    inside = np.ones(h.shape, dtype=bool)
+    for u, v in ((a, b), (b, c), (c, a)):
+        inside &= np.sum(np.cross(v - u, q - u) * n, axis=-1) >= 0.0
+    edge = np.minimum(_segment_distance(p, a, b), _segment_distance(p, b, c))
+    edge = np.minimum(edge, _segment_distance(p, c, a))
+    return np.where(inside & (nn[..., 0] > 0), np.abs(h), edge)
 
 
 def point_triangle_distance(points: np.ndarray, tri: np.ndarray, chunk: int = 256) -> np.ndarray:
@@ -37,21 +52,36 @@ def point_triangle_distance(points: np.ndarray, tri: np.ndarray, chunk: int = 25
     points = np.asarray(points, dtype=float).reshape(-1, 3)
     tri = np.asarray(tri, dtype=float).reshape(-1, 3, 3)
     a, b, c = (tri[None, :, k, :] for k in range(3))
-    n = np.cross(b - a, c - a)
-    nn = np.linalg.norm(n, axis=-1, keepdims=True)
-    unit = n / np.maximum(nn, 1e-300)
     out = np.empty((len(points), len(tri)))
     for s in range(0, len(points), chunk):
-        p = points[s : s + chunk, None, :]
-        h = np.sum((p - a) * unit, axis=-1)
-        q = p - h[..., None] * unit
-        inside = np.ones(h.shape, dtype=bool)
-        for u, v in ((a, b), (b, c), (c, a)):
-            inside &= np.sum(np.cross(v - u, q - u) * n, axis=-1) >= 0.0
-        edge = np.minimum(
-            np.minimum(_segment_distance(p, a, b), _segment_distance(p, b, c)), _segment_distance(p, c, a)
-        )
-        out[s : s + chunk] = np.where(inside & (nn[..., 0] > 0), np.abs(h), edge)
+        out[s : s + chunk] = _distance(points[s : s + chunk, None, :], a, b, c)
+    return out
+
+
+def nearest_within(points: np.ndarray, radii: np.ndarray, tri: np.ndarray, chunk: int = 64) -> np.ndarray:
+    """Distance of each point to the nearest triangle, exact where it is below the point's radius.
+
+    Points farther than their radius from every triangle's bounding box get ``inf`` without an
+    exact test: only the (point, triangle) pairs whose inflated boxes overlap are measured, so a
+    pack of 2000 grains above a 12 000-triangle shell costs milliseconds, not the seconds of all
+    pairs.
+    """
+    points = np.asarray(points, dtype=float).reshape(-1, 3)
+    radii = np.asarray(radii, dtype=float).reshape(-1)
+    tri = np.asarray(tri, dtype=float).reshape(-1, 3, 3)
+    lo, hi = tri.min(axis=1), tri.max(axis=1)
+    out = np.full(len(points), np.inf)
+    r = radii[:, None]
+    near = np.flatnonzero(np.all((points >= lo.min(axis=0) - r) & (points <= hi.max(axis=0) + r), axis=1))
+    for s in range(0, len(near), chunk):
+        idx = near[s : s + chunk]
+        p, r = points[idx], radii[idx, None, None]
+        box = np.all((p[:, None, :] >= lo[None] - r) & (p[:, None, :] <= hi[None] + r), axis=2)
+        ip, it = np.nonzero(box)
+        if ip.size == 0:
+            continue
+        d = _distance(p[ip], tri[it, 0], tri[it, 1], tri[it, 2])
+        np.minimum.at(out, idx[ip], d)
     return out
 
 
@@ -92,7 +122,7 @@ def check_shell_starts(scene: Any, base_dir: Path, out_dir: Path) -> None:
         surf = bridge.shell_spec(scene, i, Path(base_dir)).surface_mesh()
         tri = surf.points[sub_triangles(np.asarray(surf.cells))]
         for where, x, r in starts:
-            d = point_triangle_distance(x, tri).min(axis=1)
+            d = nearest_within(x, r, tri)
             bad = np.flatnonzero(d < r)
             if bad.size:
                 k = int(bad[np.argmin(d[bad] / r[bad])])

@@ -86,3 +86,29 @@ def test_run_refuses_a_pack_that_straddles_the_chute(tmp_path):
     assert exc.value.path == "dem.particles[0].region", (exc.value.path, str(exc.value))
     assert "from shell 'chute'" in str(exc.value)
     assert not (tmp_path / "bad" / "input.liggghts").exists()  # refused before any engine
+
+
+def test_the_box_prefilter_gives_the_all_pairs_answer_where_it_matters():
+    """nearest_within measures only pairs whose inflated boxes overlap: where a point is within
+    its radius of the shell it gives the all-pairs distance exactly, elsewhere a value >= r."""
+    from gipsy_cosim.shell_starts import nearest_within, point_triangle_distance
+
+    rng = np.random.default_rng(4)
+    xs = np.linspace(0.0, 0.1, 21)
+    X, Y = np.meshgrid(xs, xs, indexing="ij")
+    z = 0.01 * np.sin(30 * X) * np.cos(20 * Y)  # a wavy sheet
+    pts = np.stack([X, Y, z], axis=-1)
+    tri = []
+    for i in range(20):
+        for j in range(20):
+            a, b, c, d = pts[i, j], pts[i + 1, j], pts[i + 1, j + 1], pts[i, j + 1]
+            tri += [[a, b, c], [a, c, d]]
+    tri = np.array(tri)
+    p = rng.uniform([-0.01, -0.01, -0.02], [0.11, 0.11, 0.02], size=(3000, 3))
+    r = rng.uniform(0.001, 0.006, size=3000)
+    exact = point_triangle_distance(p, tri).min(axis=1)
+    fast = nearest_within(p, r, tri)
+    close = exact < r
+    assert close.sum() > 300 and (~close).sum() > 300  # both kinds are tested
+    assert np.array_equal(fast[close], exact[close])
+    assert np.all(fast[~close] >= r[~close])
