@@ -78,7 +78,7 @@ def test_the_chute_carries_the_weight_once_settled(results):
     impulse, dp, weight, span = _window(results, 0.2, 0.3)
     mean = -impulse / span
     # The grains still roll to and fro in the trough after 0.2 s (kinetic energy ~1e-5 J), so their
-    # momentum changes by a few % of W T over the window (observed mean force 0.974 W, |dP| 2.6 % of
+    # momentum changes by a few % of W T over the window (observed mean force 0.978 W, |dP| 2.2 % of
     # W T): 5 % is that with a margin; it fails if the chute took a wrong share of the load.
     assert abs(mean / weight - 1.0) < 0.05, mean / weight
     ke = 0.5 * (results["m"] * (results["v"] ** 2).sum(axis=2)).sum(axis=1)
