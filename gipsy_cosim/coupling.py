@@ -323,14 +323,7 @@ class StaggeredCoupling:
                 k = self._macro_ratio(k)
             if k > 1:
                 return self._macro_step(k)
-        with t("coupling"):
-            self._update_sleep()
-        active = [link for link in self.links if not link.asleep]
-        for link in self.links:
-            if link.asleep:
-                buf = self.buffers[link.name]
-                buf.x1[...] = buf.x0
-                buf.v1.fill(0.0)
+        active = self._wake_or_freeze()
         coupled = self.dem is not None and bool(active)
         iterate = self.opt.iterations > 1 and coupled
         report = StepReport(solved={link.name: not link.asleep for link in self.links})
@@ -411,17 +404,24 @@ class StaggeredCoupling:
         self.last = report
         return report
 
-    def _macro_step(self, k: int) -> StepReport:
-        """One multirate macro-step of k coupling steps (no contact load, nothing within reach)."""
-        t = self.timers
-        with t("coupling"):
+    def _wake_or_freeze(self) -> list[StructureLink]:
+        """Decide who sleeps this step; a sleeping structure's surface stays where it is, at rest.
+
+        Returns the structures to solve.
+        """
+        with self.timers("coupling"):
             self._update_sleep()
-        active = [link for link in self.links if not link.asleep]
         for link in self.links:
             if link.asleep:
                 buf = self.buffers[link.name]
                 buf.x1[...] = buf.x0
                 buf.v1.fill(0.0)
+        return [link for link in self.links if not link.asleep]
+
+    def _macro_step(self, k: int) -> StepReport:
+        """One multirate macro-step of k coupling steps (no contact load, nothing within reach)."""
+        t = self.timers
+        active = self._wake_or_freeze()
         report = StepReport(solved={link.name: not link.asleep for link in self.links}, steps=k)
         applied = {name: buf.force.copy() for name, buf in self.buffers.items()}
         self._solve_structures(active, applied, dt=k * self.dt)

@@ -16,17 +16,22 @@ from gipsy_cosim.errors import EngineError, EnvironmentProblem
 ROOT = Path(__file__).resolve().parents[2]
 
 
-@pytest.mark.engine
-def test_fatal_liggghts_error_is_reported_with_the_screen_text(tmp_out):
-    out = tmp_out / "run"
-    res = subprocess.run(
-        [sys.executable, "-m", "tests.liggghts.fatal_case", str(out)],
+def _run_fatal(module: str, out: Path) -> subprocess.CompletedProcess:
+    """Run tests.liggghts.<module> OUT in a subprocess (LIGGGHTS ends the process it fails in)."""
+    return subprocess.run(
+        [sys.executable, "-m", f"tests.liggghts.{module}", str(out)],
         cwd=ROOT,
         capture_output=True,
         text=True,
         errors="replace",
         timeout=120,
     )
+
+
+@pytest.mark.engine
+def test_fatal_liggghts_error_is_reported_with_the_screen_text(tmp_out):
+    out = tmp_out / "run"
+    res = _run_fatal("fatal_case", out)
     assert res.returncode != 0 and "not reached" not in res.stdout
     err = engine_failure(out, res.returncode)
     assert isinstance(err, EngineError)
@@ -54,14 +59,7 @@ def test_an_error_on_one_rank_reaches_the_screen_file_and_stderr(tmp_out):
     """Error::one aborts through MPI_Abort, with no exit handler: its message used to be lost in
     the screen file's buffer. It now reaches the file and stderr at once."""
     out = tmp_out / "run"
-    res = subprocess.run(
-        [sys.executable, "-m", "tests.liggghts.fatal_one_case", str(out)],
-        cwd=ROOT,
-        capture_output=True,
-        text=True,
-        errors="replace",
-        timeout=120,
-    )
+    res = _run_fatal("fatal_one_case", out)
     assert res.returncode != 0 and "not reached" not in res.stdout
     assert "gipsy-cosim: engine error: ERROR on proc 0" in res.stderr, res.stderr[-2000:]
     err = engine_failure(out, res.returncode)
