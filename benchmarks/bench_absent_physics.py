@@ -5,9 +5,9 @@ Two scenes, each run twice over the same steps:
 
 - particles only: tests/robustness/scenes/pile.yaml (40 spheres, a floor, gravity), through
   :func:`gipsy_cosim.run.build` + ``run`` (the baseline: the LIGGGHTS engine of the same scene,
-  made by :func:`gipsy_cosim.bridge.dem`, stepped alone with ``advance(dt)``);
+  made from the DEM plan of :class:`gipsy_cosim.assembly.Assembly`, stepped alone with ``advance(dt)``);
 - structures only: case 6.1's rod without its ``dem`` section, a tip load, through ``gipsy run``
-  (the baseline: the same :class:`~gipsy_cosim.adapters.dolfinx.beam_structure.BeamStructure`
+  (the baseline: the same :class:`~gipsy_dolfinx.beam_structure.BeamStructure`
   stepped alone).
 
 ``gipsy run`` writes results (one frame per ``--every`` steps) and checks stability each step;
@@ -35,10 +35,11 @@ from pathlib import Path
 import yaml
 from mpi4py import MPI
 
-from gipsy_cosim import bridge
-from gipsy_cosim.adapters.dolfinx.beam_structure import BeamStructure
+from gipsy_cosim.assembly import Assembly
 from gipsy_cosim.run import build
 from gipsy_cosim.scene import parse_scene
+from gipsy_dolfinx.beam_plugin import beam_spec
+from gipsy_dolfinx.beam_structure import BeamStructure
 
 ROOT = Path(__file__).resolve().parents[1]
 PILE = ROOT / "tests" / "robustness" / "scenes" / "pile.yaml"
@@ -83,8 +84,8 @@ def dem_alone(d: dict, base: Path, out: Path) -> tuple[float, float]:
     """(setup, loop) seconds of the scene's LIGGGHTS engine stepped alone."""
     scene = parse_scene(d)
     t0 = time.perf_counter()
-    eng = bridge.dem(scene, [], out, base, MPI.COMM_WORLD)
-    eng.initialize()
+    scene = scene.model_copy(update={"structures": []})  # the DEM without any structure
+    eng = Assembly(scene, base, out).dem.build(MPI.COMM_WORLD, {})
     t1 = time.perf_counter()
     for _ in range(scene.n_steps):
         eng.advance(scene.time.dt)
@@ -97,7 +98,7 @@ def beam_alone(d: dict) -> tuple[float, float]:
     """(setup, loop) seconds of the scene's beam stepped alone."""
     scene = parse_scene(d)
     t0 = time.perf_counter()
-    b = BeamStructure(bridge.beam_spec(scene, 0), MPI.COMM_WORLD, dt=scene.time.dt)
+    b = BeamStructure(beam_spec(scene, 0), MPI.COMM_WORLD, dt=scene.time.dt)
     b.initialize()
     t1 = time.perf_counter()
     for _ in range(scene.n_steps):

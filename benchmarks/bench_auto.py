@@ -27,9 +27,9 @@ import time
 
 import numpy as np
 
-from gipsy_cosim.adapters.dolfinx import beam_spec as bs
-from gipsy_cosim.adapters.dolfinx.beam_auto import AutoBeamStructure
-from gipsy_cosim.adapters.dolfinx.beam_structure import BeamStructure
+from gipsy_dolfinx import beam_spec as bs
+from gipsy_dolfinx.beam_auto import AutoBeamStructure
+from gipsy_dolfinx.beam_structure import BeamStructure
 
 EI = 1.0e7 * math.pi * 0.01**4 / 4
 DT = 0.02
@@ -68,10 +68,10 @@ def run(model: str, load: float, elements: int, steps: int) -> tuple[float, np.n
 
 def run_shell(model: str, load: float, steps: int = 150) -> tuple[float, np.ndarray, float | None]:
     """Loop seconds, tip history and switch time of the cantilever plate."""
-    from gipsy_cosim.adapters.dolfinx import shell_mesh as sm
-    from gipsy_cosim.adapters.dolfinx import shell_spec as ss
-    from gipsy_cosim.adapters.dolfinx.shell import ShellStructure
-    from gipsy_cosim.adapters.dolfinx.shell_auto import AutoShellStructure
+    from gipsy_dolfinx import shell_mesh as sm
+    from gipsy_dolfinx import shell_spec as ss
+    from gipsy_dolfinx.shell import ShellStructure
+    from gipsy_dolfinx.shell_auto import AutoShellStructure
 
     E, T, B = 7.0e10, 0.01, 0.1
     spec = ss.ShellSpec(

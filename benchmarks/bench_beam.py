@@ -23,8 +23,8 @@ import time
 import numpy as np
 from mpi4py import MPI
 
-from gipsy_cosim.adapters.dolfinx import beam_spec as bs
-from gipsy_cosim.adapters.dolfinx.beam_structure import BeamStructure
+from gipsy_dolfinx import beam_spec as bs
+from gipsy_dolfinx.beam_structure import BeamStructure
 
 RADIUS, LENGTH, DENSITY, YOUNG, POISSON = 0.025, 0.05, 8000.0, 210e9, 0.3
 DT = 2e-6

@@ -20,8 +20,8 @@ from pathlib import Path
 import numpy as np
 from mpi4py import MPI
 
-from gipsy_cosim.adapters.liggghts.engine import LiggghtsEngine
-from gipsy_cosim.adapters.liggghts.spec import (
+from gipsy_liggghts.engine import LiggghtsEngine
+from gipsy_liggghts.spec import (
     BeamSurface,
     BoxRegion,
     Contact,

@@ -18,9 +18,9 @@ import time
 
 from mpi4py import MPI
 
-from gipsy_cosim.adapters.dolfinx import shell_mesh as sm
-from gipsy_cosim.adapters.dolfinx.shell import ShellStructure
-from gipsy_cosim.adapters.dolfinx.shell_spec import (
+from gipsy_dolfinx import shell_mesh as sm
+from gipsy_dolfinx.shell import ShellStructure
+from gipsy_dolfinx.shell_spec import (
     ShellIntegrator,
     ShellMaterial,
     ShellNewton,

@@ -1,4 +1,26 @@
-"""gipsy-cosim: staggered co-simulation of DEM particles (LIGGGHTS) and thin structures (dolfinx)."""
+"""gipsy-cosim: staggered co-simulation of DEM particles (LIGGGHTS) and thin structures (dolfinx).
 
-__version__ = "0.1.0"
-__all__ = ["__version__"]
+The public Python API (docs/python_api.md): :func:`load`, :func:`validate`, :func:`simulate`, and
+the :class:`Simulation` they give; the errors a scene can raise.
+"""
+
+from gipsy_cosim._version import __version__
+from gipsy_cosim.api import SceneFile, load, simulate, validate  # noqa: E402, I001
+from gipsy_cosim.errors import ConfigError, DivergenceError, EngineError, GipsyError  # noqa: E402, I001
+from gipsy_cosim.protocol import StructureNodes  # noqa: E402, I001
+from gipsy_cosim.run import RunInterrupted, Simulation  # noqa: E402, I001
+
+__all__ = [
+    "__version__",
+    "load",
+    "validate",
+    "simulate",
+    "SceneFile",
+    "Simulation",
+    "StructureNodes",
+    "RunInterrupted",
+    "GipsyError",
+    "ConfigError",
+    "EngineError",
+    "DivergenceError",
+]

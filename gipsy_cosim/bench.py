@@ -27,7 +27,7 @@ from typing import Any
 
 import numpy as np
 
-from gipsy_cosim.coupling import StructureLink
+from gipsy_cosim.assembly import Assembly
 from gipsy_cosim.errors import ConfigError
 from gipsy_cosim.scene import Scene
 
@@ -93,28 +93,17 @@ class FileExchange(_Proxy):
         return self._through_file(mesh, field, self._inner.read(mesh, field))
 
 
-class _FrozenSurface:
-    """A structure's reference surface only, for building the DEM without the structure engine."""
-
-    def __init__(self, x: np.ndarray, triangles: np.ndarray | None) -> None:
-        self.x = x
-        self.p = self  # the bridge reads shell triangles as ``participant.p.triangles``
-        self.triangles = triangles
-
-    def read(self, mesh: str, field: str) -> np.ndarray:
-        return self.x
-
-
 def _coupled(scene: Scene, raw: str, out: Path, base: Path, comm: Any, steps: int, files: bool) -> dict:
     """N coupling steps (no output frames); stage times, wall time and recorded loads."""
     from gipsy_cosim.run import build
 
     sim = build(scene, raw, out, base, comm=comm)
+    links = sim.coupling.links
     try:
         recorders = []
-        for s in sim.structures:
-            s.link.participant = LoadRecorder(s.link.participant)
-            recorders.append(s.link.participant)
+        for link in links:
+            link.participant = LoadRecorder(link.participant)
+            recorders.append(link.participant)
         if files:
             folder = out / "exchange_files"
             if sim.rank == 0:
@@ -122,16 +111,13 @@ def _coupled(scene: Scene, raw: str, out: Path, base: Path, comm: Any, steps: in
             comm.Barrier()
             if sim.coupling.dem is not None:
                 sim.coupling.dem = FileExchange(sim.coupling.dem, folder, sim.rank)
-            for s in sim.structures:
-                s.link.participant = FileExchange(s.link.participant, folder, sim.rank)
+            for link in links:
+                link.participant = FileExchange(link.participant, folder, sim.rank)
         c = sim.coupling
         comm.Barrier()
         t0 = time.perf_counter()
         c.initialize()
-        refs = {}
-        for s in sim.structures:
-            tri = getattr(getattr(s.link.participant, "p", None), "triangles", None)
-            refs[s.link.name] = (c.buffers[s.link.name].x0.copy(), None if tri is None else np.asarray(tri))
+        refs = {link.name: c.buffers[link.name].x0.copy() for link in links}
         for i in range(steps):
             for r in recorders:
                 r.step = i
@@ -142,13 +128,13 @@ def _coupled(scene: Scene, raw: str, out: Path, base: Path, comm: Any, steps: in
             "wall": wall,
             "stages": {k: v for k, v in sim.timers.as_dict().items() if k != "setup"},
             "setup": sim.timers.as_dict().get("setup", 0.0),
-            "solves": {s.link.name: s.link.solves for s in sim.structures},
-            "histories": {s.link.name: r.history for s, r in zip(sim.structures, recorders, strict=True)},
+            "solves": {link.name: link.solves for link in links},
+            "histories": {link.name: r.history for link, r in zip(links, recorders, strict=True)},
             "references": refs,
             # what the run arrived at, to check that the other stages did the same work
             "final": {
                 name: {
-                    "displacement_norm": float(np.linalg.norm(c.buffers[name].x1 - refs[name][0])),
+                    "displacement_norm": float(np.linalg.norm(c.buffers[name].x1 - refs[name])),
                     "contact_force": c.total_contact_force(name).tolist(),
                     "load_impulse": _impulse(r.history, sim.scene.time.dt),
                 }
@@ -169,18 +155,12 @@ def _impulse(history: list[tuple[int, dict[str, np.ndarray]]], dt: float) -> lis
     return total.tolist()
 
 
-def _dem_alone(scene: Scene, out: Path, base: Path, comm: Any, steps: int, refs: dict) -> float | None:
+def _dem_alone(assembly: Assembly, comm: Any, steps: int, refs: dict[str, np.ndarray]) -> float | None:
     """N DEM advances with every structure frozen in its reference shape [s]."""
-    from gipsy_cosim import bridge
-
-    if scene.dem is None:
+    scene = assembly.scene
+    if assembly.dem is None:
         return None
-    links = []
-    for st in scene.structures:
-        x, tri = refs[st.name]
-        links.append(StructureLink(_FrozenSurface(x, tri), st.name))  # type: ignore[arg-type]
-    dem = bridge.dem(scene, links, out / "dem_alone", base, comm)
-    dem.initialize()
+    dem = assembly.dem.build(comm, refs)
     try:
         comm.Barrier()
         t0 = time.perf_counter()
@@ -193,19 +173,17 @@ def _dem_alone(scene: Scene, out: Path, base: Path, comm: Any, steps: int, refs:
 
 
 def _structures_alone(
-    scene: Scene, base: Path, comm: Any, histories: dict
+    assembly: Assembly, comm: Any, histories: dict
 ) -> tuple[dict[str, float], dict[str, float]]:
     """Each structure alone under its recorded loads: times [s] and final displacement norms [m].
 
     Only the advances are timed.
     """
-    from gipsy_cosim import bridge
-
+    scene = assembly.scene
     out: dict[str, float] = {}
     final: dict[str, float] = {}
-    for i, st in enumerate(scene.structures):
-        info = bridge.structure(scene, i, base, comm)
-        p = info.link.participant
+    for plan, st in zip(assembly.structures, scene.structures, strict=True):
+        p = plan.build(comm, scene.time.dt)
         try:
             x0 = np.array(p.read(st.name, "surface_position"), copy=True)
             total = 0.0
@@ -242,8 +220,9 @@ def run_bench(
         raise ConfigError(f"given --steps {n}, expected at least 1", "--steps")
     out = Path(out)
     coupled = _coupled(scene, raw, out / "memory", base, comm, n, files=False)
-    dem = _dem_alone(scene, out, base, comm, n, coupled.pop("references"))
-    st, st_final = _structures_alone(scene, base, comm, coupled.pop("histories"))
+    alone = Assembly(scene, base, out / "dem_alone")  # the same plans, a fresh set of engines
+    dem = _dem_alone(alone, comm, n, coupled.pop("references"))
+    st, st_final = _structures_alone(alone, comm, coupled.pop("histories"))
     fig: dict[str, Any] = {
         "case": scene.name,
         "ranks": comm.size,
@@ -327,14 +306,13 @@ def main_bench(
     """Entry point of ``gipsy bench`` (collective)."""
     from mpi4py import MPI
 
-    from gipsy_cosim.bridge import check
     from gipsy_cosim.scene import load_scene, scene_to_yaml
 
     comm = MPI.COMM_WORLD
     scene, raw = load_scene(case, sets)
     base = Path(case).parent
     out_dir = Path(out) if out else base / scene.output.dir / "bench"
-    check(scene, base, out_dir)
+    Assembly(scene, base, out_dir)  # every error before any engine starts
     fig = run_bench(scene, scene_to_yaml(raw), base, out_dir, steps, files, comm)
     if comm.rank == 0:
         print(format_report(fig))

@@ -94,8 +94,8 @@ def _run_state(sim: Any) -> dict[str, Any]:
     mon = sim.monitor
     return {
         "coupling": sim.coupling.save_state(),
-        "e0": sim._e0,
-        "load_work": sim._load_work,
+        "e0": sim.audit.e0,
+        "load_work": sim.audit.load_work,
         "frames": sim.writer.n,
         "pvd": {k: list(p.entries) for k, p in sim.writer._pvd.items()},
         "monitor": None if mon is None else {"energy_scale": getattr(mon, "energy_scale", 0.0)},
@@ -112,7 +112,7 @@ def write_checkpoint(sim: Any, keep: int = 2) -> Path:
     tmp = root / f".tmp_{name}"
     # every engine call is collective: all ranks take the snapshots in the same order
     dem_state = sim.dem.save_state() if sim.dem is not None else None
-    st_states = {s.link.name: s.link.participant.save_state() for s in sim.structures}
+    st_states = {s.name: s.save_state() for s in sim.structures}
     st_global = _global_structures(sim, st_states)  # collective; None if a structure has no such form
     err = None
     if rank == 0:
@@ -241,43 +241,14 @@ def newest_checkpoint(out_dir: Path, comm: Any) -> tuple[Path, dict[str, Any]]:
     return found
 
 
-def _mapper(participant: Any) -> Any:
-    """The partition-free form's module and the object it maps, for a dolfinx beam or shell; or None.
-
-    Not for the auto (switching) beam and shell, whose snapshots are tagged with their running model.
-    """
-    from gipsy_cosim.adapters.dolfinx.beam_structure import BeamStructure
-    from gipsy_cosim.adapters.dolfinx.shell import ShellStructure
-
-    inner = getattr(participant, "p", participant)
-    if type(inner) is BeamStructure:
-        from gipsy_cosim.adapters.dolfinx import beam_checkpoint
-
-        return beam_checkpoint, inner.model
-    if type(inner) is ShellStructure:
-        from gipsy_cosim.adapters.dolfinx import shell_checkpoint
-
-        return shell_checkpoint, inner
-    return None
-
-
 def _global_structures(sim: Any, states: dict[str, Any]) -> dict[str, Any] | None:
-    """Partition-free forms of the structure states (beams and shells; collective), or None."""
+    """Partition-free forms of the structure states (collective), or None if one has none."""
     if not sim.structures:
         return None
-    maps = {s.link.name: _mapper(s.link.participant) for s in sim.structures}
-    if any(m is None for m in maps.values()):  # the same answer on every rank
+    forms = {s.name: s.global_state(states[s.name]) for s in sorted(sim.structures, key=lambda s: s.name)}
+    if any(f is None for f in forms.values()):  # the same answer on every rank
         return None
-    return {name: maps[name][0].to_global(maps[name][1], states[name], sim.comm) for name in sorted(maps)}
-
-
-def _local_structures(sim: Any, forms: dict[str, Any]) -> dict[str, Any]:
-    """The structure states on this partition, from their partition-free forms (after ``initialize``)."""
-    out = {}
-    for s in sim.structures:
-        module, obj = _mapper(s.link.participant)
-        out[s.link.name] = module.from_global(obj, forms[s.link.name])
-    return out
+    return forms
 
 
 def restore_checkpoint(sim: Any, folder: Path, manifest: dict[str, Any]) -> None:
@@ -322,17 +293,15 @@ def restore_checkpoint(sim: Any, folder: Path, manifest: dict[str, Any]) -> None
         st_states = _load(rank_file) if manifest["has_structures"] else {}
     # the fresh engines' own t = 0 state first: buffers sized, reference positions and ids cached
     sim.coupling.initialize()
-    sim._load_work_init()
-    sim._particle_state()
-    for s in sim.structures:
-        sim._structure_nodes(s)
+    sim.audit.init_load_work()
+    sim.particle_frame()  # fixes the particle id order of the output
     if repartition:  # onto this partition (the shells' meshes exist only after initialize)
-        st_states = _local_structures(sim, st_global)
+        st_states = {s.name: s.local_state(st_global[s.name]) for s in sim.structures}
     for s in sim.structures:
-        s.link.participant.restore_state(st_states[s.link.name])
+        s.restore_state(st_states[s.name])
     if sim.dem is not None:
-        n_fresh = int(sim.dem.layout.nparticles) if hasattr(sim.dem, "layout") else None
-        if n_fresh is not None and len(dem_state.particles.ids) != n_fresh:
+        n_fresh = len(sim.particle_frame().raw.ids)
+        if len(dem_state.particles.ids) != n_fresh:
             from gipsy_cosim.errors import EngineError
 
             raise EngineError(
@@ -340,10 +309,11 @@ def restore_checkpoint(sim: Any, folder: Path, manifest: dict[str, Any]) -> None
                 f"domain), expected all {n_fresh}: a restart cannot remove lost particles from LIGGGHTS"
             )
         sim.dem.restore_state(dem_state)
+        sim.snapshots.invalidate()
     sim.coupling.restore_state(run["coupling"])
-    sim._e0 = run["e0"]
-    sim._load_work = run["load_work"]
-    if sim.monitor is not None and run["monitor"] is not None and hasattr(sim.monitor, "energy_scale"):
+    sim.audit.e0 = run["e0"]
+    sim.audit.load_work = run["load_work"]
+    if sim.monitor is not None and run["monitor"] is not None:
         sim.monitor.energy_scale = run["monitor"]["energy_scale"]
     sim.resume_frames = int(manifest["grid_frames"])
     sim.resume_pvd = run["pvd"]

@@ -14,7 +14,7 @@ import sys
 import time
 from collections.abc import Callable
 
-from gipsy_cosim import __version__
+from gipsy_cosim._version import __version__
 from gipsy_cosim.errors import ConfigError, GipsyError
 
 __all__ = ["build_parser", "main"]
@@ -31,16 +31,14 @@ def cmd_validate(args: argparse.Namespace) -> int:
     """Validate a scene without starting any engine."""
     from pathlib import Path
 
-    from gipsy_cosim.bridge import check
+    from gipsy_cosim.assembly import Assembly
     from gipsy_cosim.scene import load_scene
 
     scene, _ = load_scene(args.case, args.set)
     case_dir = Path(args.case).parent
-    for w in check(scene, case_dir, case_dir / scene.output.dir):
+    # every check `gipsy run` makes before it starts an engine, and no engine
+    for w in Assembly(scene, case_dir, case_dir / scene.output.dir).warnings:
         print(f"warning: {w}", file=sys.stderr)
-    from gipsy_cosim.stability import check_scene
-
-    check_scene(scene)  # the pre-run stability limits that `gipsy run` applies
     parts = []
     if scene.dem is not None:
         n = len(scene.dem.particles)
@@ -57,13 +55,14 @@ def cmd_run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from gipsy_cosim import checkpoint
-    from gipsy_cosim.bridge import check
+    from gipsy_cosim.assembly import Assembly
     from gipsy_cosim.run import build
     from gipsy_cosim.scene import load_scene, scene_to_yaml
 
     scene, raw = load_scene(args.case, args.set)  # everything is validated before any engine starts
     out = checkpoint.output_folder(args, Path(args.case).parent / scene.output.dir)
-    for w in check(scene, Path(args.case).parent, out):  # the adapters' own checks, still no engine
+    assembly = Assembly(scene, Path(args.case).parent, out)  # the adapters' own checks, still no engine
+    for w in assembly.warnings:
         print(f"warning: {w}", file=sys.stderr)
     from mpi4py import MPI
 
@@ -71,7 +70,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     found = checkpoint.newest_checkpoint(out, comm) if args.restart else None
     checkpoint.prepare_output(out, args.overwrite, comm, restart=bool(args.restart))
     t0 = time.perf_counter()
-    sim = build(scene, scene_to_yaml(raw), out, Path(args.case).parent, comm=comm)
+    sim = build(scene, scene_to_yaml(raw), out, Path(args.case).parent, comm=comm, assembly=assembly)
     try:
         if found is not None:
             checkpoint.restore_checkpoint(sim, *found)

@@ -52,6 +52,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from gipsy_cosim.acceleration import make_relaxation
 from gipsy_cosim.errors import DivergenceError
 from gipsy_cosim.exchange import InterfaceBuffer
 from gipsy_cosim.protocol import Participant
@@ -154,6 +155,7 @@ class StaggeredCoupling:
         self._force_scale = 0.0  # largest interface force norm so far: the residual's floor
         self.macro_steps = 0  # multirate macro-steps taken
         self.macro_contacts = 0  # macro-steps after which a contact load appeared (reach test missed)
+        self.relaxation = make_relaxation(self.opt.relaxation, self.opt.factor, self.opt.max_factor)
         self._initialized = False
 
     # ------------------------------------------------------------------ set-up
@@ -338,8 +340,7 @@ class StaggeredCoupling:
             with t("coupling"):
                 dem_state = self.dem.save_state()
                 st_states = {link.name: link.participant.save_state() for link in active}
-            r_prev: np.ndarray | None = None
-            omega = self.opt.factor
+            self.relaxation.start()
         for k in range(self.opt.iterations if iterate else 1):
             if k > 0:
                 with t("coupling"):
@@ -371,32 +372,14 @@ class StaggeredCoupling:
                 report.converged = False
                 if k == self.opt.iterations - 1:
                     break
-                omega = self._relaxation(r, r_prev, omega)
-                r_prev = r
-                upd = old + omega * r
+                upd = self.relaxation.next_input(old, r)
                 off = 0
                 for lk in active:
                     n = applied[lk.name].size
                     applied[lk.name] = upd[off : off + n].reshape(-1, 3)
                     off += n
         with t("coupling"):
-            for link in self.links:
-                buf = self.buffers[link.name]
-                if not (np.isfinite(buf.acc_force).all() and np.isfinite(buf.x1).all()):
-                    raise DivergenceError(
-                        f"coupling step {self.step_index + 1} (t = {(self.step_index + 1) * self.dt:.6g} s): "
-                        f"structure {link.name!r} got a non-finite contact force or surface position; "
-                        "the last output frame is the last good state",
-                        step=self.step_index + 1,
-                    )
-                if link.asleep:
-                    applied[link.name] = buf.applied_prev.copy()
-                buf.commit_step(applied[link.name])
-                if self.dem is not None:
-                    buf.force[...] = buf.acc_force
-                    buf.moment[...] = buf.acc_moment
-                if not link.asleep:
-                    link.solves += 1
+            self._commit(applied, 1)
         self.iterations_total += report.iterations
         self.unconverged_steps += int(not report.converged)
         self.step_index += 1
@@ -427,22 +410,7 @@ class StaggeredCoupling:
         self._solve_structures(active, applied, dt=k * self.dt)
         self._advance_dem(active, k)
         with t("coupling"):
-            hit = False
-            for link in self.links:
-                buf = self.buffers[link.name]
-                if not (np.all(np.isfinite(buf.acc_force)) and np.all(np.isfinite(buf.x1))):
-                    raise DivergenceError(
-                        f"coupling steps {self.step_index + 1}..{self.step_index + k}: structure "
-                        f"{link.name!r} got a non-finite contact force or surface position; "
-                        "the last output frame is the last good state",
-                        step=self.step_index + k,
-                    )
-                buf.commit_step(applied[link.name])
-                buf.force[...] = buf.acc_force
-                buf.moment[...] = buf.acc_moment
-                hit = hit or float(np.max(np.abs(buf.acc_force), initial=0.0)) != 0.0
-                if not link.asleep:
-                    link.solves += 1
+            hit = self._commit(applied, k)
         self.macro_steps += 1
         self.macro_contacts += int(hit)
         self.iterations_total += k
@@ -451,19 +419,36 @@ class StaggeredCoupling:
         self.last = report
         return report
 
-    def _relaxation(self, r: np.ndarray, r_prev: np.ndarray | None, omega: float) -> float:
-        """Next relaxation factor: none (1), constant, or Aitken's delta-squared on the force residual."""
-        o = self.opt
-        if o.relaxation == "none":
-            return 1.0
-        if o.relaxation == "constant" or r_prev is None:
-            return o.factor
-        dr = r - r_prev
-        den = float(dr @ dr)
-        if den == 0.0:
-            return omega
-        w = -omega * float(r_prev @ dr) / den
-        return float(np.clip(w, -o.max_factor, o.max_factor))
+    def _commit(self, applied: dict[str, np.ndarray], k: int) -> bool:
+        """End the step of ``k`` coupling steps: check, book the applied loads, keep the DEM's new ones.
+
+        Returns whether any structure now carries a contact load (a multirate macro-step's miss).
+        """
+        hit = False
+        for link in self.links:
+            buf = self.buffers[link.name]
+            if not (np.isfinite(buf.acc_force).all() and np.isfinite(buf.x1).all()):
+                first, last = self.step_index + 1, self.step_index + k
+                when = (
+                    f"coupling step {first} (t = {first * self.dt:.6g} s)"
+                    if k == 1
+                    else f"coupling steps {first}..{last}"
+                )
+                raise DivergenceError(
+                    f"{when}: structure {link.name!r} got a non-finite contact force or surface position; "
+                    "the last output frame is the last good state",
+                    step=last,
+                )
+            if link.asleep:
+                applied[link.name] = buf.applied_prev.copy()
+            buf.commit_step(applied[link.name])
+            if self.dem is not None:
+                buf.force[...] = buf.acc_force
+                buf.moment[...] = buf.acc_moment
+                hit = hit or float(np.max(np.abs(buf.acc_force), initial=0.0)) != 0.0
+            if not link.asleep:
+                link.solves += 1
+        return hit
 
     # ------------------------------------------------------------------ checkpoints
     def save_state(self) -> dict:

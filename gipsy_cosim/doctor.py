@@ -13,12 +13,11 @@ import platform
 import re
 import sys
 from dataclasses import dataclass, field
-from pathlib import Path
 
-from gipsy_cosim import __version__
-from gipsy_cosim.errors import EnvironmentProblem, GipsyError
+from gipsy_cosim._version import __version__
+from gipsy_cosim.errors import EnvironmentProblem
 
-__all__ = ["Report", "collect", "main"]
+__all__ = ["Report", "collect", "main", "mapped_libraries"]
 
 
 
@@ -34,7 +33,7 @@ class Report:
         self.items.append((label, value))
 
 
-def _mapped_libraries(pattern: str) -> set[str]:
+def mapped_libraries(pattern: str) -> set[str]:
     """Real paths of the shared objects matching ``pattern`` mapped into this process."""
     found: set[str] = set()
     with open("/proc/self/maps") as maps:
@@ -45,48 +44,17 @@ def _mapped_libraries(pattern: str) -> set[str]:
     return found
 
 
-def _liggghts_version() -> tuple[str, str]:
-    """Open one LIGGGHTS instance on MPI_COMM_SELF; return (version from its banner, helper path).
-
-    This goes through the project's own binding, so it also builds (or finds cached) the C++ helper.
-    """
-    import tempfile
-
-    from mpi4py import MPI
-
-    from gipsy_cosim.adapters.liggghts.binding import Liggghts
-    from gipsy_cosim.adapters.liggghts.helper import helper_path
-
-    with tempfile.TemporaryDirectory() as tmp:
-        lmp = Liggghts(Path(tmp), MPI.COMM_SELF)
-        lmp.close()
-        banner = (Path(tmp) / "log.liggghts").read_text().splitlines()[:1]
-    match = re.search(r"Version\s+([^,)]+)", banner[0] if banner else "")
-    return (match.group(1).strip() if match else "unknown"), str(helper_path())
-
-
 def collect() -> Report:
-    """Load the engines and gather versions; record problems instead of raising."""
+    """Load the engines and gather versions; record problems instead of raising.
+
+    The engine rows come from each installed engine and structure kind (:mod:`gipsy_cosim.registry`),
+    through their ``check_environment(report)``; the MPI rows from this process.
+    """
+    from gipsy_cosim import registry
+
     rep = Report()
     rep.add("gipsy-cosim", __version__)
     rep.add("Python", f"{platform.python_version()} ({sys.executable})")
-    try:
-        import dolfinx
-
-        rep.add("dolfinx", f"{dolfinx.__version__} (git {dolfinx.git_commit_hash[:12]})")
-    except ImportError as exc:
-        rep.problems.append(f"dolfinx does not import: {exc}")
-    try:
-        import numpy as np
-        from petsc4py import PETSc
-
-        ver = ".".join(str(v) for v in PETSc.Sys.getVersion())
-        scalar = np.dtype(PETSc.ScalarType).name
-        rep.add("PETSc", f"{ver}, scalar type {scalar}")
-        if scalar not in ("float64",):
-            rep.problems.append(f"PETSc scalar type is {scalar}; gipsy-cosim needs real float64 PETSc")
-    except ImportError as exc:
-        rep.problems.append(f"petsc4py does not import: {exc}")
     try:
         import mpi4py
         from mpi4py import MPI
@@ -97,32 +65,18 @@ def collect() -> Report:
     except ImportError as exc:
         rep.problems.append(f"mpi4py does not import: {exc}")
         return rep
-    from gipsy_cosim.adapters.liggghts.binding import load_liggghts
-
-    mpi_before = _mapped_libraries(r"^libmpi\.so")
-    try:
-        load_liggghts()
-    except GipsyError as exc:
-        rep.problems.append(str(exc))
-        return rep
-    paths = sorted(_mapped_libraries(r"^libliggghts\.so"))
-    rep.add("LIGGGHTS library", ", ".join(paths))
-    mpi_after = _mapped_libraries(r"^libmpi\.so")
-    rep.add("MPI library", ", ".join(sorted(mpi_after)))
-    if len(mpi_after) != 1 or (mpi_before and mpi_after != mpi_before):
-        rep.problems.append(
-            "LIGGGHTS and mpi4py use different MPI libraries: mpi4py loaded "
-            f"{sorted(mpi_before)}, LIGGGHTS added {sorted(mpi_after - mpi_before)}. Communicators "
-            "cannot cross between them; rebuild LIGGGHTS or mpi4py against one MPI "
-            "(the environment of docker/env.sh uses Debian's OpenMPI for both).")
-        return rep
-    try:
-        version, helper = _liggghts_version()
-    except GipsyError as exc:
-        rep.problems.append(f"LIGGGHTS loads, but an instance or the C++ helper does not: {exc}")
-        return rep
-    rep.add("LIGGGHTS version", version)
-    rep.add("LIGGGHTS helper", helper)
+    packages: set[str] = set()  # one report per engine package (beam and shell share gipsy_dolfinx)
+    for group in (registry.STRUCTURES, registry.ENGINES):
+        for name in registry.names(group):
+            try:
+                kind = registry.lookup(group, name, group)
+            except Exception as exc:  # noqa: BLE001 - a broken plugin is a finding, not a crash
+                rep.problems.append(f"{group} {name!r} does not load: {exc}")
+                continue
+            package = type(kind).__module__.partition(".")[0]
+            if package not in packages:
+                packages.add(package)
+                kind.check_environment(rep)
     return rep
 
 

@@ -5,7 +5,10 @@ expected ("given X, expected Y"), and name the YAML path when the error comes fr
 """
 from __future__ import annotations
 
-__all__ = ["GipsyError", "ConfigError", "EngineError", "DivergenceError", "EnvironmentProblem"]
+from collections.abc import Iterator
+from contextlib import contextmanager
+
+__all__ = ["GipsyError", "ConfigError", "EngineError", "DivergenceError", "EnvironmentProblem", "at_path"]
 
 
 class GipsyError(Exception):
@@ -21,7 +24,29 @@ class ConfigError(GipsyError):
 
     def __init__(self, message: str, path: str | None = None) -> None:
         self.path = path
+        self.message = message
         super().__init__(f"{path}: {message}" if path else message)
+
+
+@contextmanager
+def at_path(prefix: str) -> Iterator[None]:
+    """Re-raise a :class:`ConfigError` from inside (an adapter's spec, a mesh reader) under a YAML path.
+
+    An error without a path gets ``prefix``; one with a relative path gets ``prefix.path``; one
+    whose path already starts with ``prefix`` (or names another top-level section) is kept.
+    """
+    try:
+        yield
+    except ConfigError as exc:
+        path = exc.path
+        top = ("scene", "time", "output", "dem", "structures", "contact", "coupling", "study", "--")
+        if not path:
+            path = prefix
+        elif not path.startswith(top):
+            path = f"{prefix}.{path}"
+        if path == exc.path:
+            raise
+        raise ConfigError(exc.message, path) from None
 
 
 class EngineError(GipsyError):

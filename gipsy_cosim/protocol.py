@@ -18,14 +18,22 @@ Forces read from a DEM engine after ``advance(dt)`` are averaged over that inter
 are the centres of its contact spheres (points on the axis); for
 a shell they are the nodes of its contact triangulation, and the forces are consistent nodal
 forces. All calls are collective: every rank calls them in the same order.
+
+Beyond the coupling calls, the driver needs a little more of each engine; these are explicit
+protocols, not optional attributes probed at run time:
+
+- :class:`Structure`: a structure's nodes (reference, displacement, velocity, rotation) and cells,
+  its energies, partition-free checkpoint states and the time its ``model: auto`` switched;
+- :class:`DemEngine`: the particles (in id order) and the DEM's energy books.
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
-__all__ = ["Participant", "FIELDS"]
+__all__ = ["Participant", "Structure", "StructureNodes", "DemEngine", "Particles", "FIELDS"]
 
 FIELDS = (
     "surface_position",
@@ -66,3 +74,73 @@ class Participant(Protocol):
 
     def finalize(self) -> None:
         """Release engine resources. Collective."""
+
+
+@dataclass(frozen=True)
+class StructureNodes:
+    """A structure's output nodes at one instant, in its fixed global order (the coupling points).
+
+    ``reference_position`` is the undeformed state, taken when the engine was initialized (not at
+    the first call). ``rotation`` is (n, 3, 3) rotation matrices for beams and None for shells.
+    ``cells`` is ``("line", (m, 2))`` for beams and ``("triangle", (m, 3))`` for shells.
+    """
+
+    reference_position: np.ndarray
+    displacement: np.ndarray
+    velocity: np.ndarray
+    rotation: np.ndarray | None
+    cells: tuple[str, np.ndarray]
+
+
+@runtime_checkable
+class Structure(Participant, Protocol):
+    """A structure engine: a :class:`Participant` whose coupling mesh is its own ``name``."""
+
+    kind: str  # the scene's ``structures[].kind``: beam | shell | a registered kind
+    switch_time: float | None  # when a ``model: auto`` structure went nonlinear [s]; None: not (yet)
+
+    def nodes(self) -> StructureNodes:
+        """The nodes now (collective)."""
+
+    def energy(self) -> dict[str, float]:
+        """``kinetic`` and ``strain`` energy [J]; also ``external_work`` and ``dissipated`` where booked."""
+
+    def global_state(self, state: Any) -> Any | None:
+        """A :meth:`save_state` snapshot in a partition-free form (collective), or None if not offered.
+
+        A checkpoint written on one rank count is restarted on another through this form.
+        """
+
+    def local_state(self, global_state: Any) -> Any:
+        """A :meth:`restore_state` snapshot for this partition from :meth:`global_state`'s form."""
+
+
+@dataclass(frozen=True)
+class Particles:
+    """All particles, gathered in id order on every rank (SI units)."""
+
+    ids: np.ndarray  # (p,) int
+    radius: np.ndarray  # (p,) [m]
+    position: np.ndarray  # (p, 3) [m]
+    velocity: np.ndarray  # (p, 3) [m/s]
+    spin: np.ndarray  # (p, 3) [rad/s]
+    mass: np.ndarray  # (p,) [kg]
+
+
+@runtime_checkable
+class DemEngine(Participant, Protocol):
+    """A DEM engine: a :class:`Participant` holding one contact surface per structure."""
+
+    version: str
+    interpolates: bool  # written surfaces are reached linearly over the DEM steps of an advance
+
+    def particles(self) -> Particles:
+        """Every particle, in id order (collective)."""
+
+    def energy(self, particles: Particles | None = None) -> dict[str, float]:
+        """The DEM's books [J].
+
+        ``kinetic`` (or ``kinetic_translational`` and ``kinetic_rotational``), ``work_<surface>``
+        per structure, and ``contact``, ``dissipated``, ``external_work`` where known.
+        ``particles``: this step's :meth:`particles`, when the caller has gathered them already.
+        """

@@ -278,7 +278,7 @@ class Drag(Strict):
 class Dem(Strict):
     """``dem``: the particle side."""
 
-    engine: Literal["liggghts"] = "liggghts"
+    engine: Name = "liggghts"  # a registered DEM engine (gipsy_cosim.registry)
     domain: Box
     gravity: Vec3 = (0.0, 0.0, 0.0)
     materials: dict[Name, Material] = Field(default_factory=dict)

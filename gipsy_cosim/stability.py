@@ -3,7 +3,7 @@
 
 Before the run (:func:`check_scene`, no engine): limits that the scene schema
 (:mod:`gipsy_cosim.scene`, the penalty resolution limit on dt) and the LIGGGHTS adapter's
-:mod:`~gipsy_cosim.adapters.liggghts.timestep` (Rayleigh time, Hertz duration, penalty stability
+:mod:`~gipsy_liggghts.timestep` (Rayleigh time, Hertz duration, penalty stability
 limit 2 sqrt(m/k)) do not cover:
 
 * **Overlap at impact.** A sphere of mass m hitting a much heavier structure at speed v through a
@@ -37,6 +37,7 @@ from typing import Any
 import numpy as np
 
 from gipsy_cosim.errors import ConfigError, DivergenceError
+from gipsy_cosim.scene import Beam
 
 __all__ = ["Limits", "check_scene", "impact_overlap", "RunMonitor"]
 
@@ -97,7 +98,7 @@ def check_scene(scene: Any, limits: Limits | None = None) -> None:
                 continue
             m_s = st.material
             y_eff = 1.0 / ((1 - mat.poisson**2) / mat.young + (1 - m_s.poisson**2) / m_s.young)
-            r_s = getattr(st, "contact_radius", 0.0) or math.inf
+            r_s = (st.contact_radius if isinstance(st, Beam) else 0.0) or math.inf
             r_eff = 1.0 / (1.0 / r + (0.0 if math.isinf(r_s) else 1.0 / r_s))
             delta = impact_overlap(mass, speed, c, y_eff, r_eff)
             if delta <= lim.max_overlap * r:
@@ -130,6 +131,7 @@ class RunMonitor:
         self.lim = limits or Limits()
         self.every = max(1, int(every))
         self.energy_scale = 0.0
+        self.kinetic_peak = 0.0
         self.checks = 0
 
     def __call__(self, sim: Any, step: int, frame: bool) -> None:
@@ -150,15 +152,10 @@ class RunMonitor:
             )
 
     def _problem(self, sim: Any, frame: bool) -> str | None:
-        dem = sim.dem
-        pos = rad = vel = None
-        if dem is not None and hasattr(dem, "particles"):
-            p = dem.particles()
-            if isinstance(p, tuple):
-                pos, rad, vel = (np.asarray(a, dtype=float) for a in p)
-            else:
-                keys = ("position", "radius", "velocity")
-                pos, rad, vel = (np.asarray(getattr(p, k), dtype=float) for k in keys)
+        f = sim.particle_frame()
+        if f is not None:
+            keys = ("position", "radius", "velocity")
+            pos, rad, vel = (np.asarray(getattr(f.raw, k), dtype=float) for k in keys)
             if not (np.all(np.isfinite(pos)) and np.all(np.isfinite(vel))):
                 return (
                     "a particle position or velocity is not finite (NaN/inf); reduce time.dt "
@@ -168,12 +165,11 @@ class RunMonitor:
             if msg:
                 return msg
         if frame:
-            return self._energy(getattr(sim, "last_energy", None))
+            return self._energy(sim.last_energy)
         return None
 
     def _penetration(self, sim: Any, pos: np.ndarray, rad: np.ndarray) -> str | None:
-        for info in sim.structures:
-            link = info.link
+        for link in sim.coupling.links:
             if link.contact_radius <= 0.0 or pos.shape[0] == 0:
                 continue  # shells: contact with triangles, the engine's own business
             x = sim.coupling.buffers[link.name].x1
@@ -189,7 +185,7 @@ class RunMonitor:
         return None
 
     def _energy(self, e: dict[str, float] | None) -> str | None:
-        """Energy growth, from the audit of the last frame (see :meth:`Simulation._energy`)."""
+        """Energy growth, from the audit of the last frame (see :mod:`gipsy_cosim.energy`)."""
         if not e:
             return None
         terms = ("kinetic_particles", "kinetic_structures", "strain", "contact", "dissipated")
@@ -225,8 +221,8 @@ class RunMonitor:
         if not (math.isfinite(w_s) and math.isfinite(w_d)):
             return None
         if math.isfinite(kin):
-            self.kinetic_peak = max(getattr(self, "kinetic_peak", 0.0), kin)
-        scale = max(abs(w_s), abs(w_d), getattr(self, "kinetic_peak", 0.0))
+            self.kinetic_peak = max(self.kinetic_peak, kin)
+        scale = max(abs(w_s), abs(w_d), self.kinetic_peak)
         gap = abs(w_s - w_d)
         if scale > 0.0 and gap > self.lim.max_growth * scale:
             return (

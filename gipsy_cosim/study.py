@@ -134,14 +134,15 @@ def _run_overrides(case: Path, overrides: list[str]) -> list[str]:
 
 def run_one(case: Path, overrides: list[str], out: Path, comm: Any = None, monitor: Any = None) -> Path:
     """Run ``case`` with ``overrides`` into ``out`` (collective); return the results.h5 path."""
-    from gipsy_cosim.bridge import check
+    from gipsy_cosim.assembly import Assembly
     from gipsy_cosim.run import build
     from gipsy_cosim.scene import load_scene, scene_to_yaml
 
     scene, raw = load_scene(case, _run_overrides(case, overrides))
-    for w in check(scene, case.parent, out):
+    assembly = Assembly(scene, case.parent, out)
+    for w in assembly.warnings:
         print(f"warning: {w}", file=sys.stderr)
-    sim = build(scene, scene_to_yaml(raw), out, case.parent, comm=comm)
+    sim = build(scene, scene_to_yaml(raw), out, case.parent, comm=comm, assembly=assembly)
     try:
         sim.run()
     finally:

@@ -17,7 +17,7 @@ pytestmark = [pytest.mark.engine, pytest.mark.mpi]
 
 
 def test_sphere_bounces_to_e_squared_height(comm, tmp_out):
-    from gipsy_cosim.adapters.liggghts.binding import Liggghts
+    from gipsy_liggghts.binding import Liggghts
 
     r, h0, e, g, dt = 0.01, 0.05, 0.7, 9.81, 1e-6
     lmp = Liggghts(tmp_out, comm)

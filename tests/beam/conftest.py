@@ -10,7 +10,7 @@ from beam_cases import DENSITY, LENGTH, POISSON, RADIUS, YOUNG
 @pytest.fixture
 def cantilever():
     """A factory ``cantilever(**overrides) -> BeamSpec`` of a clamped-free rod along x."""
-    from gipsy_cosim.adapters.dolfinx import beam_spec as bs
+    from gipsy_dolfinx import beam_spec as bs
 
     def make(
         count=10,

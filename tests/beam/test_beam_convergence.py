@@ -19,8 +19,8 @@ pytestmark = [pytest.mark.engine]
 
 
 def _tip_error(cantilever, nodes, count):
-    from gipsy_cosim.adapters.dolfinx.beam import BeamModel
-    from gipsy_cosim.adapters.dolfinx.beam_spec import LoadSpec
+    from gipsy_dolfinx.beam import BeamModel
+    from gipsy_dolfinx.beam_spec import LoadSpec
 
     phi = 1.0
     beam = BeamModel(
@@ -48,9 +48,9 @@ def test_mesh_convergence_order(cantilever, nodes, expected):
 
 def test_a_step_that_cannot_converge_reports_and_keeps_the_last_state(cantilever):
     """Two small load steps converge; a jump to the full 2 pi roll-up in one step fails."""
-    from gipsy_cosim.adapters.dolfinx.beam import BeamModel
-    from gipsy_cosim.adapters.dolfinx.beam_spec import LoadSpec
     from gipsy_cosim.errors import DivergenceError
+    from gipsy_dolfinx.beam import BeamModel
+    from gipsy_dolfinx.beam_spec import LoadSpec
 
     M = 2 * math.pi * EI / LENGTH
     beam = BeamModel(
@@ -85,8 +85,8 @@ def test_a_step_that_cannot_converge_reports_and_keeps_the_last_state(cantilever
 
 def test_modified_newton_reuses_the_factorization_and_agrees_with_full_newton(cantilever):
     """A large-deflection dynamic run: same answer, far fewer factorizations, refactoring when slow."""
-    from gipsy_cosim.adapters.dolfinx.beam import BeamModel
-    from gipsy_cosim.adapters.dolfinx.beam_spec import LoadSpec
+    from gipsy_dolfinx.beam import BeamModel
+    from gipsy_dolfinx.beam_spec import LoadSpec
 
     P = 2 * EI / LENGTH**2
     out = {}
@@ -117,8 +117,8 @@ def test_no_shear_locking_as_the_beam_gets_thin(cantilever, nodes):
     """
     from beam_cases import POISSON, YOUNG
 
-    from gipsy_cosim.adapters.dolfinx.beam import BeamModel
-    from gipsy_cosim.adapters.dolfinx.beam_spec import LoadSpec, SectionSpec
+    from gipsy_dolfinx.beam import BeamModel
+    from gipsy_dolfinx.beam_spec import LoadSpec, SectionSpec
 
     ratios = []
     for r in (1e-2, 1e-3, 1e-4):
@@ -143,9 +143,9 @@ def test_a_beam_without_supports_is_reported_as_singular(cantilever, model):
     Serially the beam factorizes with PETSc's LU (a zero pivot fails the factorization); on more
     ranks with MUMPS (its null-pivot count).
     """
-    from gipsy_cosim.adapters.dolfinx.beam import BeamModel
-    from gipsy_cosim.adapters.dolfinx.beam_spec import LoadSpec
     from gipsy_cosim.errors import DivergenceError
+    from gipsy_dolfinx.beam import BeamModel
+    from gipsy_dolfinx.beam_spec import LoadSpec
 
     beam = BeamModel(cantilever(model=model, supports=(), loads=[LoadSpec(at="end", force=(0, -1e-3, 0))]))
     beam.initialize()
@@ -159,8 +159,8 @@ def test_the_serial_lu_and_mumps_give_the_same_dynamic_run(cantilever):
     root motion (the lifting of non-zero Dirichlet values) and contact forces and moments."""
     from mpi4py import MPI
 
-    from gipsy_cosim.adapters.dolfinx.beam import BeamModel
-    from gipsy_cosim.adapters.dolfinx.beam_spec import SupportSpec
+    from gipsy_dolfinx.beam import BeamModel
+    from gipsy_dolfinx.beam_spec import SupportSpec
 
     if MPI.COMM_WORLD.size > 1:
         pytest.skip("the serial LU is serial")

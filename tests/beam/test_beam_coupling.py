@@ -22,7 +22,7 @@ KGA = 6 * (1 + POISSON) / (7 + 6 * POISSON) * YOUNG / (2 * (1 + POISSON)) * AREA
 
 
 def _static(spec, steps=1):
-    from gipsy_cosim.adapters.dolfinx.beam import BeamModel
+    from gipsy_dolfinx.beam import BeamModel
 
     beam = BeamModel(spec)
     beam.set_dt(1.0 / steps)
@@ -57,7 +57,7 @@ def test_contact_loads_are_consistent_nodal_loads(cantilever):
 
 @pytest.mark.parametrize("nodes,tol", [(3, 1e-3), (2, 2e-3)])
 def test_point_force_between_nodes_matches_the_cantilever_formula(cantilever, nodes, tol):
-    from gipsy_cosim.adapters.dolfinx.beam_structure import BeamStructure
+    from gipsy_dolfinx.beam_structure import BeamStructure
 
     a, P = 0.53 * LENGTH, 1e-3
     spec = cantilever(nodes=nodes, model="linear", coupling_points=(a,))
@@ -75,7 +75,7 @@ def test_point_force_between_nodes_matches_the_cantilever_formula(cantilever, no
 
 
 def test_gravity_and_distributed_load_on_cantilever_and_simply_supported_beam(cantilever):
-    from gipsy_cosim.adapters.dolfinx.beam_spec import LoadSpec, SupportSpec
+    from gipsy_dolfinx.beam_spec import LoadSpec, SupportSpec
 
     g = 9.81
     q = DENSITY * AREA * g
@@ -102,7 +102,7 @@ def test_gravity_and_distributed_load_on_cantilever_and_simply_supported_beam(ca
 
 def test_prescribed_root_rotation_beyond_pi_turns_the_beam_rigidly(cantilever):
     """The clamp turns by 3 pi/2 about z (ramped, nonlinear): the free beam follows rigidly."""
-    from gipsy_cosim.adapters.dolfinx.beam_spec import SupportSpec
+    from gipsy_dolfinx.beam_spec import SupportSpec
 
     turn = 1.5 * math.pi
     spec = cantilever(supports=(SupportSpec(at="start", fix="all", rotation=(0.0, 0.0, turn), ramp=1.0),))
@@ -116,7 +116,7 @@ def test_prescribed_root_rotation_beyond_pi_turns_the_beam_rigidly(cantilever):
 
 
 def test_prescribed_translation_moves_the_beam(cantilever):
-    from gipsy_cosim.adapters.dolfinx.beam_spec import SupportSpec
+    from gipsy_dolfinx.beam_spec import SupportSpec
 
     spec = cantilever(
         supports=(SupportSpec(at="start", fix="all", displacement=(0.0, 0.02, -0.01), ramp=0.5),)
@@ -127,7 +127,7 @@ def test_prescribed_translation_moves_the_beam(cantilever):
 
 
 def test_reads_are_in_global_axis_order_on_a_polyline(cantilever):
-    from gipsy_cosim.adapters.dolfinx.beam_spec import GeometrySpec
+    from gipsy_dolfinx.beam_spec import GeometrySpec
 
     geo = GeometrySpec(polyline=((0.0, 0.0, 0.0), (0.6, 0.0, 0.0), (0.6, 0.4, 0.0)))
     beam = _static(cantilever(count=5, nodes=3, geometry=geo))
@@ -147,8 +147,8 @@ def test_reads_are_in_global_axis_order_on_a_polyline(cantilever):
 
 
 def test_save_and_restore_reproduce_a_dynamic_run(cantilever):
-    from gipsy_cosim.adapters.dolfinx.beam_structure import BeamStructure
     from gipsy_cosim.protocol import Participant
+    from gipsy_dolfinx.beam_structure import BeamStructure
 
     beam = BeamStructure(cantilever(kind="newmark"), dt=1e-2)
     assert isinstance(beam, Participant)
@@ -185,8 +185,8 @@ def test_modified_newton_restore_repeats_the_run_bitwise(cantilever):
     also when the original made a new factorization after the snapshot."""
     import pickle
 
-    from gipsy_cosim.adapters.dolfinx.beam_spec import LoadSpec
-    from gipsy_cosim.adapters.dolfinx.beam_structure import BeamStructure
+    from gipsy_dolfinx.beam_spec import LoadSpec
+    from gipsy_dolfinx.beam_structure import BeamStructure
 
     P = 2 * EI / LENGTH**2
     load = LoadSpec(at="end", force=(0, -P, 0), ramp=0.2)
@@ -217,8 +217,8 @@ def test_modified_newton_restore_repeats_the_run_bitwise(cantilever):
 
 
 def test_participant_rejects_bad_calls(cantilever):
-    from gipsy_cosim.adapters.dolfinx.beam_structure import BeamStructure
     from gipsy_cosim.errors import ConfigError
+    from gipsy_dolfinx.beam_structure import BeamStructure
 
     beam = BeamStructure(cantilever(count=2), dt=0.1)
     with pytest.raises(ConfigError, match="initialize"):
@@ -257,8 +257,8 @@ BAD = [
 
 @pytest.mark.parametrize("bad,message", BAD)
 def test_spec_validation_says_given_and_expected(bad, message):
-    from gipsy_cosim.adapters.dolfinx import beam_spec as bs
     from gipsy_cosim.errors import ConfigError
+    from gipsy_dolfinx import beam_spec as bs
 
     def build():
         geo = bs.GeometrySpec(**bad.get("geometry", dict(start=(0, 0, 0), end=(1, 0, 0))))
@@ -290,7 +290,7 @@ def test_l_shaped_polyline_frame_under_out_of_plane_tip_load(cantilever):
     """Leg a along x (clamped at the start), leg b along y, tip force P along z: bending of both legs,
     torsion of leg a by P b, shear of both: w = P b^3/3EI + P a^3/3EI + P b^2 a/GJ + P (a + b)/kGA.
     """
-    from gipsy_cosim.adapters.dolfinx.beam_spec import GeometrySpec, LoadSpec, SectionSpec
+    from gipsy_dolfinx.beam_spec import GeometrySpec, LoadSpec, SectionSpec
 
     a, b, P = 0.6, 0.4, 1e-4
     geo = GeometrySpec(polyline=((0.0, 0.0, 0.0), (a, 0.0, 0.0), (a, b, 0.0)))
@@ -307,7 +307,7 @@ def test_l_shaped_polyline_frame_under_out_of_plane_tip_load(cantilever):
 
 def test_space_frame_along_x_y_z_nonlinear_matches_linear_at_small_load(cantilever):
     """A polyline with legs along x, y and z (every section frame choice is exercised)."""
-    from gipsy_cosim.adapters.dolfinx.beam_spec import GeometrySpec, LoadSpec
+    from gipsy_dolfinx.beam_spec import GeometrySpec, LoadSpec
 
     geo = GeometrySpec(polyline=((0.0, 0.0, 0.0), (0.4, 0.0, 0.0), (0.4, 0.3, 0.0), (0.4, 0.3, 0.3)))
     P = 1e-6 * EI / LENGTH**2  # tip deflection ~1e-7 L: geometric nonlinearity ~1e-7 relative

@@ -36,7 +36,7 @@ def _mode(bl, x):
 
 def _beam(cantilever, dt, model="nonlinear", kind="newmark", velocity_modes=((0, 1e-3),), **kw):
     """A cantilever starting straight with a transverse velocity sum_i amp_i omega_i phi_i(x)."""
-    from gipsy_cosim.adapters.dolfinx.beam import BeamModel
+    from gipsy_dolfinx.beam import BeamModel
 
     beam = BeamModel(cantilever(radius=R_SLENDER, model=model, kind=kind, **kw))
     beam.set_dt(dt)
@@ -118,7 +118,7 @@ def test_time_convergence_is_second_order(cantilever, kind):
 @pytest.mark.parametrize("alpha,beta", [(0.2, 0.0), (0.0, 0.02)])
 def test_rayleigh_damping_gives_the_modal_decay_rate(cantilever, alpha, beta):
     """Mode 1 under C = alpha M + beta K decays as exp(-zeta omega t), zeta = alpha/2w + beta w/2."""
-    from gipsy_cosim.adapters.dolfinx.beam_spec import DampingSpec
+    from gipsy_dolfinx.beam_spec import DampingSpec
 
     w = _omega(BETA_L[0])
     T = 2 * math.pi / w
@@ -146,8 +146,8 @@ def test_torque_free_tumbling_conserves_momenta_and_energy():
     observed |dL|/L = 1.7e-5 and |dE|/E = 4.6e-6 after 200 steps (without the transport of the
     angular rates to the new frame: 2.9e-5 and 3.9e-5). The bounds are 3-6x the observed values.
     """
-    from gipsy_cosim.adapters.dolfinx import beam_spec as bs
-    from gipsy_cosim.adapters.dolfinx.beam import BeamModel
+    from gipsy_dolfinx import beam_spec as bs
+    from gipsy_dolfinx.beam import BeamModel
 
     spec = bs.BeamSpec(
         name="disc",

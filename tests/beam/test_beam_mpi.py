@@ -19,8 +19,8 @@ pytestmark = [pytest.mark.engine, pytest.mark.mpi]
 
 
 def _static(cantilever, comm):
-    from gipsy_cosim.adapters.dolfinx.beam import BeamModel
-    from gipsy_cosim.adapters.dolfinx.beam_spec import LoadSpec
+    from gipsy_dolfinx.beam import BeamModel
+    from gipsy_dolfinx.beam_spec import LoadSpec
 
     P = EI / LENGTH**2
     beam = BeamModel(
@@ -35,7 +35,7 @@ def _static(cantilever, comm):
 
 
 def _dynamic(cantilever, comm, model):
-    from gipsy_cosim.adapters.dolfinx.beam_structure import BeamStructure
+    from gipsy_dolfinx.beam_structure import BeamStructure
 
     spec = cantilever(
         nodes=2, count=7, kind="generalized_alpha", model=model, coupling_points=(0.3, 0.71, 1.0)

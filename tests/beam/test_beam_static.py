@@ -21,7 +21,7 @@ pytestmark = [pytest.mark.engine]
 
 
 def _run(spec, steps):
-    from gipsy_cosim.adapters.dolfinx.beam import BeamModel
+    from gipsy_dolfinx.beam import BeamModel
 
     beam = BeamModel(spec)
     beam.set_dt(1.0 / steps)
@@ -34,7 +34,7 @@ def _run(spec, steps):
 @pytest.mark.parametrize("nodes,count,turns", [(3, 10, 1.0), (2, 20, 1.0), (3, 10, 1.5)])
 def test_end_moment_rolls_the_cantilever_into_circles(cantilever, nodes, count, turns):
     """M = 2 pi k EI/L: k = 1 closes a full circle (tip at the root), k = 1.5 passes 2 pi (tip at 2R)."""
-    from gipsy_cosim.adapters.dolfinx.beam_spec import LoadSpec
+    from gipsy_dolfinx.beam_spec import LoadSpec
 
     phi = 2 * math.pi * turns
     M = phi * EI / LENGTH
@@ -65,7 +65,7 @@ def test_end_moment_rolls_the_cantilever_into_circles(cantilever, nodes, count, 
 
 def test_roll_up_is_objective_on_a_skew_axis(cantilever):
     """The same full roll-up with the beam along (1,1,1)/sqrt 3 and the moment about a normal."""
-    from gipsy_cosim.adapters.dolfinx.beam_spec import GeometrySpec, LoadSpec
+    from gipsy_dolfinx.beam_spec import GeometrySpec, LoadSpec
 
     d = np.ones(3) / math.sqrt(3)
     n = np.array([1.0, -1.0, 0.0]) / math.sqrt(2)
@@ -85,7 +85,7 @@ def test_roll_up_is_objective_on_a_skew_axis(cantilever):
 @pytest.mark.parametrize("nodes,count", [(3, 10), (2, 20)])
 @pytest.mark.parametrize("k,ref", [(1.0, (0.05643, 0.30172, 0.46135)), (2.0, (0.16064, 0.49346, 0.78175))])
 def test_tip_load_matches_mattiasson(cantilever, nodes, count, k, ref):
-    from gipsy_cosim.adapters.dolfinx.beam_spec import LoadSpec
+    from gipsy_dolfinx.beam_spec import LoadSpec
 
     P = k * EI / LENGTH**2
     spec = cantilever(count=count, nodes=nodes, loads=[LoadSpec(at="end", force=(0, -P, 0), ramp=1.0)])

@@ -21,7 +21,7 @@ def _rodrigues(psi):
 
 
 def test_numpy_exponential_logarithm_and_tangent():
-    from gipsy_cosim.adapters.dolfinx import rotations as rot
+    from gipsy_dolfinx import rotations as rot
 
     rng = np.random.default_rng(3)
     psi = np.vstack(
@@ -59,7 +59,7 @@ def test_ufl_exponential_matches_numpy_including_zero():
     from dolfinx import fem, mesh
     from mpi4py import MPI
 
-    from gipsy_cosim.adapters.dolfinx import rotations as rot
+    from gipsy_dolfinx import rotations as rot
 
     msh = mesh.create_unit_interval(MPI.COMM_SELF, 4)
     V = fem.functionspace(msh, ("DG", 0, (3,)))
@@ -81,7 +81,7 @@ def test_ufl_exponential_matches_numpy_including_zero():
 
 
 def test_section_properties():
-    from gipsy_cosim.adapters.dolfinx.beam_spec import SectionSpec
+    from gipsy_dolfinx.beam_spec import SectionSpec
 
     E, nu, rho = 2.0e11, 0.3, 7800.0
     G = E / (2 * (1 + nu))
@@ -103,8 +103,8 @@ def test_section_properties():
 @pytest.mark.engine
 def test_rectangle_bends_about_the_right_axes(cantilever):
     """Linear cantilever with a 4:1 rectangle (width along e2 = z here): tip loads in y and z."""
-    from gipsy_cosim.adapters.dolfinx import beam_spec as bs
-    from gipsy_cosim.adapters.dolfinx.beam import BeamModel
+    from gipsy_dolfinx import beam_spec as bs
+    from gipsy_dolfinx.beam import BeamModel
 
     w, h, P = 0.04, 0.01, 1e-3
     spec = bs.BeamSpec(

@@ -7,16 +7,22 @@
   (stiffness k, optional dashpot c) with the structures' contact spheres. Forces returned after
   ``advance(h)`` are the interval average on the structure (impulse / h, trapezoidal as Verlet).
 
-Both implement :class:`gipsy_cosim.protocol.Participant`, with save/restore in memory.
+They implement :class:`gipsy_cosim.protocol.Structure` and :class:`~gipsy_cosim.protocol.DemEngine`,
+with save/restore in memory.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from gipsy_cosim.protocol import Particles, StructureNodes
+
 
 class SpringMass:
     """Point mass on a spring, Newmark (beta 1/4, gamma 1/2), load applied at the step's end."""
+
+    kind = "beam"
+    switch_time = None
 
     def __init__(self, name: str, mass: float, stiffness: float, x0, radius: float, v0=(0.0, 0.0, 0.0)):
         self.name = name
@@ -81,12 +87,20 @@ class SpringMass:
             "dissipated": 0.0,
         }
 
-    def nodes(self) -> dict[str, np.ndarray]:
-        return {
-            "reference_position": self.X[None, :].copy(),
-            "displacement": self.u[None, :].copy(),
-            "velocity": self.v[None, :].copy(),
-        }
+    def nodes(self) -> StructureNodes:
+        return StructureNodes(
+            self.X[None, :].copy(),
+            self.u[None, :].copy(),
+            self.v[None, :].copy(),
+            None,
+            ("vertex", np.zeros((1, 1), int)),
+        )
+
+    def global_state(self, state):
+        return state
+
+    def local_state(self, state):
+        return state
 
 
 class PenaltyDem:
@@ -231,13 +245,27 @@ class PenaltyDem:
     def finalize(self) -> None:
         pass
 
-    def particles(self):
+    version = "fake"
+
+    @property
+    def interpolates(self) -> bool:
+        return self.interpolate
+
+    def reach(self):
+        """(positions, radii, velocities): the coupling manager's reach callback."""
         return self.x.copy(), self.r.copy(), self.v.copy()
+
+    def particles(self) -> Particles:
+        n = len(self.r)
+        return Particles(
+            np.arange(1, n + 1), self.r.copy(), self.x.copy(), self.v.copy(), np.zeros((n, 3)),
+            np.broadcast_to(self.m, (n,)).copy(),
+        )
 
     def momentum(self) -> np.ndarray:
         return (self.m[:, None] * self.v).sum(axis=0)
 
-    def energy(self) -> dict[str, float]:
+    def energy(self, particles=None) -> dict[str, float]:
         ke = 0.5 * float(np.sum(self.m * np.sum(self.v * self.v, axis=1)))
         ec = 0.0
         for name, s in self.surf.items():

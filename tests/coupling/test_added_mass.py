@@ -60,7 +60,7 @@ class GluedParticle:
     def restore_state(self, s) -> None:
         self.v0, self.v1, self.load = s
 
-    def particles(self):
+    def reach(self):
         return np.array([[self.x, 0.0, 0.0]]), np.array([0.1]), np.array([[self.v0, 0.0, 0.0]])
 
     def finalize(self) -> None:
@@ -82,7 +82,7 @@ def run(steps: int, **opts) -> np.ndarray:
         H,
         CouplingOptions(sleep=False, **opts),
         StageTimers(),
-        particles=dem.particles,
+        particles=dem.reach,
     )
     c.initialize()
     c.buffers["s"].force[0, 0] = st.f[0]

@@ -31,7 +31,7 @@ def make(H=2e-6, M=M_S, K=K_S, substeps=1, iterations=1, tol=1e-10, relax="none"
         substeps=substeps, iterations=iterations, tolerance=tol, relaxation=relax, factor=0.5
     )
     c = StaggeredCoupling(
-        dem, [StructureLink(st, "s", contact_radius=R_S)], H, opts, StageTimers(), particles=dem.particles
+        dem, [StructureLink(st, "s", contact_radius=R_S)], H, opts, StageTimers(), particles=dem.reach
     )
     dem.initialize()
     c.initialize()
@@ -216,7 +216,7 @@ def test_sleeping_structure_is_not_solved_until_reached():
         [StructureLink(st2, "s", contact_radius=R_S)],
         2e-6,
         CouplingOptions(sleep=False),
-        particles=dem2.particles,
+        particles=dem2.reach,
     )
     c2.initialize()
     for _ in range(n):
@@ -250,7 +250,7 @@ def test_dem_that_interpolates_itself_gets_one_exchange_per_step():
         dem.add_surface("s", R_S, 1)
         opts = CouplingOptions(substeps=m, dem_interpolates=own)
         c = StaggeredCoupling(
-            dem, [StructureLink(st, "s", contact_radius=R_S)], H, opts, particles=dem.particles
+            dem, [StructureLink(st, "s", contact_radius=R_S)], H, opts, particles=dem.reach
         )
         dem.initialize()
         calls = {"n": 0}

@@ -28,7 +28,7 @@ def make(x0: float, ratio: int):
         H,
         CouplingOptions(multirate=ratio),
         StageTimers(),
-        particles=dem.particles,
+        particles=dem.reach,
     )
     dem.initialize()
     c.initialize()
@@ -108,7 +108,7 @@ def test_case_6_1_default_path_is_the_single_step_loop(tmp_out):
             sim.coupling.step()
             if i % scene.output_every == 0:
                 forces.append(sim.coupling.total_contact_force("rod"))
-        state = sim._particle_state()
+        state = sim.particles()
     finally:
         sim.finalize()
     assert state["velocity"][0, 0] == res["vp"][-1] and state["position"][0, 0] == res["xp"][-1]

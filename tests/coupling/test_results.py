@@ -13,9 +13,10 @@ import yaml
 from fakes import PenaltyDem, SpringMass
 from test_core import K_C, K_S, M_P, M_S, R_P, R_S, V_P0, X_P0
 
+from gipsy_cosim.assembly import Engines
 from gipsy_cosim.coupling import StructureLink
 from gipsy_cosim.results import ENERGY_TERMS, ResultsWriter
-from gipsy_cosim.run import Simulation, StructureInfo
+from gipsy_cosim.run import Simulation
 from gipsy_cosim.scene import parse_scene
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -32,8 +33,7 @@ def _sim(out: Path, end=3e-4, every=2e-5) -> Simulation:
     dem.add_surface("rod", R_S, 1)
     dem.initialize()
     link = StructureLink(st, "rod", rotations=False, contact_radius=R_S)
-    info = StructureInfo(link=link, scene=scene.structures[0], penalty=K_C)
-    return Simulation(scene, yaml.safe_dump(d), out, dem, [info])
+    return Simulation(scene, yaml.safe_dump(d), out, Engines(dem, [st], [link]))
 
 
 def test_results_layout_and_values(tmp_path):

@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 
-from gipsy_cosim.adapters.liggghts.spec import Domain, Material
+from gipsy_liggghts.spec import Domain, Material
 
 
 def box(half: float = 0.05) -> Domain:

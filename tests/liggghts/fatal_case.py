@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import sys
 
-from gipsy_cosim.adapters.liggghts.engine import LiggghtsEngine
-from gipsy_cosim.adapters.liggghts.spec import Domain, LiggghtsSpec, Material, Particle
+from gipsy_liggghts.engine import LiggghtsEngine
+from gipsy_liggghts.spec import Domain, LiggghtsSpec, Material, Particle
 
 spec = LiggghtsSpec(
     domain=Domain((0, 0, 0), (1, 1, 1)),

@@ -6,8 +6,8 @@ from __future__ import annotations
 
 import sys
 
-from gipsy_cosim.adapters.liggghts.engine import LiggghtsEngine
-from gipsy_cosim.adapters.liggghts.spec import BoxRegion, Domain, LiggghtsSpec, Material, Pack
+from gipsy_liggghts.engine import LiggghtsEngine
+from gipsy_liggghts.spec import BoxRegion, Domain, LiggghtsSpec, Material, Pack
 
 spec = LiggghtsSpec(
     domain=Domain((0, 0, 0), (0.1, 0.1, 0.1)),

@@ -21,8 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
-from gipsy_cosim.adapters.liggghts.engine import LiggghtsEngine
-from gipsy_cosim.adapters.liggghts.spec import (
+from gipsy_liggghts.engine import LiggghtsEngine
+from gipsy_liggghts.spec import (
     BoxRegion,
     Contact,
     ContactRule,

@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from gipsy_cosim.adapters.liggghts.engine import LiggghtsEngine
-from gipsy_cosim.adapters.liggghts.spec import (
+from gipsy_liggghts.engine import LiggghtsEngine
+from gipsy_liggghts.spec import (
     BeamSurface,
     Contact,
     ContactRule,

@@ -9,9 +9,9 @@ from pathlib import Path
 
 import pytest
 
-from gipsy_cosim.adapters.liggghts import helper
-from gipsy_cosim.adapters.liggghts.binding import engine_failure
 from gipsy_cosim.errors import EngineError, EnvironmentProblem
+from gipsy_liggghts import helper
+from gipsy_liggghts.binding import engine_failure
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -69,8 +69,8 @@ def test_an_error_on_one_rank_reaches_the_screen_file_and_stderr(tmp_out):
 @pytest.mark.engine
 def test_a_second_instance_does_not_flood_stderr(tmp_out, capfd):
     """LIGGGHTS reports ~60 harmless style-table "collisions" for every instance after the first."""
-    from gipsy_cosim.adapters.liggghts.engine import LiggghtsEngine
-    from gipsy_cosim.adapters.liggghts.spec import Domain, LiggghtsSpec, Material, Particle
+    from gipsy_liggghts.engine import LiggghtsEngine
+    from gipsy_liggghts.spec import Domain, LiggghtsSpec, Material, Particle
 
     for k in range(2):
         spec = LiggghtsSpec(

@@ -8,8 +8,8 @@ import math
 import numpy as np
 import pytest
 
-from gipsy_cosim.adapters.liggghts.engine import LiggghtsEngine
-from gipsy_cosim.adapters.liggghts.spec import LiggghtsSpec, Particle, PlaneWall
+from gipsy_liggghts.engine import LiggghtsEngine
+from gipsy_liggghts.spec import LiggghtsSpec, Particle, PlaneWall
 
 from .cases import box, crossings, sphere_mass, steel
 

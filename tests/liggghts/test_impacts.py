@@ -8,9 +8,9 @@ import math
 import numpy as np
 import pytest
 
-from gipsy_cosim.adapters.liggghts.engine import LiggghtsEngine
-from gipsy_cosim.adapters.liggghts.script import penalty_damping
-from gipsy_cosim.adapters.liggghts.spec import Contact, ContactRule, LiggghtsSpec, Particle, PlaneWall
+from gipsy_liggghts.engine import LiggghtsEngine
+from gipsy_liggghts.script import penalty_damping
+from gipsy_liggghts.spec import Contact, ContactRule, LiggghtsSpec, Particle, PlaneWall
 
 from .cases import box, crossings, hertz_duration_exact, sphere_mass, steel
 

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from gipsy_cosim.adapters.liggghts.binding import engine_failure
+from gipsy_liggghts.binding import engine_failure
 
 ROOT = Path(__file__).resolve().parents[2]
 

@@ -8,9 +8,9 @@ import math
 import numpy as np
 import pytest
 
-from gipsy_cosim.adapters.liggghts.engine import LiggghtsEngine
-from gipsy_cosim.adapters.liggghts.shells import split_p2
-from gipsy_cosim.adapters.liggghts.spec import Contact, ContactRule, LiggghtsSpec, Particle, ShellSurface
+from gipsy_liggghts.engine import LiggghtsEngine
+from gipsy_liggghts.shells import split_p2
+from gipsy_liggghts.spec import Contact, ContactRule, LiggghtsSpec, Particle, ShellSurface
 
 from .cases import box, sphere_mass, steel
 

@@ -6,8 +6,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from gipsy_cosim.adapters.liggghts.engine import LiggghtsEngine
-from gipsy_cosim.adapters.liggghts.spec import (
+from gipsy_cosim.errors import ConfigError
+from gipsy_liggghts.engine import LiggghtsEngine
+from gipsy_liggghts.spec import (
     BeamSurface,
     BoxRegion,
     Contact,
@@ -20,7 +21,6 @@ from gipsy_cosim.adapters.liggghts.spec import (
     PlaneWall,
     ShellSurface,
 )
-from gipsy_cosim.errors import ConfigError
 
 from .mpi_case import plate_mesh
 

@@ -6,9 +6,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from gipsy_cosim.adapters.liggghts.packing import pack_positions
-from gipsy_cosim.adapters.liggghts.shells import split_p2
-from gipsy_cosim.adapters.liggghts.spec import (
+from gipsy_cosim.errors import ConfigError
+from gipsy_liggghts.packing import pack_positions
+from gipsy_liggghts.shells import split_p2
+from gipsy_liggghts.spec import (
     BeamSurface,
     BoxRegion,
     Contact,
@@ -21,8 +22,7 @@ from gipsy_cosim.adapters.liggghts.spec import (
     PlaneWall,
     ShellSurface,
 )
-from gipsy_cosim.adapters.liggghts.timestep import check_timestep
-from gipsy_cosim.errors import ConfigError
+from gipsy_liggghts.timestep import check_timestep
 
 MAT = {"glass": Material(1e7, 0.3, 2500.0, 0.5, 0.5)}
 DOM = Domain((0, 0, 0), (1, 1, 1))
@@ -142,7 +142,7 @@ def test_p2_split_keeps_orientation_and_nodes():
 
 
 def test_cylinder_pack_is_inside_and_deterministic():
-    from gipsy_cosim.adapters.liggghts.spec import CylinderRegion
+    from gipsy_liggghts.spec import CylinderRegion
 
     reg = CylinderRegion("z", (0.5, 0.5, 0.0), 0.1, 0.2, 0.4)
     pack = Pack("glass", 40, reg, radii=(0.01, 0.015), fractions=(0.5, 0.5), seed=4)

@@ -8,9 +8,9 @@ import math
 import numpy as np
 import pytest
 
-from gipsy_cosim.adapters.liggghts.engine import LiggghtsEngine
-from gipsy_cosim.adapters.liggghts.spec import Drag, LiggghtsSpec, Material, Particle, PlaneWall, StlWall
-from gipsy_cosim.adapters.liggghts.stl import read_stl
+from gipsy_liggghts.engine import LiggghtsEngine
+from gipsy_liggghts.spec import Drag, LiggghtsSpec, Material, Particle, PlaneWall, StlWall
+from gipsy_liggghts.stl import read_stl
 
 from .cases import box, sphere_mass, steel
 

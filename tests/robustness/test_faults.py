@@ -9,8 +9,8 @@ import h5py
 import numpy as np
 import pytest
 
-from gipsy_cosim.adapters.liggghts.binding import engine_failure
 from gipsy_cosim.errors import DivergenceError, EngineError
+from gipsy_liggghts.binding import engine_failure
 from tests.robustness._cli import CASE, SCENES, gipsy
 
 ROD = ["--set", "time.end=2e-4", "--set", "output.every=2e-5", "--quiet"]  # frames every 10 steps

@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from gipsy_cosim.adapters.dolfinx import shell_mesh as sm
-from gipsy_cosim.adapters.dolfinx.shell_spec import (
+from gipsy_dolfinx import shell_mesh as sm
+from gipsy_dolfinx.shell_spec import (
     ShellIntegrator,
     ShellLoad,
     ShellMaterial,

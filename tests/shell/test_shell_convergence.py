@@ -12,9 +12,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from gipsy_cosim.adapters.dolfinx import shell_mesh as sm
-from gipsy_cosim.adapters.dolfinx.shell import ShellStructure
-from gipsy_cosim.adapters.dolfinx.shell_spec import ShellLoad, ShellMaterial, ShellSpec, ShellSupport
+from gipsy_dolfinx import shell_mesh as sm
+from gipsy_dolfinx.shell import ShellStructure
+from gipsy_dolfinx.shell_spec import ShellLoad, ShellMaterial, ShellSpec, ShellSupport
 
 from ._cases import STATIC, node_at
 

@@ -6,18 +6,18 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from gipsy_cosim.adapters.dolfinx import shell_mesh as sm
-from gipsy_cosim.adapters.dolfinx.shell import ShellStructure
-from gipsy_cosim.adapters.dolfinx.shell_spec import (
+from gipsy_cosim.errors import ConfigError
+from gipsy_cosim.protocol import Participant
+from gipsy_dolfinx import shell_mesh as sm
+from gipsy_dolfinx.shell import ShellStructure
+from gipsy_dolfinx.shell_spec import (
     ShellIntegrator,
     ShellLoad,
     ShellMaterial,
     ShellSpec,
     ShellSupport,
 )
-from gipsy_cosim.adapters.dolfinx.shell_surface import CouplingSurface, sub_triangles
-from gipsy_cosim.errors import ConfigError
-from gipsy_cosim.protocol import Participant
+from gipsy_dolfinx.shell_surface import CouplingSurface, sub_triangles
 
 from ._cases import STATIC, node_at
 
@@ -81,7 +81,7 @@ def test_consistent_nodal_loads_on_a_curved_surface():
     # surface point found (1e-12 relative: round-off of the sums)
     np.testing.assert_allclose(nodal.sum(0), f.sum(0), rtol=1e-12, atol=1e-12)
     cell, xi, eta, _ = cs.locate(surf.points, pts)
-    from gipsy_cosim.adapters.dolfinx.shell_surface import p2_shape
+    from gipsy_dolfinx.shell_surface import p2_shape
 
     N, _, _ = p2_shape(xi, eta)
     on_surface = np.einsum("pi,pid->pd", N, surf.points[surf.cells[cell]])

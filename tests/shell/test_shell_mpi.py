@@ -12,9 +12,9 @@ import numpy as np
 import pytest
 from mpi4py import MPI
 
-from gipsy_cosim.adapters.dolfinx import shell_mesh as sm
-from gipsy_cosim.adapters.dolfinx.shell import ShellStructure
-from gipsy_cosim.adapters.dolfinx.shell_spec import ShellIntegrator, ShellMaterial, ShellSpec, ShellSupport
+from gipsy_dolfinx import shell_mesh as sm
+from gipsy_dolfinx.shell import ShellStructure
+from gipsy_dolfinx.shell_spec import ShellIntegrator, ShellMaterial, ShellSpec, ShellSupport
 
 from ._cases import cantilever, scordelis_lo
 

@@ -5,7 +5,8 @@ from __future__ import annotations
 
 import pytest
 
-from gipsy_cosim.adapters.dolfinx.shell_spec import (
+from gipsy_cosim.errors import ConfigError
+from gipsy_dolfinx.shell_spec import (
     ShellDamping,
     ShellGeometry,
     ShellIntegrator,
@@ -15,7 +16,6 @@ from gipsy_cosim.adapters.dolfinx.shell_spec import (
     ShellSpec,
     ShellSupport,
 )
-from gipsy_cosim.errors import ConfigError
 
 MAT = ShellMaterial(70e9, 0.3, 2700.0)
 GEO = ShellGeometry("plate", {"length": 1.0, "width": 0.5, "divisions": [4, 2]})

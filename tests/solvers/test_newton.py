@@ -26,7 +26,7 @@ def _problem(comm):
 
 @pytest.mark.parametrize("modified", [False, True])
 def test_newton_finds_the_root(comm, modified):
-    from gipsy_cosim.adapters.dolfinx.newton import NewtonOptions, NewtonSolver
+    from gipsy_dolfinx.newton import NewtonOptions, NewtonSolver
 
     w, F = _problem(comm)
     solver = NewtonSolver(F, w, options=NewtonOptions(modified=modified, max_it=60))
@@ -43,8 +43,8 @@ def test_newton_finds_the_root(comm, modified):
 
 
 def test_newton_failure_keeps_the_state_and_reports_the_history(comm):
-    from gipsy_cosim.adapters.dolfinx.newton import NewtonOptions, NewtonSolver
     from gipsy_cosim.errors import DivergenceError
+    from gipsy_dolfinx.newton import NewtonOptions, NewtonSolver
 
     w, F = _problem(comm)
     w.x.array[:] = 0.5

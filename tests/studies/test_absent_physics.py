@@ -15,9 +15,9 @@ from pathlib import Path
 import pytest
 import yaml
 
-from gipsy_cosim.adapters.liggghts import binding
 from gipsy_cosim.run import build
 from gipsy_cosim.scene import parse_scene
+from gipsy_liggghts import binding
 
 pytestmark = pytest.mark.engine
 ROOT = Path(__file__).resolve().parents[2]
@@ -91,7 +91,7 @@ def test_structures_only_builds_no_dem_engine(tmp_path, calls):
     sim = _build(d, ROD.parent, out)
     try:
         assert sim.dem is None and calls["open"] == []
-        assert [s.link.name for s in sim.structures] == ["rod"]
+        assert [lk.name for lk in sim.coupling.links] == ["rod"]
         sim.run()
     finally:
         sim.finalize()
@@ -104,8 +104,8 @@ def test_frictionless_rod_impact_exchanges_no_spins_and_no_moments(tmp_path, cal
     d = yaml.safe_load(ROD.read_text())
     sim = _build(d, ROD.parent, tmp_path / "frictionless")
     try:
-        (st,) = sim.structures
-        assert st.link.rotations is False
+        (link,) = sim.coupling.links
+        assert link.rotations is False
         assert len(calls["beam"]) == 1 and calls["drag"] == [] and calls["shell"] == []
         lines = _lines(tmp_path / "frictionless")
         assert not [ln for ln in lines if "gravity" in ln or "mesh/surface" in ln], lines
@@ -115,6 +115,6 @@ def test_frictionless_rod_impact_exchanges_no_spins_and_no_moments(tmp_path, cal
     d["contact"][0]["friction"] = 0.3
     sim = _build(d, ROD.parent, tmp_path / "friction")
     try:
-        assert sim.structures[0].link.rotations is True
+        assert sim.coupling.links[0].rotations is True
     finally:
         sim.finalize()

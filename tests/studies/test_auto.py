@@ -19,12 +19,12 @@ import numpy as np
 import pytest
 import yaml
 
-from gipsy_cosim.adapters.dolfinx import beam_spec as bs
-from gipsy_cosim.adapters.dolfinx import rotations as rot
-from gipsy_cosim.adapters.dolfinx.beam_auto import AutoBeamStructure
-from gipsy_cosim.adapters.dolfinx.beam_structure import BeamStructure
 from gipsy_cosim.run import build
 from gipsy_cosim.scene import parse_scene
+from gipsy_dolfinx import beam_spec as bs
+from gipsy_dolfinx import rotations as rot
+from gipsy_dolfinx.beam_auto import AutoBeamStructure
+from gipsy_dolfinx.beam_structure import BeamStructure
 
 pytestmark = pytest.mark.engine
 EI = 1.0e7 * math.pi * 0.01**4 / 4

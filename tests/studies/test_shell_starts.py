@@ -15,11 +15,11 @@ import numpy as np
 import pytest
 import yaml
 
-from gipsy_cosim import bridge
+from gipsy_cosim.assembly import Assembly
 from gipsy_cosim.errors import ConfigError
+from gipsy_cosim.geometry import point_triangle_distance
 from gipsy_cosim.run import build
 from gipsy_cosim.scene import parse_scene
-from gipsy_cosim.shell_starts import point_triangle_distance
 
 ROOT = Path(__file__).resolve().parents[2]
 PLATE = ROOT / "tests" / "coupling" / "scenes" / "drop_on_plate.yaml"
@@ -67,10 +67,10 @@ def _plate(position) -> dict:
 
 def test_validate_refuses_a_particle_inside_the_plate(tmp_path):
     ok = _plate([0.1437, 0.0431, 0.0065])  # the scene as it is: 1.5 mm above its radius
-    assert bridge.check(parse_scene(ok), PLATE.parent, tmp_path) is not None
+    assert Assembly(parse_scene(ok), PLATE.parent, tmp_path).warnings is not None
     bad = _plate([0.1437, 0.0431, 0.003])  # 3 mm from the plate, radius 5 mm
     with pytest.raises(ConfigError) as exc:
-        bridge.check(parse_scene(bad), PLATE.parent, tmp_path)
+        Assembly(parse_scene(bad), PLATE.parent, tmp_path)
     assert exc.value.path == "dem.particles[0].position"
     assert "0.003 m from shell 'plate'" in str(exc.value) and "radius 0.005" in str(exc.value), str(exc.value)
 
@@ -78,7 +78,7 @@ def test_validate_refuses_a_particle_inside_the_plate(tmp_path):
 @pytest.mark.engine
 def test_run_refuses_a_pack_that_straddles_the_chute(tmp_path):
     d = yaml.safe_load(CHUTE.read_text())
-    bridge.check(parse_scene(d), CHUTE.parent, tmp_path / "ok")  # the case as it is passes
+    Assembly(parse_scene(d), CHUTE.parent, tmp_path / "ok")  # the case as it is passes
     d["dem"]["particles"][0]["region"] = {"box": [[0.047, -0.018, -0.02], [0.103, 0.018, 0.073]]}
     scene = parse_scene(d)
     with pytest.raises(ConfigError) as exc:
@@ -91,7 +91,7 @@ def test_run_refuses_a_pack_that_straddles_the_chute(tmp_path):
 def test_the_box_prefilter_gives_the_all_pairs_answer_where_it_matters():
     """nearest_within measures only pairs whose inflated boxes overlap: where a point is within
     its radius of the shell it gives the all-pairs distance exactly, elsewhere a value >= r."""
-    from gipsy_cosim.shell_starts import nearest_within, point_triangle_distance
+    from gipsy_cosim.geometry import nearest_within, point_triangle_distance
 
     rng = np.random.default_rng(4)
     xs = np.linspace(0.0, 0.1, 21)

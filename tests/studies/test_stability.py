@@ -31,10 +31,11 @@ from beam_reference import particle_on_rod  # noqa: E402
 from fakes import PenaltyDem, SpringMass  # noqa: E402
 
 from gipsy_cosim import stability  # noqa: E402
+from gipsy_cosim.assembly import Engines  # noqa: E402
 from gipsy_cosim.cli import main as gipsy  # noqa: E402
 from gipsy_cosim.coupling import StructureLink  # noqa: E402
 from gipsy_cosim.errors import ConfigError, DivergenceError  # noqa: E402
-from gipsy_cosim.run import Simulation, StructureInfo  # noqa: E402
+from gipsy_cosim.run import Simulation  # noqa: E402
 from gipsy_cosim.scene import load_scene, parse_scene  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -207,8 +208,9 @@ def _fake_sim(out: Path, mass: float, stiffness: float = K_PAPER, dem_cls: type 
     dem = dem_cls(M_P, 0.01, [(0.037, 0, 0.45)], [(-60.0, 0, 0)], stiffness)
     dem.add_surface("rod", R_S, 1)
     dem.initialize()
-    info = StructureInfo(StructureLink(st, "rod", contact_radius=R_S), scene.structures[0], penalty=stiffness)
-    return Simulation(scene, yaml.safe_dump(d), out, dem, [info], monitor=stability.RunMonitor())
+    link = StructureLink(st, "rod", contact_radius=R_S)
+    engines = Engines(dem, [st], [link])
+    return Simulation(scene, yaml.safe_dump(d), out, engines, monitor=stability.RunMonitor())
 
 
 def _frames(out: Path) -> tuple[np.ndarray, np.ndarray]:

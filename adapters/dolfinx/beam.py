@@ -1,0 +1,594 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Geometrically exact (Simo-Reissner) beams in dolfinx, and their linear (Timoshenko) variant.
+
+The mesh is an interval mesh embedded in 3D along a straight line or a polyline; the unknown ``w``
+is one Lagrange field of 6 components per node (P1 for 2-node, P2 for 3-node elements):
+``w = (u, psi)``, ``u`` the total displacement and ``psi`` the *incremental* rotation vector of the
+current step (nonlinear model) or the total small rotation (linear model).
+
+Nonlinear kinematics (Simo & Vu-Quoc 1986/1988): the rotation is ``Q = exp(psi) Q_n`` with ``Q_n``
+the rotation of the last converged step, and the curvature is
+``kappa = Q_n^T axial(exp(psi)^T exp(psi)') + kappa_n``. ``Q_n`` and ``kappa_n`` are stored at the
+quadrature points (a quadrature space) and updated MULTIPLICATIVELY after each converged step
+(:meth:`BeamModel.accept_step`), after which ``psi`` is set back to zero. The total rotation is
+never a vector, so rotations beyond pi and 2 pi (an end moment that rolls the beam up) work.
+Strains in the section frame ``D0 = [t0, e2, e3]`` of the reference axis::
+
+    Gamma = D0^T (Q^T x' - t0),   K = D0^T kappa,
+    W = 1/2 (EA G1^2 + GA2 G2^2 + GA3 G3^2) + 1/2 (GJ K1^2 + EI2 K2^2 + EI3 K3^2).
+
+Shear locking is avoided by reduced (Gauss) integration of ``W``: 1 point for 2-node, 2 points for
+3-node elements. Inertia is integrated exactly (2 resp. 3 points): ``rhoA u''`` and the spatial
+rotational inertia ``J_s alpha + omega x J_s omega`` with ``J_s = Q J Q^T``, virtual rotations
+``tangent(psi) dpsi``. The angular velocity and acceleration follow Simo & Vu-Quoc's Newmark
+update: the integrator's generic relations give them in the frame of the last step
+(``Q_n A_{n+1}``), the forms turn them by ``exp(psi)`` into the current frame, and
+:meth:`BeamModel.transport_rates` stores them so after each step. Under generalized-alpha the
+frame of the mid-point state, ``exp((1 - alpha_f) psi) Q_n``, is used (an approximation of a
+Lie-group generalized-alpha; exact for planar motion).
+
+Linear variant: ``Gamma = D0^T (u' - psi x t0)``, ``K = D0^T psi'``, constant mass: assembled and
+factorized once (:class:`~.linear.LinearSolver`), one back-substitution per step.
+
+Point loads and contact forces/moments at axis points enter the residual consistently with the
+element shape functions (``f_i += N_i(xi) f``, ``m_i += N_i(xi) tangent(psi(xi))^T m``), through
+index maps built once (:class:`~.beam_points.AxisPoints`). Every read of positions, velocities and
+rotations returns numpy arrays in a fixed global axis order, the same on every rank.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import basix
+import basix.ufl
+import numpy as np
+import ufl
+from mpi4py import MPI
+from petsc4py import PETSc
+
+from dolfinx import fem, mesh
+from gipsy_cosim.errors import ConfigError
+from gipsy_dolfinx import rotations as rot
+from gipsy_dolfinx.beam_points import AxisPoints, axis_mesh
+from gipsy_dolfinx.beam_spec import BeamSpec, ramp_factor
+from gipsy_dolfinx.integrators import (
+    GeneralizedAlpha,
+    Newmark,
+    QuasiStatic,
+    Rayleigh,
+)
+from gipsy_dolfinx.newton import NewtonOptions
+
+__all__ = ["BeamModel"]
+
+
+class BeamModel:
+    """A beam built from a :class:`~.beam_spec.BeamSpec` (a :class:`~.integrators.StructuralModel`).
+
+    Build it, call :meth:`initialize` (compiles forms, builds the integrator), then :meth:`advance`.
+    The coupling Participant around it is :class:`~.beam_structure.BeamStructure`.
+    """
+
+    form_compiler_options: dict | None = None
+    jit_options: dict | None = None
+    #: carry the angular velocity/acceleration to the new frame each step (Simo & Vu-Quoc);
+    #: False gives the untransported spatial update (exact for planar motion only)
+    transport_angular_rates: bool = True
+    #: the LU of a serial run: PETSc's own, which for a beam's few hundred unknowns factorizes
+    #: and back-substitutes in a tenth of MUMPS' time (MUMPS on more ranks)
+    serial_factor_solver: str = "petsc"
+
+    def __init__(self, spec: BeamSpec, comm: MPI.Comm = MPI.COMM_WORLD) -> None:
+        if not isinstance(spec, BeamSpec):
+            raise ConfigError(f"given {type(spec).__name__}, expected a BeamSpec")
+        self.spec = spec
+        self.name = spec.name
+        self.comm = comm
+        self.nonlinear = spec.model == "nonlinear"
+        self.degree = 1 if spec.elements.nodes == 2 else 2
+        m = spec.material
+        self.section = spec.section.properties(m.young, m.poisson, m.density)
+        self.msh, self.axis = axis_mesh(comm, spec.geometry, spec.elements.count, self.degree)
+        msh = self.msh
+        self.V = fem.functionspace(msh, ("Lagrange", self.degree, (6,)))
+        self.w = fem.Function(self.V, name="w")
+        self.test = ufl.TestFunction(self.V)
+        self.newton_update = None
+        # quadrature data: reduced points (strains), full points (inertia)
+        self.q_stiff = 1 if self.degree == 1 else 3
+        self.q_mass = 2 * self.degree
+        self.dx_s = ufl.Measure("dx", domain=msh, metadata={"quadrature_degree": self.q_stiff})
+        self.dx_m = ufl.Measure("dx", domain=msh, metadata={"quadrature_degree": self.q_mass})
+        cell = msh.basix_cell()
+        QT = fem.functionspace(
+            msh, basix.ufl.quadrature_element(cell, value_shape=(3, 3), degree=self.q_stiff)
+        )
+        QV = fem.functionspace(msh, basix.ufl.quadrature_element(cell, value_shape=(3,), degree=self.q_stiff))
+        QM = fem.functionspace(
+            msh, basix.ufl.quadrature_element(cell, value_shape=(3, 3), degree=self.q_mass)
+        )
+        self.Qn, self.kn, self.Qm = fem.Function(QT), fem.Function(QV), fem.Function(QM)
+        for f in (self.Qn, self.Qm):
+            f.x.array.reshape(-1, 9)[:] = np.eye(3).ravel()
+        # reference frame D0 = [t0, e2, e3] of the (piecewise straight) axis
+        Jac = ufl.Jacobian(msh)
+        t = ufl.as_vector([Jac[0, 0], Jac[1, 0], Jac[2, 0]])
+        self.t0 = t / ufl.sqrt(ufl.dot(t, t))
+        if spec.geometry.orientation is not None:
+            o = fem.Constant(msh, np.asarray(spec.geometry.orientation, dtype=float))
+        else:  # per element: z, or x for elements within ~25 degrees of z
+            o = ufl.conditional(
+                ufl.lt(abs(self.t0[2]), 0.9), ufl.as_vector([0, 0, 1]), ufl.as_vector([1, 0, 0])
+            )
+        e2 = o - ufl.dot(o, self.t0) * self.t0
+        e2 = e2 / ufl.sqrt(ufl.dot(e2, e2))
+        self.D0 = ufl.as_matrix([[self.t0[i], e2[i], ufl.cross(self.t0, e2)[i]] for i in range(3)])
+        # loads, supports, time
+        self.t_target = 0.0
+        self.t_prev = 0.0
+        self.load_time = 0.0
+        self._q = fem.Constant(msh, np.zeros(3))
+        self._g = fem.Constant(msh, np.asarray(spec.gravity, dtype=float))
+        self._make_supports()
+        self._make_point_loads()
+        self.Q_nodes = np.tile(np.eye(3), (self.w.x.array.size // 6, 1, 1))
+        self._expm_cache: tuple[np.ndarray, np.ndarray] | None = None
+        self._end_on = self._end_moment_on = False  # end loads on (set with them in set_time)
+        self.integrator: Any = None
+        self._energy_forms: tuple | None = None
+
+    # -- kinematics ---------------------------------------------------------------------------
+    def _d(self, f):
+        """Derivative along the axis (arc length) of a vector or tensor expression."""
+        return ufl.dot(ufl.grad(f), self.t0)
+
+    def _split(self, state):
+        return (ufl.as_vector([state[i] for i in range(3)]), ufl.as_vector([state[i] for i in range(3, 6)]))
+
+    def strains(self, state):
+        """Section strains ``(Gamma, K)`` in the frame D0 at a state expression (UFL)."""
+        u, psi = self._split(state)
+        if self.nonlinear:
+            Lam = rot.expm(psi)
+            Q = Lam * self.Qn
+            gamma = Q.T * (self.t0 + self._d(u)) - self.t0
+            kappa = self.Qn.T * rot.axial(Lam.T * self._d(Lam)) + self.kn
+        else:
+            gamma = self._d(u) - ufl.cross(psi, self.t0)
+            kappa = self._d(psi)
+        return self.D0.T * gamma, self.D0.T * kappa
+
+    def strain_energy_density(self, state):
+        """``W`` per unit length at a state expression (UFL)."""
+        s = self.section
+        g, k = self.strains(state)
+        return 0.5 * (
+            s.EA * g[0] ** 2
+            + s.GA2 * g[1] ** 2
+            + s.GA3 * g[2] ** 2
+            + s.GJ * k[0] ** 2
+            + s.EI2 * k[1] ** 2
+            + s.EI3 * k[2] ** 2
+        )
+
+    def _inertia_tensor(self, state):
+        s = self.section
+        Jm = ufl.as_matrix([[s.rhoI2 + s.rhoI3, 0, 0], [0, s.rhoI2, 0], [0, 0, s.rhoI3]])
+        J0 = self.D0 * Jm * self.D0.T
+        if not self.nonlinear:
+            return J0
+        _, psi = self._split(state)
+        Q = rot.expm(psi) * self.Qm
+        return Q * J0 * Q.T
+
+    def _virtual_rotation(self, state):
+        _, dpsi = self._split(self.test)
+        if not self.nonlinear:
+            return dpsi
+        _, psi = self._split(state)
+        return rot.tangent(psi) * dpsi
+
+    # -- StructuralModel -----------------------------------------------------------------------
+    def internal_form(self, state) -> ufl.Form:
+        """Virtual work of the internal forces at ``state``."""
+        from ufl.algorithms import expand_derivatives
+
+        z = fem.Function(self.V, name="beam_state")
+        form = expand_derivatives(ufl.derivative(self.strain_energy_density(z) * self.dx_s, z, self.test))
+        return ufl.replace(form, {z: state})
+
+    def _to_current_frame(self, state, vec):
+        """Carry a rotational rate of the integrator (expressed with ``Q_n``) to ``Q``: ``exp(psi) vec``."""
+        if not (self.nonlinear and self.transport_angular_rates):
+            return vec
+        _, psi = self._split(state)
+        return rot.expm(psi) * vec
+
+    def mass_form(self, state, a) -> ufl.Form:
+        """Inertia ``rhoA a_u . du + dtheta . J_s alpha`` (linear in ``a``)."""
+        au, aw = self._split(a)
+        aw = self._to_current_frame(state, aw)
+        du, _ = self._split(self.test)
+        J = self._inertia_tensor(state)
+        return (
+            self.section.rhoA * ufl.dot(au, du) + ufl.dot(self._virtual_rotation(state), J * aw)
+        ) * self.dx_m
+
+    def gyroscopic_form(self, state, v) -> ufl.Form | None:
+        """``dtheta . (omega x J_s omega)`` (nonlinear model only)."""
+        if not self.nonlinear:
+            return None
+        _, om = self._split(v)
+        om = self._to_current_frame(state, om)
+        J = self._inertia_tensor(state)
+        return ufl.dot(self._virtual_rotation(state), ufl.cross(om, J * om)) * self.dx_m
+
+    def external_form(self) -> ufl.Form:
+        """Distributed loads and gravity."""
+        du, _ = self._split(self.test)
+        return ufl.dot(self._q + self.section.rhoA * self._g, du) * self.dx_m
+
+    def set_time(self, t: float, load_time: float) -> None:
+        """Prescribed motions at ``t``, loads at ``load_time``.
+
+        Only values that change are written (a clamp's zeros and an unloaded beam's zero loads
+        are set once, not every step).
+        """
+        self.t_target, self.load_time = float(t), float(load_time)
+        for i, (spec, comp, const) in enumerate(self._bc_values):
+            r = ramp_factor(spec.ramp, t)
+            if comp < 3:
+                value = spec.displacement[comp] * r
+            elif self.nonlinear:  # the increment of a fixed-axis rotation over the step
+                value = spec.rotation[comp - 3] * (r - ramp_factor(spec.ramp, self.t_prev))
+            else:
+                value = spec.rotation[comp - 3] * r
+            if value != self._bc_set[i]:
+                const.value = value
+                self._bc_set[i] = value
+        if self._distributed:
+            q = np.zeros(3)
+            for ld in self._distributed:
+                q += np.array(ld.distributed) * ramp_factor(ld.ramp, load_time)
+            self._q.value = q
+        if self._end_loads:
+            self._end_force[:], self._end_moment[:] = self._end_force_of(load_time)
+            self._end_moment_on = bool(self._end_moment.any())
+            self._end_on = self._end_moment_on or bool(self._end_force.any())
+
+    def transport_rates(self, v: fem.Function, a: fem.Function) -> None:
+        """After a converged step: ``omega, alpha <- exp(psi) omega, exp(psi) alpha`` at the nodes.
+
+        The integrator's Newmark relations give the new angular velocity and acceleration in the
+        frame of the last step (Simo & Vu-Quoc's material update, written spatially); this carries
+        them to the new frame. Called by the integrators before :meth:`accept_step`.
+        """
+        if not (self.nonlinear and self.transport_angular_rates):
+            return
+        R = self._step_rotations()
+        for f in (v, a):
+            r = f.x.array.reshape(-1, 6)
+            r[:, 3:] = np.einsum("nij,nj->ni", R, r[:, 3:])
+
+    def _step_rotations(self) -> np.ndarray:
+        """``exp(psi)`` at the nodes for the current ``psi``, computed once per step.
+
+        :meth:`transport_rates` and :meth:`accept_step` both need it; it is kept with the ``psi``
+        it was made from and used again only for that same ``psi``. It is evaluated by a compiled
+        expression of :func:`.rotations.expm` at the element nodes (a few microseconds, where the
+        numpy twin's two dozen small-array operations took tens).
+        """
+        psi = self.w.x.array.reshape(-1, 6)[:, 3:]
+        cached = self._expm_cache
+        if cached is not None and np.array_equal(cached[0], psi):
+            return cached[1]
+        expr, nodes, values = self._node_expm
+        expr.eval(self.msh, self._all_cells, values)
+        R = np.empty((psi.shape[0], 3, 3))
+        R[nodes] = values.reshape(nodes.shape[0], nodes.shape[1], 3, 3)
+        self._expm_cache = (psi.copy(), R)
+        return R
+
+    def accept_step(self) -> None:
+        """Multiplicative update of the rotations and curvatures; reset ``psi`` to zero."""
+        self.t_prev = self.t_target
+        R = self._step_rotations()
+        self._expm_cache = None
+        if not self.nonlinear:
+            self.Q_nodes = R
+            return
+        # every update is evaluated (from the old Q_n, kappa_n) before any is written
+        for expr, _, values in self._updates:
+            expr.eval(self.msh, self._all_cells, values)
+        for _, parts, values in self._updates:
+            for f, idx, comps in parts:
+                f.x.array[idx] = values.reshape(idx.shape[0], idx.shape[1], -1)[:, :, comps]
+        arr = self.w.x.array.reshape(-1, 6)
+        self.Q_nodes = R @ self.Q_nodes
+        arr[:, 3:] = 0.0
+
+    def save_state(self) -> dict:
+        """Copies of the quadrature rotations/curvatures, nodal rotations, times, contact loads.
+
+        With modified Newton also the matrix of the kept factorization (``factorization``; see
+        :meth:`~.newton.NewtonSolver.save_factorization`), so that a restored run repeats the
+        original bit for bit.
+        """
+        solver = getattr(self.integrator, "solver", None)
+        return {
+            "Qn": self.Qn.x.array.copy(),
+            "kn": self.kn.x.array.copy(),
+            "Qm": self.Qm.x.array.copy(),
+            "Q_nodes": self.Q_nodes.copy(),
+            "t_prev": self.t_prev,
+            "t_target": self.t_target,
+            "contact_force": self.contact.force.copy(),
+            "contact_moment": self.contact.moment.copy(),
+            "factorization": None if solver is None else solver.save_factorization(),
+        }
+
+    def restore_state(self, state: dict) -> None:
+        """Return to :meth:`save_state`."""
+        self.Qn.x.array[:] = state["Qn"]
+        self.kn.x.array[:] = state["kn"]
+        self.Qm.x.array[:] = state["Qm"]
+        self.Q_nodes = state["Q_nodes"].copy()
+        self.t_prev, self.t_target = state["t_prev"], state["t_target"]
+        self.contact.force[:] = state["contact_force"]
+        self.contact.moment[:] = state["contact_moment"]
+        solver = getattr(self.integrator, "solver", None)
+        if solver is not None:
+            solver.restore_factorization(state.get("factorization"))
+
+    def add_point_loads(self, rhs: PETSc.Vec) -> None:
+        """End loads and contact loads, consistently with the shape functions (owned entries).
+
+        Nothing is done while every point load is zero (a beam between impacts): adding the
+        zeros would not change ``rhs``.
+        """
+        c = self.contact
+        if not (self._end_on or c.force.any() or c.moment.any()):
+            return
+        local = self._point_buffer
+        with local.localForm() as loc:
+            loc.set(0.0)
+            arr = loc.array
+            psi = self.w.x.array.reshape(-1, 6)[:, 3:] if self.nonlinear else None
+            self._ends.scatter_loads(arr, self._end_force, self._end_moment, psi)
+            self.contact.scatter_loads(arr, self.contact.force, self.contact.moment, psi)
+        local.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        rhs.axpy(1.0, local)
+
+    def add_point_stiffness(self, A: PETSc.Mat) -> None:
+        """The load stiffness of point moments (they act through ``tangent(psi)^T m``)."""
+        if not (self.nonlinear and (self._end_moment_on or self.contact.moment.any())):
+            return
+        psi = self.w.x.array.reshape(-1, 6)[:, 3:]
+        self._ends.add_moment_stiffness(A, self._end_moment, psi)
+        self.contact.add_moment_stiffness(A, self.contact.moment, psi)
+
+    # -- building and running ----------------------------------------------------------------
+    def initialize(self) -> None:
+        """Compile the forms and build the integrator and solver (once)."""
+        if self.integrator is not None:
+            return
+        self._build_updates()
+        ispec = self.spec.integrator
+        solver = "linear" if not self.nonlinear else ispec.solver
+        if solver == "linear" and self.nonlinear:
+            raise ConfigError(
+                "given solver linear for the nonlinear model, expected newton or modified (or model: linear)",
+                "integrator.solver",
+            )
+        opts = NewtonOptions(rtol=ispec.tolerance, etol=ispec.tolerance, max_it=ispec.max_iterations)
+        damping = Rayleigh(self.spec.damping.alpha, self.spec.damping.beta)
+        dt = self._dt_hint
+        if ispec.kind == "static":
+            if damping.active:
+                raise ConfigError("given damping with a static integrator, expected no damping", "damping")
+            self.integrator = QuasiStatic(self, dt, solver=solver, options=opts)
+        elif ispec.kind == "newmark":
+            self.integrator = Newmark(
+                self, dt, beta=ispec.beta, gamma=ispec.gamma, rayleigh=damping, solver=solver, options=opts
+            )
+        else:
+            self.integrator = GeneralizedAlpha(
+                self, dt, rho_inf=ispec.rho_inf, rayleigh=damping, solver=solver, options=opts
+            )
+        if self.comm.size == 1:
+            self.integrator.solver.use_factor_solver(self.serial_factor_solver)
+
+    _dt_hint = 1.0
+
+    def set_dt(self, dt: float) -> None:
+        """Set the time step before :meth:`initialize` (or change it afterwards)."""
+        if self.integrator is None:
+            self._dt_hint = float(dt)
+        elif dt != self.integrator.dt:
+            self.integrator.set_dt(dt)
+
+    def _build_updates(self) -> None:
+        """Expressions of the multiplicative update, evaluated at the quadrature points (built once).
+
+        One expression per point set: ``(exp(psi) Q_n, kappa)`` at the strain points (12
+        components), ``exp(psi) Q_m`` at the inertia points; their value arrays are preallocated.
+        """
+        msh = self.msh
+        n_cells = msh.topology.index_map(1).size_local + msh.topology.index_map(1).num_ghosts
+        self._all_cells = np.arange(n_cells, dtype=np.int32)
+        self._updates = []
+        _, psi = self._split(self.w)
+        Lam = rot.expm(psi)
+        # exp(psi) at the nodes of every local cell (they cover every local node, ghosts included)
+        e = fem.Expression(Lam, self.V.element.interpolation_points())
+        nodes = np.asarray(self.V.dofmap.list[self._all_cells], dtype=np.int64)  # (c, nodes) blocks
+        self._node_expm = (e, nodes, np.zeros((n_cells, nodes.shape[1] * 9), dtype=e.dtype))
+        if not self.nonlinear:
+            return
+        kappa = self.Qn.T * rot.axial(Lam.T * self._d(Lam)) + self.kn
+        LQn, LQm = Lam * self.Qn, Lam * self.Qm
+        cell = msh.basix_cell()
+        flat = [LQn[i, j] for i in range(3) for j in range(3)]
+        stiff = ufl.as_vector(flat + [kappa[i] for i in range(3)])
+        for expr, parts, q in (
+            (stiff, ((self.Qn, slice(0, 9)), (self.kn, slice(9, 12))), self.q_stiff),
+            (LQm, ((self.Qm, slice(0, 9)),), self.q_mass),
+        ):
+            X, _ = basix.make_quadrature(cell, q)
+            e = fem.Expression(expr, X)
+            out = []
+            for f, comps in parts:
+                bs = f.function_space.dofmap.index_map_bs
+                dofs = np.asarray(f.function_space.dofmap.list[self._all_cells], dtype=np.int64)  # (c, p)
+                out.append((f, dofs[:, :, None] * bs + np.arange(bs)[None, None, :], comps))
+            values = np.zeros((n_cells, X.shape[0] * e.value_size), dtype=e.dtype)
+            self._updates.append((e, tuple(out), values))
+
+    @property
+    def velocity_function(self) -> fem.Function:
+        """The velocity (u' and spatial angular velocity) Function of the integrator."""
+        if self.integrator is None or not hasattr(self.integrator, "v_n"):
+            if not hasattr(self, "_zero_v"):
+                self._zero_v = fem.Function(self.V)
+            return self._zero_v
+        return self.integrator.v_n
+
+    def step(self):
+        """One step of the integrator (see :mod:`.integrators`); returns the Newton result."""
+        self.initialize()
+        return self.integrator.step()
+
+    def _diagnostic_forms(self) -> None:
+        """Energy and momentum forms, compiled at their first use (not needed by a plain run)."""
+        if self._energy_forms is not None:
+            return
+        v = self.velocity_function
+        state = self.w
+        vu, om = self._split(v)
+        ke = (
+            0.5
+            * (self.section.rhoA * ufl.dot(vu, vu) + ufl.dot(om, self._inertia_tensor(state) * om))
+            * self.dx_m
+        )
+        se = self.strain_energy_density(state) * self.dx_s
+        self._energy_forms = (fem.form(ke), fem.form(se))
+        x = ufl.SpatialCoordinate(self.msh) + self._split(state)[0]
+        lin = self.section.rhoA * vu
+        ang = ufl.cross(x, lin) + self._inertia_tensor(state) * om
+        self._momentum_forms = [fem.form(c[i] * self.dx_m) for c in (lin, ang) for i in range(3)]
+
+    def energies(self) -> tuple[float, float]:
+        """``(kinetic, strain)`` energies [J] of the current state (collective)."""
+        self.initialize()
+        self._diagnostic_forms()
+        from dolfinx.fem import assemble_scalar
+
+        return tuple(float(self.comm.allreduce(assemble_scalar(f), op=MPI.SUM)) for f in self._energy_forms)  # type: ignore[return-value]
+
+    def finalize(self) -> None:
+        """Free the solver's PETSc objects (collective)."""
+        if self.integrator is not None:
+            self.integrator.solver.destroy()
+            self.integrator = None
+
+    def momenta(self) -> tuple[np.ndarray, np.ndarray]:
+        """Linear [kg m/s] and angular momentum about the origin [kg m^2/s] (collective)."""
+        self.initialize()
+        self._diagnostic_forms()
+        from dolfinx.fem import assemble_scalar
+
+        vals = np.array([self.comm.allreduce(assemble_scalar(f), op=MPI.SUM) for f in self._momentum_forms])
+        return vals[:3], vals[3:]
+
+    # -- reads (global axis order, same on every rank) -----------------------------------------
+    def _blocks(self, f: fem.Function) -> np.ndarray:
+        return f.x.array.reshape(-1, 6)
+
+    def node_positions(self) -> np.ndarray:
+        """Current positions (n_nodes, 3) of the FE nodes in axis order [m]."""
+        return self.nodes.reference + self.nodes.interpolate(self._blocks(self.w), slice(0, 3))
+
+    def node_displacements(self) -> np.ndarray:
+        """Displacements (n_nodes, 3) of the FE nodes [m]."""
+        return self.nodes.interpolate(self._blocks(self.w), slice(0, 3))
+
+    def node_velocities(self) -> np.ndarray:
+        """Velocities (n_nodes, 3) of the FE nodes [m/s]."""
+        return self.nodes.interpolate(self._blocks(self.velocity_function), slice(0, 3))
+
+    def node_angular_velocities(self) -> np.ndarray:
+        """Spatial angular velocities (n_nodes, 3) of the FE nodes [rad/s]."""
+        return self.nodes.interpolate(self._blocks(self.velocity_function), slice(3, 6))
+
+    def node_rotations(self) -> np.ndarray:
+        """Rotation matrices (n_nodes, 3, 3) of the FE nodes (current, incl. a pending increment)."""
+        return self.nodes.rotations(self._current_Q())
+
+    def _current_Q(self) -> np.ndarray:
+        psi = self._blocks(self.w)[:, 3:]
+        return rot.np_expm(psi) @ self.Q_nodes if self.nonlinear else rot.np_expm(psi)
+
+    def points(self, s) -> AxisPoints:
+        """An :class:`~.beam_points.AxisPoints` for arc lengths ``s`` (build once, reuse)."""
+        return AxisPoints(self.msh, self.V, self.axis, np.asarray(s, dtype=float))
+
+    def positions_at(self, pts: AxisPoints) -> np.ndarray:
+        """Current positions (n, 3) of axis points [m]."""
+        return pts.reference + pts.interpolate(self._blocks(self.w), slice(0, 3))
+
+    def velocities_at(self, pts: AxisPoints) -> np.ndarray:
+        """Velocities (n, 3) of axis points [m/s]."""
+        return pts.interpolate(self._blocks(self.velocity_function), slice(0, 3))
+
+    def rotations_at(self, pts: AxisPoints) -> np.ndarray:
+        """Rotation matrices (n, 3, 3) at axis points."""
+        return pts.rotations(self._current_Q())
+
+    # -- construction helpers ------------------------------------------------------------------
+    def _make_supports(self) -> None:
+        msh = self.msh
+        ends = {"start": self.axis.points[0], "end": self.axis.points[-1]}
+        scale = self.axis.length
+        self.bcs: list = []
+        self._bc_values: list = []
+        msh.topology.create_connectivity(0, 1)
+        for sp in self.spec.supports:
+            p = ends[sp.at]
+            verts = mesh.locate_entities(
+                msh, 0, lambda x, p=p: np.linalg.norm(x.T - p, axis=1) < 1e-9 * scale
+            )
+            for comp in sp.dof_indices:
+                Vi = self.V.sub(comp)
+                dofs = fem.locate_dofs_topological(Vi, 0, verts)
+                c = fem.Constant(msh, 0.0)
+                self.bcs.append(fem.dirichletbc(c, dofs, Vi))
+                self._bc_values.append((sp, comp, c))
+        self._bc_set = [0.0] * len(self._bc_values)  # the values the constants hold
+
+    def _make_point_loads(self) -> None:
+        L = self.axis.length
+        self._end_loads = [ld for ld in self.spec.loads if ld.distributed is None]
+        self._distributed = [ld for ld in self.spec.loads if ld.distributed is not None]
+        self._ends = AxisPoints(self.msh, self.V, self.axis, np.array([0.0, L]))
+        self._end_force = np.zeros((2, 3))
+        self._end_moment = np.zeros((2, 3))
+        cp = self.spec.coupling_points
+        s = self.axis.node_s if cp is None else np.array(cp)
+        self.contact = AxisPoints(self.msh, self.V, self.axis, s)
+        self.contact.force = np.zeros((self.contact.n, 3))
+        self.contact.moment = np.zeros((self.contact.n, 3))
+        self.nodes = self.contact if cp is None else AxisPoints(self.msh, self.V, self.axis, self.axis.node_s)
+        self._point_function = fem.Function(self.V, name="point_loads")
+        self._point_buffer = self._point_function.x.petsc_vec
+
+    def _end_force_of(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        f, m = np.zeros((2, 3)), np.zeros((2, 3))
+        for ld in self._end_loads:
+            r = ramp_factor(ld.ramp, t)
+            i = 0 if ld.at == "start" else 1
+            if ld.force is not None:
+                f[i] += np.array(ld.force) * r
+            if ld.moment is not None:
+                m[i] += np.array(ld.moment) * r
+        return f, m

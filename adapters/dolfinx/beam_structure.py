@@ -1,0 +1,148 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""A beam as a coupling :class:`gipsy_cosim.protocol.Participant` (mesh name = the beam's name).
+
+Coupling points are the contact-sphere centres at the spec's ``coupling_points`` (arc lengths;
+default: every FE node in axis order). Fields read: ``surface_position`` [m], ``surface_velocity``
+[m/s], ``surface_angular_velocity`` [rad/s]; fields written: ``contact_force`` [N] and
+``contact_moment`` [N m] on the structure, (n_points, 3), applied with the element shape functions
+at the points over the next :meth:`BeamStructure.advance`. Arrays are copies, in the fixed global
+order, identical on every rank. ``save_state`` / ``restore_state`` snapshot everything in memory
+(displacement, rotation increment, nodal and quadrature-point rotations and curvatures, velocity,
+acceleration, integrator time, the written contact loads).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from mpi4py import MPI
+
+from gipsy_cosim.errors import ConfigError
+from gipsy_cosim.protocol import StructureNodes
+from gipsy_dolfinx.beam import BeamModel
+from gipsy_dolfinx.beam_spec import BeamSpec
+
+__all__ = ["BeamStructure"]
+
+_READ = ("surface_position", "surface_velocity", "surface_angular_velocity")
+_WRITE = ("contact_force", "contact_moment")
+
+
+class BeamStructure:
+    """The :class:`~gipsy_cosim.protocol.Structure` of one beam (see the module docstring)."""
+
+    kind = "beam"
+    switch_time: float | None = None
+
+    def __init__(self, spec: BeamSpec, comm: MPI.Comm = MPI.COMM_WORLD, dt: float | None = None) -> None:
+        if not isinstance(spec, BeamSpec):
+            raise ConfigError(f"given {type(spec).__name__}, expected a BeamSpec")
+        self.spec = spec
+        self.name = spec.name
+        self.comm = comm
+        self._dt = dt
+        self.model: BeamModel | None = None
+        self._reference: np.ndarray | None = None
+
+    def initialize(self) -> None:
+        """Build the mesh, forms and integrator (collective, once).
+
+        With a time step given, the forms are compiled and the integrator built here (engine
+        set-up), not at the first read of energies or the first step.
+        """
+        if self.model is None:
+            self.model = BeamModel(self.spec, self.comm)
+            if self._dt is not None:
+                self.model.set_dt(self._dt)
+                self.model.initialize()
+            self._reference = self.model.positions_at(self.model.contact)
+
+    def _ensure(self) -> BeamModel:
+        if self.model is None:
+            raise ConfigError(
+                f"beam {self.name!r}: given a call before initialize(), expected initialize() first"
+            )
+        return self.model
+
+    def advance(self, dt: float) -> None:
+        """Advance by ``dt`` [s] with the contact loads last written."""
+        m = self._ensure()
+        m.set_dt(dt)
+        m.step()
+
+    def _check_mesh(self, mesh_name: str) -> None:
+        if mesh_name != self.name:
+            raise ConfigError(f"given mesh {mesh_name!r}, expected {self.name!r}")
+
+    def read(self, mesh: str, field: str) -> np.ndarray:
+        """A coupling field at the coupling points (n_points, 3), global order."""
+        self._check_mesh(mesh)
+        m = self._ensure()
+        c = m.contact
+        if field == "surface_position":
+            return m.positions_at(c)
+        if field == "surface_velocity":
+            return m.velocities_at(c)
+        if field == "surface_angular_velocity":
+            return c.interpolate(m.velocity_function.x.array.reshape(-1, 6), slice(3, 6))
+        raise ConfigError(f"given field {field!r}, expected one of {', '.join(_READ)}")
+
+    def write(self, mesh: str, field: str, values: np.ndarray) -> None:
+        """Set ``contact_force`` [N] or ``contact_moment`` [N m], (n_points, 3), on the structure."""
+        self._check_mesh(mesh)
+        m = self._ensure()
+        if field not in _WRITE:
+            raise ConfigError(f"given field {field!r}, expected one of {', '.join(_WRITE)}")
+        arr = np.asarray(values, dtype=float)
+        if arr.shape != (m.contact.n, 3) or not np.all(np.isfinite(arr)):
+            raise ConfigError(
+                f"given {field} of shape {arr.shape}, expected finite values of shape ({m.contact.n}, 3)"
+            )
+        target = m.contact.force if field == "contact_force" else m.contact.moment
+        target[:] = arr
+
+    def energy(self) -> dict[str, float]:
+        """``kinetic`` and ``strain`` energy [J] (collective)."""
+        k, e = self._ensure().energies()
+        return {"kinetic": float(k), "strain": float(e)}
+
+    def nodes(self) -> StructureNodes:
+        """Coupling points now (collective): reference (at initialize); displacement, velocity, rotation."""
+        m = self._ensure()
+        x = self.read(self.name, "surface_position")
+        v = self.read(self.name, "surface_velocity")
+        assert self._reference is not None
+        n = len(x)
+        cells = np.column_stack([np.arange(n - 1), np.arange(1, n)])
+        rot = m.rotations_at(m.contact)
+        return StructureNodes(self._reference, x - self._reference, v, rot, ("line", cells))
+
+    def global_state(self, state: Any) -> Any | None:
+        """The partition-free form of a :meth:`save_state` snapshot (collective)."""
+        from gipsy_dolfinx import beam_checkpoint
+
+        return beam_checkpoint.to_global(self._ensure(), state, self.comm)
+
+    def local_state(self, global_state: Any) -> Any:
+        """A snapshot for this partition from :meth:`global_state`'s form."""
+        from gipsy_dolfinx import beam_checkpoint
+
+        return beam_checkpoint.from_global(self._ensure(), global_state)
+
+    def save_state(self) -> Any:
+        """The complete state, in memory."""
+        m = self._ensure()
+        m.initialize()
+        return m.integrator.save_state()
+
+    def restore_state(self, state: Any) -> None:
+        """Return to :meth:`save_state`."""
+        m = self._ensure()
+        m.initialize()
+        m.integrator.restore_state(state)
+
+    def finalize(self) -> None:
+        """Free the solver's PETSc objects (collective)."""
+        if self.model is not None:
+            self.model.finalize()

@@ -1,0 +1,218 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""UFL forms of the geometrically nonlinear Reissner-Mindlin (Naghdi) shell.
+
+Kinematics (Simo-Fox type, on the reference mesh; no analytic parametrisation):
+
+- the unknown is ``q = (u, theta)`` on 6-node triangles, both quadratic (P2): the mid-surface
+  displacement ``u`` and the total rotation vector ``theta`` of the director, three components
+  each per node;
+- at each quadrature point an orthonormal tangent frame ``E1, E2`` and the normal ``E3`` come from
+  the Jacobian of the (curved, quadratic) cell; the reference director ``D`` is the cell normal
+  interpolated per cell (discontinuous P2), so folds between cells are allowed: only the rotation
+  is continuous, exactly like the rotation-based shells that handle kinks;
+- the deformed director is ``d = Lambda(theta) D`` with the exponential map
+  ``Lambda = I + a S + b S^2``, ``S = skew(theta)``, ``a = sin|t|/|t|``, ``b = (1 - cos|t|)/|t|^2``
+  (series for small angles, so the derivatives stay finite at theta = 0);
+- strains in the local frame, alpha, beta in {1, 2}, ``F_a = dphi/ds_a``:
+  membrane ``e_ab = (F_a.F_b - d_ab)/2`` (Green-Lagrange), shear ``g_a = F_a.d - E_a.D``,
+  bending ``k_ab = sym(F_a.d_,b) - sym(E_a.D_,b)``, drilling ``w = (t2.F1 - t1.F2)/2`` with
+  ``t_a = Lambda E_a``; all vanish under rigid motions of any size;
+- resultants of an isotropic plane-stress material: N = t C e, M = t^3/12 C k, Q = 5/6 mu t g,
+  and a drilling penalty of stiffness ``drill * E t^3 / h^2`` (h the cell diameter);
+- shear and membrane locking are treated by PSRI (Arnold-Brezzi partial selective reduced
+  integration): a fraction alpha = t^2/h^2 of the membrane and shear energy is integrated fully
+  (degree 4, six points), the rest with the three-point rule (degree 2).
+
+The linear model uses the same measures linearised at q = 0 (so its energy is the second
+variation of the nonlinear energy there), written out explicitly for cheap kernels.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import ufl
+
+__all__ = ["ShellForms", "shell_forms", "rotation_matrix", "local_frame", "cell_size", "reference_director"]
+
+
+def _normalize(v):
+    return v / ufl.sqrt(ufl.dot(v, v))
+
+
+def local_frame(mesh):
+    """Orthonormal (E1, E2, E3) from the cell Jacobian; E3 is the cell normal."""
+    J = ufl.Jacobian(mesh)
+    t1 = ufl.as_vector([J[0, 0], J[1, 0], J[2, 0]])
+    t2 = ufl.as_vector([J[0, 1], J[1, 1], J[2, 1]])
+    e3 = _normalize(ufl.cross(t1, t2))
+    e1 = _normalize(t1)
+    e2 = ufl.cross(e3, e1)
+    return e1, e2, e3
+
+
+def cell_size(mesh):
+    """The longest vertex-to-vertex edge of each cell, as a DG0 Function (ghosts included).
+
+    UFL's CellDiameter is not available on quadratic geometry in dolfinx 0.9.
+    """
+    import numpy as np
+
+    from dolfinx import fem
+
+    V0 = fem.functionspace(mesh, ("DG", 0))
+    x = mesh.geometry.x
+    dm = mesh.geometry.dofmap
+    p = x[dm[:, :3]]
+    edges = np.stack([p[:, 1] - p[:, 0], p[:, 2] - p[:, 1], p[:, 0] - p[:, 2]], axis=1)
+    h = np.linalg.norm(edges, axis=2).max(axis=1)
+    f = fem.Function(V0, name="cell_size")
+    cells = np.arange(len(h), dtype=np.int32)
+    f.x.array[V0.dofmap.list[cells, 0]] = h
+    return f
+
+
+def reference_director(mesh):
+    """The cell normal interpolated into discontinuous P2: the reference director D."""
+    from dolfinx import fem
+
+    VD = fem.functionspace(mesh, ("DG", 2, (3,)))
+    D = fem.Function(VD, name="reference_director")
+    D.interpolate(fem.Expression(local_frame(mesh)[2], VD.element.interpolation_points()))
+    return D
+
+
+def _skew(v):
+    return ufl.as_matrix([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
+
+
+def rotation_matrix(theta, small: float = 1e-4):
+    """Exponential map of a rotation vector (UFL), with series below |theta|^2 = ``small``."""
+    n2 = ufl.dot(theta, theta)
+    n = ufl.sqrt(n2 + 1e-30)
+    a = ufl.conditional(ufl.lt(n2, small), 1 - n2 / 6 + n2 * n2 / 120, ufl.sin(n) / n)
+    b = ufl.conditional(ufl.lt(n2, small), 0.5 - n2 / 24 + n2 * n2 / 720, (1 - ufl.cos(n)) / (n * n))
+    S = _skew(theta)
+    return ufl.Identity(3) + a * S + b * S * S
+
+
+@dataclass
+class ShellForms:
+    """The energies of a shell, as UFL forms in the unknown ``q``."""
+
+    strain_energy: ufl.Form
+    kinetic_density: object  # callable (qdot) -> UFL form, kinetic energy of a velocity field
+    mass_form: object  # callable (v, w) -> bilinear mass form
+    frame: tuple
+
+
+def _plane_stress(e, lam_ps, mu):
+    return lam_ps * ufl.tr(e) * ufl.Identity(2) + 2 * mu * e
+
+
+def shell_forms(
+    mesh, q, director, h, thickness, young, poisson, density, drill: float = 1.0, linear: bool = False
+) -> ShellForms:
+    """Build the strain energy (PSRI) and the mass of the shell.
+
+    Args:
+        mesh: dolfinx mesh of the reference surface (quadratic triangles in 3D).
+        q: dolfinx Function of the blocked P2 space with 6 components (u, theta).
+        director: reference director D, a discontinuous P2 vector Function.
+        h: cell size (DG0 Function, see :func:`cell_size`).
+        thickness: shell thickness [m] (a number or a dolfinx Constant, as the next three).
+        young: Young's modulus [Pa].
+        poisson: Poisson's ratio.
+        density: mass density [kg/m^3].
+        drill: factor of the drilling stiffness E t^3 / h^2.
+        linear: use the strain measures linearised at q = 0 (the small-displacement model; its
+            energy is the second variation of the nonlinear one at q = 0).
+        linear: use the strain measures linearised at q = 0 (the small-displacement model; its
+            energy is the second variation of the nonlinear one at q = 0).
+    """
+    t, E, nu, rho = thickness, young, poisson, density
+    mu = E / (2 * (1 + nu))
+    lam_ps = E * nu / (1 - nu * nu)
+    e1, e2, e3 = local_frame(mesh)
+    Es = (e1, e2)
+    u = ufl.as_vector([q[0], q[1], q[2]])
+    theta = ufl.as_vector([q[3], q[4], q[5]])
+    D = director
+    gu = ufl.grad(u)
+    gD = ufl.grad(D)
+    du = [gu * Ea for Ea in Es]
+    dD = [gD * Ea for Ea in Es]
+    if linear:
+        # the same measures linearised at q = 0 (d ~ D + theta x D, t_a ~ E_a + theta x E_a)
+        c = ufl.cross(theta, D)
+        gc = ufl.grad(c)
+        dc = [gc * Ea for Ea in Es]
+        eps = ufl.as_matrix(
+            [[0.5 * (ufl.dot(Es[a], du[b]) + ufl.dot(Es[b], du[a])) for b in range(2)] for a in range(2)]
+        )
+        gam = ufl.as_vector([ufl.dot(du[a], D) + ufl.dot(Es[a], c) for a in range(2)])
+        kap = ufl.as_matrix(
+            [
+                [
+                    0.5
+                    * (
+                        ufl.dot(du[a], dD[b])
+                        + ufl.dot(Es[a], dc[b])
+                        + ufl.dot(du[b], dD[a])
+                        + ufl.dot(Es[b], dc[a])
+                    )
+                    for b in range(2)
+                ]
+                for a in range(2)
+            ]
+        )
+        drl = 0.5 * (
+            ufl.dot(ufl.cross(theta, e2), e1)
+            + ufl.dot(e2, du[0])
+            - ufl.dot(ufl.cross(theta, e1), e2)
+            - ufl.dot(e1, du[1])
+        )
+    else:
+        Lam = rotation_matrix(theta)
+        d = Lam * D
+        F = [Ea + dua for Ea, dua in zip(Es, du, strict=True)]
+        gd = ufl.grad(d)
+        dd = [gd * Ea for Ea in Es]
+        eps = ufl.as_matrix(
+            [[0.5 * (ufl.dot(F[a], F[b]) - (1.0 if a == b else 0.0)) for b in range(2)] for a in range(2)]
+        )
+        gam = ufl.as_vector([ufl.dot(F[a], d) - ufl.dot(Es[a], D) for a in range(2)])
+        kap = ufl.as_matrix(
+            [
+                [
+                    0.5 * (ufl.dot(F[a], dd[b]) + ufl.dot(F[b], dd[a]))
+                    - 0.5 * (ufl.dot(Es[a], dD[b]) + ufl.dot(Es[b], dD[a]))
+                    for b in range(2)
+                ]
+                for a in range(2)
+            ]
+        )
+        t1, t2 = Lam * e1, Lam * e2
+        drl = 0.5 * (ufl.dot(t2, F[0]) - ufl.dot(t1, F[1]))
+
+    alpha = ufl.min_value(t * t / (h * h), 1.0)
+    psi_m = 0.5 * t * ufl.inner(_plane_stress(eps, lam_ps, mu), eps)
+    psi_b = 0.5 * t**3 / 12 * ufl.inner(_plane_stress(kap, lam_ps, mu), kap)
+    psi_s = 0.5 * (5.0 / 6.0) * mu * t * ufl.dot(gam, gam)
+    psi_d = 0.5 * drill * E * t**3 / (h * h) * drl * drl
+
+    dx_f = ufl.Measure("dx", domain=mesh, metadata={"quadrature_degree": 4})
+    dx_r = ufl.Measure("dx", domain=mesh, metadata={"quadrature_degree": 2})
+    energy = (psi_b + alpha * (psi_m + psi_s + psi_d)) * dx_f + (1 - alpha) * (psi_m + psi_s + psi_d) * dx_r
+
+    def mass_form(v, w):
+        vu = ufl.as_vector([v[0], v[1], v[2]])
+        wu = ufl.as_vector([w[0], w[1], w[2]])
+        vt = ufl.as_vector([v[3], v[4], v[5]])
+        wt = ufl.as_vector([w[3], w[4], w[5]])
+        return (rho * t * ufl.dot(vu, wu) + rho * t**3 / 12 * ufl.dot(vt, wt)) * dx_f
+
+    def kinetic(qdot):
+        return 0.5 * mass_form(qdot, qdot)
+
+    return ShellForms(energy, kinetic, mass_form, (e1, e2, e3))

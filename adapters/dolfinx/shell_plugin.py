@@ -1,0 +1,128 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""The ``shell`` structure kind: from a scene's shell entry to a dolfinx Naghdi shell.
+
+Registered as the entry point ``shell`` of ``gipsy_cosim.structures`` (see
+:mod:`gipsy_cosim.registry`). :meth:`ShellKind.plan` builds the :class:`~.shell_spec.ShellSpec`
+once, reads (or generates) the surface mesh once, checks its groups against the scene's supports
+and loads, and gives the reference contact surface: the 4 linear sub-triangles of each 6-node
+triangle, as LIGGGHTS sees them. The engine is built from that same surface.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from gipsy_cosim.errors import at_path
+from gipsy_cosim.plugin import BuildContext, ContactSurface
+from gipsy_cosim.scene import Scene, Shell
+from gipsy_dolfinx import shell_spec as ss
+from gipsy_dolfinx.shell_surface import sub_triangles
+
+__all__ = ["SHELL", "ShellKind", "ShellPlan", "shell_spec"]
+
+
+def shell_spec(scene: Scene, i: int, base_dir: Path) -> Any:
+    """The :class:`~gipsy_dolfinx.shell_spec.ShellSpec` of ``structures[i]``."""
+    st = scene.structures[i]
+    assert isinstance(st, Shell)
+    geometry = None
+    if st.geometry is not None:
+        params = st.geometry.params()
+        if isinstance(params["divisions"], tuple):
+            params["divisions"] = tuple(params["divisions"])
+        geometry = ss.ShellGeometry(kind=st.geometry.kind, params=params)
+    supports = tuple(
+        ss.ShellSupport(box=s.box, group=s.group, fix=s.fix if isinstance(s.fix, str) else tuple(s.fix))
+        for s in st.supports
+    )
+    loads = tuple(
+        ss.ShellLoad(
+            box=ld.box,
+            group=ld.group,
+            force=ld.force,
+            moment=ld.moment,
+            pressure=ld.pressure,
+            ramp_until=None if ld.ramp is None else ld.ramp.until,
+        )
+        for ld in st.loads
+    )
+    gravity = scene.dem.gravity if (scene.dem is not None and st.gravity) else None
+    return ss.ShellSpec(
+        name=st.name,
+        thickness=st.thickness,
+        material=ss.ShellMaterial(st.material.young, st.material.poisson, st.material.density),
+        mesh=None if st.mesh is None else str(base_dir / st.mesh),
+        geometry=geometry,
+        model=st.model,
+        switch_rotation=st.switch_rotation,
+        damping=ss.ShellDamping(st.damping.mass, st.damping.stiffness),
+        integrator=ss.ShellIntegrator(
+            scheme="quasi_static" if st.integrator.scheme == "static" else st.integrator.scheme,
+            beta=st.integrator.beta,
+            gamma=st.integrator.gamma,
+            rho_inf=st.integrator.rho_inf,
+        ),
+        newton=ss.ShellNewton(st.newton.tolerance, st.newton.max_iterations, st.newton.modified),
+        supports=supports,
+        loads=loads,
+        gravity=gravity,
+    )
+
+
+def _check_groups(st: Shell, surface: Any, where: str) -> None:
+    """Every group a support or load names exists in the mesh (a misspelt group: an error here)."""
+    for key, items in (("supports", st.supports), ("loads", st.loads)):
+        for j, item in enumerate(items):
+            if item.group is not None:
+                with at_path(f"{where}.{key}[{j}].group"):
+                    surface.group_points(item.group)
+
+
+class ShellPlan:
+    """A validated shell: spec, surface mesh and reference contact surface; :meth:`build` starts dolfinx."""
+
+    def __init__(self, scene: Scene, index: int, base_dir: Path) -> None:
+        st = scene.structures[index]
+        assert isinstance(st, Shell)
+        where = f"structures[{index}]"
+        with at_path(where):
+            self.spec = shell_spec(scene, index, base_dir)
+        with at_path(f"{where}.mesh" if st.mesh is not None else f"{where}.geometry"):
+            self.mesh = self.spec.surface_mesh()
+        _check_groups(st, self.mesh, where)
+        self.name = st.name
+        tri = sub_triangles(np.asarray(self.mesh.cells))
+        self.surface = ContactSurface(np.asarray(self.mesh.points, dtype=float), tri, 0.0, False)
+
+    def build(self, comm: Any, dt: float) -> Any:
+        """The initialized shell participant (collective), on the plan's surface mesh."""
+        from gipsy_dolfinx.shell import ShellStructure
+
+        if self.spec.model == "auto":
+            from gipsy_dolfinx.shell_auto import AutoShellStructure
+
+            shell: ShellStructure = AutoShellStructure(self.spec, comm, surface=self.mesh)
+        else:
+            shell = ShellStructure(self.spec, comm, surface=self.mesh)
+        shell.initialize()
+        return shell
+
+
+class ShellKind:
+    """The ``shell`` kind of ``structures[].kind``."""
+
+    def plan(self, scene: Scene, index: int, ctx: BuildContext) -> ShellPlan:
+        """Validate ``structures[index]`` and plan its engine (no engine starts)."""
+        return ShellPlan(scene, index, ctx.base_dir)
+
+    def check_environment(self, report: Any) -> None:
+        """The rows of ``gipsy doctor`` for this engine package."""
+        from gipsy_dolfinx.doctor import check_environment
+
+        check_environment(report)
+
+
+SHELL = ShellKind()

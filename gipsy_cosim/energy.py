@@ -1,0 +1,179 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""The energy audit of a coupled run: every term of the balance, and what the coupling injected.
+
+Terms [J] (NaN where a term is not known, rather than a wrong number): ``kinetic_particles``,
+``kinetic_structures``, ``strain``, ``contact``, ``external_work``, ``dissipated``;
+``interface_work`` and ``interface_work_dem`` (the interface work as the structure and the DEM book
+it) and ``injected``, the change of ``kinetic + strain + contact + dissipated - external_work``
+since the first frame: what the staggered scheme put in (or took out).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from gipsy_cosim.coupling import StaggeredCoupling
+from gipsy_cosim.protocol import DemEngine, Structure
+from gipsy_cosim.scene import Beam, Scene
+from gipsy_cosim.snapshot import ParticleFrame
+
+__all__ = ["EnergyAudit", "TERMS"]
+
+TERMS = ("kinetic_particles", "kinetic_structures", "strain", "contact", "external_work", "dissipated")
+
+
+class EnergyAudit:
+    """Books the energy of one run (see the module docstring); its state goes into checkpoints."""
+
+    def __init__(
+        self, scene: Scene, dem: DemEngine | None, structures: list[Structure], coupling: StaggeredCoupling
+    ) -> None:
+        self.scene, self.dem, self.structures, self.coupling = scene, dem, structures, coupling
+        self.e0: float | None = None
+        self.load_work: dict[str, list] = {}
+        self._entry = {s.name: scene.structure(s.name) for s in structures}
+        self._penalty: dict[str, float | None] = {}
+        for s in structures:
+            k = None
+            for c in scene.contact:
+                if s.name in c.between and c.model == "penalty":
+                    k = c.stiffness
+            self._penalty[s.name] = k
+
+    # ------------------------------------------------------------------ the balance
+    def __call__(self, parts: ParticleFrame | None) -> dict[str, float]:
+        """The terms now (collective: engines compute their energies)."""
+        e: dict[str, float] = dict.fromkeys(TERMS, 0.0)
+        if self.dem is not None:
+            de = self.dem.energy(particles=None if parts is None else parts.raw)
+            a = None if parts is None else parts.arrays
+            if "kinetic" in de:
+                e["kinetic_particles"] = float(de["kinetic"])
+            elif "kinetic_translational" in de:
+                ke_r = de.get("kinetic_rotational", 0.0)
+                e["kinetic_particles"] = float(de["kinetic_translational"] + ke_r)
+            elif a is not None:
+                m = a["mass"]
+                ke = 0.5 * np.nansum(m * np.sum(a["velocity"] ** 2, axis=1))
+                ke += 0.5 * np.nansum(0.4 * m * a["radius"] ** 2 * np.sum(a["spin"] ** 2, axis=1))
+                e["kinetic_particles"] = float(ke)
+            else:
+                e["kinetic_particles"] = math.nan
+            walls = [v for k, v in de.items() if k.startswith("work_")]
+            if "wall_work" in de:
+                walls.append(de["wall_work"])
+            e["interface_work_dem"] = float(sum(walls)) if walls else math.nan
+            e["contact"] = float(de["contact"]) if "contact" in de else self._contact_energy(a)
+            e["dissipated"] += float(de.get("dissipated", 0.0 if self._dem_elastic() else math.nan))
+            e["external_work"] += float(de.get("external_work", 0.0 if self._dem_unloaded() else math.nan))
+        for s in self.structures:
+            se = s.energy()
+            st = self._entry[s.name]
+            e["kinetic_structures"] += float(se.get("kinetic", math.nan))
+            e["strain"] += float(se.get("strain", math.nan))
+            if "external_work" in se:
+                e["external_work"] += float(se["external_work"])
+            elif s.name in self.load_work:
+                e["external_work"] += self.load_work[s.name][0]
+            elif self._has_loads(st):
+                e["external_work"] = math.nan
+            has_damping = st.damping.mass > 0 or st.damping.stiffness > 0
+            e["dissipated"] += float(se.get("dissipated", math.nan if has_damping else 0.0))
+        e["interface_work"] = float(sum(self.coupling.interface_work().values()))
+        total = (
+            e["kinetic_particles"]
+            + e["kinetic_structures"]
+            + e["strain"]
+            + e["contact"]
+            + e["dissipated"]
+            - e["external_work"]
+        )
+        if self.e0 is None:
+            self.e0 = total
+        e["injected"] = total - self.e0
+        return e
+
+    def _has_loads(self, st: Any) -> bool:
+        d = self.scene.dem
+        return bool(st.loads) or (st.gravity and d is not None and any(d.gravity))
+
+    def _dem_elastic(self) -> bool:
+        d = self.scene.dem
+        return (
+            d is not None
+            and all(m.restitution == 1.0 for m in d.materials.values())
+            and all(c.damping == 0.0 for c in self.scene.contact)
+            and d.drag is None
+        )
+
+    def _dem_unloaded(self) -> bool:
+        d = self.scene.dem
+        return d is not None and not any(d.gravity) and all(not any(w.velocity) for w in d.walls)
+
+    def _contact_energy(self, parts: dict[str, np.ndarray] | None) -> float:
+        """Energy stored in particle-structure contacts [J] (NaN where not computable here).
+
+        Zero for a structure without interface force; 1/2 k overlap^2 for penalty contacts with
+        a beam's spheres. Particle-particle contacts are the engine's business: NaN with more than
+        one particle.
+        """
+        if parts is None:
+            return math.nan
+        if len(parts["radius"]) > 1:
+            return math.nan
+        total = 0.0
+        for link in self.coupling.links:
+            buf = self.coupling.buffers[link.name]
+            if not np.any(buf.force):
+                continue
+            k = self._penalty[link.name]
+            if not isinstance(self._entry[link.name], Beam) or k is None:
+                return math.nan
+            d = np.linalg.norm(parts["position"][:, None, :] - buf.x0[None, :, :], axis=2)
+            gap = parts["radius"][:, None] + link.contact_radius - d
+            delta = np.maximum(np.nan_to_num(gap, nan=0.0), 0.0)
+            total += 0.5 * k * float(np.sum(delta * delta))
+        return total
+
+    # ------------------------------------------------------------------ work of the loads
+    def init_load_work(self) -> None:
+        """Book the work of beam end forces (the only loads whose work is computed here).
+
+        For each beam whose loads are all end forces (no moments; no gravity), the work is summed
+        every step with the trapezoidal rule of the implicit integrators:
+        ``(F(t_n) + F(t_n+1)) / 2 . (u_n+1 - u_n)`` at the loaded node. Other loads leave the
+        external work NaN (the audit then reports NaN instead of a wrong number).
+        """
+        self.load_work = {}
+        for s in self.structures:
+            st = self._entry[s.name]
+            if not isinstance(st, Beam) or not st.loads:
+                continue
+            gravity = st.gravity and self.scene.dem is not None and any(self.scene.dem.gravity)
+            if gravity or any(ld.moment is not None or ld.force is None for ld in st.loads):
+                continue
+            x = s.read(s.name, "surface_position")
+            self.load_work[s.name] = [0.0, x.copy(), _end_forces(st, 0.0)]
+
+    def step_load_work(self, t: float) -> None:
+        """Add the work of the end forces over the step that ended at ``t`` [s]."""
+        for s in self.structures:
+            book = self.load_work.get(s.name)
+            if book is None:
+                continue
+            x = s.read(s.name, "surface_position")
+            f = _end_forces(self._entry[s.name], t)
+            du = x[[0, -1]] - book[1][[0, -1]]
+            book[0] += float(np.sum(0.5 * (book[2] + f) * du))
+            book[1], book[2] = x.copy(), f
+
+
+def _end_forces(st: Beam, t: float) -> np.ndarray:
+    f = np.zeros((2, 3))
+    for ld in st.loads:
+        r = 1.0 if ld.ramp is None else min(max(t, 0.0) / ld.ramp.until, 1.0)
+        f[0 if ld.at == "start" else 1] += r * np.asarray(ld.force)
+    return f
