@@ -1,11 +1,12 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""Build the C++ helper (``gipsy_helper.cpp``) on first use and cache it outside the checkout.
+"""Build the C++ helper (the files in ``helper/``) on first use and cache it outside the checkout.
 
-The cache key is the hash of the source, of the LIGGGHTS library file and of the header
-directory listing, so a new LIGGGHTS or a changed helper rebuilds it. Cache directory:
-``$GIPSY_CACHE`` or ``~/.cache/gipsy-cosim``. Building is done by rank 0 of the engine's
-communicator (the others wait for its result); concurrent processes are serialised by a lock
-file.
+All the helper's sources are compiled and linked by one g++ call. The cache key is the hash of
+every source and header of the helper (names and contents), of the LIGGGHTS library file and of
+the LIGGGHTS header directory listing, so a new LIGGGHTS or a change to any helper file rebuilds
+it. Cache directory: ``$GIPSY_CACHE`` or ``~/.cache/gipsy-cosim``. Building is done by rank 0 of
+the engine's communicator (the others wait for its result); concurrent processes are serialised
+by a lock file.
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ from gipsy_cosim.errors import EnvironmentProblem
 
 __all__ = ["load_helper", "helper_path", "HEADER_DIR"]
 
-SOURCE = Path(__file__).with_name("gipsy_helper.cpp")
+SOURCE_DIR = Path(__file__).with_name("helper")
 HEADER_DIR = Path(os.environ.get("GIPSY_LIGGGHTS_INCLUDE", "/usr/include/liggghts"))
 _LIBDIRS = ("/usr/lib/x86_64-linux-gnu", "/usr/lib64", "/usr/lib", "/usr/local/lib")
 _HELPER: ctypes.CDLL | None = None
@@ -63,8 +64,18 @@ def _mpi_flags() -> tuple[list[str], list[str]]:
         ) from None
 
 
+def _sources() -> list[Path]:
+    """The helper's translation units, in a fixed order (the g++ command line)."""
+    return sorted(SOURCE_DIR.glob("*.cpp"))
+
+
+def _hashed_files() -> list[Path]:
+    """Every file the build reads from the helper directory: its sources and its headers."""
+    return sorted([*_sources(), *SOURCE_DIR.glob("*.h")])
+
+
 def helper_path() -> Path:
-    """Where the compiled helper for this source and this LIGGGHTS lives in the cache."""
+    """Where the compiled helper for these sources and this LIGGGHTS lives in the cache."""
     if not (HEADER_DIR / "library.h").is_file() or not (HEADER_DIR / "fix_mesh_surface.h").is_file():
         raise EnvironmentProblem(
             f"given no LIGGGHTS headers in {HEADER_DIR}, expected library.h and "
@@ -72,7 +83,14 @@ def helper_path() -> Path:
             "GIPSY_LIGGGHTS_INCLUDE)"
         )
     lib = _liggghts_library()
-    h = hashlib.sha256(SOURCE.read_bytes())
+    files = _hashed_files()
+    if not _sources():
+        raise EnvironmentProblem(f"given no helper sources in {SOURCE_DIR}, expected *.cpp there")
+    h = hashlib.sha256()
+    for f in files:
+        data = f.read_bytes()
+        h.update(f"{f.name}:{len(data)}:".encode())
+        h.update(data)
     st = lib.stat()
     h.update(f"{lib}:{st.st_size}:{int(st.st_mtime)}".encode())
     h.update(" ".join(sorted(os.listdir(HEADER_DIR))).encode())
@@ -95,7 +113,7 @@ def _build(target: Path) -> None:
         "-I",
         str(HEADER_DIR),
         *cflags,
-        str(SOURCE),
+        *(str(src) for src in _sources()),
         "-o",
         str(tmp),
         "-L" + str(_liggghts_library().parent),
