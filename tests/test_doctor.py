@@ -29,9 +29,9 @@ def test_doctor_reports_the_stack(capsys):
 
 def test_doctor_refuses_two_mpi_libraries(monkeypatch, capsys):
     # Simulate LIGGGHTS bringing a second libmpi into the process: doctor must refuse and explain.
-    real = doctor._mapped_libraries
+    real = doctor.mapped_libraries
     mpi = iter([{"/usr/lib/libmpi.so.40"}, {"/usr/lib/libmpi.so.40", "/opt/mpich/lib/libmpi.so.12"}])
-    monkeypatch.setattr(doctor, "_mapped_libraries",
+    monkeypatch.setattr(doctor, "mapped_libraries",
                         lambda pattern: next(mpi) if "libmpi" in pattern else real(pattern))
     assert cli.main(["doctor"]) == doctor.EnvironmentProblem.exit_code
     err = capsys.readouterr().err

@@ -13,7 +13,7 @@ import re
 from pathlib import Path
 from typing import Any
 
-from gipsy_cosim.doctor import mapped_libraries
+from gipsy_cosim import doctor
 from gipsy_cosim.errors import GipsyError
 
 __all__ = ["check_environment"]
@@ -43,15 +43,15 @@ def check_environment(rep: Any) -> None:
     """Add rows (``rep.add``) and problems (``rep.problems``) to a :class:`gipsy_cosim.doctor.Report`."""
     from gipsy_liggghts.binding import load_liggghts
 
-    mpi_before = mapped_libraries(r"^libmpi\.so")
+    mpi_before = doctor.mapped_libraries(r"^libmpi\.so")
     try:
         load_liggghts()
     except GipsyError as exc:
         rep.problems.append(str(exc))
         return
-    paths = sorted(mapped_libraries(r"^libliggghts\.so"))
+    paths = sorted(doctor.mapped_libraries(r"^libliggghts\.so"))
     rep.add("LIGGGHTS library", ", ".join(paths))
-    mpi_after = mapped_libraries(r"^libmpi\.so")
+    mpi_after = doctor.mapped_libraries(r"^libmpi\.so")
     rep.add("MPI library", ", ".join(sorted(mpi_after)))
     if len(mpi_after) != 1 or (mpi_before and mpi_after != mpi_before):
         rep.problems.append(
