@@ -26,7 +26,7 @@ from gipsy_cosim.plugin import BuildContext, ContactSurface, ParticleStart
 from gipsy_cosim.scene import BoxRegion, MeshWall, Pack, Scene, SingleParticle
 from gipsy_liggghts import spec as ls
 from gipsy_liggghts.packing import pack_positions
-from gipsy_liggghts.script import Layout, build_layout
+from gipsy_liggghts.script import Layout, build_layout, plane_triangles
 from gipsy_liggghts.stl import read_stl
 from gipsy_liggghts.timestep import TimestepLimit, check_timestep
 
@@ -159,6 +159,53 @@ def liggghts_spec(
     )
 
 
+def _check_walls(spec: ls.LiggghtsSpec, end: float) -> None:
+    """STL walls start inside the domain, and moving walls stay in it until ``end`` [s].
+
+    The engine checks the same when it starts and at each advance; here it is found before any
+    engine starts. A plane wall is a mesh spanning the domain's cross-section (:func:`plane_triangles`),
+    so it can move only along its normal.
+    """
+    lo_d, hi_d = np.array(spec.domain.lo), np.array(spec.domain.hi)
+    for j, w in enumerate(spec.walls):
+        vel = np.array(w.velocity, dtype=float)
+        if isinstance(w, ls.PlaneWall):
+            if not vel.any():
+                continue
+            pts = plane_triangles(spec, w).reshape(-1, 3)
+        else:
+            pts = read_stl(w.path, f"dem.walls[{j}].mesh").reshape(-1, 3) * w.scale
+            out = np.flatnonzero(~spec.domain.contains(pts))
+            if out.size:
+                raise ConfigError(
+                    f"given a vertex at {pts[out[0]].tolist()} (scaled), expected every vertex inside "
+                    f"dem.domain {list(spec.domain.lo)}..{list(spec.domain.hi)}",
+                    f"dem.walls[{j}].mesh",
+                )
+        lo, hi = pts.min(axis=0) + vel * end, pts.max(axis=0) + vel * end
+        if np.any(lo < lo_d) or np.any(hi > hi_d):
+            raise ConfigError(
+                f"given {vel.tolist()} m/s, expected the wall to stay in dem.domain until time.end: at "
+                f"{end:g} s it would span {lo.tolist()}..{hi.tolist()} "
+                f"(domain {lo_d.tolist()}..{hi_d.tolist()})",
+                f"dem.walls[{j}].velocity",
+            )
+
+
+def _check_in_domain(domain: ls.Domain, surfaces: dict[str, ContactSurface]) -> None:
+    """Every structure's reference contact surface lies in the DEM domain (else LIGGGHTS loses it)."""
+    for name, cs in surfaces.items():
+        inside = domain.contains(cs.points)
+        if not inside.all():
+            k = int(np.flatnonzero(~inside)[0])
+            raise ConfigError(
+                f"given a domain {list(domain.lo)}..{list(domain.hi)} that leaves point {k} of "
+                f"structure {name!r} at {np.round(cs.points[k], 9).tolist()} outside, expected a domain "
+                "that holds every shape the structures can take",
+                "dem.domain",
+            )
+
+
 class LiggghtsPlan:
     """The scene's DEM, validated: spec, particle layout, time-step limits and warnings."""
 
@@ -168,6 +215,7 @@ class LiggghtsPlan:
         for k, w in enumerate(d.walls):
             if isinstance(w, MeshWall):
                 read_stl(ctx.base_dir / w.mesh, f"dem.walls[{k}].mesh")
+        _check_in_domain(ls.Domain(d.domain[0], d.domain[1]), surfaces)
         with at_path("dem"):
             self.spec = liggghts_spec(scene, surfaces, ctx.out_dir, ctx.base_dir)
         packs = [k for k, p in enumerate(d.particles) if isinstance(p, Pack)]
@@ -175,9 +223,17 @@ class LiggghtsPlan:
             pack_positions(pk, f"dem.particles[{k}]") for k, pk in zip(packs, self.spec.packs, strict=True)
         ]
         self.layout: Layout = build_layout(self.spec, places)
-        with warnings.catch_warnings(record=True) as caught, at_path("time.dt"):
+        _check_walls(self.spec, scene.time.end)
+        with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
-            self.limits: list[TimestepLimit] = check_timestep(self.spec)
+            try:
+                self.limits: list[TimestepLimit] = check_timestep(self.spec)
+            except ConfigError as exc:
+                raise ConfigError(
+                    f"{exc.message} (the DEM step is time.dt / coupling.substeps = {scene.time.dt:g} s / "
+                    f"{scene.coupling.substeps}: lower time.dt or use more coupling.substeps)",
+                    "time.dt",
+                ) from None
         self.warnings = [str(w.message) for w in caught]
         self.starts = [
             ParticleStart(f"dem.particles[{j}].position", np.array([p.position]), np.array([p.radius]))

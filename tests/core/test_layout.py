@@ -148,3 +148,21 @@ def test_a_registered_engine_is_used_without_editing_the_core(tmp_path):
     finally:
         registry._local[registry.ENGINES].pop("fake_dem")
     assert seen == [("fake_dem", [])] and a.warnings == ["from the fake engine"]
+
+
+@pytest.mark.engine
+def test_validate_refuses_a_shell_outside_the_dem_domain(tmp_path):
+    """Found at validate time (it used to surface only when LIGGGHTS was opened); beams have the
+    scene's own check (structures[i].geometry)."""
+    import yaml
+
+    from gipsy_cosim.assembly import Assembly
+    from gipsy_cosim.errors import ConfigError
+    from gipsy_cosim.scene import parse_scene
+
+    case = ROOT / "cases" / "grains_on_shell" / "case_reduced.yaml"
+    d = yaml.safe_load(case.read_text())
+    d["dem"]["domain"][0][1] = -0.03  # the trough's rim is at y = -0.035 m
+    with pytest.raises(ConfigError) as exc:
+        Assembly(parse_scene(d), case.parent, tmp_path)
+    assert exc.value.path == "dem.domain" and "structure 'chute'" in str(exc.value), str(exc.value)
