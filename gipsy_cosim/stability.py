@@ -1,10 +1,9 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Stability limits: checks before a run and blow-up detection while it goes.
 
-Before the run (:func:`check_scene`, no engine): limits that the scene schema
-(:mod:`gipsy_cosim.scene`, the penalty resolution limit on dt) and the LIGGGHTS adapter's
-:mod:`~gipsy_liggghts.timestep` (Rayleigh time, Hertz duration, penalty stability
-limit 2 sqrt(m/k)) do not cover:
+Before the run (:func:`check_scene`, no engine): limits that the LIGGGHTS adapter's
+:mod:`~gipsy_liggghts.timestep` (Rayleigh time, Hertz duration, the penalty limit
+omega dt <= 0.5) does not cover:
 
 * **Overlap at impact.** A sphere of mass m hitting a much heavier structure at speed v through a
   linear spring k overlaps at most v sqrt(m / k); through a Hertz contact
@@ -37,6 +36,7 @@ from typing import Any
 import numpy as np
 
 from gipsy_cosim.errors import ConfigError, DivergenceError
+from gipsy_cosim.geometry import sphere_mass
 from gipsy_cosim.scene import Beam
 
 __all__ = ["Limits", "check_scene", "impact_overlap", "RunMonitor"]
@@ -82,7 +82,7 @@ def check_scene(scene: Any, limits: Limits | None = None) -> None:
     for j, p in enumerate(scene.dem.particles):
         r = _min_radius(p)
         mat = scene.dem.materials[p.material]
-        mass = mat.density * 4.0 / 3.0 * math.pi * r**3
+        mass = sphere_mass(mat.density, r)
         travel = speed * scene.dem_dt
         if travel > lim.max_travel * r:
             raise ConfigError(

@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from gipsy_cosim.geometry import sphere_mass
 from gipsy_liggghts.packing import pack_positions
 from gipsy_liggghts.spec import (
     BeamSurface,
@@ -85,7 +86,7 @@ def build_layout(spec: LiggghtsSpec, places: list[tuple[np.ndarray, np.ndarray]]
         positions, radii = np.concatenate(pos), np.concatenate(rad)
         velocities, spins, types = np.concatenate(vel), np.concatenate(spin), np.concatenate(typ)
         dens = np.array([spec.materials[m].density for m in pmats])[types - 1]
-        masses = dens * 4.0 / 3.0 * math.pi * radii**3
+        masses = sphere_mass(dens, radii)
     else:
         positions = velocities = spins = np.zeros((0, 3))
         radii = masses = np.zeros(0)

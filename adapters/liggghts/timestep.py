@@ -7,8 +7,13 @@ Limits, for the smallest particle of each material and each contact it can make:
   dt > dt_R is an error (a dense pack is unstable); dt > 0.2 dt_R is a warning (LIGGGHTS' guideline).
 * Hertz contact duration at the fastest speed the scene can reach (initial speeds, and free fall
   across the domain): fewer than 10 steps per contact is a warning.
-* Penalty contacts (linear spring kn, effective mass m): the explicit stability limit
-  2 sqrt(m / kn) is an error; fewer than 10 steps per contact duration pi sqrt(m / kn) is a warning.
+* Penalty contacts (linear spring kn, effective mass m, omega = sqrt(kn / m)): omega dt > 0.5 is an
+  error (the contact resolved, not only stable: a quarter of the explicit stability limit
+  omega dt < 2, about 6 steps per contact duration pi / omega); fewer than 10 steps per contact
+  duration is a warning.
+
+Effective masses: m / 2 between two particles of one material, m1 m2 / (m1 + m2) between two
+materials, m against a surface (walls and structures are far heavier).
 """
 
 from __future__ import annotations
@@ -20,11 +25,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from gipsy_cosim.errors import ConfigError
+from gipsy_cosim.geometry import sphere_mass
 from gipsy_liggghts.spec import ContactModel, LiggghtsSpec
 
 __all__ = ["TimestepLimit", "timestep_limits", "check_timestep", "rayleigh_time", "hertz_duration"]
 
 STEPS_PER_CONTACT = 10
+#: The largest omega dt of a penalty contact (omega = sqrt(k / m)).
+PENALTY_OMEGA_DT = 0.5
 
 
 @dataclass(frozen=True)
@@ -68,10 +76,14 @@ def timestep_limits(spec: LiggghtsSpec, beam_radius_default: float = 0.0) -> lis
     """All limits that apply to a spec."""
     out = []
     speed = max(_max_speed(spec), 1e-3)
-    for mat, r in _smallest(spec).items():
+    smallest = _smallest(spec)
+    masses = {mat: sphere_mass(spec.materials[mat].density, r) for mat, r in smallest.items()}
+    for i, (mat, r) in enumerate(smallest.items()):
         m = spec.materials[mat]
-        mass = m.density * 4.0 / 3.0 * math.pi * r**3
+        mass = masses[mat]
         partners: list[tuple[str, float, float]] = [(mat, r, 0.5 * mass)]  # (other, its radius, m_eff)
+        for other in list(smallest)[i + 1 :]:  # each pair of particle materials once
+            partners.append((other, smallest[other], mass * masses[other] / (mass + masses[other])))
         for s in spec.surfaces.values():
             partners.append((s.name, getattr(s, "radius", math.inf), mass))
         t_r = rayleigh_time(r, m.young, m.poisson, m.density)
@@ -80,14 +92,16 @@ def timestep_limits(spec: LiggghtsSpec, beam_radius_default: float = 0.0) -> lis
             c = spec.contact_for(mat, other)
             if c.model is ContactModel.PENALTY:
                 k = float(c.stiffness)  # type: ignore[arg-type]
-                hard = 2.0 * math.sqrt(m_eff / k)
+                hard = PENALTY_OMEGA_DT * math.sqrt(m_eff / k)
+                soft = math.pi * math.sqrt(m_eff / k) / STEPS_PER_CONTACT
                 out.append(
                     TimestepLimit(
-                        f"the contact stability limit {hard:.3g} s for penalty {k:.3g} N/m and effective "
-                        f"mass {m_eff:.3g} kg ({mat}-{other})",
+                        f"the contact limit {hard:.3g} s for penalty {k:.3g} N/m and effective mass "
+                        f"{m_eff:.3g} kg ({mat}-{other}; omega dt <= {PENALTY_OMEGA_DT:g}, a quarter of "
+                        "the explicit stability limit 2 sqrt(m/k))",
                         hard,
-                        math.pi * math.sqrt(m_eff / k) / STEPS_PER_CONTACT,
-                        f"use dt <= {math.pi * math.sqrt(m_eff / k) / STEPS_PER_CONTACT:.2g} s "
+                        soft,
+                        f"use dt <= {hard:.3g} s, better <= {soft:.2g} s "
                         f"({STEPS_PER_CONTACT} steps per contact duration pi sqrt(m/k))",
                     )
                 )

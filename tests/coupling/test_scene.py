@@ -125,10 +125,10 @@ BAD = [
     ("penalty-no-stiffness", _drop(("contact", 0, "stiffness")), "contact[0]", ["stiffness in N/m"]),
     ("no-contact-entry", _set(("contact",), []), "contact", ["no contact between material 'particle'"]),
     (
-        "dt-over-contact-limit",
-        lambda d: (d["time"].update(dt=2e-5, end=0.01), d["output"].update(every=2e-5)),
-        "time.dt",
-        ["exceeds the contact limit", "1.41e+07 N/m", "coupling.substeps"],
+        "static-beam-with-damping",
+        lambda d: d["structures"][0].update(integrator={"scheme": "static"}, damping={"stiffness": 1e-4}),
+        "structures[0].damping",
+        ["stiffness 0.0001) with integrator.scheme static", "expected no damping"],
     ),
     (
         "poisson-too-large",
@@ -225,6 +225,22 @@ def test_bad_scene(case):
     for frag in fragments:
         assert frag in msg, f"{frag!r} not in {msg!r}"
     assert "\n" not in msg and "Traceback" not in msg
+
+
+def test_dt_over_the_contact_limit_is_refused_by_validate(tmp_path):
+    """The penalty limit is the DEM adapter's (gipsy_liggghts.timestep), checked by `gipsy validate`."""
+    from gipsy_cosim.assembly import Assembly
+
+    d = copy.deepcopy(BASE)
+    d["time"].update(dt=2e-5, end=0.01)
+    d["output"].update(every=2e-5)
+    scene = parse_scene(d)
+    with pytest.raises(ConfigError) as info:
+        Assembly(scene, CASE.parent, tmp_path)
+    msg = str(info.value)
+    assert info.value.path == "time.dt", msg
+    for frag in ["exceeds the contact limit 9.83e-06 s", "1.41e+07 N/m", "coupling.substeps"]:
+        assert frag in msg, f"{frag!r} not in {msg!r}"
 
 
 def test_at_least_fifteen_bad_scenes():

@@ -31,7 +31,7 @@ from beam_reference import particle_on_rod  # noqa: E402
 from fakes import PenaltyDem, SpringMass  # noqa: E402
 
 from gipsy_cosim import stability  # noqa: E402
-from gipsy_cosim.assembly import Engines  # noqa: E402
+from gipsy_cosim.assembly import Assembly, Engines  # noqa: E402
 from gipsy_cosim.cli import main as gipsy  # noqa: E402
 from gipsy_cosim.coupling import StructureLink  # noqa: E402
 from gipsy_cosim.errors import ConfigError, DivergenceError  # noqa: E402
@@ -44,15 +44,19 @@ PLATE = ROOT / "tests" / "coupling" / "scenes" / "drop_on_plate.yaml"
 K_PAPER = 1.41e7
 M_P = 1300.0 * 4.0 / 3.0 * math.pi * 0.01**3  # 5.45e-3 kg
 OMEGA = math.sqrt(K_PAPER / M_P)
-DT_RESOLVE = 0.5 / OMEGA  # the scene's penalty limit (omega dt <= 0.5), 9.83e-6 s
+DT_RESOLVE = 0.5 / OMEGA  # the penalty limit (omega dt <= 0.5, gipsy_liggghts.timestep), 9.83e-6 s
 DT_STABLE = 2.0 / OMEGA  # the explicit (Verlet) stability limit 2 sqrt(m/k), 3.93e-5 s
 
 
 def _msg(overrides: list[str], case: Path = CASE) -> str:
-    """The ConfigError message of a scene that must be refused before any engine starts."""
+    """The ConfigError message of a scene that must be refused before any engine starts.
+
+    The checks of ``gipsy validate``: the scene's, the adapters' plans (the DEM time-step limits)
+    and the stability limits (:func:`gipsy_cosim.stability.check_scene`, run last by the assembly).
+    """
     with pytest.raises(ConfigError) as exc:
         scene, _ = load_scene(case, overrides)
-        stability.check_scene(scene)
+        Assembly(scene, case.parent, case.parent / "unused_out")
     return str(exc.value)
 
 
@@ -91,11 +95,12 @@ def test_refused_scene_exits_before_any_engine(tmp_path, capsys):
 
 @pytest.mark.parametrize("factor", [0.5, 1.0, 2.0])
 def test_dt_at_multiples_of_the_dem_stability_limit_is_refused(factor):
-    # The scene asks omega dt <= 0.5, four times inside the Verlet stability limit omega dt < 2, so
+    # The DEM adapter asks omega dt <= 0.5, four times inside the Verlet stability limit omega dt < 2, so
     # 0.5x, 1x and 2x that limit are all refused, with the limit and the fix in the message.
     dt = factor * DT_STABLE
     m = _msg([f"time.dt={dt!r}", f"time.end={100 * dt!r}", f"output.every={dt!r}"])
-    assert "exceeds the contact limit 9.83e-06 s" in m and "expected dt <= 9.83e-06 s" in m, m
+    assert "exceeds the contact limit 9.83e-06 s" in m and "use dt <= 9.83e-06 s" in m, m
+    assert "coupling.substeps" in m, m
 
 
 def test_travel_per_step_limit():

@@ -1,0 +1,253 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""The checks that span sections of a scene, run when it is parsed (so ``gipsy validate`` has them).
+
+Each raises :class:`~.errors.SceneError` with the YAML path of the offending key. What depends on
+an engine's own limits (LIGGGHTS' time-step limits and contact styles, meshes and their groups)
+is checked by the adapters when the scene is planned (:mod:`gipsy_cosim.assembly`).
+"""
+
+from __future__ import annotations
+
+import difflib
+import itertools
+import math
+from typing import Any
+
+import numpy as np
+
+from gipsy_cosim.geometry import segment_distance
+from gipsy_cosim.scene.errors import SceneError
+from gipsy_cosim.scene.schema import Beam, BoxRegion, Dem, PlaneWall, SingleParticle
+from gipsy_cosim.scene.types import Box, Vec3
+
+__all__ = ["check_scene", "check_dem"]
+
+
+def _inside(p: Vec3, r: float, box: Box) -> bool:
+    lo, hi = box
+    return all(lo[i] + r <= p[i] <= hi[i] - r for i in range(3))
+
+
+def _hint(v: str, options: set[str]) -> str:
+    close = difflib.get_close_matches(v, sorted(options), n=1, cutoff=0.6)
+    return f"; did you mean {close[0]!r}?" if close else ""
+
+
+def check_scene(s: Any) -> None:
+    """Checks that span the sections of the :class:`~.document.Scene` ``s``."""
+    names = [st.name for st in s.structures]
+    for i, n in enumerate(names):
+        if names.index(n) != i:
+            raise SceneError(f"structures[{i}].name", f"given {n!r} twice, expected unique names")
+    if s.dem is None and not s.structures:
+        raise SceneError("", "given neither dem nor structures, expected at least one of them")
+    if s.coupling.iterations == 1 and s.coupling.relaxation.method == "aitken":
+        raise SceneError(
+            "coupling.relaxation.method",
+            "given 'aitken' with iterations: 1, expected iterations > 1 (Aitken needs two iterates) "
+            "or 'constant' (explicit relaxation of the lagged load)",
+        )
+    steps = s.time.end / s.time.dt
+    if abs(steps - round(steps)) > 1e-6 * max(1.0, steps):
+        raise SceneError(
+            "time.end", f"given end = {s.time.end:g} s, expected a multiple of dt = {s.time.dt:g} s"
+        )
+    if s.output.every is not None:
+        k = s.output.every / s.time.dt
+        if k < 1 - 1e-9 or abs(k - round(k)) > 1e-6 * max(1.0, k):
+            raise SceneError(
+                "output.every",
+                f"given {s.output.every:g} s, expected a positive multiple of dt = {s.time.dt:g} s",
+            )
+    materials = set(s.dem.materials) if s.dem else set()
+    overlap = materials & set(names)
+    if overlap:
+        n = sorted(overlap)[0]
+        raise SceneError(
+            "structures", f"given the name {n!r} for a material and a structure, expected distinct"
+        )
+    if s.dem is not None:
+        check_dem(s.dem)
+        _check_walls(s.dem, s.time.end)
+        _check_structures_in_domain(s)
+        _check_beam_starts(s)
+    _check_contacts(s, materials, set(names))
+    if s.coupling.dem_loads == "end_of_step" and s.coupling.substeps != 1:
+        raise SceneError(
+            "coupling.dem_loads",
+            f"given end_of_step with {s.coupling.substeps} sub-steps, expected impulse (end_of_step is exact "
+            "only with one DEM step per coupling step)",
+        )
+    if s.dem is None and s.coupling.substeps != 1:
+        raise SceneError("coupling.substeps", f"given {s.coupling.substeps} without dem, expected 1")
+
+
+def _check_structures_in_domain(s: Any) -> None:
+    """Beam axes (with their contact radius) and rectangle shells start inside ``dem.domain``."""
+    for i, st in enumerate(s.structures):
+        if isinstance(st, Beam):
+            for p in st.geometry.points():
+                if not _inside(p, st.contact_radius, s.dem.domain):
+                    raise SceneError(
+                        f"structures[{i}].geometry",
+                        f"given axis point {list(p)} with contact radius {st.contact_radius:g}, "
+                        f"expected it inside dem.domain {[list(c) for c in s.dem.domain]}",
+                    )
+        elif st.geometry is not None and st.geometry.kind == "rectangle":
+            g = st.geometry
+            for a in (0.0, 1.0):
+                for b in (0.0, 1.0):
+                    p = tuple(g.origin[k] + a * g.u[k] + b * g.v[k] for k in range(3))
+                    if not _inside(p, 0.0, s.dem.domain):
+                        raise SceneError(
+                            f"structures[{i}].geometry",
+                            f"given corner {list(p)}, expected it inside dem.domain",
+                        )
+
+
+def _check_beam_starts(s: Any) -> None:
+    """No single particle starts inside a beam's contact surface (shells: :mod:`gipsy_cosim.starts`)."""
+    singles = [(j, p) for j, p in enumerate(s.dem.particles) if isinstance(p, SingleParticle)]
+    if not singles:
+        return
+    x = np.array([p.position for _, p in singles], dtype=float)
+    for st in s.structures:
+        if not isinstance(st, Beam):
+            continue
+        pts = np.array(st.geometry.points(), dtype=float)
+        d = segment_distance(x[:, None, :], pts[None, :-1], pts[None, 1:]).min(axis=1)
+        for (j, p), dj in zip(singles, d, strict=True):
+            if dj < p.radius + st.contact_radius:
+                raise SceneError(
+                    f"dem.particles[{j}].position",
+                    f"given {list(p.position)}, {dj:.4g} m from the axis of structure {st.name!r}; "
+                    f"expected a start outside its contact surface (distance >= "
+                    f"{p.radius + st.contact_radius:g} m)",
+                )
+
+
+def _check_contacts(s: Any, materials: set[str], names: set[str]) -> None:
+    """Each contact names known things, applies to particles, is given once; each pair has one."""
+    d = s.dem
+    particle_mats = {p.material for p in d.particles} if d is not None else set()
+    wall_mats = {w.material or next(iter(d.materials)) for w in d.walls} if d is not None else set()
+    for i, c in enumerate(s.contact):
+        a, b = c.between
+        if a not in materials:
+            hint = _hint(a, materials)
+            raise SceneError(
+                f"contact[{i}].between[0]",
+                f"given {a!r}, expected a dem material{hint} (known: {sorted(materials) or 'none'})",
+            )
+        if b not in materials and b not in names:
+            hint = _hint(b, materials | names)
+            raise SceneError(
+                f"contact[{i}].between[1]",
+                f"given {b!r}, expected a structure or material{hint} "
+                f"(known: {sorted(materials | names) or 'none'})",
+            )
+        for j, e in enumerate(s.contact[:i]):
+            if set(e.between) == {a, b}:
+                raise SceneError(f"contact[{i}].between", f"given {[a, b]} again (also contact[{j}])")
+        # A contact acts between particles and something: particles of a material, the walls of a
+        # material, or a structure.
+        if a not in particle_mats and b not in particle_mats:
+            raise SceneError(
+                f"contact[{i}].between",
+                f"given {[a, b]}, expected one side a material of dem.particles ({sorted(particle_mats)})",
+            )
+        for k, m in enumerate((a, b)):
+            if m in materials and m not in particle_mats and m not in wall_mats:
+                raise SceneError(
+                    f"contact[{i}].between[{k}]",
+                    f"given {m!r}, a material no particle and no wall uses, expected a material of "
+                    "dem.particles or dem.walls, or a structure",
+                )
+    if d is not None and d.particles:
+        for st in s.structures:
+            for m in sorted(particle_mats):
+                if s.contact_for(m, st.name) is None:
+                    raise SceneError(
+                        "contact",
+                        f"given no contact between material {m!r} and structure {st.name!r}, "
+                        f"expected an entry 'between: [{m}, {st.name}]'",
+                    )
+
+
+def _check_walls(d: Dem, end: float) -> None:
+    """A plane wall cuts ``dem.domain`` at the start and still meets it at ``end`` if it moves."""
+    corners = np.array(list(itertools.product(*zip(*d.domain, strict=True))), dtype=float)
+    for i, w in enumerate(d.walls):
+        if not isinstance(w, PlaneWall):
+            continue
+        n = np.array(w.normal)
+        side = (corners - np.array(w.point)) @ n
+        if not side.min() < 0.0 < side.max():
+            raise SceneError(
+                f"dem.walls[{i}].point",
+                f"given {list(w.point)} with normal {list(w.normal)}, expected a plane through the inside "
+                f"of dem.domain {[list(c) for c in d.domain]}",
+            )
+        if any(w.velocity):
+            q = np.array(w.point) + np.array(w.velocity) * end
+            side = (corners - q) @ n
+            if not side.min() <= 0.0 <= side.max():
+                raise SceneError(
+                    f"dem.walls[{i}].velocity",
+                    f"given {list(w.velocity)} m/s: at time.end = {end:g} s the plane would pass through "
+                    f"{q.tolist()}, outside dem.domain; expected a wall that stays in the domain",
+                )
+
+
+def check_dem(d: Dem) -> None:
+    """Particles: known materials, inside ``domain``, single particles not overlapping; wall materials."""
+    if not d.particles:
+        raise SceneError(
+            "dem.particles",
+            "given no particles, expected at least one entry (a scene without particles has no dem section)",
+        )
+    for i, p in enumerate(d.particles):
+        if p.material not in d.materials:
+            raise SceneError(
+                f"dem.particles[{i}].material",
+                f"given {p.material!r}, expected one of dem.materials{_hint(p.material, set(d.materials))} "
+                f"(known: {sorted(d.materials) or 'none'})",
+            )
+        if isinstance(p, SingleParticle):
+            if not _inside(p.position, p.radius, d.domain):
+                raise SceneError(
+                    f"dem.particles[{i}].position",
+                    f"given {list(p.position)} with radius {p.radius:g}, expected the particle "
+                    f"inside dem.domain {[list(c) for c in d.domain]}",
+                )
+        else:
+            reg = p.region
+            if isinstance(reg, BoxRegion):
+                lo, hi = reg.box
+                ok = _inside(lo, 0.0, d.domain) and _inside(hi, 0.0, d.domain)
+            else:
+                ax = "xyz".index(reg.axis)
+                ok = all(
+                    d.domain[0][k] <= reg.center[k] - (reg.length / 2 if k == ax else reg.radius)
+                    and reg.center[k] + (reg.length / 2 if k == ax else reg.radius) <= d.domain[1][k]
+                    for k in range(3)
+                )
+            if not ok:
+                raise SceneError(
+                    f"dem.particles[{i}].region", "given a region, expected it inside dem.domain"
+                )
+    singles = [(i, p) for i, p in enumerate(d.particles) if isinstance(p, SingleParticle)]
+    for a in range(len(singles)):
+        for b in range(a):
+            (i, p), (j, q) = singles[a], singles[b]
+            if math.dist(p.position, q.position) < p.radius + q.radius:
+                raise SceneError(
+                    f"dem.particles[{i}].position",
+                    f"given {list(p.position)}, overlapping dem.particles[{j}]; expected a centre distance "
+                    f">= {p.radius + q.radius:g} m",
+                )
+    for i, w in enumerate(d.walls):
+        if w.material is not None and w.material not in d.materials:
+            raise SceneError(
+                f"dem.walls[{i}].material", f"given {w.material!r}, expected one of dem.materials"
+            )

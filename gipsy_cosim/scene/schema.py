@@ -1,0 +1,706 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""The pydantic models of the scene's sections (the whole scene: :mod:`.document`).
+
+Every model forbids unknown keys (with a did-you-mean) and checks what needs only its own keys;
+checks that span sections are in :mod:`.checks`. A check that names a key below its model raises
+:class:`~.errors.SceneError` with that relative path (``damping``, ``supports[1]``).
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+from typing import Annotated, Any, Literal
+
+from pydantic import (
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Discriminator,
+    Field,
+    Tag,
+    field_validator,
+    model_validator,
+)
+from pydantic_core import PydanticCustomError
+
+from gipsy_cosim.scene.errors import SceneError
+from gipsy_cosim.scene.types import (
+    Box,
+    Density,
+    Duration,
+    Length,
+    Modulus,
+    Name,
+    NoBool,
+    NonNegative,
+    Positive,
+    Real,
+    Stiffness,
+    Vec3,
+)
+
+__all__ = [
+    "Strict",
+    "Time",
+    "Output",
+    "Material",
+    "SingleParticle",
+    "SizeDistribution",
+    "BoxRegion",
+    "CylinderRegion",
+    "Pack",
+    "ParticleEntry",
+    "PlaneWall",
+    "MeshWall",
+    "WallEntry",
+    "Drag",
+    "Dem",
+    "StructureMaterial",
+    "Rayleigh",
+    "Integrator",
+    "Newton",
+    "Ramp",
+    "Dof",
+    "Place",
+    "Support",
+    "Load",
+    "CircleSection",
+    "RectangleSection",
+    "Section",
+    "LineGeometry",
+    "Elements",
+    "StructureBase",
+    "Beam",
+    "ShellGeometry",
+    "Shell",
+    "Structure",
+    "Contact",
+    "Relaxation",
+    "Multirate",
+    "Coupling",
+    "Study",
+]
+
+
+class Strict(BaseModel):
+    """Base of every scene model: unknown keys are errors, with a did-you-mean."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    @model_validator(mode="before")
+    @classmethod
+    def _unknown_keys(cls, data: Any) -> Any:
+        if not isinstance(data, dict):
+            return data
+        known = set(cls.model_fields)
+        for key in data:
+            if key not in known:
+                close = difflib.get_close_matches(str(key), sorted(known), n=1, cutoff=0.6)
+                hint = f"; did you mean {close[0]!r}?" if close else ""
+                text = f"given unknown key {str(key)!r}{hint} (expected one of: {', '.join(sorted(known))})"
+                raise PydanticCustomError(
+                    "unknown_key", text.replace("{", "(").replace("}", ")"), {"key": str(key)}
+                )
+        return data
+
+
+def _check_box(box: Box, what: str) -> Box:
+    """``box`` if its min corner is below its max corner in x, y and z."""
+    lo, hi = box
+    if not all(a < b for a, b in zip(lo, hi, strict=True)):
+        raise ValueError(f"given {what} {list(lo)} .. {list(hi)}, expected min < max in x, y and z")
+    return box
+
+
+# --------------------------------------------------------------------------- time and output
+class Time(Strict):
+    """``time``: the coupling (structural) step and the end time [s]."""
+
+    dt: Duration
+    end: Duration
+
+    @model_validator(mode="after")
+    def _end_after_dt(self) -> Time:
+        if self.end < self.dt:
+            raise ValueError(f"given end = {self.end:g} s < dt = {self.dt:g} s, expected end >= dt")
+        return self
+
+
+class Output(Strict):
+    """``output``: where results go, and the output interval ``every`` [s] (a multiple of dt)."""
+
+    dir: str = "results"
+    every: Duration | None = None
+    paraview: bool = True
+
+
+# --------------------------------------------------------------------------- DEM
+class Material(Strict):
+    """A particle material."""
+
+    young: Modulus
+    poisson: Annotated[float, NoBool, Field(gt=-1.0, lt=0.5)]
+    density: Density
+    restitution: Annotated[float, NoBool, Field(gt=0.0, le=1.0)] = 1.0
+    friction: NonNegative = 0.0
+    rolling_friction: NonNegative = 0.0
+
+
+class SingleParticle(Strict):
+    """One particle with its initial state."""
+
+    material: Name
+    radius: Length
+    position: Vec3
+    velocity: Vec3 = (0.0, 0.0, 0.0)
+    spin: Vec3 = (0.0, 0.0, 0.0)
+
+
+class SizeDistribution(Strict):
+    """Radii uniformly distributed in [min, max]."""
+
+    kind: Literal["uniform"] = "uniform"
+    min: Length
+    max: Length
+
+    @model_validator(mode="after")
+    def _ordered(self) -> SizeDistribution:
+        if self.max < self.min:
+            raise ValueError(f"given min = {self.min:g} > max = {self.max:g}, expected min <= max")
+        return self
+
+
+class BoxRegion(Strict):
+    """An axis-aligned box ``[[x0,y0,z0],[x1,y1,z1]]``."""
+
+    box: Box
+
+    @field_validator("box")
+    @classmethod
+    def _box(cls, v: Box) -> Box:
+        return _check_box(v, "box")
+
+
+class CylinderRegion(Strict):
+    """A cylinder with its axis along x, y or z."""
+
+    axis: Literal["x", "y", "z"] = "z"
+    center: Vec3
+    radius: Length
+    length: Length
+
+
+def _region_kind(v: Any) -> str:
+    if isinstance(v, dict):
+        return "region_box" if "box" in v else "region_cylinder"
+    return "region_box" if isinstance(v, BoxRegion) else "region_cylinder"
+
+
+class Pack(Strict):
+    """A pack of ``count`` particles filling a region."""
+
+    material: Name
+    radius: Length | None = None
+    distribution: SizeDistribution | None = None
+    count: Annotated[int, NoBool, Field(ge=1, le=10_000_000)]
+    region: Annotated[
+        Annotated[BoxRegion, Tag("region_box")] | Annotated[CylinderRegion, Tag("region_cylinder")],
+        Discriminator(_region_kind),
+    ]
+    velocity: Vec3 = (0.0, 0.0, 0.0)
+    seed: Annotated[int, NoBool, Field(ge=1, lt=2**31)] = 12345
+
+    @model_validator(mode="after")
+    def _size(self) -> Pack:
+        if (self.radius is None) == (self.distribution is None):
+            raise ValueError("given both or neither of radius and distribution, expected exactly one")
+        return self
+
+    @property
+    def max_radius(self) -> float:
+        """Largest radius of the pack."""
+        return self.radius if self.radius is not None else self.distribution.max
+
+
+def _particle_kind(v: Any) -> str:
+    if isinstance(v, dict):
+        return "particle_pack" if ("count" in v or "region" in v) else "particle_single"
+    return "particle_pack" if isinstance(v, Pack) else "particle_single"
+
+
+ParticleEntry = Annotated[
+    Annotated[SingleParticle, Tag("particle_single")] | Annotated[Pack, Tag("particle_pack")],
+    Discriminator(_particle_kind),
+]
+
+
+class PlaneWall(Strict):
+    """An infinite plane through ``point`` with unit ``normal`` (pointing into the particles' side)."""
+
+    plane: Literal[True] = True
+    point: Vec3
+    normal: Vec3
+    material: Name | None = None
+    velocity: Vec3 = (0.0, 0.0, 0.0)
+
+    @field_validator("normal")
+    @classmethod
+    def _unit(cls, v: Vec3) -> Vec3:
+        n = math.sqrt(sum(c * c for c in v))
+        if n == 0.0:
+            raise ValueError("given normal [0, 0, 0], expected a non-zero vector")
+        return tuple(c / n for c in v)
+
+
+class MeshWall(Strict):
+    """A rigid triangle mesh read from a file (STL)."""
+
+    mesh: str
+    material: Name | None = None
+    velocity: Vec3 = (0.0, 0.0, 0.0)
+    scale: Positive = 1.0
+
+
+def _wall_kind(v: Any) -> str:
+    if isinstance(v, dict):
+        return "wall_mesh" if "mesh" in v else "wall_plane"
+    return "wall_mesh" if isinstance(v, MeshWall) else "wall_plane"
+
+
+WallEntry = Annotated[
+    Annotated[PlaneWall, Tag("wall_plane")] | Annotated[MeshWall, Tag("wall_mesh")],
+    Discriminator(_wall_kind),
+]
+
+
+class Drag(Strict):
+    """The paper's f_drag = -c v (linear) or -c |v| v (quadratic)."""
+
+    law: Literal["linear", "quadratic"] = "linear"
+    coefficient: NonNegative
+
+
+class Dem(Strict):
+    """``dem``: the particle side."""
+
+    engine: Name = "liggghts"  # a registered DEM engine (gipsy_cosim.registry)
+    domain: Box
+    gravity: Vec3 = (0.0, 0.0, 0.0)
+    materials: dict[Name, Material] = Field(default_factory=dict)
+    particles: list[ParticleEntry] = Field(default_factory=list)
+    walls: list[WallEntry] = Field(default_factory=list)
+    drag: Drag | None = None
+    skin: Length | None = None
+
+    @field_validator("domain")
+    @classmethod
+    def _domain(cls, v: Box) -> Box:
+        return _check_box(v, "domain")
+
+
+# --------------------------------------------------------------------------- structures
+class StructureMaterial(Strict):
+    """Isotropic linear-elastic material of a structure."""
+
+    young: Modulus
+    poisson: Annotated[float, NoBool, Field(ge=0.0, lt=0.5)]
+    density: Density
+
+
+class Rayleigh(Strict):
+    """Rayleigh damping C = mass * M + stiffness * K."""
+
+    mass: NonNegative = 0.0
+    stiffness: NonNegative = 0.0
+
+
+class Integrator(Strict):
+    """Implicit time integrator of a structure."""
+
+    scheme: Literal["newmark", "generalized_alpha", "static"] = "newmark"
+    beta: Annotated[float, NoBool, Field(gt=0.0, le=0.5)] = 0.25
+    gamma: Annotated[float, NoBool, Field(ge=0.5, le=1.0)] = 0.5
+    rho_inf: Annotated[float, NoBool, Field(ge=0.0, le=1.0)] = 1.0
+
+
+class Newton(Strict):
+    """Newton loop settings of a nonlinear structure."""
+
+    tolerance: Positive = 1e-8
+    max_iterations: Annotated[int, NoBool, Field(ge=1, le=1000)] = 25
+    modified: bool = False
+
+
+class Ramp(Strict):
+    """A linear ramp of a load from 0 at t = 0 to full at t = ``until``."""
+
+    until: Duration
+
+
+Dof = Literal["ux", "uy", "uz", "rx", "ry", "rz"]
+
+
+class Place(Strict):
+    """A selection of nodes: ``at`` (beams), ``box`` or ``group`` (gmsh physical group); exactly one."""
+
+    at: Literal["start", "end"] | None = None
+    box: Box | None = None
+    group: Name | None = None
+
+    @model_validator(mode="after")
+    def _one(self) -> Place:
+        given = [k for k in ("at", "box", "group") if getattr(self, k) is not None]
+        if len(given) != 1:
+            raise ValueError(f"given {given or 'no place'}, expected exactly one of at, box, group")
+        if self.box is not None:
+            _check_box(self.box, "box")
+        return self
+
+
+_DOFS = ("ux", "uy", "uz", "rx", "ry", "rz")
+
+
+def _check_fix(v: Any) -> Any:
+    if isinstance(v, str):
+        if v not in ("all", "translations", "rotations"):
+            raise ValueError(
+                f"given {v!r}, expected all, translations, rotations or a list of {', '.join(_DOFS)}"
+            )
+    elif isinstance(v, list):
+        bad = [d for d in v if d not in _DOFS]
+        if bad or not v:
+            raise ValueError(f"given {v!r}, expected a non-empty list of {', '.join(_DOFS)}")
+    else:
+        raise ValueError(f"given {v!r}, expected all, translations, rotations or a list of dofs")
+    return v
+
+
+class Support(Place):
+    """A support: ``fix`` all, translations, rotations, or a list of dofs; ``value`` for prescribed motion."""
+
+    fix: Annotated[Literal["all", "translations", "rotations"] | list[Dof], BeforeValidator(_check_fix)] = (
+        "all"
+    )
+
+    def dofs(self) -> tuple[str, ...]:
+        """The fixed dofs as names."""
+        if self.fix == "all":
+            return ("ux", "uy", "uz", "rx", "ry", "rz")
+        if self.fix == "translations":
+            return ("ux", "uy", "uz")
+        if self.fix == "rotations":
+            return ("rx", "ry", "rz")
+        return tuple(self.fix)
+
+
+class Load(Place):
+    """A load at a place: ``force`` [N], ``moment`` [N m] or ``pressure`` [Pa]; optional ramp."""
+
+    force: Vec3 | None = None
+    moment: Vec3 | None = None
+    pressure: Real | None = None
+    ramp: Ramp | None = None
+
+    @model_validator(mode="after")
+    def _some(self) -> Load:
+        if self.force is None and self.moment is None and self.pressure is None:
+            raise ValueError("given no force, moment or pressure, expected at least one")
+        return self
+
+
+class CircleSection(Strict):
+    """A solid circular cross-section."""
+
+    shape: Literal["circle"]
+    radius: Length
+
+
+class RectangleSection(Strict):
+    """A solid rectangular cross-section; ``width`` along the section's first axis."""
+
+    shape: Literal["rectangle"]
+    width: Length
+    height: Length
+    contact_radius: Length | None = None
+
+
+Section = Annotated[CircleSection | RectangleSection, Field(discriminator="shape")]
+
+
+class LineGeometry(Strict):
+    """A straight beam axis from ``start`` to ``end``, or a ``polyline`` of points."""
+
+    start: Vec3 | None = None
+    end: Vec3 | None = None
+    polyline: list[Vec3] | None = None
+
+    @model_validator(mode="after")
+    def _one(self) -> LineGeometry:
+        straight = self.start is not None or self.end is not None
+        if straight and self.polyline is not None:
+            raise ValueError("given both start/end and polyline, expected one of them")
+        if straight and (self.start is None or self.end is None):
+            raise ValueError("given only one of start and end, expected both")
+        if not straight and self.polyline is None:
+            raise ValueError("given no geometry, expected start and end, or a polyline")
+        pts = self.points()
+        if len(pts) < 2:
+            raise ValueError(f"given a polyline of {len(pts)} point, expected at least 2")
+        # the beam engine's own tolerance: a segment shorter than 1e-12 of the coordinates is none
+        tiny = 1e-12 * max(1.0, max(abs(c) for p in pts for c in p))
+        for a, b in zip(pts[:-1], pts[1:], strict=True):
+            if math.dist(a, b) <= tiny:
+                raise ValueError(
+                    f"given two equal consecutive points {list(a)} and {list(b)}, expected distinct points"
+                )
+        return self
+
+    def points(self) -> list[Vec3]:
+        """The axis points, start to end."""
+        return list(self.polyline) if self.polyline is not None else [self.start, self.end]
+
+    @property
+    def length(self) -> float:
+        """Length of the axis [m]."""
+        pts = self.points()
+        return sum(math.dist(a, b) for a, b in zip(pts[:-1], pts[1:], strict=True))
+
+
+class Elements(Strict):
+    """Beam discretization: element count and nodes per element."""
+
+    count: Annotated[int, NoBool, Field(ge=1, le=100_000)]
+    nodes: Literal[2, 3] = 3
+
+
+class StructureBase(Strict):
+    """Keys common to beams and shells."""
+
+    name: Name
+    #: auto: linear until the largest nodal rotation passes ``switch_rotation`` [rad], then nonlinear
+    model: Literal["nonlinear", "linear", "auto"] = "nonlinear"
+    switch_rotation: Annotated[float, NoBool, Field(gt=0, le=math.pi, allow_inf_nan=False)] = 0.1
+    material: StructureMaterial
+    #: Rayleigh damping of the dynamic schemes; a static beam refuses it, a static shell ignores it
+    damping: Rayleigh = Field(default_factory=Rayleigh)
+    integrator: Integrator = Field(default_factory=Integrator)
+    newton: Newton = Field(default_factory=Newton)
+    supports: list[Support] = Field(default_factory=list)
+    loads: list[Load] = Field(default_factory=list)
+    gravity: bool = True
+
+
+class Beam(StructureBase):
+    """A geometrically exact rod; its contact surface is a chain of spheres on its axis."""
+
+    kind: Literal["beam"]
+    geometry: LineGeometry
+    section: Section
+    elements: Elements
+
+    @model_validator(mode="after")
+    def _places(self) -> Beam:
+        for key, items in (("supports", self.supports), ("loads", self.loads)):
+            for j, s in enumerate(items):
+                if s.at is None:
+                    what = "box" if s.box is not None else f"group {s.group!r}"
+                    raise SceneError(
+                        f"{key}[{j}]", f"given {what} on a beam, expected at: start or at: end"
+                    )
+        for j, ld in enumerate(self.loads):
+            if ld.pressure is not None:
+                raise SceneError(
+                    f"loads[{j}].pressure",
+                    f"given pressure {ld.pressure:g} on a beam, expected force or moment",
+                )
+        return self
+
+    @model_validator(mode="after")
+    def _static_undamped(self) -> Beam:
+        d = self.damping
+        if self.integrator.scheme == "static" and (d.mass > 0 or d.stiffness > 0):
+            raise SceneError(
+                "damping",
+                f"given damping (mass {d.mass:g}, stiffness {d.stiffness:g}) with integrator.scheme static, "
+                "expected no damping (a static beam has no velocities to damp)",
+            )
+        return self
+
+    @property
+    def contact_radius(self) -> float:
+        """Radius of the contact spheres [m]."""
+        s = self.section
+        if isinstance(s, CircleSection):
+            return s.radius
+        return s.contact_radius if s.contact_radius is not None else 0.5 * max(s.width, s.height)
+
+
+_SHELL_GEOMETRIES = {
+    "rectangle": ("origin", "u", "v", "divisions"),
+    "plate": ("length", "width", "divisions"),
+    "cylinder": ("radius", "length", "angle", "divisions"),
+    "hemisphere": ("radius", "hole", "divisions"),
+    "chute": ("length", "width", "wall", "divisions"),
+}
+
+
+class ShellGeometry(Strict):
+    """A generated shell surface: ``kind`` and its parameters (meshed with 6-node triangles).
+
+    rectangle: ``origin`` plus edge vectors ``u``, ``v``; plate: ``length``, ``width`` (in the xy
+    plane from the origin); cylinder: ``radius``, ``length``, ``angle`` [deg]; hemisphere: ``radius``,
+    ``hole`` [deg]; chute: ``length``, ``width``, ``wall``. ``divisions``: [n1, n2] (hemisphere: n).
+    """
+
+    kind: Literal["rectangle", "plate", "cylinder", "hemisphere", "chute"] = "rectangle"
+    origin: Vec3 | None = None
+    u: Vec3 | None = None
+    v: Vec3 | None = None
+    length: Length | None = None
+    width: Length | None = None
+    radius: Length | None = None
+    angle: Annotated[float, NoBool, Field(gt=0.0, le=360.0)] | None = None
+    hole: Annotated[float, NoBool, Field(ge=0.0, lt=90.0)] | None = None
+    wall: Length | None = None
+    divisions: (
+        Annotated[int, NoBool, Field(ge=1, le=2000)]
+        | tuple[Annotated[int, NoBool, Field(ge=1, le=2000)], Annotated[int, NoBool, Field(ge=1, le=2000)]]
+    )
+
+    @model_validator(mode="after")
+    def _params(self) -> ShellGeometry:
+        need = _SHELL_GEOMETRIES[self.kind]
+        given = {
+            k
+            for k in ("origin", "u", "v", "length", "width", "radius", "angle", "hole", "wall")
+            if getattr(self, k) is not None
+        } | {"divisions"}
+        missing = [k for k in need if k not in given]
+        extra = sorted(given - set(need))
+        if missing or extra:
+            raise ValueError(f"given {sorted(given)} for a {self.kind}, expected exactly {list(need)}")
+        two = self.kind != "hemisphere"
+        if two != isinstance(self.divisions, tuple):
+            raise ValueError(
+                f"given divisions {self.divisions!r}, expected {'[n1, n2]' if two else 'one integer n'}"
+            )
+        return self
+
+    def params(self) -> dict[str, Any]:
+        """The parameters of this kind, by name."""
+        return {k: getattr(self, k) for k in _SHELL_GEOMETRIES[self.kind]}
+
+
+class Shell(StructureBase):
+    """A shell on a 6-node triangle mesh, read from ``mesh`` or generated from ``geometry``."""
+
+    kind: Literal["shell"]
+    mesh: str | None = None
+    geometry: ShellGeometry | None = None
+    thickness: Length
+
+    @model_validator(mode="after")
+    def _source(self) -> Shell:
+        if (self.mesh is None) == (self.geometry is None):
+            raise ValueError("given both or neither of mesh and geometry, expected exactly one")
+        for key, items in (("supports", self.supports), ("loads", self.loads)):
+            for j, s in enumerate(items):
+                if s.at is not None:
+                    raise SceneError(f"{key}[{j}].at", f"given at: {s.at} on a shell, expected box or group")
+        return self
+
+
+Structure = Annotated[Beam | Shell, Field(discriminator="kind")]
+
+
+# --------------------------------------------------------------------------- contact and coupling
+class Contact(Strict):
+    """A contact law between a particle material and a structure (or another material)."""
+
+    between: tuple[Name, Name]
+    model: Literal["hertz", "penalty"]
+    stiffness: Stiffness | None = None
+    damping: NonNegative = 0.0
+    friction: NonNegative = 0.0
+
+    @model_validator(mode="after")
+    def _stiffness(self) -> Contact:
+        if self.model == "penalty" and self.stiffness is None:
+            raise ValueError("given model: penalty without stiffness, expected stiffness in N/m")
+        if self.model == "hertz" and self.stiffness is not None:
+            raise ValueError(
+                f"given stiffness {self.stiffness:g} with model: hertz, expected no stiffness "
+                "(Hertz stiffness follows from the materials)"
+            )
+        return self
+
+
+class Relaxation(Strict):
+    """Under-relaxation of the interface force.
+
+    Of each iterate (iterations > 1), or, with one iteration and ``constant``, of the lagged load
+    in time (explicit relaxation).
+    """
+
+    method: Literal["none", "constant", "aitken"] = "none"
+    factor: Annotated[float, NoBool, Field(gt=0.0, le=1.0)] = 0.5
+    max_factor: Annotated[float, NoBool, Field(gt=0.0, le=2.0)] = 1.0
+
+    @model_validator(mode="before")
+    @classmethod
+    def _shorthand(cls, data: Any) -> Any:
+        if isinstance(data, str):
+            return {"method": data}
+        if isinstance(data, int | float) and not isinstance(data, bool):
+            return {"method": "constant", "factor": data}
+        return data
+
+
+class Multirate(Strict):
+    """``coupling.multirate``: structure macro-steps of up to ``max_ratio`` coupling steps.
+
+    While no particle can reach any structure within the next ``max_ratio`` coupling steps and no
+    contact load is on them, each structure takes one step of k H (k <= max_ratio, cut so that a
+    macro-step ends on every output frame, checkpoint and the end) and the DEM advances k H in its
+    own steps with the structures frozen. Absent: every step is a single coupling step.
+    """
+
+    max_ratio: Annotated[int, NoBool, Field(ge=2, le=10_000)]
+    safety: Annotated[float, NoBool, Field(ge=1.0, le=100.0)] = 2.0  # factor on the reach distance
+
+
+class Coupling(Strict):
+    """``coupling``: the staggered scheme and its options."""
+
+    scheme: Literal["staggered"] = "staggered"
+    substeps: Annotated[int, NoBool, Field(ge=1, le=100_000)] = 1
+    iterations: Annotated[int, NoBool, Field(ge=1, le=1000)] = 1
+    tolerance: Positive = 1e-6
+    relaxation: Relaxation = Field(default_factory=Relaxation)
+    sleep: bool = True
+    # What the DEM hands the structures for a coupling step: the impulse / dt of the interval
+    # (momentum exact per step), or the load at the end of the step, which is what a trapezoidal
+    # (Newmark gamma = 1/2) structure expects at t_n+1 and, with one DEM step per coupling step,
+    # also passes the momentum exactly (the structure's trapezoid is the particles' Verlet sum).
+    dem_loads: Literal["impulse", "end_of_step"] = "impulse"
+    multirate: Multirate | None = None
+
+
+# --------------------------------------------------------------------------- study
+class Study(Strict):
+    """``study``: fidelity settings to compare (run by ``gipsy study``, ignored by ``gipsy run``).
+
+    ``vary`` maps a ``--set`` key path to its values, the finest first; the reference run takes
+    every key at its first value, and each other run changes one key to one of its other values.
+    ``set`` holds overrides applied to every run of the study (e.g. a shorter ``time.end``).
+    """
+
+    vary: dict[str, Annotated[list[Any], Field(min_length=1)]] = Field(default_factory=dict)
+    set: list[str] = Field(default_factory=list)
+    outputs: list[Literal["tip", "peak_force", "rebound"]] = Field(
+        default_factory=lambda: ["tip", "peak_force", "rebound"]
+    )
+    structure: Name | None = None  # whose tip and contact force are compared (default: the first)
+
+
