@@ -106,7 +106,7 @@ def test_pack_larger_than_its_region_is_refused():
 
 
 def test_penalty_time_step_limit_names_the_limit_and_the_fix():
-    # m = 2500 * 4/3 pi 0.01^3 = 1.05e-2 kg; k = 1.41e7: 2 sqrt(m / k) = 5.45e-5 s
+    # m = 2500 * 4/3 pi 0.01^3 = 1.05e-2 kg; k = 1.41e7: 0.5 sqrt(m / k) = 1.36e-5 s (omega dt <= 0.5)
     s = spec(
         dt=2e-4,
         walls=[PlaneWall("floor", "z", 0.1, "glass")],
@@ -115,7 +115,7 @@ def test_penalty_time_step_limit_names_the_limit_and_the_fix():
     with pytest.raises(ConfigError) as info:
         check_timestep(s)
     msg = str(info.value)
-    assert "dt = 0.0002 s exceeds the contact stability limit 5.45e-05 s for penalty 1.41e+07 N/m" in msg, msg
+    assert "dt = 0.0002 s exceeds the contact limit 1.36e-05 s for penalty 1.41e+07 N/m" in msg, msg
     assert "use dt <=" in msg
 
 
