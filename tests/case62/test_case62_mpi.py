@@ -10,14 +10,13 @@ runs are serial and must agree as well.
 
 from __future__ import annotations
 
-import os
-import subprocess
-import sys
 from pathlib import Path
 
 import h5py
 import numpy as np
 import pytest
+
+from tests.support.processes import gipsy_run
 
 ROOT = Path(__file__).resolve().parents[2]
 CASE = ROOT / "cases" / "grains_on_shell" / "case_reduced.yaml"
@@ -37,14 +36,7 @@ def _read(out: Path) -> dict[str, np.ndarray]:
 
 
 def _serial(out: Path) -> dict[str, np.ndarray]:
-    env = {k: v for k, v in os.environ.items() if not k.startswith(("OMPI_", "PMIX_", "PRTE_", "OPAL_"))}
-    keep = ("OMPI_ALLOW_RUN_AS_ROOT", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "OMPI_MCA_btl")
-    env.update({k: os.environ[k] for k in keep if k in os.environ})
-    args = [sys.executable, "-m", "gipsy_cosim.cli", "run", str(CASE), "--out", str(out), "--quiet"]
-    for s in SETTINGS:
-        args += ["--set", s]
-    r = subprocess.run(args, env=env, cwd=ROOT, capture_output=True, text=True, timeout=900)
-    assert r.returncode == 0, r.stderr[-2000:]
+    gipsy_run(CASE, out, SETTINGS, timeout=900)
     return _read(out)
 
 

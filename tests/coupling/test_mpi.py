@@ -8,15 +8,14 @@ results files are compared. On one rank both runs are serial and must agree as w
 
 from __future__ import annotations
 
-import os
-import subprocess
-import sys
 from pathlib import Path
 
 import h5py
 import numpy as np
 import pytest
-from test_engine_rod import CASE, ROOT
+from test_engine_rod import CASE
+
+from tests.support.processes import gipsy_run
 
 pytestmark = [pytest.mark.engine, pytest.mark.mpi]
 
@@ -35,14 +34,7 @@ def _read(path: Path, structure: str) -> dict[str, np.ndarray]:
 
 def _serial_run(out: Path, scene: Path, settings: list[str], structure: str) -> dict[str, np.ndarray]:
     """``gipsy run`` in a separate serial process (the job's MPI environment removed)."""
-    env = {k: v for k, v in os.environ.items() if not k.startswith(("OMPI_", "PMIX_", "PRTE_", "OPAL_"))}
-    keep = ("OMPI_ALLOW_RUN_AS_ROOT", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "OMPI_MCA_btl")
-    env.update({k: os.environ[k] for k in keep if k in os.environ})
-    args = [sys.executable, "-m", "gipsy_cosim.cli", "run", str(scene), "--out", str(out), "--quiet"]
-    for s in settings:
-        args += ["--set", s]
-    r = subprocess.run(args, env=env, cwd=ROOT, capture_output=True, text=True, timeout=600)
-    assert r.returncode == 0, r.stderr[-2000:]
+    gipsy_run(scene, out, settings, timeout=600)
     return _read(out, structure)
 
 

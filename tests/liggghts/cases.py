@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""Small scenes shared by the LIGGGHTS tests, and closed forms."""
+"""Closed forms shared by the LIGGGHTS tests (the spec builders are in tests.support.liggghts_specs)."""
 
 from __future__ import annotations
 
@@ -7,15 +7,7 @@ import math
 
 import numpy as np
 
-from gipsy_liggghts.spec import Domain, Material
-
-
-def box(half: float = 0.05) -> Domain:
-    return Domain((-half, -half, -half), (half, half, half))
-
-
-def steel(e: float = 1.0, mu: float = 0.0, young: float = 2e8) -> Material:
-    return Material(young=young, poisson=0.3, density=7800.0, restitution=e, friction=mu)
+from gipsy_liggghts.spec import Material
 
 
 def sphere_mass(material: Material, r: float) -> float:

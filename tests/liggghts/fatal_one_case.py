@@ -7,14 +7,15 @@ from __future__ import annotations
 import sys
 
 from gipsy_liggghts.engine import LiggghtsEngine
-from gipsy_liggghts.spec import BoxRegion, Domain, LiggghtsSpec, Material, Pack
+from gipsy_liggghts.spec import BoxRegion, Domain, LiggghtsSpec, Pack
+from tests.support.liggghts_specs import glass
 
 spec = LiggghtsSpec(
     domain=Domain((0, 0, 0), (0.1, 0.1, 0.1)),
     dt=1e-6,
     output_dir=sys.argv[1],
-    materials={"m": Material(1e7, 0.3, 2500, 0.5, 0.5)},
-    packs=[Pack("m", 200, BoxRegion((0.0, 0.0, 0.0), (0.1, 0.1, 0.1)), radius=0.004, seed=3)],
+    materials={"glass": glass()},
+    packs=[Pack("glass", 200, BoxRegion((0.0, 0.0, 0.0), (0.1, 0.1, 0.1)), radius=0.004, seed=3)],
 )
 eng = LiggghtsEngine(spec)
 eng.initialize()

@@ -12,58 +12,22 @@ from pathlib import Path
 import numpy as np
 
 from gipsy_liggghts.engine import LiggghtsEngine
-from gipsy_liggghts.spec import (
-    BeamSurface,
-    BoxRegion,
-    Contact,
-    ContactRule,
-    Domain,
-    LiggghtsSpec,
-    Material,
-    Pack,
-    PlaneWall,
-    ShellSurface,
-)
-
-
-def plate_mesh(n: int = 6, half: float = 0.04, z: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
-    xs = np.linspace(-half, half, n + 1)
-    X, Y = np.meshgrid(xs, xs, indexing="ij")
-    nodes = np.column_stack([X.ravel(), Y.ravel(), np.full(X.size, z)])
-    idx = np.arange(X.size).reshape(n + 1, n + 1)
-    tris = []
-    for i in range(n):
-        for j in range(n):
-            tris += [
-                [idx[i, j], idx[i + 1, j], idx[i + 1, j + 1]],
-                [idx[i, j], idx[i + 1, j + 1], idx[i, j + 1]],
-            ]
-    return nodes, np.array(tris)
+from gipsy_liggghts.spec import PlaneWall
+from tests.support.liggghts_specs import grain, grain_pack, grains_spec, penalty, plate, rod, rod_line, steel
 
 
 def run_case(out: Path, comm=None) -> dict[str, np.ndarray]:
-    nodes, tris = plate_mesh()
-    beam = np.column_stack([np.linspace(-0.03, 0.03, 13), np.full(13, 0.01), np.full(13, 0.012)])
-    mats = {"grain": Material(5e6, 0.3, 2500.0, 0.5, 0.3), "steel": Material(2e8, 0.3, 7800.0, 0.5, 0.3)}
-    spec = LiggghtsSpec(
-        domain=Domain((-0.05, -0.05, -0.03), (0.05, 0.05, 0.07)),
-        dt=2e-6,
-        output_dir=out,
-        materials=mats,
-        packs=[
-            Pack(
-                "grain",
-                40,
-                BoxRegion((-0.03, -0.03, 0.018), (0.03, 0.03, 0.06)),
-                radius=0.003,
-                seed=7,
-                velocity=(0.0, 0.0, -3.0),
-            )
-        ],
+    sheet = plate("steel")
+    nodes = sheet.nodes
+    beam = rod_line(13, 0.03, y=0.01, z=0.012)
+    spec = grains_spec(
+        out,
+        materials={"grain": grain(0.3), "steel": steel(e=0.5, mu=0.3)},
+        packs=[grain_pack(40, (-0.03, -0.03, 0.018), (0.03, 0.03, 0.06), seed=7, velocity=(0.0, 0.0, -3.0))],
         walls=[PlaneWall("floor", "z", -0.02, "steel")],
-        beams=[BeamSurface("rod", 0.002, 13, "steel", positions=beam)],
-        shells=[ShellSurface("sheet", nodes, tris, "steel")],
-        contacts=[ContactRule(("grain", "sheet"), Contact("penalty", stiffness=5e3, restitution=0.4))],
+        beams=[rod(beam, "steel")],
+        shells=[sheet],
+        contacts=[penalty(("grain", "sheet"), 5e3, restitution=0.4)],
     )
     eng = LiggghtsEngine(spec, comm) if comm is not None else LiggghtsEngine(spec)
     eng.initialize()

@@ -22,43 +22,25 @@ from pathlib import Path
 import numpy as np
 
 from gipsy_liggghts.engine import LiggghtsEngine
-from gipsy_liggghts.spec import (
-    BoxRegion,
-    Contact,
-    ContactRule,
-    Domain,
-    LiggghtsSpec,
-    Material,
-    Pack,
-    PlaneWall,
-    ShellSurface,
-)
-
-from .mpi_case import plate_mesh
+from gipsy_liggghts.spec import Domain, PlaneWall
+from tests.support.liggghts_specs import grain_pack, grains_spec, penalty, plate
 
 
 def run_case(out: Path) -> dict[str, np.ndarray]:
-    nodes, tris = plate_mesh(16, 0.04, z=0.0)
-    spec = LiggghtsSpec(
+    sheet = plate("grain", 16, 0.04)
+    nodes = sheet.nodes
+    pack = grain_pack(
+        400, (-0.02, -0.02, 0.003), (0.02, 0.02, 0.05), seed=5, velocity=(0.0, 0.0, -1.5), radius=0.002
+    )
+    spec = grains_spec(
+        out,
+        0.0,
         domain=Domain((-0.15, -0.15, -0.03), (0.15, 0.15, 0.15)),
         dt=5e-6,
-        output_dir=out,
-        materials={"grain": Material(5e6, 0.3, 2500.0, 0.5, 0.0)},
-        packs=[
-            Pack(
-                "grain",
-                400,
-                BoxRegion((-0.02, -0.02, 0.003), (0.02, 0.02, 0.05)),
-                radius=0.002,
-                seed=5,
-                velocity=(0.0, 0.0, -1.5),
-            )
-        ],
+        packs=[pack],
         walls=[PlaneWall("floor", "z", -0.02, "grain")],  # keeps grains that fall off the sheet
-        shells=[ShellSurface("sheet", nodes, tris, "grain")],
-        contacts=[
-            ContactRule(("grain", "sheet"), Contact("penalty", stiffness=2e3, restitution=0.5, friction=0.4))
-        ],
+        shells=[sheet],
+        contacts=[penalty(("grain", "sheet"), 2e3, restitution=0.5, friction=0.4)],
     )
     eng = LiggghtsEngine(spec)
     eng.initialize()

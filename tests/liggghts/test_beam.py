@@ -7,27 +7,18 @@ import numpy as np
 import pytest
 
 from gipsy_liggghts.engine import LiggghtsEngine
-from gipsy_liggghts.spec import (
-    BeamSurface,
-    Contact,
-    ContactRule,
-    LiggghtsSpec,
-    Material,
-    Particle,
-)
-
-from .cases import box
+from gipsy_liggghts.spec import LiggghtsSpec, Particle
+from tests.support.liggghts_specs import box, glass, penalty, rod, rod_line, steel
 
 R, RB, N = 0.005, 0.002, 21  # particle radius, beam radius, spheres on the chain
 
 
 def chain(z: float = 0.0) -> np.ndarray:
-    x = np.linspace(-0.02, 0.02, N)
-    return np.column_stack([x, np.zeros(N), np.full(N, z)])
+    return rod_line(N, 0.02, z=z)
 
 
 def _engine(tmp_out, e: float, mu: float, v0, x0, **kw) -> LiggghtsEngine:
-    mats = {"ball": Material(1e8, 0.3, 2500.0, e, mu), "rod": Material(2e11, 0.3, 7800.0, e, mu)}
+    mats = {"ball": glass(e, mu, young=1e8), "rod": steel(e, mu, young=2e11)}
     spec = LiggghtsSpec(
         domain=box(),
         dt=1e-7,
@@ -35,8 +26,8 @@ def _engine(tmp_out, e: float, mu: float, v0, x0, **kw) -> LiggghtsEngine:
         materials=mats,
         gravity=(0, 0, 0),
         particles=[Particle("ball", R, x0, v0)],
-        beams=[BeamSurface("rod", RB, N, "rod", positions=chain())],
-        contacts=[ContactRule(("ball", "rod"), Contact("penalty", stiffness=2e5, friction=mu))],
+        beams=[rod(chain(), "rod", RB)],
+        contacts=[penalty(("ball", "rod"), 2e5, friction=mu)],
         **kw,
     )
     eng = LiggghtsEngine(spec)

@@ -70,17 +70,10 @@ def test_an_error_on_one_rank_reaches_the_screen_file_and_stderr(tmp_out):
 def test_a_second_instance_does_not_flood_stderr(tmp_out, capfd):
     """LIGGGHTS reports ~60 harmless style-table "collisions" for every instance after the first."""
     from gipsy_liggghts.engine import LiggghtsEngine
-    from gipsy_liggghts.spec import Domain, LiggghtsSpec, Material, Particle
+    from tests.support.liggghts_specs import sphere_spec
 
     for k in range(2):
-        spec = LiggghtsSpec(
-            domain=Domain((0, 0, 0), (1, 1, 1)),
-            dt=1e-5,
-            output_dir=tmp_out / f"e{k}",
-            materials={"m": Material(1e7, 0.3, 2500, 0.5, 0.5)},
-            particles=[Particle("m", 0.01, (0.5, 0.5, 0.5))],
-        )
-        eng = LiggghtsEngine(spec)
+        eng = LiggghtsEngine(sphere_spec(tmp_out / f"e{k}"))
         eng.initialize()
         eng.advance(1e-4)
         eng.finalize()

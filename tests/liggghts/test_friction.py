@@ -10,8 +10,9 @@ import pytest
 
 from gipsy_liggghts.engine import LiggghtsEngine
 from gipsy_liggghts.spec import LiggghtsSpec, Particle, PlaneWall
+from tests.support.liggghts_specs import box, steel
 
-from .cases import box, crossings, sphere_mass, steel
+from .cases import crossings, sphere_mass
 
 R, V0, MU, G = 0.005, 0.5, 0.3, 9.81
 

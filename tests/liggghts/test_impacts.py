@@ -11,8 +11,9 @@ import pytest
 from gipsy_liggghts.engine import LiggghtsEngine
 from gipsy_liggghts.script import penalty_damping
 from gipsy_liggghts.spec import Contact, ContactRule, LiggghtsSpec, Particle, PlaneWall
+from tests.support.liggghts_specs import box, steel
 
-from .cases import box, crossings, hertz_duration_exact, sphere_mass, steel
+from .cases import crossings, hertz_duration_exact, sphere_mass
 
 R = 0.005  # sphere radius [m]
 V0 = 1.0  # impact speed [m/s]

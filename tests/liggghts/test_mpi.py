@@ -7,7 +7,6 @@ it runs the scene here on both ranks and serially in a subprocess started by ran
 
 from __future__ import annotations
 
-import os
 import subprocess
 import sys
 from pathlib import Path
@@ -15,24 +14,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from tests.support.processes import clean_env
+
 from .mpi_case import run_case
 
 ROOT = Path(__file__).resolve().parents[2]
-KEEP = (
-    "OMPI_ALLOW_RUN_AS_ROOT",
-    "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM",
-    "OMPI_MCA_btl",
-    "OMPI_MCA_rmaps_base_oversubscribe",
-)
-
-
-def _clean_env() -> dict[str, str]:
-    """The environment without the parent MPI job's variables (so a child starts its own job)."""
-    return {
-        k: v
-        for k, v in os.environ.items()
-        if k in KEEP or not (k.startswith(("OMPI_", "PMIX", "PRTE", "OPAL_")))
-    }
 
 
 @pytest.mark.engine
@@ -46,7 +32,7 @@ def test_serial_and_two_ranks_agree(tmp_out, comm):
         if comm.size == 1:
             cmd = ["mpirun", "-n", "2", "--oversubscribe"] + cmd
         res = subprocess.run(
-            cmd, cwd=ROOT, env=_clean_env(), capture_output=True, text=True, errors="replace", timeout=300
+            cmd, cwd=ROOT, env=clean_env(), capture_output=True, text=True, errors="replace", timeout=300
         )
         assert res.returncode == 0, res.stderr[-3000:]
         other = dict(np.load(npz))

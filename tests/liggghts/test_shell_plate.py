@@ -10,9 +10,10 @@ import pytest
 
 from gipsy_liggghts.engine import LiggghtsEngine
 from gipsy_liggghts.shells import split_p2
-from gipsy_liggghts.spec import Contact, ContactRule, LiggghtsSpec, Particle, ShellSurface
+from gipsy_liggghts.spec import LiggghtsSpec, Particle, ShellSurface
+from tests.support.liggghts_specs import box, penalty, steel
 
-from .cases import box, sphere_mass, steel
+from .cases import sphere_mass
 
 R, G, KN = 0.005, 9.81, 1e5
 A, W = 2e-3, 2 * math.pi * 5.0  # amplitude [m], angular frequency [rad/s]; peak acceleration 0.1 g
@@ -38,27 +39,34 @@ def z_plate(t: float) -> float:
     return -A * (1 - math.cos(W * t)) / 2
 
 
-@pytest.mark.engine
-@pytest.mark.mpi
-def test_sphere_on_moving_plate_force_nodal_sum_and_moment(tmp_out):
-    nodes, tris = plate(4, 0.03)
-    mats = {"ball": steel(e=0.5), "sheet": steel(e=0.5)}
-    m = sphere_mass(mats["ball"], R)
-    x0 = np.array([0.0031, -0.0047, R - m * G / KN])  # at the static penalty overlap, inside a triangle
-    # skin 1 mm: the plate travels 2 mm, so node motion must trigger neighbour rebuilds (> skin / 2)
+def _resting_on(tmp_out, nodes, tris, e: float, x0: np.ndarray) -> LiggghtsEngine:
+    """A steel sphere (restitution e) at x0 on the plate 'sheet' (penalty KN), under gravity.
+
+    Skin 1 mm: the plate travels 2 mm, so node motion must trigger neighbour rebuilds (> skin / 2).
+    """
     spec = LiggghtsSpec(
         domain=box(),
         dt=1e-5,
         output_dir=tmp_out,
-        materials=mats,
+        materials={"ball": steel(e=e), "sheet": steel(e=e)},
         gravity=(0, 0, -G),
         particles=[Particle("ball", R, tuple(x0))],
         skin=1e-3,
         shells=[ShellSurface("sheet", nodes, tris, "sheet")],
-        contacts=[ContactRule(("ball", "sheet"), Contact("penalty", stiffness=KN, restitution=0.2))],
+        contacts=[penalty(("ball", "sheet"), KN, restitution=0.2)],
     )
     eng = LiggghtsEngine(spec)
     eng.initialize()
+    return eng
+
+
+@pytest.mark.engine
+@pytest.mark.mpi
+def test_sphere_on_moving_plate_force_nodal_sum_and_moment(tmp_out):
+    nodes, tris = plate(4, 0.03)
+    m = sphere_mass(steel(), R)
+    x0 = np.array([0.0031, -0.0047, R - m * G / KN])  # at the static penalty overlap, inside a triangle
+    eng = _resting_on(tmp_out, nodes, tris, e=0.5, x0=x0)
     h = 2e-4  # coupling interval: 20 DEM steps, positions interpolated over them
     worst = 0.0
     for k in range(250):
@@ -108,22 +116,9 @@ def test_sphere_stays_on_a_ridge_formed_by_bending_the_plate(tmp_out):
     are inactive, and without the refresh a sphere on the new ridge falls through it.
     """
     nodes, tris = plate(4, 0.03)
-    mats = {"ball": steel(e=0.3), "sheet": steel(e=0.3)}
-    m = sphere_mass(mats["ball"], R)
+    m = sphere_mass(steel(), R)
     x0 = np.array([0.0, 0.0037, R - m * G / KN])  # above the edge line x = 0
-    spec = LiggghtsSpec(
-        domain=box(),
-        dt=1e-5,
-        output_dir=tmp_out,
-        materials=mats,
-        gravity=(0, 0, -G),
-        particles=[Particle("ball", R, tuple(x0))],
-        skin=1e-3,
-        shells=[ShellSurface("sheet", nodes, tris, "sheet")],
-        contacts=[ContactRule(("ball", "sheet"), Contact("penalty", stiffness=KN, restitution=0.2))],
-    )
-    eng = LiggghtsEngine(spec)
-    eng.initialize()
+    eng = _resting_on(tmp_out, nodes, tris, e=0.3, x0=x0)
     slope, h = 0.3, 2e-4
     for k in range(200):
         s = slope * min(1.0, (k + 1) / 100)  # fold over 0.02 s, then hold

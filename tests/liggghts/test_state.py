@@ -8,47 +8,21 @@ import pytest
 
 from gipsy_cosim.errors import ConfigError
 from gipsy_liggghts.engine import LiggghtsEngine
-from gipsy_liggghts.spec import (
-    BeamSurface,
-    BoxRegion,
-    Contact,
-    ContactRule,
-    Domain,
-    LiggghtsSpec,
-    Material,
-    Pack,
-    Particle,
-    PlaneWall,
-    ShellSurface,
-)
+from gipsy_liggghts.spec import LiggghtsSpec, Particle, PlaneWall
+from tests.support.liggghts_specs import box, grain_pack, grains_spec, penalty, plate, rod, rod_line, steel
 
-from .mpi_case import plate_mesh
-
-ROD = np.column_stack([np.linspace(-0.02, 0.02, 9), np.zeros(9), np.full(9, 0.004)])
+ROD = rod_line(9, 0.02, z=0.004)
 
 
 def _engine(tmp_out, friction: float) -> LiggghtsEngine:
-    nodes, tris = plate_mesh(4, 0.04, z=0.0)
-    mats = {"grain": Material(5e6, 0.3, 2500.0, 0.5, friction)}
-    spec = LiggghtsSpec(
-        domain=Domain((-0.05, -0.05, -0.03), (0.05, 0.05, 0.07)),
-        dt=2e-6,
-        output_dir=tmp_out,
-        materials=mats,
-        packs=[
-            Pack(
-                "grain",
-                30,
-                BoxRegion((-0.03, -0.03, 0.005), (0.03, 0.03, 0.05)),
-                radius=0.003,
-                seed=11,
-                velocity=(0.2, 0.0, -2.0),
-            )
-        ],
+    spec = grains_spec(
+        tmp_out,
+        friction,
+        packs=[grain_pack(30, (-0.03, -0.03, 0.005), (0.03, 0.03, 0.05), seed=11, velocity=(0.2, 0.0, -2.0))],
         walls=[PlaneWall("floor", "z", -0.02, "grain")],
-        shells=[ShellSurface("sheet", nodes, tris, "grain")],
-        beams=[BeamSurface("rod", 0.002, 9, "grain", positions=ROD)],
-        contacts=[ContactRule(("grain", "sheet"), Contact("penalty", stiffness=5e3, restitution=0.5))],
+        shells=[plate("grain", 4, 0.04)],
+        beams=[rod(ROD, "grain")],
+        contacts=[penalty(("grain", "sheet"), 5e3, restitution=0.5)],
     )
     eng = LiggghtsEngine(spec)
     eng.initialize()
@@ -138,25 +112,8 @@ def test_particle_state_is_in_id_order_and_energies_match(tmp_out):
 @pytest.mark.mpi
 def test_restore_repeats_with_friction_in_pair_contacts(tmp_out):
     """Particles with friction on a beam (pair contacts): the tangential history is restored too."""
-    rod = np.column_stack([np.linspace(-0.03, 0.03, 31), np.zeros(31), np.zeros(31)])
-    mats = {"grain": Material(5e6, 0.3, 2500.0, 0.5, 0.4)}
-    spec = LiggghtsSpec(
-        domain=Domain((-0.05, -0.05, -0.03), (0.05, 0.05, 0.07)),
-        dt=2e-6,
-        output_dir=tmp_out,
-        materials=mats,
-        packs=[
-            Pack(
-                "grain",
-                12,
-                BoxRegion((-0.02, -0.006, 0.004), (0.02, 0.006, 0.03)),
-                radius=0.003,
-                seed=2,
-                velocity=(0.5, 0.2, -1.5),
-            )
-        ],
-        beams=[BeamSurface("rod", 0.002, 31, "grain", positions=rod)],
-    )
+    pack = grain_pack(12, (-0.02, -0.006, 0.004), (0.02, 0.006, 0.03), seed=2, velocity=(0.5, 0.2, -1.5))
+    spec = grains_spec(tmp_out, 0.4, packs=[pack], beams=[rod(rod_line(31, 0.03), "grain")])
     eng = LiggghtsEngine(spec)
     eng.initialize()
     for _ in range(22):  # the first particles reach the rod at advance 19
@@ -184,12 +141,11 @@ def test_restore_repeats_with_friction_in_pair_contacts(tmp_out):
 def test_restore_repeats_sliding_on_a_plane(tmp_out):
     """A sphere rolling on a fixed plane (a primitive wall: its own history store), saved after
     it stopped sliding, so that the tangential spring sticks and its value matters."""
-    mats = {"ball": Material(2e8, 0.3, 7800.0, 0.3, 0.3)}
     spec = LiggghtsSpec(
-        domain=Domain((-0.1, -0.1, -0.1), (0.1, 0.1, 0.1)),
+        domain=box(0.1),
         dt=2e-6,
         output_dir=tmp_out,
-        materials=mats,
+        materials={"ball": steel(e=0.3, mu=0.3)},
         particles=[Particle("ball", 0.005, (-0.08, 0.0, 0.005 + 1e-7), (0.5, 0.0, 0.0))],
         walls=[PlaneWall("floor", "z", 0.0, "ball")],
     )

@@ -14,8 +14,6 @@ from gipsy_liggghts.spec import (
     BoxRegion,
     Contact,
     ContactRule,
-    Domain,
-    LiggghtsSpec,
     Material,
     Pack,
     Particle,
@@ -23,21 +21,9 @@ from gipsy_liggghts.spec import (
     ShellSurface,
 )
 from gipsy_liggghts.timestep import check_timestep
+from tests.support.liggghts_specs import sphere_spec
 
-MAT = {"glass": Material(1e7, 0.3, 2500.0, 0.5, 0.5)}
-DOM = Domain((0, 0, 0), (1, 1, 1))
-
-
-def spec(**kw):
-    args = dict(
-        domain=DOM,
-        dt=1e-5,
-        output_dir="/nonexistent/out",
-        materials=MAT,
-        particles=[Particle("glass", 0.01, (0.5, 0.5, 0.5))],
-    )
-    args.update(kw)
-    return LiggghtsSpec(**args)
+OUT = "/nonexistent/out"  # validation only: nothing is written
 
 
 @pytest.mark.parametrize(
@@ -59,15 +45,15 @@ def spec(**kw):
             "name: given 'floor; shell rm -rf /', expected a name",
         ),
         (
-            lambda: spec(particles=[Particle("sand", 0.01, (0.5, 0.5, 0.5))]),
+            lambda: sphere_spec(OUT, particles=[Particle("sand", 0.01, (0.5, 0.5, 0.5))]),
             "given material 'sand', expected one of ['glass']",
         ),
         (
-            lambda: spec(particles=[Particle("glass", 0.01, (0.995, 0.5, 0.5))]),
+            lambda: sphere_spec(OUT, particles=[Particle("glass", 0.01, (0.995, 0.5, 0.5))]),
             "expected a sphere inside the domain",
         ),
         (
-            lambda: spec(walls=[PlaneWall("floor", "z", 1.5, "glass")]),
+            lambda: sphere_spec(OUT, walls=[PlaneWall("floor", "z", 1.5, "glass")]),
             "walls[0].position: given 1.5, expected a value",
         ),
         (lambda: ShellSurface("s", np.zeros((3, 3)), [[0, 1, 2]], "glass"), "degenerate triangle"),
@@ -92,8 +78,9 @@ def test_one_pair_law_for_particles_and_beams():
     two = [Particle("glass", 0.01, (0.5, 0.5, 0.5)), Particle("glass", 0.01, (0.6, 0.6, 0.6))]
     rule = ContactRule(("glass", "rod"), Contact("penalty", stiffness=1e5))
     with pytest.raises(ConfigError, match="one contact model for all particle-particle and particle-beam"):
-        spec(particles=two, beams=[beam], contacts=[rule])
-    spec(particles=two[:1], beams=[beam], contacts=[rule])  # one particle: no particle-particle pair
+        sphere_spec(OUT, particles=two, beams=[beam], contacts=[rule])
+    # one particle: no particle-particle pair
+    sphere_spec(OUT, particles=two[:1], beams=[beam], contacts=[rule])
 
 
 def test_pack_larger_than_its_region_is_refused():
@@ -107,7 +94,8 @@ def test_pack_larger_than_its_region_is_refused():
 
 def test_penalty_time_step_limit_names_the_limit_and_the_fix():
     # m = 2500 * 4/3 pi 0.01^3 = 1.05e-2 kg; k = 1.41e7: 0.5 sqrt(m / k) = 1.36e-5 s (omega dt <= 0.5)
-    s = spec(
+    s = sphere_spec(
+        OUT,
         dt=2e-4,
         walls=[PlaneWall("floor", "z", 0.1, "glass")],
         contacts=[ContactRule(("glass", "floor"), Contact("penalty", stiffness=1.41e7))],
@@ -121,12 +109,12 @@ def test_penalty_time_step_limit_names_the_limit_and_the_fix():
 
 def test_rayleigh_limit_and_warning():
     with pytest.raises(ConfigError, match="exceeds the Rayleigh time"):
-        check_timestep(spec(dt=1e-2))
+        check_timestep(sphere_spec(OUT, dt=1e-2))
     import warnings
 
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        check_timestep(spec(dt=3e-4))  # Rayleigh time of this glass sphere: 8.7e-4 s
+        check_timestep(sphere_spec(OUT, dt=3e-4))  # Rayleigh time of this glass sphere: 8.7e-4 s
     texts = [str(w.message) for w in caught]
     assert any("20 % of the Rayleigh time" in t for t in texts), texts
     assert any("Hertz contact duration" in t for t in texts), texts  # 1.5e-3 s at 4.4 m/s: 5 steps
@@ -160,4 +148,4 @@ def test_cylinder_pack_is_inside_and_deterministic():
 def test_output_folder_that_liggghts_would_parse_is_refused(folder):
     # The output folder appears inside generated 'fix mesh/surface file ...' commands.
     with pytest.raises(ConfigError, match="output_dir: given .* expected a path of letters"):
-        spec(output_dir=folder)
+        sphere_spec(folder)

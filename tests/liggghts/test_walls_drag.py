@@ -9,10 +9,11 @@ import numpy as np
 import pytest
 
 from gipsy_liggghts.engine import LiggghtsEngine
-from gipsy_liggghts.spec import Drag, LiggghtsSpec, Material, Particle, PlaneWall, StlWall
+from gipsy_liggghts.spec import Drag, LiggghtsSpec, Particle, PlaneWall, StlWall
 from gipsy_liggghts.stl import read_stl
+from tests.support.liggghts_specs import box, steel
 
-from .cases import box, sphere_mass, steel
+from .cases import sphere_mass
 
 R = 0.005
 
@@ -109,7 +110,7 @@ def test_drag_decelerates_a_free_sphere_as_the_closed_form(tmp_out, law):
 def test_rolling_friction_decelerates_a_rolling_sphere_at_5_7_mu_r_g(tmp_out):
     """cdt rolling resistance: torque mu_r R F_n opposing the spin; rolling: a = 5/7 mu_r g."""
     mu_r, v0, g = 0.05, 0.3, 9.81
-    mat = Material(2e8, 0.3, 7800.0, 0.3, 0.5, rolling_friction=mu_r)
+    mat = steel(e=0.3, mu=0.5, rolling_friction=mu_r)
     spec = LiggghtsSpec(
         domain=box(0.1),
         dt=2e-6,
