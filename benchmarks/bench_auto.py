@@ -70,8 +70,8 @@ def run_shell(model: str, load: float, steps: int = 150) -> tuple[float, np.ndar
     """Loop seconds, tip history and switch time of the cantilever plate."""
     from gipsy_dolfinx import shell_mesh as sm
     from gipsy_dolfinx import shell_spec as ss
-    from gipsy_dolfinx.shell import ShellStructure
     from gipsy_dolfinx.shell_auto import AutoShellStructure
+    from gipsy_dolfinx.shell_structure import ShellStructure
 
     E, T, B = 7.0e10, 0.01, 0.1
     spec = ss.ShellSpec(

@@ -19,7 +19,6 @@ import time
 from mpi4py import MPI
 
 from gipsy_dolfinx import shell_mesh as sm
-from gipsy_dolfinx.shell import ShellStructure
 from gipsy_dolfinx.shell_spec import (
     ShellIntegrator,
     ShellMaterial,
@@ -27,6 +26,7 @@ from gipsy_dolfinx.shell_spec import (
     ShellSpec,
     ShellSupport,
 )
+from gipsy_dolfinx.shell_structure import ShellStructure
 
 DT = 1e-4
 

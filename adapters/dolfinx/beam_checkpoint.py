@@ -65,19 +65,24 @@ def scatter_dofs(
     return out.reshape(shape)
 
 
-def to_global(model: Any, state: dict[str, Any], comm: Any) -> dict[str, Any]:
-    """The partition-free form of a beam (or stateless-model) integrator's ``save_state`` (collective)."""
+def _map_state(state: dict[str, Any], on_v: Any, on_q: Any, on_nodes: Any) -> dict[str, Any]:
+    """A copy of an integrator snapshot (or of its global form) with its arrays mapped.
+
+    ``on_v(value)`` maps an array on the beam's space, ``on_q(name, value)`` one on a quadrature
+    space of the model, ``on_nodes(value)`` the nodal rotation matrices; the model's kept
+    factorization is dropped (None); scalars and the global contact loads are kept as they are.
+    """
     out: dict[str, Any] = {}
     for key, val in state.items():
         if key in _ON_V and val is not None:
-            out[key] = gather_dofs(model.V, val, comm)
+            out[key] = on_v(val)
         elif key == "model" and val is not None:
             m = {}
             for mk, mv in val.items():
                 if mk in _ON_Q:
-                    m[mk] = gather_dofs(getattr(model, mk).function_space, mv, comm)
+                    m[mk] = on_q(mk, mv)
                 elif mk == "Q_nodes":
-                    m[mk] = gather_dofs(model.V, mv, comm, width=9)
+                    m[mk] = on_nodes(mv)
                 elif mk == "factorization":
                     m[mk] = None  # this rank's matrix rows: meaningless on another partition
                 else:
@@ -88,24 +93,27 @@ def to_global(model: Any, state: dict[str, Any], comm: Any) -> dict[str, Any]:
     return out
 
 
+def to_global(model: Any, state: dict[str, Any], comm: Any) -> dict[str, Any]:
+    """The partition-free form of a beam (or stateless-model) integrator's ``save_state`` (collective)."""
+    return _map_state(
+        state,
+        lambda v: gather_dofs(model.V, v, comm),
+        lambda name, v: gather_dofs(getattr(model, name).function_space, v, comm),
+        lambda v: gather_dofs(model.V, v, comm, width=9),
+    )
+
+
 def from_global(model: Any, g: dict[str, Any]) -> dict[str, Any]:
     """An integrator state for this partition from :func:`to_global`'s form."""
     nv = model.w.x.array.shape
-    out: dict[str, Any] = {}
-    for key, val in g.items():
-        if key in _ON_V and val is not None:
-            out[key] = scatter_dofs(model.V, val, nv)
-        elif key == "model" and val is not None:
-            m = {}
-            for mk, mv in val.items():
-                if mk in _ON_Q:
-                    f = getattr(model, mk)
-                    m[mk] = scatter_dofs(f.function_space, mv, f.x.array.shape)
-                elif mk == "Q_nodes":
-                    m[mk] = scatter_dofs(model.V, mv, (nv[0] // 6, 3, 3), width=9)
-                else:
-                    m[mk] = mv
-            out[key] = m
-        else:
-            out[key] = val
-    return out
+
+    def on_q(name: str, v: Any) -> np.ndarray:
+        f = getattr(model, name)
+        return scatter_dofs(f.function_space, v, f.x.array.shape)
+
+    return _map_state(
+        g,
+        lambda v: scatter_dofs(model.V, v, nv),
+        on_q,
+        lambda v: scatter_dofs(model.V, v, (nv[0] // 6, 3, 3), width=9),
+    )

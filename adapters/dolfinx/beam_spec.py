@@ -386,7 +386,7 @@ class BeamSpec:
 
     ``auto`` runs the linear model until the largest nodal rotation passes ``switch_rotation``
     [rad], then the nonlinear one (:class:`~.beam_auto.AutoBeamStructure`); a
-    :class:`~.beam.BeamModel` built from an ``auto`` spec is the linear model.
+    :class:`~.beam_model.BeamModel` built from an ``auto`` spec is the linear model.
 
     ``gravity`` [m/s^2] acts on the beam's mass. ``coupling_points`` are arc-length parameters
     [m] in [0, L] of the contact-sphere centres (default: the FE nodes, in axis order).

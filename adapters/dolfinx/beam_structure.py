@@ -20,7 +20,7 @@ from mpi4py import MPI
 
 from gipsy_cosim.errors import ConfigError
 from gipsy_cosim.protocol import StructureNodes
-from gipsy_dolfinx.beam import BeamModel
+from gipsy_dolfinx.beam_model import BeamModel
 from gipsy_dolfinx.beam_spec import BeamSpec
 
 __all__ = ["BeamStructure"]

@@ -12,6 +12,10 @@ and ``P = skew(psi)``:
 
 Near ``theta = 0`` the coefficients use their Taylor series (to ``theta^4``; the truncation error is
 below 1e-16 for ``theta^2 < 1e-4``) so that values and derivatives stay finite at zero.
+
+The UFL twins serve both structures: the beam (:mod:`.beam_forms`) and the shell's director
+(:mod:`.shell_forms`, which calls :func:`expm` with ``guard=1e-30, norm_squared=True``: the form its
+energy has always been compiled with, equal to rounding).
 """
 from __future__ import annotations
 
@@ -42,19 +46,25 @@ def axial(A):
     return ufl.as_vector([0.5 * (A[2, 1] - A[1, 2]), 0.5 * (A[0, 2] - A[2, 0]), 0.5 * (A[1, 0] - A[0, 1])])
 
 
-def _coefficients(psi):
+def _coefficients(psi, guard: float = 1e-300, norm_squared: bool = False):
     t2 = ufl.dot(psi, psi)
-    t = ufl.sqrt(t2 + 1e-300)
+    t = ufl.sqrt(t2 + guard)
     small = ufl.lt(t2, _SMALL)
     a = ufl.conditional(small, 1 - t2 / 6 + t2 * t2 / 120, ufl.sin(t) / t)
-    b = ufl.conditional(small, 0.5 - t2 / 24 + t2 * t2 / 720, (1 - ufl.cos(t)) / t2)
+    t2_b = t * t if norm_squared else t2
+    b = ufl.conditional(small, 0.5 - t2 / 24 + t2 * t2 / 720, (1 - ufl.cos(t)) / t2_b)
     c = ufl.conditional(small, 1.0 / 6 - t2 / 120 + t2 * t2 / 5040, (t - ufl.sin(t)) / (t2 * t))
     return a, b, c
 
 
-def expm(psi):
-    """The rotation tensor ``exp(skew(psi))`` (UFL)."""
-    a, b, _ = _coefficients(psi)
+def expm(psi, guard: float = 1e-300, norm_squared: bool = False):
+    """The rotation tensor ``exp(skew(psi))`` (UFL).
+
+    ``guard`` and ``norm_squared`` choose between forms of the same formula, equal to rounding:
+    ``theta = sqrt(psi.psi + guard)`` (the guard keeps the unused branch finite at zero), and the
+    second coefficient divided by ``psi.psi`` or, with ``norm_squared``, by ``theta * theta``.
+    """
+    a, b, _ = _coefficients(psi, guard, norm_squared)
     P = skew(psi)
     return ufl.Identity(3) + a * P + b * P * P
 

@@ -12,7 +12,7 @@ Kinematics (Simo-Fox type, on the reference mesh; no analytic parametrisation):
   is continuous, exactly like the rotation-based shells that handle kinks;
 - the deformed director is ``d = Lambda(theta) D`` with the exponential map
   ``Lambda = I + a S + b S^2``, ``S = skew(theta)``, ``a = sin|t|/|t|``, ``b = (1 - cos|t|)/|t|^2``
-  (series for small angles, so the derivatives stay finite at theta = 0);
+  (series for small angles, so the derivatives stay finite at theta = 0; :func:`.rotations.expm`);
 - strains in the local frame, alpha, beta in {1, 2}, ``F_a = dphi/ds_a``:
   membrane ``e_ab = (F_a.F_b - d_ab)/2`` (Green-Lagrange), shear ``g_a = F_a.d - E_a.D``,
   bending ``k_ab = sym(F_a.d_,b) - sym(E_a.D_,b)``, drilling ``w = (t2.F1 - t1.F2)/2`` with
@@ -25,6 +25,9 @@ Kinematics (Simo-Fox type, on the reference mesh; no analytic parametrisation):
 
 The linear model uses the same measures linearised at q = 0 (so its energy is the second
 variation of the nonlinear energy there), written out explicitly for cheap kernels.
+
+Pure UFL: the forms are composed from the model's mesh, unknown, director, cell size and constants
+(built in :mod:`.shell_model`); nothing here builds a dolfinx object or compiles a form.
 """
 
 from __future__ import annotations
@@ -33,7 +36,9 @@ from dataclasses import dataclass
 
 import ufl
 
-__all__ = ["ShellForms", "shell_forms", "rotation_matrix", "local_frame", "cell_size", "reference_director"]
+from gipsy_dolfinx import rotations as rot
+
+__all__ = ["ShellForms", "shell_forms", "local_frame"]
 
 
 def _normalize(v):
@@ -49,51 +54,6 @@ def local_frame(mesh):
     e1 = _normalize(t1)
     e2 = ufl.cross(e3, e1)
     return e1, e2, e3
-
-
-def cell_size(mesh):
-    """The longest vertex-to-vertex edge of each cell, as a DG0 Function (ghosts included).
-
-    UFL's CellDiameter is not available on quadratic geometry in dolfinx 0.9.
-    """
-    import numpy as np
-
-    from dolfinx import fem
-
-    V0 = fem.functionspace(mesh, ("DG", 0))
-    x = mesh.geometry.x
-    dm = mesh.geometry.dofmap
-    p = x[dm[:, :3]]
-    edges = np.stack([p[:, 1] - p[:, 0], p[:, 2] - p[:, 1], p[:, 0] - p[:, 2]], axis=1)
-    h = np.linalg.norm(edges, axis=2).max(axis=1)
-    f = fem.Function(V0, name="cell_size")
-    cells = np.arange(len(h), dtype=np.int32)
-    f.x.array[V0.dofmap.list[cells, 0]] = h
-    return f
-
-
-def reference_director(mesh):
-    """The cell normal interpolated into discontinuous P2: the reference director D."""
-    from dolfinx import fem
-
-    VD = fem.functionspace(mesh, ("DG", 2, (3,)))
-    D = fem.Function(VD, name="reference_director")
-    D.interpolate(fem.Expression(local_frame(mesh)[2], VD.element.interpolation_points()))
-    return D
-
-
-def _skew(v):
-    return ufl.as_matrix([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
-
-
-def rotation_matrix(theta, small: float = 1e-4):
-    """Exponential map of a rotation vector (UFL), with series below |theta|^2 = ``small``."""
-    n2 = ufl.dot(theta, theta)
-    n = ufl.sqrt(n2 + 1e-30)
-    a = ufl.conditional(ufl.lt(n2, small), 1 - n2 / 6 + n2 * n2 / 120, ufl.sin(n) / n)
-    b = ufl.conditional(ufl.lt(n2, small), 0.5 - n2 / 24 + n2 * n2 / 720, (1 - ufl.cos(n)) / (n * n))
-    S = _skew(theta)
-    return ufl.Identity(3) + a * S + b * S * S
 
 
 @dataclass
@@ -119,14 +79,12 @@ def shell_forms(
         mesh: dolfinx mesh of the reference surface (quadratic triangles in 3D).
         q: dolfinx Function of the blocked P2 space with 6 components (u, theta).
         director: reference director D, a discontinuous P2 vector Function.
-        h: cell size (DG0 Function, see :func:`cell_size`).
+        h: cell size (DG0 Function, see :func:`.shell_model.cell_size`).
         thickness: shell thickness [m] (a number or a dolfinx Constant, as the next three).
         young: Young's modulus [Pa].
         poisson: Poisson's ratio.
         density: mass density [kg/m^3].
         drill: factor of the drilling stiffness E t^3 / h^2.
-        linear: use the strain measures linearised at q = 0 (the small-displacement model; its
-            energy is the second variation of the nonlinear one at q = 0).
         linear: use the strain measures linearised at q = 0 (the small-displacement model; its
             energy is the second variation of the nonlinear one at q = 0).
     """
@@ -173,7 +131,7 @@ def shell_forms(
             - ufl.dot(e1, du[1])
         )
     else:
-        Lam = rotation_matrix(theta)
+        Lam = rot.expm(theta, guard=1e-30, norm_squared=True)
         d = Lam * D
         F = [Ea + dua for Ea, dua in zip(Es, du, strict=True)]
         gd = ufl.grad(d)

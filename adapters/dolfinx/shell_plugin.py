@@ -99,7 +99,7 @@ class ShellPlan:
 
     def build(self, comm: Any, dt: float) -> Any:
         """The initialized shell participant (collective), on the plan's surface mesh."""
-        from gipsy_dolfinx.shell import ShellStructure
+        from gipsy_dolfinx.shell_structure import ShellStructure
 
         if self.spec.model == "auto":
             from gipsy_dolfinx.shell_auto import AutoShellStructure

@@ -19,7 +19,7 @@ pytestmark = [pytest.mark.engine]
 
 
 def _tip_error(cantilever, nodes, count):
-    from gipsy_dolfinx.beam import BeamModel
+    from gipsy_dolfinx.beam_model import BeamModel
     from gipsy_dolfinx.beam_spec import LoadSpec
 
     phi = 1.0
@@ -49,7 +49,7 @@ def test_mesh_convergence_order(cantilever, nodes, expected):
 def test_a_step_that_cannot_converge_reports_and_keeps_the_last_state(cantilever):
     """Two small load steps converge; a jump to the full 2 pi roll-up in one step fails."""
     from gipsy_cosim.errors import DivergenceError
-    from gipsy_dolfinx.beam import BeamModel
+    from gipsy_dolfinx.beam_model import BeamModel
     from gipsy_dolfinx.beam_spec import LoadSpec
 
     M = 2 * math.pi * EI / LENGTH
@@ -85,7 +85,7 @@ def test_a_step_that_cannot_converge_reports_and_keeps_the_last_state(cantilever
 
 def test_modified_newton_reuses_the_factorization_and_agrees_with_full_newton(cantilever):
     """A large-deflection dynamic run: same answer, far fewer factorizations, refactoring when slow."""
-    from gipsy_dolfinx.beam import BeamModel
+    from gipsy_dolfinx.beam_model import BeamModel
     from gipsy_dolfinx.beam_spec import LoadSpec
 
     P = 2 * EI / LENGTH**2
@@ -117,7 +117,7 @@ def test_no_shear_locking_as_the_beam_gets_thin(cantilever, nodes):
     """
     from beam_cases import POISSON, YOUNG
 
-    from gipsy_dolfinx.beam import BeamModel
+    from gipsy_dolfinx.beam_model import BeamModel
     from gipsy_dolfinx.beam_spec import LoadSpec, SectionSpec
 
     ratios = []
@@ -144,7 +144,7 @@ def test_a_beam_without_supports_is_reported_as_singular(cantilever, model):
     ranks with MUMPS (its null-pivot count).
     """
     from gipsy_cosim.errors import DivergenceError
-    from gipsy_dolfinx.beam import BeamModel
+    from gipsy_dolfinx.beam_model import BeamModel
     from gipsy_dolfinx.beam_spec import LoadSpec
 
     beam = BeamModel(cantilever(model=model, supports=(), loads=[LoadSpec(at="end", force=(0, -1e-3, 0))]))
@@ -159,7 +159,7 @@ def test_the_serial_lu_and_mumps_give_the_same_dynamic_run(cantilever):
     root motion (the lifting of non-zero Dirichlet values) and contact forces and moments."""
     from mpi4py import MPI
 
-    from gipsy_dolfinx.beam import BeamModel
+    from gipsy_dolfinx.beam_model import BeamModel
     from gipsy_dolfinx.beam_spec import SupportSpec
 
     if MPI.COMM_WORLD.size > 1:

@@ -22,7 +22,7 @@ KGA = 6 * (1 + POISSON) / (7 + 6 * POISSON) * YOUNG / (2 * (1 + POISSON)) * AREA
 
 
 def _static(spec, steps=1):
-    from gipsy_dolfinx.beam import BeamModel
+    from gipsy_dolfinx.beam_model import BeamModel
 
     beam = BeamModel(spec)
     beam.set_dt(1.0 / steps)

@@ -36,7 +36,7 @@ def _mode(bl, x):
 
 def _beam(cantilever, dt, model="nonlinear", kind="newmark", velocity_modes=((0, 1e-3),), **kw):
     """A cantilever starting straight with a transverse velocity sum_i amp_i omega_i phi_i(x)."""
-    from gipsy_dolfinx.beam import BeamModel
+    from gipsy_dolfinx.beam_model import BeamModel
 
     beam = BeamModel(cantilever(radius=R_SLENDER, model=model, kind=kind, **kw))
     beam.set_dt(dt)
@@ -147,7 +147,7 @@ def test_torque_free_tumbling_conserves_momenta_and_energy():
     angular rates to the new frame: 2.9e-5 and 3.9e-5). The bounds are 3-6x the observed values.
     """
     from gipsy_dolfinx import beam_spec as bs
-    from gipsy_dolfinx.beam import BeamModel
+    from gipsy_dolfinx.beam_model import BeamModel
 
     spec = bs.BeamSpec(
         name="disc",

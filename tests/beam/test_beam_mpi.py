@@ -19,7 +19,7 @@ pytestmark = [pytest.mark.engine, pytest.mark.mpi]
 
 
 def _static(cantilever, comm):
-    from gipsy_dolfinx.beam import BeamModel
+    from gipsy_dolfinx.beam_model import BeamModel
     from gipsy_dolfinx.beam_spec import LoadSpec
 
     P = EI / LENGTH**2

@@ -21,7 +21,7 @@ pytestmark = [pytest.mark.engine]
 
 
 def _run(spec, steps):
-    from gipsy_dolfinx.beam import BeamModel
+    from gipsy_dolfinx.beam_model import BeamModel
 
     beam = BeamModel(spec)
     beam.set_dt(1.0 / steps)

@@ -104,7 +104,7 @@ def test_section_properties():
 def test_rectangle_bends_about_the_right_axes(cantilever):
     """Linear cantilever with a 4:1 rectangle (width along e2 = z here): tip loads in y and z."""
     from gipsy_dolfinx import beam_spec as bs
-    from gipsy_dolfinx.beam import BeamModel
+    from gipsy_dolfinx.beam_model import BeamModel
 
     w, h, P = 0.04, 0.01, 1e-3
     spec = bs.BeamSpec(

@@ -9,7 +9,6 @@ import pytest
 from gipsy_cosim.errors import ConfigError
 from gipsy_cosim.protocol import Participant
 from gipsy_dolfinx import shell_mesh as sm
-from gipsy_dolfinx.shell import ShellStructure
 from gipsy_dolfinx.shell_spec import (
     ShellIntegrator,
     ShellLoad,
@@ -17,6 +16,7 @@ from gipsy_dolfinx.shell_spec import (
     ShellSpec,
     ShellSupport,
 )
+from gipsy_dolfinx.shell_structure import ShellStructure
 from gipsy_dolfinx.shell_surface import CouplingSurface, sub_triangles
 
 from ._cases import STATIC, node_at

@@ -7,7 +7,6 @@ import numpy as np
 import pytest
 
 from gipsy_dolfinx import shell_mesh as sm
-from gipsy_dolfinx.shell import ShellStructure
 from gipsy_dolfinx.shell_spec import (
     ShellDamping,
     ShellIntegrator,
@@ -17,6 +16,7 @@ from gipsy_dolfinx.shell_spec import (
     ShellSpec,
     ShellSupport,
 )
+from gipsy_dolfinx.shell_structure import ShellStructure
 
 from ._cases import node_at
 

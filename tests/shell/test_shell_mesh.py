@@ -8,8 +8,8 @@ import pytest
 
 from gipsy_cosim.errors import ConfigError
 from gipsy_dolfinx import shell_mesh as sm
-from gipsy_dolfinx.shell import ShellStructure
 from gipsy_dolfinx.shell_spec import ShellLoad, ShellMaterial, ShellSpec, ShellSupport
+from gipsy_dolfinx.shell_structure import ShellStructure
 
 from ._cases import STATIC
 

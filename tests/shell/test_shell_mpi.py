@@ -13,8 +13,8 @@ import pytest
 from mpi4py import MPI
 
 from gipsy_dolfinx import shell_mesh as sm
-from gipsy_dolfinx.shell import ShellStructure
 from gipsy_dolfinx.shell_spec import ShellIntegrator, ShellMaterial, ShellSpec, ShellSupport
+from gipsy_dolfinx.shell_structure import ShellStructure
 
 from ._cases import cantilever, scordelis_lo
 

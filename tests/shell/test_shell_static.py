@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 
 from gipsy_dolfinx import shell_mesh as sm
-from gipsy_dolfinx.shell import ShellStructure
 from gipsy_dolfinx.shell_spec import ShellLoad, ShellMaterial, ShellSpec, ShellSupport
+from gipsy_dolfinx.shell_structure import ShellStructure
 
 from ._cases import STATIC, cantilever, hemisphere, node_at, scordelis_lo
 

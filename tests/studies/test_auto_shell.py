@@ -13,7 +13,6 @@ import numpy as np
 import pytest
 
 from gipsy_dolfinx import shell_mesh as sm
-from gipsy_dolfinx.shell import ShellStructure
 from gipsy_dolfinx.shell_auto import AutoShellStructure
 from gipsy_dolfinx.shell_spec import (
     ShellIntegrator,
@@ -22,6 +21,7 @@ from gipsy_dolfinx.shell_spec import (
     ShellSpec,
     ShellSupport,
 )
+from gipsy_dolfinx.shell_structure import ShellStructure
 
 pytestmark = [pytest.mark.engine, pytest.mark.mpi]
 L, B, T, E, RHO = 1.0, 0.1, 0.01, 7.0e10, 2700.0

@@ -1,34 +1,25 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""Geometrically exact (Simo-Reissner) beams in dolfinx, and their linear (Timoshenko) variant.
+"""The geometrically exact (Simo-Reissner) beam in dolfinx, and its linear (Timoshenko) variant.
 
-The mesh is an interval mesh embedded in 3D along a straight line or a polyline; the unknown ``w``
-is one Lagrange field of 6 components per node (P1 for 2-node, P2 for 3-node elements):
-``w = (u, psi)``, ``u`` the total displacement and ``psi`` the *incremental* rotation vector of the
-current step (nonlinear model) or the total small rotation (linear model).
+:class:`BeamModel` implements the shared :class:`~.integrators.StructuralModel` protocol on top of
+the forms of :mod:`.beam_forms`. The mesh is an interval mesh embedded in 3D along a straight line or
+a polyline; the unknown ``w`` is one Lagrange field of 6 components per node (P1 for 2-node, P2 for
+3-node elements): ``w = (u, psi)``, ``u`` the total displacement and ``psi`` the *incremental*
+rotation vector of the current step (nonlinear model) or the total small rotation (linear model).
 
-Nonlinear kinematics (Simo & Vu-Quoc 1986/1988): the rotation is ``Q = exp(psi) Q_n`` with ``Q_n``
-the rotation of the last converged step, and the curvature is
-``kappa = Q_n^T axial(exp(psi)^T exp(psi)') + kappa_n``. ``Q_n`` and ``kappa_n`` are stored at the
-quadrature points (a quadrature space) and updated MULTIPLICATIVELY after each converged step
-(:meth:`BeamModel.accept_step`), after which ``psi`` is set back to zero. The total rotation is
-never a vector, so rotations beyond pi and 2 pi (an end moment that rolls the beam up) work.
-Strains in the section frame ``D0 = [t0, e2, e3]`` of the reference axis::
+Nonlinear model: the rotation ``Q_n`` and curvature ``kappa_n`` of the last converged step are
+stored at the quadrature points (a quadrature space) and updated MULTIPLICATIVELY after each
+converged step (:meth:`BeamModel.accept_step`), after which ``psi`` is set back to zero. The total
+rotation is never a vector, so rotations beyond pi and 2 pi (an end moment that rolls the beam up)
+work. The angular velocity and acceleration follow Simo & Vu-Quoc's Newmark update: the
+integrator's generic relations give them in the frame of the last step (``Q_n A_{n+1}``), the forms
+turn them by ``exp(psi)`` into the current frame, and :meth:`BeamModel.transport_rates` stores them
+so after each step. Under generalized-alpha the frame of the mid-point state,
+``exp((1 - alpha_f) psi) Q_n``, is used (an approximation of a Lie-group generalized-alpha; exact
+for planar motion).
 
-    Gamma = D0^T (Q^T x' - t0),   K = D0^T kappa,
-    W = 1/2 (EA G1^2 + GA2 G2^2 + GA3 G3^2) + 1/2 (GJ K1^2 + EI2 K2^2 + EI3 K3^2).
-
-Shear locking is avoided by reduced (Gauss) integration of ``W``: 1 point for 2-node, 2 points for
-3-node elements. Inertia is integrated exactly (2 resp. 3 points): ``rhoA u''`` and the spatial
-rotational inertia ``J_s alpha + omega x J_s omega`` with ``J_s = Q J Q^T``, virtual rotations
-``tangent(psi) dpsi``. The angular velocity and acceleration follow Simo & Vu-Quoc's Newmark
-update: the integrator's generic relations give them in the frame of the last step
-(``Q_n A_{n+1}``), the forms turn them by ``exp(psi)`` into the current frame, and
-:meth:`BeamModel.transport_rates` stores them so after each step. Under generalized-alpha the
-frame of the mid-point state, ``exp((1 - alpha_f) psi) Q_n``, is used (an approximation of a
-Lie-group generalized-alpha; exact for planar motion).
-
-Linear variant: ``Gamma = D0^T (u' - psi x t0)``, ``K = D0^T psi'``, constant mass: assembled and
-factorized once (:class:`~.linear.LinearSolver`), one back-substitution per step.
+Linear model: constant mass: assembled and factorized once (:class:`~.linear.LinearSolver`), one
+back-substitution per step.
 
 Point loads and contact forces/moments at axis points enter the residual consistently with the
 element shape functions (``f_i += N_i(xi) f``, ``m_i += N_i(xi) tangent(psi(xi))^T m``), through
@@ -50,6 +41,7 @@ from petsc4py import PETSc
 from dolfinx import fem, mesh
 from gipsy_cosim.errors import ConfigError
 from gipsy_dolfinx import rotations as rot
+from gipsy_dolfinx.beam_forms import BeamForms, quadrature_degrees
 from gipsy_dolfinx.beam_points import AxisPoints, axis_mesh
 from gipsy_dolfinx.beam_spec import BeamSpec, ramp_factor
 from gipsy_dolfinx.integrators import (
@@ -67,7 +59,8 @@ class BeamModel:
     """A beam built from a :class:`~.beam_spec.BeamSpec` (a :class:`~.integrators.StructuralModel`).
 
     Build it, call :meth:`initialize` (compiles forms, builds the integrator), then :meth:`advance`.
-    The coupling Participant around it is :class:`~.beam_structure.BeamStructure`.
+    Its forms are :attr:`forms` (a :class:`~.beam_forms.BeamForms`). The coupling Participant
+    around it is :class:`~.beam_structure.BeamStructure`.
     """
 
     form_compiler_options: dict | None = None
@@ -96,10 +89,7 @@ class BeamModel:
         self.test = ufl.TestFunction(self.V)
         self.newton_update = None
         # quadrature data: reduced points (strains), full points (inertia)
-        self.q_stiff = 1 if self.degree == 1 else 3
-        self.q_mass = 2 * self.degree
-        self.dx_s = ufl.Measure("dx", domain=msh, metadata={"quadrature_degree": self.q_stiff})
-        self.dx_m = ufl.Measure("dx", domain=msh, metadata={"quadrature_degree": self.q_mass})
+        self.q_stiff, self.q_mass = quadrature_degrees(self.degree)
         cell = msh.basix_cell()
         QT = fem.functionspace(
             msh, basix.ufl.quadrature_element(cell, value_shape=(3, 3), degree=self.q_stiff)
@@ -111,19 +101,14 @@ class BeamModel:
         self.Qn, self.kn, self.Qm = fem.Function(QT), fem.Function(QV), fem.Function(QM)
         for f in (self.Qn, self.Qm):
             f.x.array.reshape(-1, 9)[:] = np.eye(3).ravel()
-        # reference frame D0 = [t0, e2, e3] of the (piecewise straight) axis
-        Jac = ufl.Jacobian(msh)
-        t = ufl.as_vector([Jac[0, 0], Jac[1, 0], Jac[2, 0]])
-        self.t0 = t / ufl.sqrt(ufl.dot(t, t))
+        # the forms (pure UFL), in the section frame of the axis (a given orientation, or per element)
+        o = None
         if spec.geometry.orientation is not None:
             o = fem.Constant(msh, np.asarray(spec.geometry.orientation, dtype=float))
-        else:  # per element: z, or x for elements within ~25 degrees of z
-            o = ufl.conditional(
-                ufl.lt(abs(self.t0[2]), 0.9), ufl.as_vector([0, 0, 1]), ufl.as_vector([1, 0, 0])
-            )
-        e2 = o - ufl.dot(o, self.t0) * self.t0
-        e2 = e2 / ufl.sqrt(ufl.dot(e2, e2))
-        self.D0 = ufl.as_matrix([[self.t0[i], e2[i], ufl.cross(self.t0, e2)[i]] for i in range(3)])
+        self.forms = BeamForms(
+            msh, self.section, self.nonlinear, self.test, self.Qn, self.kn, self.Qm, self.q_stiff,
+            self.q_mass, orientation=o,
+        )
         # loads, supports, time
         self.t_target = 0.0
         self.t_prev = 0.0
@@ -138,96 +123,23 @@ class BeamModel:
         self.integrator: Any = None
         self._energy_forms: tuple | None = None
 
-    # -- kinematics ---------------------------------------------------------------------------
-    def _d(self, f):
-        """Derivative along the axis (arc length) of a vector or tensor expression."""
-        return ufl.dot(ufl.grad(f), self.t0)
-
-    def _split(self, state):
-        return (ufl.as_vector([state[i] for i in range(3)]), ufl.as_vector([state[i] for i in range(3, 6)]))
-
-    def strains(self, state):
-        """Section strains ``(Gamma, K)`` in the frame D0 at a state expression (UFL)."""
-        u, psi = self._split(state)
-        if self.nonlinear:
-            Lam = rot.expm(psi)
-            Q = Lam * self.Qn
-            gamma = Q.T * (self.t0 + self._d(u)) - self.t0
-            kappa = self.Qn.T * rot.axial(Lam.T * self._d(Lam)) + self.kn
-        else:
-            gamma = self._d(u) - ufl.cross(psi, self.t0)
-            kappa = self._d(psi)
-        return self.D0.T * gamma, self.D0.T * kappa
-
-    def strain_energy_density(self, state):
-        """``W`` per unit length at a state expression (UFL)."""
-        s = self.section
-        g, k = self.strains(state)
-        return 0.5 * (
-            s.EA * g[0] ** 2
-            + s.GA2 * g[1] ** 2
-            + s.GA3 * g[2] ** 2
-            + s.GJ * k[0] ** 2
-            + s.EI2 * k[1] ** 2
-            + s.EI3 * k[2] ** 2
-        )
-
-    def _inertia_tensor(self, state):
-        s = self.section
-        Jm = ufl.as_matrix([[s.rhoI2 + s.rhoI3, 0, 0], [0, s.rhoI2, 0], [0, 0, s.rhoI3]])
-        J0 = self.D0 * Jm * self.D0.T
-        if not self.nonlinear:
-            return J0
-        _, psi = self._split(state)
-        Q = rot.expm(psi) * self.Qm
-        return Q * J0 * Q.T
-
-    def _virtual_rotation(self, state):
-        _, dpsi = self._split(self.test)
-        if not self.nonlinear:
-            return dpsi
-        _, psi = self._split(state)
-        return rot.tangent(psi) * dpsi
-
     # -- StructuralModel -----------------------------------------------------------------------
     def internal_form(self, state) -> ufl.Form:
         """Virtual work of the internal forces at ``state``."""
-        from ufl.algorithms import expand_derivatives
-
         z = fem.Function(self.V, name="beam_state")
-        form = expand_derivatives(ufl.derivative(self.strain_energy_density(z) * self.dx_s, z, self.test))
-        return ufl.replace(form, {z: state})
-
-    def _to_current_frame(self, state, vec):
-        """Carry a rotational rate of the integrator (expressed with ``Q_n``) to ``Q``: ``exp(psi) vec``."""
-        if not (self.nonlinear and self.transport_angular_rates):
-            return vec
-        _, psi = self._split(state)
-        return rot.expm(psi) * vec
+        return self.forms.internal_form(state, z)
 
     def mass_form(self, state, a) -> ufl.Form:
         """Inertia ``rhoA a_u . du + dtheta . J_s alpha`` (linear in ``a``)."""
-        au, aw = self._split(a)
-        aw = self._to_current_frame(state, aw)
-        du, _ = self._split(self.test)
-        J = self._inertia_tensor(state)
-        return (
-            self.section.rhoA * ufl.dot(au, du) + ufl.dot(self._virtual_rotation(state), J * aw)
-        ) * self.dx_m
+        return self.forms.mass_form(state, a, self.transport_angular_rates)
 
     def gyroscopic_form(self, state, v) -> ufl.Form | None:
         """``dtheta . (omega x J_s omega)`` (nonlinear model only)."""
-        if not self.nonlinear:
-            return None
-        _, om = self._split(v)
-        om = self._to_current_frame(state, om)
-        J = self._inertia_tensor(state)
-        return ufl.dot(self._virtual_rotation(state), ufl.cross(om, J * om)) * self.dx_m
+        return self.forms.gyroscopic_form(state, v, self.transport_angular_rates)
 
     def external_form(self) -> ufl.Form:
         """Distributed loads and gravity."""
-        du, _ = self._split(self.test)
-        return ufl.dot(self._q + self.section.rhoA * self._g, du) * self.dx_m
+        return self.forms.external_form(self._q, self._g)
 
     def set_time(self, t: float, load_time: float) -> None:
         """Prescribed motions at ``t``, loads at ``load_time``.
@@ -418,19 +330,15 @@ class BeamModel:
         n_cells = msh.topology.index_map(1).size_local + msh.topology.index_map(1).num_ghosts
         self._all_cells = np.arange(n_cells, dtype=np.int32)
         self._updates = []
-        _, psi = self._split(self.w)
-        Lam = rot.expm(psi)
+        Lam = self.forms.step_rotation(self.w)
         # exp(psi) at the nodes of every local cell (they cover every local node, ghosts included)
         e = fem.Expression(Lam, self.V.element.interpolation_points())
         nodes = np.asarray(self.V.dofmap.list[self._all_cells], dtype=np.int64)  # (c, nodes) blocks
         self._node_expm = (e, nodes, np.zeros((n_cells, nodes.shape[1] * 9), dtype=e.dtype))
         if not self.nonlinear:
             return
-        kappa = self.Qn.T * rot.axial(Lam.T * self._d(Lam)) + self.kn
-        LQn, LQm = Lam * self.Qn, Lam * self.Qm
+        stiff, LQm = self.forms.updated_history(Lam)
         cell = msh.basix_cell()
-        flat = [LQn[i, j] for i in range(3) for j in range(3)]
-        stiff = ufl.as_vector(flat + [kappa[i] for i in range(3)])
         for expr, parts, q in (
             (stiff, ((self.Qn, slice(0, 9)), (self.kn, slice(9, 12))), self.q_stiff),
             (LQm, ((self.Qm, slice(0, 9)),), self.q_mass),
@@ -465,18 +373,9 @@ class BeamModel:
             return
         v = self.velocity_function
         state = self.w
-        vu, om = self._split(v)
-        ke = (
-            0.5
-            * (self.section.rhoA * ufl.dot(vu, vu) + ufl.dot(om, self._inertia_tensor(state) * om))
-            * self.dx_m
-        )
-        se = self.strain_energy_density(state) * self.dx_s
+        ke, se = self.forms.energy_forms(v, state)
         self._energy_forms = (fem.form(ke), fem.form(se))
-        x = ufl.SpatialCoordinate(self.msh) + self._split(state)[0]
-        lin = self.section.rhoA * vu
-        ang = ufl.cross(x, lin) + self._inertia_tensor(state) * om
-        self._momentum_forms = [fem.form(c[i] * self.dx_m) for c in (lin, ang) for i in range(3)]
+        self._momentum_forms = [fem.form(f) for f in self.forms.momentum_forms(v, state)]
 
     def energies(self) -> tuple[float, float]:
         """``(kinetic, strain)`` energies [J] of the current state (collective)."""

@@ -1,20 +1,14 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""The large-rotation shell in dolfinx: the model for the shared integrators, and its Participant.
+"""The large-rotation shell in dolfinx as a model for the shared integrators.
 
 :class:`ShellModel` implements the shared :class:`~.integrators.StructuralModel` protocol (forms of
 the internal, inertial and external virtual work, supports, point loads, load ramps) on top of the
 energy of :mod:`.shell_forms`; the integrators, the Newton loop and the linear solver are the shared
-ones (:mod:`.integrators`, :mod:`.newton`, :mod:`.linear`).
-
-:class:`ShellStructure` implements :class:`gipsy_cosim.protocol.Participant` with ``mesh`` = the
-shell's name: ``surface_position``, ``surface_velocity`` and ``surface_angular_velocity`` are read at
-the nodes of the input mesh in input order, ``contact_force`` / ``contact_moment`` are written as
-nodal values (consistent nodal forces; use :meth:`ShellStructure.nodal_loads` for forces at points).
+ones (:mod:`.integrators`, :mod:`.newton`, :mod:`.linear`). It builds the dolfinx objects the forms
+are made of: the mixed space of ``(u, theta)``, the reference director and cell size
+(:func:`reference_director`, :func:`cell_size`), the material constants, the supports and loads.
 The rotation unknown is the total rotation vector; contact moments work on it, which is exact for
-small rotations.
-
-Everything the time loop needs (forms, matrices, factorizations) is built once, at the first
-``advance`` (the integrator needs ``dt``); later steps only assemble and solve.
+small rotations. The coupling Participant around it is :class:`~.shell_structure.ShellStructure`.
 """
 
 from __future__ import annotations
@@ -30,15 +24,36 @@ from ufl.algorithms import expand_derivatives
 
 from dolfinx import fem
 from gipsy_cosim.errors import ConfigError
-from gipsy_cosim.protocol import StructureNodes
 from gipsy_dolfinx import shell_mesh as sm
-from gipsy_dolfinx.integrators import GeneralizedAlpha, Newmark, QuasiStatic, Rayleigh
-from gipsy_dolfinx.newton import NewtonOptions
-from gipsy_dolfinx.shell_forms import cell_size, local_frame, reference_director, shell_forms
+from gipsy_dolfinx.shell_forms import local_frame, shell_forms
 from gipsy_dolfinx.shell_spec import ShellLoad, ShellSpec
-from gipsy_dolfinx.shell_surface import CouplingSurface
 
-__all__ = ["ShellModel", "ShellStructure"]
+__all__ = ["ShellModel", "NodeDofs", "cell_size", "reference_director"]
+
+
+def cell_size(mesh):
+    """The longest vertex-to-vertex edge of each cell, as a DG0 Function (ghosts included).
+
+    UFL's CellDiameter is not available on quadratic geometry in dolfinx 0.9.
+    """
+    V0 = fem.functionspace(mesh, ("DG", 0))
+    x = mesh.geometry.x
+    dm = mesh.geometry.dofmap
+    p = x[dm[:, :3]]
+    edges = np.stack([p[:, 1] - p[:, 0], p[:, 2] - p[:, 1], p[:, 0] - p[:, 2]], axis=1)
+    h = np.linalg.norm(edges, axis=2).max(axis=1)
+    f = fem.Function(V0, name="cell_size")
+    cells = np.arange(len(h), dtype=np.int32)
+    f.x.array[V0.dofmap.list[cells, 0]] = h
+    return f
+
+
+def reference_director(mesh):
+    """The cell normal interpolated into discontinuous P2: the reference director D."""
+    VD = fem.functionspace(mesh, ("DG", 2, (3,)))
+    D = fem.Function(VD, name="reference_director")
+    D.interpolate(fem.Expression(local_frame(mesh)[2], VD.element.interpolation_points()))
+    return D
 
 
 def _broadcast_surface(spec: ShellSpec, comm):
@@ -363,206 +378,3 @@ class ShellModel:
             self._kin_form = fem.form(self.forms.kinetic_density(self._vel))
         self._vel.x.array[:] = velocity.x.array
         return self.comm.allreduce(fem.assemble_scalar(self._kin_form), op=MPI.SUM)
-
-
-class ShellStructure:
-    """A shell as a coupling :class:`~gipsy_cosim.protocol.Participant` (see the module docstring)."""
-
-    kind = "shell"
-    switch_time: float | None = None
-
-    def __init__(self, spec: ShellSpec, comm=MPI.COMM_WORLD, surface=None) -> None:
-        if not isinstance(spec, ShellSpec):
-            raise ConfigError(f"given {type(spec).__name__}, expected a ShellSpec")
-        self.spec = spec
-        self.name = spec.name
-        self.comm = comm
-        self.model: ShellModel | None = None
-        self.integrator = None
-        self._surface = surface  # the surface mesh, when the caller has read it already
-        self._reference: np.ndarray | None = None
-
-    # ------------------------------------------------------------------ lifecycle
-    def initialize(self) -> None:
-        """Build the mesh, the space, the forms, the supports and the loads (collective)."""
-        self.model = ShellModel(self.spec, self.comm, surface=self._surface)
-        self.coupling = CouplingSurface(self.model.nodes.input_ids, self.model.surface, self.comm)
-        self._reference = self.coupling.reference_points.copy()
-
-    def _ensure(self) -> ShellModel:
-        if self.model is None:
-            raise ConfigError(
-                f"shell {self.name!r}: given a call before initialize(), expected initialize() first"
-            )
-        return self.model
-
-    def _make_integrator(self, dt: float):
-        spec, model = self.spec, self._ensure()
-        n = spec.newton
-        options = NewtonOptions(rtol=n.tolerance, etol=n.tolerance, max_it=n.max_iterations)
-        kind = "linear" if spec.model != "nonlinear" else ("modified" if n.modified else "newton")
-        integ = spec.integrator
-        if integ.scheme == "quasi_static":
-            return QuasiStatic(model, dt, solver=kind, options=options)
-        ray = Rayleigh(spec.damping.mass, spec.damping.stiffness)
-        if integ.scheme == "generalized_alpha":
-            return GeneralizedAlpha(
-                model, dt, rho_inf=integ.rho_inf, rayleigh=ray, solver=kind, options=options
-            )
-        return Newmark(
-            model, dt, beta=integ.beta, gamma=integ.gamma, rayleigh=ray, solver=kind, options=options
-        )
-
-    def advance(self, dt: float) -> None:
-        """One step of ``dt`` (a load step of ``dt`` for the quasi-static scheme)."""
-        if self.integrator is None:
-            self.integrator = self._make_integrator(dt)
-            v0 = getattr(self, "_initial_velocity", None)
-            if v0 is not None and hasattr(self.integrator, "v_n"):
-                self._ensure().set_nodal(self.integrator.v_n, self.coupling.scatter(v0))
-        elif dt != self.integrator.dt:
-            if isinstance(self.integrator, QuasiStatic):
-                self.integrator.dt = float(dt)
-            else:
-                self.integrator.set_dt(dt)
-        self.last_result = self.integrator.step()
-
-    @property
-    def time(self) -> float:
-        """Current time (load parameter for the quasi-static scheme)."""
-        return 0.0 if self.integrator is None else self.integrator.t
-
-    # ------------------------------------------------------------------ coupling fields
-    def _owned(self, f: fem.Function) -> np.ndarray:
-        return f.x.array[self._ensure().nodes.owned_dofs]
-
-    def node_values(self) -> np.ndarray:
-        """(n_nodes, 6) displacement and rotation vector at every input node (global order)."""
-        return self.coupling.gather(self._owned(self._ensure().w))
-
-    def node_velocities(self) -> np.ndarray:
-        """(n_nodes, 6) velocities (zero for the quasi-static scheme or before the first step)."""
-        v = getattr(self.integrator, "v_n", None)
-        if v is None:
-            return np.zeros((self.coupling.n_nodes, 6))
-        return self.coupling.gather(self._owned(v))
-
-    def set_initial(self, values: np.ndarray, velocities: np.ndarray | None = None) -> None:
-        """Set the initial (n_nodes, 6) displacement/rotation (and velocity) at the nodes.
-
-        Only before the first :meth:`advance` (the integrator takes its history from it then);
-        the bubble dofs start at zero.
-        """
-        model = self._ensure()
-        if self.integrator is not None:
-            raise ConfigError("given set_initial after the first advance, expected it before")
-        for name, arr in (("values", values), ("velocities", velocities)):
-            if arr is not None and np.shape(arr) != (self.coupling.n_nodes, 6):
-                raise ConfigError(
-                    f"given {name} of shape {np.shape(arr)}, expected ({self.coupling.n_nodes}, 6)"
-                )
-        model.set_nodal(model.w, self.coupling.scatter(values))
-        self._initial_velocity = None if velocities is None else np.asarray(velocities, float)
-
-    def read(self, mesh: str, field: str) -> np.ndarray:
-        """``surface_position`` [m], ``surface_velocity`` [m/s], ``surface_angular_velocity`` [rad/s]."""
-        self._check_mesh(mesh)
-        if field == "surface_position":
-            return self.coupling.reference_points + self.node_values()[:, :3]
-        if field == "surface_velocity":
-            return self.node_velocities()[:, :3]
-        if field == "surface_angular_velocity":
-            return self.node_velocities()[:, 3:]
-        if field in ("contact_force", "contact_moment"):
-            k = 0 if field == "contact_force" else 3
-            return self.coupling.gather(self._ensure().contact[:, k : k + 3])
-        raise ConfigError(
-            f"given field {field!r}, expected surface_position, surface_velocity, "
-            "surface_angular_velocity, contact_force or contact_moment"
-        )
-
-    def write(self, mesh: str, field: str, values: np.ndarray) -> None:
-        """``contact_force`` [N] / ``contact_moment`` [N m]: (n_nodes, 3) nodal values on the shell."""
-        self._check_mesh(mesh)
-        model = self._ensure()
-        vals = np.asarray(values, dtype=np.float64)
-        if vals.shape != (self.coupling.n_nodes, 3) or not np.all(np.isfinite(vals)):
-            raise ConfigError(
-                f"given {field} of shape {vals.shape}, expected finite ({self.coupling.n_nodes}, 3)"
-            )
-        if field == "contact_force":
-            model.contact[:, :3] = self.coupling.scatter(vals)
-        elif field == "contact_moment":
-            model.contact[:, 3:] = self.coupling.scatter(vals)
-        else:
-            raise ConfigError(f"given field {field!r} to write, expected contact_force or contact_moment")
-
-    def _check_mesh(self, mesh: str) -> None:
-        if mesh != self.name:
-            raise ConfigError(f"given mesh {mesh!r}, expected this shell's name {self.name!r}")
-
-    def nodal_loads(self, points: np.ndarray, forces: np.ndarray) -> np.ndarray:
-        """Consistent P2 nodal forces (n_nodes, 3) of forces at points of the current surface."""
-        return self.coupling.nodal_loads(self.read(self.name, "surface_position"), points, forces)
-
-    @property
-    def triangles(self) -> np.ndarray:
-        """(4 m, 3) linear sub-triangles of the coupling surface (global node indices)."""
-        return self.coupling.triangles
-
-    # ------------------------------------------------------------------ energies and state
-    def strain_energy(self) -> float:
-        """Elastic energy [J]."""
-        return self._ensure().strain_energy()
-
-    def kinetic_energy(self) -> float:
-        """Kinetic energy [J] (0 before the first dynamic step)."""
-        v = getattr(self.integrator, "v_n", None)
-        return 0.0 if v is None else self._ensure().kinetic_energy(v)
-
-    def energy(self) -> dict[str, float]:
-        """``kinetic`` and ``strain`` energy [J] (collective)."""
-        return {"kinetic": float(self.kinetic_energy()), "strain": float(self.strain_energy())}
-
-    def nodes(self) -> StructureNodes:
-        """The coupling surface's nodes now (collective); the reference is the undeformed mesh."""
-        self._ensure()
-        x = self.read(self.name, "surface_position")
-        v = self.read(self.name, "surface_velocity")
-        assert self._reference is not None
-        return StructureNodes(self._reference, x - self._reference, v, None, ("triangle", self.triangles))
-
-    def global_state(self, state: Any) -> Any | None:
-        """The partition-free form of a :meth:`save_state` snapshot (collective)."""
-        from gipsy_dolfinx import shell_checkpoint
-
-        return shell_checkpoint.to_global(self, state, self.comm)
-
-    def local_state(self, global_state: Any) -> Any:
-        """A snapshot for this partition from :meth:`global_state`'s form."""
-        from gipsy_dolfinx import shell_checkpoint
-
-        return shell_checkpoint.from_global(self, global_state)
-
-    def save_state(self) -> Any:
-        """Snapshot: the integrator's history and the written contact loads."""
-        model = self._ensure()
-        integ = None if self.integrator is None else self.integrator.save_state()
-        return {"integrator": integ, "contact": model.contact.copy(), "w": model.w.x.array.copy()}
-
-    def restore_state(self, state: Any) -> None:
-        """Return to a :meth:`save_state` snapshot (a fresh shell builds its integrator for it)."""
-        model = self._ensure()
-        model.contact[:] = state["contact"]
-        snap = state["integrator"]
-        if snap is not None:
-            if self.integrator is None:  # a restart: the snapshot's dt (quasi-static: advance sets it)
-                self.integrator = self._make_integrator(snap.get("dt", 1.0))
-            self.integrator.restore_state(snap)
-        model.w.x.array[:] = state["w"]
-
-    def finalize(self) -> None:
-        """Release the PETSc objects (collective)."""
-        if self.integrator is not None:
-            self.integrator.solver.destroy()
-            self.integrator = None
