@@ -47,6 +47,8 @@ Engines are :class:`gipsy_cosim.protocol.Participant`. The DEM returns forces on
 
 from __future__ import annotations
 
+import copy
+import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -68,9 +70,13 @@ class CouplingOptions:
     substeps: int = 1
     iterations: int = 1
     tolerance: float = 1e-6
-    relaxation: str = "none"  # none | constant | aitken
+    relaxation: str = "none"  # none | constant | aitken | iqn-ils
     factor: float = 0.5
     max_factor: float = 1.0
+    reuse: int = 8  # IQN-ILS: past steps whose columns are reused
+    qn_filter: str = "QR2"  # IQN-ILS: QR1 | QR2 | none
+    qn_epsilon: float = 1e-2  # IQN-ILS: the filter's limit
+    predictor: str = "none"  # first iterate of a step: none (the last DEM load) | linear
     sleep: bool = True
     rest_velocity: float = 1e-10  # [m/s] below this a structure counts as at rest
     dem_interpolates: bool = False  # the DEM moves surfaces linearly to the written state itself
@@ -152,10 +158,18 @@ class StaggeredCoupling:
         self.iterations_total = 0
         self.unconverged_steps = 0
         self.last = StepReport()
-        self._force_scale = 0.0  # largest interface force norm so far: the residual's floor
+        self._force_scale = 0.0  # largest committed interface force norm: the residual's floor
         self.macro_steps = 0  # multirate macro-steps taken
         self.macro_contacts = 0  # macro-steps after which a contact load appeared (reach test missed)
-        self.relaxation = make_relaxation(self.opt.relaxation, self.opt.factor, self.opt.max_factor)
+        o = self.opt
+        self.relaxation = make_relaxation(
+            o.relaxation, o.factor, o.max_factor, o.reuse, o.qn_filter, o.qn_epsilon
+        )
+        self.qn_resets = 0  # quasi-Newton histories dropped: the contact set or the solved set changed
+        self._disp_scale = 0.0  # largest surface displacement so far: the displacement residual's scale
+        self._x_ref: dict[str, np.ndarray] = {}  # the initial surfaces
+        self._qn_key: tuple | None = None  # (solved structures, contact set) of the last iterated step
+        self._force_prev: dict[str, np.ndarray] = {}  # last step's DEM load, for the linear predictor
         self._initialized = False
 
     # ------------------------------------------------------------------ set-up
@@ -170,6 +184,7 @@ class StaggeredCoupling:
                 w = p.read(link.name, "surface_angular_velocity") if link.rotations else None
             buf = InterfaceBuffer(link.name, x.shape[0], link.rotations)
             buf.set_start(x, v, w)
+            self._x_ref[link.name] = x.copy()
             self.buffers[link.name] = buf
             if self.dem is not None:
                 with t("exchange"):
@@ -330,6 +345,9 @@ class StaggeredCoupling:
         iterate = self.opt.iterations > 1 and coupled
         report = StepReport(solved={link.name: not link.asleep for link in self.links})
         applied = {name: buf.force.copy() for name, buf in self.buffers.items()}
+        if iterate and self.opt.predictor == "linear":
+            for name, prev in self._force_prev.items():  # 2 F_n - F_n-1
+                applied[name] = 2.0 * applied[name] - prev
         if coupled and not iterate and self.opt.relaxation == "constant":
             # explicit relaxation: one relaxed fixed-point pass per step, from the load applied
             # last step (see the module docstring)
@@ -341,6 +359,8 @@ class StaggeredCoupling:
                 dem_state = self.dem.save_state()
                 st_states = {link.name: link.participant.save_state() for link in active}
             self.relaxation.start()
+            qn = self.opt.relaxation == "iqn-ils"
+            x_prev: np.ndarray | None = None
         for k in range(self.opt.iterations if iterate else 1):
             if k > 0:
                 with t("coupling"):
@@ -357,15 +377,20 @@ class StaggeredCoupling:
                 new = np.concatenate([self.buffers[lk.name].acc_force.ravel() for lk in active])
                 old = np.concatenate([applied[lk.name].ravel() for lk in active])
                 r = new - old
-                self._force_scale = max(self._force_scale, float(np.linalg.norm(new)))
-                scale = max(float(np.linalg.norm(old)), self._force_scale)
+                # relative to the load applied (floored by the committed loads: a diverging iterate
+                # must not make later residuals look small); the DEM's answer when both are zero
+                scale = max(float(np.linalg.norm(old)), self._force_scale) or float(np.linalg.norm(new))
                 res = float(np.linalg.norm(r)) / scale if scale > 0.0 else 0.0
-                report.residual = res
                 if not np.isfinite(res):
                     raise DivergenceError(
                         f"coupling step {self.step_index + 1}: the interface force is not finite",
                         step=self.step_index + 1,
                     )
+                if qn:  # IQN-ILS: the interface displacement must settle too; a contact switch resets
+                    res = max(res, self._displacement_change(active, x_prev, res))
+                    x_prev = np.concatenate([self.buffers[lk.name].x1.ravel() for lk in active])
+                    self._qn_contacts(active, k)
+                report.residual = res
                 if res <= self.opt.tolerance:
                     report.converged = True
                     break
@@ -380,6 +405,9 @@ class StaggeredCoupling:
                     off += n
         with t("coupling"):
             self._commit(applied, 1)
+            if iterate:
+                new = np.concatenate([self.buffers[lk.name].force.ravel() for lk in active])
+                self._force_scale = max(self._force_scale, float(np.linalg.norm(new)))
         self.iterations_total += report.iterations
         self.unconverged_steps += int(not report.converged)
         self.step_index += 1
@@ -419,6 +447,41 @@ class StaggeredCoupling:
         self.last = report
         return report
 
+    def _displacement_change(
+        self, active: list[StructureLink], x_prev: np.ndarray | None, res: float
+    ) -> float:
+        """The change of the surfaces' end positions since the last iteration.
+
+        Relative to the largest displacement from the initial surfaces seen so far (positions are
+        absolute coordinates: a step's increment alone can be below their rounding). On a step's
+        first iteration there is nothing to compare with: 0 if the load residual ``res`` is exactly
+        0 (the structure got exactly the load the DEM answers, e.g. no contact), else inf.
+        """
+        x1 = np.concatenate([self.buffers[lk.name].x1.ravel() for lk in active])
+        u = np.concatenate([(self.buffers[lk.name].x1 - self._x_ref[lk.name]).ravel() for lk in active])
+        scale = max(self._disp_scale, float(np.linalg.norm(u)))
+        if x_prev is None:
+            return 0.0 if res == 0.0 else math.inf
+        # a change below the rounding of the coordinates themselves is no change
+        rounding = 64.0 * np.finfo(float).eps * float(np.max(np.abs(x1), initial=0.0)) * math.sqrt(x1.size)
+        change = max(float(np.linalg.norm(x1 - x_prev)) - rounding, 0.0)
+        return 0.0 if change == 0.0 else (change / scale if scale > 0.0 else math.inf)
+
+    def _qn_contacts(self, active: list[StructureLink], k: int) -> None:
+        """Drop the quasi-Newton history when the contact set or the solved structures changed.
+
+        The contact set is the set of coupling points with a load; when it changes, the interface
+        map is another one and the old secants mislead.
+        """
+        key = (
+            tuple(lk.name for lk in active),
+            tuple(np.any(self.buffers[lk.name].acc_force != 0.0, axis=1).tobytes() for lk in active),
+        )
+        if self._qn_key is not None and key != self._qn_key:
+            self.relaxation.reset()
+            self.qn_resets += 1
+        self._qn_key = key
+
     def _commit(self, applied: dict[str, np.ndarray], k: int) -> bool:
         """End the step of ``k`` coupling steps: check, book the applied loads, keep the DEM's new ones.
 
@@ -441,8 +504,13 @@ class StaggeredCoupling:
                 )
             if link.asleep:
                 applied[link.name] = buf.applied_prev.copy()
+            if self.opt.relaxation == "iqn-ils" and link.name in self._x_ref:
+                u = float(np.linalg.norm(buf.x1 - self._x_ref[link.name]))
+                self._disp_scale = max(self._disp_scale, u)
             buf.commit_step(applied[link.name])
             if self.dem is not None:
+                if self.opt.predictor == "linear":
+                    self._force_prev[link.name] = buf.force.copy()
                 buf.force[...] = buf.acc_force
                 buf.moment[...] = buf.acc_moment
                 hit = hit or float(np.max(np.abs(buf.acc_force), initial=0.0)) != 0.0
@@ -465,6 +533,11 @@ class StaggeredCoupling:
             "iterations_total": self.iterations_total,
             "unconverged_steps": self.unconverged_steps,
             "force_scale": self._force_scale,
+            "disp_scale": self._disp_scale,
+            "qn_resets": self.qn_resets,
+            "force_prev": {k: v.copy() for k, v in self._force_prev.items()},
+            "qn_key": self._qn_key,
+            "relaxation": copy.deepcopy(self.relaxation),  # IQN-ILS keeps columns across steps
             "buffers": bufs,
             "links": links,
         }
@@ -476,6 +549,12 @@ class StaggeredCoupling:
         self.iterations_total = int(state["iterations_total"])
         self.unconverged_steps = int(state["unconverged_steps"])
         self._force_scale = float(state["force_scale"])
+        self._disp_scale = float(state.get("disp_scale", 0.0))
+        self.qn_resets = int(state.get("qn_resets", 0))
+        self._force_prev = {k: np.array(v) for k, v in state.get("force_prev", {}).items()}
+        self._qn_key = state.get("qn_key")
+        if "relaxation" in state:
+            self.relaxation = copy.deepcopy(state["relaxation"])
         for name, d in state["buffers"].items():
             b = self.buffers[name]
             for k, v in d.items():

@@ -30,5 +30,9 @@ def coupling_options(scene: Scene, dem_interpolates: bool = False) -> CouplingOp
         relaxation=c.relaxation.method,
         factor=c.relaxation.factor,
         max_factor=c.relaxation.max_factor,
+        reuse=c.relaxation.reuse,
+        qn_filter=c.relaxation.filter,
+        qn_epsilon=c.relaxation.epsilon,
+        predictor=c.relaxation.predictor,
         sleep=c.sleep,
     )

@@ -268,6 +268,7 @@ class Simulation:
                     "iterations_total": self.coupling.iterations_total,
                     "unconverged_steps": self.coupling.unconverged_steps,
                     "structure_solves": json.dumps({lk.name: lk.solves for lk in self.coupling.links}),
+                    "qn_resets": self.coupling.qn_resets,
                 }
                 | self._model_switches()
                 | self._multirate_attrs()

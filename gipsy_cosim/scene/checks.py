@@ -41,11 +41,17 @@ def check_scene(s: Any) -> None:
             raise SceneError(f"structures[{i}].name", f"given {n!r} twice, expected unique names")
     if s.dem is None and not s.structures:
         raise SceneError("", "given neither dem nor structures, expected at least one of them")
-    if s.coupling.iterations == 1 and s.coupling.relaxation.method == "aitken":
+    method = s.coupling.relaxation.method
+    if s.coupling.iterations == 1 and method in ("aitken", "iqn-ils"):
         raise SceneError(
             "coupling.relaxation.method",
-            "given 'aitken' with iterations: 1, expected iterations > 1 (Aitken needs two iterates) "
+            f"given {method!r} with iterations: 1, expected iterations > 1 (it needs two iterates) "
             "or 'constant' (explicit relaxation of the lagged load)",
+        )
+    if s.coupling.relaxation.predictor != "none" and s.coupling.iterations == 1:
+        raise SceneError(
+            "coupling.relaxation.predictor",
+            "given a predictor with iterations: 1, expected iterations > 1 (it predicts the first iterate)",
         )
     steps = s.time.end / s.time.dt
     if abs(steps - round(steps)) > 1e-6 * max(1.0, steps):

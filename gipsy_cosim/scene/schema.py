@@ -637,15 +637,24 @@ class Contact(Strict):
 
 
 class Relaxation(Strict):
-    """Under-relaxation of the interface force.
+    """Under-relaxation or quasi-Newton acceleration of the interface force.
 
     Of each iterate (iterations > 1), or, with one iteration and ``constant``, of the lagged load
-    in time (explicit relaxation).
+    in time (explicit relaxation). ``iqn-ils`` (:mod:`gipsy_cosim.acceleration`) needs
+    ``iterations > 1``.
     """
 
-    method: Literal["none", "constant", "aitken"] = "none"
+    method: Literal["none", "constant", "aitken", "iqn-ils"] = "none"
+    #: constant and the first factor of Aitken and of IQN-ILS (before it has any column)
     factor: Annotated[float, NoBool, Field(gt=0.0, le=1.0)] = 0.5
     max_factor: Annotated[float, NoBool, Field(gt=0.0, le=2.0)] = 1.0
+    #: IQN-ILS: past coupling steps whose secant columns are reused (0: this step's only)
+    reuse: Annotated[int, NoBool, Field(ge=0, le=100)] = 8
+    #: IQN-ILS: QR filter of nearly dependent columns (preCICE's QR1, QR2) and its limit
+    filter: Literal["QR1", "QR2", "none"] = "QR2"
+    epsilon: Annotated[float, NoBool, Field(gt=0.0, lt=1.0)] = 1e-2
+    #: first iterate of each step (iterations > 1): the last DEM load, or its linear extrapolation
+    predictor: Literal["none", "linear"] = "none"
 
     @model_validator(mode="before")
     @classmethod

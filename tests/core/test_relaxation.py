@@ -50,5 +50,5 @@ def test_constant_and_none():
     assert _factors(ConstantRelaxation(0.2), [[1.0, 2.0], [3.0, 4.0]]) == [0.2, 0.2]
     assert _factors(Relaxation(), [[1.0, 2.0], [3.0, 4.0]]) == [1.0, 1.0]
     assert isinstance(make_relaxation("aitken", 0.5, 1.0), AitkenRelaxation)
-    with pytest.raises(ValueError, match="expected none, constant or aitken"):
+    with pytest.raises(ValueError, match="expected none, constant, aitken or iqn-ils"):
         make_relaxation("iqn", 0.5, 1.0)
