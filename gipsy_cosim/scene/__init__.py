@@ -24,133 +24,15 @@ The package, one concept a module:
 * :mod:`.loading`: reading, ``--set`` overrides, parsing, writing back.
 """
 
-from gipsy_cosim.scene.checks import check_dem, check_scene
-from gipsy_cosim.scene.document import Scene
-from gipsy_cosim.scene.errors import SceneError, convert, format_path, join_path
-from gipsy_cosim.scene.loading import apply_overrides, load_scene, parse_scene, scene_to_yaml
-from gipsy_cosim.scene.schema import (
-    Beam,
-    BoxRegion,
-    CircleSection,
-    Contact,
-    Coupling,
-    CylinderRegion,
-    Dem,
-    Dof,
-    Drag,
-    Elements,
-    Integrator,
-    LineGeometry,
-    Load,
-    Material,
-    MeshWall,
-    Multirate,
-    Newton,
-    Output,
-    Pack,
-    ParticleEntry,
-    Place,
-    PlaneWall,
-    Ramp,
-    Rayleigh,
-    RectangleSection,
-    Relaxation,
-    Section,
-    Shell,
-    ShellGeometry,
-    SingleParticle,
-    SizeDistribution,
-    Strict,
-    Structure,
-    StructureBase,
-    StructureMaterial,
-    Study,
-    Support,
-    Time,
-    WallEntry,
-)
-from gipsy_cosim.scene.types import (
-    MAX_NAME,
-    NAME_PATTERN,
-    Box,
-    Density,
-    Duration,
-    Length,
-    Modulus,
-    Name,
-    NonNegative,
-    Positive,
-    Real,
-    Stiffness,
-    Vec3,
-)
+from gipsy_cosim.scene import checks, document, errors, loading, schema, types
+from gipsy_cosim.scene.checks import *  # noqa: F403
+from gipsy_cosim.scene.document import *  # noqa: F403
+from gipsy_cosim.scene.errors import *  # noqa: F403
+from gipsy_cosim.scene.loading import *  # noqa: F403
+from gipsy_cosim.scene.schema import *  # noqa: F403
+from gipsy_cosim.scene.types import *  # noqa: F403
 
+# every public name of the modules, importable from gipsy_cosim.scene as before the split
 __all__ = [
-    # loading
-    "Scene",
-    "load_scene",
-    "parse_scene",
-    "apply_overrides",
-    "scene_to_yaml",
-    # errors and checks
-    "format_path",
-    "join_path",
-    "convert",
-    "SceneError",
-    "check_scene",
-    "check_dem",
-    # types
-    "MAX_NAME",
-    "NAME_PATTERN",
-    "Name",
-    "Real",
-    "Positive",
-    "NonNegative",
-    "Length",
-    "Duration",
-    "Density",
-    "Modulus",
-    "Stiffness",
-    "Vec3",
-    "Box",
-    # sections
-    "Strict",
-    "Time",
-    "Output",
-    "Material",
-    "SingleParticle",
-    "SizeDistribution",
-    "BoxRegion",
-    "CylinderRegion",
-    "Pack",
-    "ParticleEntry",
-    "PlaneWall",
-    "MeshWall",
-    "WallEntry",
-    "Drag",
-    "Dem",
-    "StructureMaterial",
-    "Rayleigh",
-    "Integrator",
-    "Newton",
-    "Ramp",
-    "Dof",
-    "Place",
-    "Support",
-    "Load",
-    "CircleSection",
-    "RectangleSection",
-    "Section",
-    "LineGeometry",
-    "Elements",
-    "StructureBase",
-    "Beam",
-    "ShellGeometry",
-    "Shell",
-    "Structure",
-    "Contact",
-    "Relaxation",
-    "Multirate",
-    "Coupling",
-    "Study",
+    *types.__all__, *schema.__all__, *document.__all__, *checks.__all__, *errors.__all__, *loading.__all__
 ]
