@@ -9,6 +9,7 @@ contact radius on the axis, at the FE nodes.
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Any
 
 import numpy as np
@@ -88,6 +89,19 @@ def beam_spec(scene: Scene, i: int) -> Any:
     )
 
 
+def node_arc_lengths(spec: bs.BeamSpec) -> np.ndarray:
+    """Arc lengths [m] of a beam's FE nodes (equal spacing, as the engine's mesh on a straight axis)."""
+    return np.linspace(0.0, spec.geometry.length, spec.elements.count * (spec.elements.nodes - 1) + 1)
+
+
+def _at_arc_lengths(spec: bs.BeamSpec, s: np.ndarray) -> np.ndarray:
+    """Points (n, 3) of the reference axis at arc lengths ``s`` [m]."""
+    pts = spec.geometry.points
+    seg = np.linalg.norm(np.diff(pts, axis=0), axis=1)
+    s_pts = np.concatenate([[0.0], np.cumsum(seg)])
+    return np.column_stack([np.interp(s, s_pts, pts[:, k]) for k in range(3)])
+
+
 def axis_points(spec: bs.BeamSpec) -> np.ndarray:
     """Reference positions of a beam's FE nodes (equal arc-length spacing) [m], without dolfinx.
 
@@ -97,8 +111,7 @@ def axis_points(spec: bs.BeamSpec) -> np.ndarray:
     pts = spec.geometry.points
     seg = np.linalg.norm(np.diff(pts, axis=0), axis=1)
     s_nodes = np.linspace(0.0, seg.sum(), spec.elements.count * (spec.elements.nodes - 1) + 1)
-    s_pts = np.concatenate([[0.0], np.cumsum(seg)])
-    return np.column_stack([np.interp(s_nodes, s_pts, pts[:, k]) for k in range(3)])
+    return _at_arc_lengths(spec, s_nodes)
 
 
 class BeamPlan:
@@ -116,7 +129,17 @@ class BeamPlan:
         rotations = any(c.friction > 0 for c in scene.contact if st.name in c.between) or any(
             m.rolling_friction > 0 or m.friction > 0 for m in mats.values()
         )
-        self.surface = ContactSurface(axis_points(self.spec), None, st.contact_radius, rotations)
+        length = self.spec.geometry.length
+        n_spheres, _ = st.contact.chain(length, st.contact_radius, st.n_nodes)
+        s_nodes = node_arc_lengths(self.spec)
+        s_spheres = np.linspace(0.0, length, n_spheres)
+        if len(s_spheres) != len(s_nodes) or not np.allclose(s_spheres, s_nodes, rtol=0, atol=1e-12 * length):
+            # spheres between the nodes too, placed (and loaded back) by the shape functions
+            self.spec = dataclasses.replace(self.spec, coupling_points=tuple(float(v) for v in s_spheres))
+            points = _at_arc_lengths(self.spec, s_spheres)
+        else:  # the FE nodes are the chain: read at the nodes directly
+            points = axis_points(self.spec)
+        self.surface = ContactSurface(points, None, st.contact_radius, rotations)
 
     def build(self, comm: Any, dt: float) -> Any:
         """The initialized beam participant (collective)."""

@@ -77,6 +77,7 @@ def check_scene(s: Any) -> None:
         _check_walls(s.dem, s.time.end)
         _check_structures_in_domain(s)
         _check_beam_starts(s)
+        _check_sphere_chains(s)
     _check_contacts(s, materials, set(names))
     if s.coupling.dem_loads == "end_of_step" and s.coupling.substeps != 1:
         raise SceneError(
@@ -109,6 +110,26 @@ def _check_structures_in_domain(s: Any) -> None:
                             f"structures[{i}].geometry",
                             f"given corner {list(p)}, expected it inside dem.domain",
                         )
+
+
+def _check_sphere_chains(s: Any) -> None:
+    """No particle of the scene fits through a gap of a beam's chain of contact spheres."""
+    radii = [p.radius if p.radius is not None else p.distribution.min for p in s.dem.particles]
+    if not radii:
+        return
+    r = min(radii)
+    for i, st in enumerate(s.structures):
+        if not isinstance(st, Beam):
+            continue
+        R = st.contact_radius
+        _, d = st.contact.chain(st.length, R, st.n_nodes)
+        if d >= 2.0 * (R + r):
+            raise SceneError(
+                f"structures[{i}].contact.spacing",
+                f"given spheres {d:.4g} m apart on structure {st.name!r} (contact radius {R:g} m), expected "
+                f"less than 2 (R + r) = {2.0 * (R + r):.4g} m: a particle of radius {r:g} m would pass "
+                "between them (the default spacing, R, closes the chain)",
+            )
 
 
 def _check_beam_starts(s: Any) -> None:

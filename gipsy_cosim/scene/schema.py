@@ -71,6 +71,7 @@ __all__ = [
     "LineGeometry",
     "Elements",
     "StructureBase",
+    "BeamContact",
     "Beam",
     "ShellGeometry",
     "Shell",
@@ -491,6 +492,32 @@ class StructureBase(Strict):
     gravity: bool = True
 
 
+class BeamContact(Strict):
+    """``structures[i].contact`` of a beam: its chain of contact spheres.
+
+    The spheres (radius: the section's contact radius R) are centred on the axis at equal arc-length
+    spacing of at most ``spacing`` [m]. By default they sit at the FE nodes when those are at most R
+    apart, else at a spacing of at most R. Between two spheres d apart the chain is thinner:
+    a particle of radius r reaches ``(R + r) - sqrt((R + r)^2 - d^2 / 4)`` nearer the axis than over a
+    sphere, 0.134 R for a small particle at d = R (0.034 R at d = R / 2), and passes through once
+    d >= 2 (R + r), which the scene refuses for its smallest particle.
+    """
+
+    spacing: Length | None = None
+
+    def chain(self, length: float, radius: float, nodes: int) -> tuple[int, float]:
+        """(number of spheres, their spacing) on an axis of ``length`` with ``nodes`` FE nodes.
+
+        The FE nodes themselves when no spacing is asked and they are at most ``radius`` apart.
+        """
+        node_d = length / max(nodes - 1, 1)
+        if self.spacing is None and node_d <= radius * (1 + 1e-9):
+            return nodes, node_d
+        want = self.spacing if self.spacing is not None else radius
+        n = max(1, math.ceil(length / want - 1e-9))
+        return n + 1, length / n
+
+
 class Beam(StructureBase):
     """A geometrically exact rod; its contact surface is a chain of spheres on its axis."""
 
@@ -498,6 +525,18 @@ class Beam(StructureBase):
     geometry: LineGeometry
     section: Section
     elements: Elements
+    contact: BeamContact = Field(default_factory=BeamContact)
+
+    @property
+    def n_nodes(self) -> int:
+        """The number of FE nodes on the axis."""
+        return self.elements.count * (self.elements.nodes - 1) + 1
+
+    @property
+    def length(self) -> float:
+        """The axis length [m]."""
+        pts = self.geometry.points()
+        return float(sum(math.dist(a, b) for a, b in zip(pts[:-1], pts[1:], strict=True)))
 
     @model_validator(mode="after")
     def _places(self) -> Beam:
