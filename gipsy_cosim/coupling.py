@@ -17,8 +17,10 @@ One coupling step from t_n to t_n + H:
 Without iterations the structure gets the load of the previous DEM interval (the paper's explicit
 staggering, one step of lag). With ``iterations > 1`` the step is repeated from saved states (DEM
 and structures, in memory) until the interface force converges,
-``|F_k+1 - F_k| <= tolerance * max(|F_k|, largest |F| so far)``, with constant or Aitken under-relaxation;
-the converged step is the implicit (iterated) solution.
+``|F_k+1 - F_k| <= tolerance * max(|F_k|, largest committed |F|)``, with constant or Aitken
+under-relaxation or IQN-ILS (:mod:`gipsy_cosim.acceleration`; it also requires the surfaces' end
+positions to settle, and its history is reset when the set of loaded points changes); the converged
+step is the implicit (iterated) solution.
 
 Explicit relaxation (``iterations`` 1 with a constant relaxation factor w): the structure gets
 ``F_app,n+1 = F_app,n + w (F_dem,n - F_app,n)``, one relaxed fixed-point pass per step instead of

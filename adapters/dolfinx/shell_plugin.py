@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from gipsy_cosim.errors import at_path
+from gipsy_cosim.errors import ConfigError, at_path
 from gipsy_cosim.plugin import BuildContext, ContactSurface
 from gipsy_cosim.scene import Scene, Shell
 from gipsy_dolfinx import shell_spec as ss
@@ -72,13 +72,28 @@ def shell_spec(scene: Scene, i: int, base_dir: Path) -> Any:
     )
 
 
-def _check_groups(st: Shell, surface: Any, where: str) -> None:
-    """Every group a support or load names exists in the mesh (a misspelt group: an error here)."""
+def _check_places(st: Shell, surface: Any, where: str) -> None:
+    """Every group a support or load names exists in the mesh, and every box holds a node.
+
+    The same rules the engine applies when it builds supports and loads (a misspelt group, a box
+    beside the mesh), found here at validate time.
+    """
+    pts = np.asarray(surface.points, dtype=float)
+    tol = 1e-7 * max(float(np.ptp(pts, axis=0).max()), 1e-300)  # the engine's tolerance
     for key, items in (("supports", st.supports), ("loads", st.loads)):
         for j, item in enumerate(items):
             if item.group is not None:
                 with at_path(f"{where}.{key}[{j}].group"):
                     surface.group_points(item.group)
+            elif item.box is not None:
+                lo, hi = (np.asarray(c, dtype=float) for c in item.box)
+                if not np.any(np.all((pts >= lo - tol) & (pts <= hi + tol), axis=1)):
+                    span = f"{pts.min(axis=0).round(9).tolist()}..{pts.max(axis=0).round(9).tolist()}"
+                    raise ConfigError(
+                        f"given box {[list(c) for c in item.box]} that holds no node of shell {st.name!r} "
+                        f"(its nodes span {span}), expected a box around at least one node",
+                        f"{where}.{key}[{j}].box",
+                    )
 
 
 class ShellPlan:
@@ -92,7 +107,7 @@ class ShellPlan:
             self.spec = shell_spec(scene, index, base_dir)
         with at_path(f"{where}.mesh" if st.mesh is not None else f"{where}.geometry"):
             self.mesh = self.spec.surface_mesh()
-        _check_groups(st, self.mesh, where)
+        _check_places(st, self.mesh, where)
         self.name = st.name
         tri = sub_triangles(np.asarray(self.mesh.cells))
         self.surface = ContactSurface(np.asarray(self.mesh.points, dtype=float), tri, 0.0, False)

@@ -166,3 +166,20 @@ def test_validate_refuses_a_shell_outside_the_dem_domain(tmp_path):
     with pytest.raises(ConfigError) as exc:
         Assembly(parse_scene(d), case.parent, tmp_path)
     assert exc.value.path == "dem.domain" and "structure 'chute'" in str(exc.value), str(exc.value)
+
+
+def test_validate_refuses_a_shell_support_box_beside_the_mesh(tmp_path):
+    """The engine would refuse it when building the supports; validate finds it with its path."""
+    import yaml
+
+    from gipsy_cosim.assembly import Assembly
+    from gipsy_cosim.errors import ConfigError
+    from gipsy_cosim.scene import parse_scene
+
+    case = ROOT / "cases" / "grains_on_shell" / "case_reduced.yaml"
+    d = yaml.safe_load(case.read_text())
+    d["structures"][0]["supports"][0] = {"box": [[0.5, 0.5, 0.5], [0.6, 0.6, 0.6]], "fix": "all"}
+    with pytest.raises(ConfigError) as exc:
+        Assembly(parse_scene(d), case.parent, tmp_path)
+    assert exc.value.path == "structures[0].supports[0].box", (exc.value.path, str(exc.value))
+    assert "holds no node of shell 'chute'" in str(exc.value)
