@@ -188,6 +188,13 @@ class Simulation:
         """
         self.start()
         n, every = self.scene.n_steps, self.scene.output_every
+        if self.coupling.step_index >= n:
+            raise ConfigError(
+                f"given a step after time.end = {self.scene.time.end:g} s (step {n}), expected at most "
+                f"{n} steps: results.h5 holds the frames up to time.end; load the scene with a later "
+                "time.end to run further",
+                "time.end",
+            )
         i = self.coupling.step_index + 1
         fault = self._fault
         if fault is not None and i == fault[1]:

@@ -21,7 +21,10 @@ the energy audit) beyond ``max_growth`` of the energy the system can have (its m
 at the first frame plus the magnitude of the external work so far; where the audit is incomplete,
 e.g. the work of gravity is not booked, the gap between the structure's and the DEM's books of the
 interface work against the larger of them and the peak particle kinetic energy). Case 6.1 injects 0.11 %; a
-rod 8000x lighter than the paper's injects 64 % in 0.4 ms and is stopped. It raises
+rod 8000x lighter than the paper's injects 64 % in 0.4 ms and is stopped. From ``warn_growth`` (3 %)
+of that energy a warning is said once on stderr; past ``max_growth`` (25 %) the run stops; both are
+:class:`Limits` fields (``sim.monitor = RunMonitor(Limits(...))`` from Python). The advice names
+only what the scene does not use already: iterations, then IQN-ILS, then a smaller step. It raises
 :class:`~gipsy_cosim.errors.DivergenceError` saying what happened, when, and what to change; the
 run's ``finally`` closes ``results.h5`` with every frame written so far (the last good output).
 The decision is reduced over all ranks, so that every rank stops together.
@@ -30,6 +33,7 @@ The decision is reduced over all ranks, so that every rank stops together.
 from __future__ import annotations
 
 import math
+import sys
 from dataclasses import dataclass
 from typing import Any
 
@@ -48,7 +52,24 @@ class Limits:
 
     max_overlap: float = 0.5  # overlap / particle radius, at impact (pre-run) and during the run
     max_travel: float = 0.2  # distance per DEM step / particle radius
-    max_growth: float = 0.25  # injected energy / (initial mechanical energy + |external work|)
+    max_growth: float = 0.25  # injected energy / (initial mechanical energy + |external work|): stop
+    warn_growth: float = 0.03  # the same ratio: say so once (stderr, rank 0) and go on
+
+
+def _advice(sim: Any) -> str:
+    """What to change, naming only what the scene does not use already."""
+    c = sim.scene.coupling
+    if c.iterations == 1:
+        return "use coupling.iterations > 1 with relaxation: iqn-ils (or a smaller time.dt)"
+    if c.relaxation.method != "iqn-ils":
+        return f"use coupling.relaxation: iqn-ils (this scene iterates with {c.relaxation.method!r})"
+    bad = sim.coupling.unconverged_steps
+    if bad:
+        return (
+            f"{bad} of {sim.coupling.step_index} steps did not converge in {c.iterations} iterations: "
+            "raise coupling.iterations or reduce time.dt"
+        )
+    return "reduce time.dt"
 
 
 def _speed(scene: Any) -> float:
@@ -133,6 +154,8 @@ class RunMonitor:
         self.energy_scale = 0.0
         self.kinetic_peak = 0.0
         self.checks = 0
+        self.warning: str | None = None  # the first energy growth past warn_growth, said once
+        self.warned = False
 
     def __call__(self, sim: Any, step: int, frame: bool) -> None:
         """Check the state after coupling step ``step`` (collective); raise on a blow-up."""
@@ -146,10 +169,19 @@ class RunMonitor:
         if problem:
             t = sim.coupling.time
             raise DivergenceError(
-                f"run stopped at step {step} (t = {t:.6g} s): {problem}; results.h5 keeps every frame "
-                "written up to here (the last good output)",
+                f"run stopped at step {step} (t = {t:.6g} s): {problem}; results.h5 keeps "
+                "every frame written up to here (the last good output)",
                 step=step,
             )
+        if self.warning is not None and not self.warned:
+            self.warned = True
+            if sim.comm is None or sim.comm.rank == 0:
+                print(
+                    f"warning: at step {step} (t = {sim.coupling.time:.6g} s) {self.warning}; {_advice(sim)} "
+                    f"(the run stops past {self.lim.max_growth:g})",
+                    file=sys.stderr,
+                    flush=True,
+                )
 
     def _problem(self, sim: Any, frame: bool) -> str | None:
         f = sim.particle_frame()
@@ -165,7 +197,8 @@ class RunMonitor:
             if msg:
                 return msg
         if frame:
-            return self._energy(sim.last_energy)
+            growth = self._energy(sim.last_energy)
+            return None if growth is None else f"{growth}; {_advice(sim)}"
         return None
 
     def _penetration(self, sim: Any, pos: np.ndarray, rad: np.ndarray) -> str | None:
@@ -205,8 +238,12 @@ class RunMonitor:
             return (
                 f"the coupling injected {inj:.3g} J, more than {self.lim.max_growth:g} of the energy "
                 f"{self.energy_scale:.3g} J (initial + external work): energy growth, the staggered "
-                "scheme is unstable here (e.g. a structure much lighter than the particles); reduce "
-                "time.dt, or use coupling.iterations > 1 with relaxation"
+                "scheme is unstable here (e.g. a structure much lighter than the particles)"
+            )
+        if inj > self.lim.warn_growth * self.energy_scale and self.warning is None:
+            self.warning = (
+                f"the coupling has injected {inj:.3g} J, {100 * inj / self.energy_scale:.1f} % of the "
+                f"energy {self.energy_scale:.3g} J (warning from {100 * self.lim.warn_growth:g} %)"
             )
         return None
 
@@ -228,7 +265,6 @@ class RunMonitor:
             return (
                 f"the structure and the DEM disagree by {gap:.3g} J on the interface work (structure "
                 f"{w_s:.3g} J, DEM {w_d:.3g} J), more than {self.lim.max_growth:g} of the energy scale "
-                f"{scale:.3g} J: energy created at the interface, the staggered scheme is unstable "
-                "here; reduce time.dt, or use coupling.iterations > 1 with relaxation"
+                f"{scale:.3g} J: energy created at the interface, the staggered scheme is unstable here"
             )
         return None

@@ -65,3 +65,16 @@ def test_nodes_take_their_reference_at_the_start_not_at_the_first_call(tmp_path)
 
     with h5py.File(tmp_path / "results.h5", "r") as h:
         assert h["time"].shape[0] >= 11 and "timing_wall" in h.attrs
+
+
+def test_stepping_past_time_end_is_refused_and_loses_nothing(tmp_path):
+    with gc.simulate(CASE, {"time.end": 2e-5, "output.paraview": False}, out_dir=tmp_path) as sim:
+        while sim.step_index < 10:
+            sim.step()
+        with pytest.raises(gc.ConfigError) as exc:
+            sim.step()
+        assert exc.value.path == "time.end" and "after time.end = 2e-05 s" in str(exc.value)
+    import h5py
+
+    with h5py.File(tmp_path / "results.h5", "r") as h:  # closed cleanly: both frames are there
+        assert h["time"][()].tolist() == pytest.approx([0.0, 2e-5])

@@ -322,4 +322,26 @@ def test_interface_gap_stops_a_run_whose_energy_audit_is_incomplete():
     assert mon._energy(frame(3.079e-3, 1.136e-6, 1.104e-6)) is None   # t = 0.100 s
     assert mon._energy(frame(3.291e-5, 2.948e-5, -8.092e-5)) is None  # t = 0.200 s: gap 2 % of the scale
     msg = mon._energy(frame(2.524e-5, 6.347e-4, -1.862e-3))           # t = 0.250 s: 54 %
-    assert msg and "disagree by 0.0025 J on the interface work" in msg and "coupling.iterations" in msg
+    assert msg and "disagree by 0.0025 J on the interface work" in msg  # the advice is added by _problem
+
+
+def test_growth_is_said_early_and_the_advice_names_what_the_scene_lacks(tmp_path, capsys):
+    """4 % injected (the coupling tests' structure): a warning from 3 %, no stop; a stop names IQN-ILS
+    when the scene iterates with Aitken already, and iterations when it does not iterate."""
+    sim = _fake_sim(tmp_path / "warn", mass=0.05)
+    sim.run()
+    err = capsys.readouterr().err
+    assert err.count("warning:") == 1 and "% of the energy" in err and "(warning from 3 %)" in err, err
+    assert "use coupling.iterations > 1 with relaxation: iqn-ils" in err, err
+    from types import SimpleNamespace as NS
+
+    from gipsy_cosim.stability import _advice
+
+    def advice(method: str, unconverged: int = 0) -> str:
+        coupling = NS(iterations=10, relaxation=NS(method=method))
+        sim = NS(scene=NS(coupling=coupling), coupling=NS(unconverged_steps=unconverged, step_index=50))
+        return _advice(sim)
+
+    assert "use coupling.relaxation: iqn-ils (this scene iterates with 'aitken')" in advice("aitken")
+    assert advice("iqn-ils") == "reduce time.dt"
+    assert advice("iqn-ils", 3).startswith("3 of 50 steps did not converge in 10 iterations")
