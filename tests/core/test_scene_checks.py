@@ -57,7 +57,7 @@ def test_gipsy_validate_refuses_a_static_beam_with_damping(capsys):
 def test_damping_is_accepted_where_the_engines_take_it():
     load_scene(STATIC, ["structures.rod.damping={mass: 0.0, stiffness: 0.0}"])  # zero: no damping
     load_scene(STATIC, ["structures.rod.integrator.scheme=newmark", "structures.rod.damping.mass=5.0"])
-    # A quasi-static shell ignores damping (gipsy_dolfinx.shell builds no Rayleigh term): accepted.
+    # A quasi-static shell ignores damping (gipsy_dolfinx.shell_model builds no Rayleigh term): accepted.
     d = yaml.safe_load(PLATE.read_text())
     d["structures"][0].update(integrator={"scheme": "static"}, damping={"mass": 5.0})
     assert parse_scene(d).structures[0].damping.mass == 5.0
