@@ -52,6 +52,13 @@ class Relaxation:
     def reset(self) -> None:
         """Drop everything learned (the interface map changed its nature, e.g. a contact opened)."""
 
+    def forget_past(self) -> bool:
+        """Drop what past coupling steps taught (their interface map is not this one any more).
+
+        Returns whether anything was dropped.
+        """
+        return False
+
     def next_input(self, x: np.ndarray, r: np.ndarray) -> np.ndarray:
         """The next interface load from the current one ``x`` and its residual ``r`` (flat arrays)."""
         self.factor = self._factor(r)
@@ -133,6 +140,14 @@ class IQNILS(Relaxation):
         self.resets += 1
         self._v, self._w, self._old = [], [], []
         self._r = self._f = None
+
+    def forget_past(self) -> bool:
+        """Drop the past steps' columns; this step's secants stay (they sample this step's map)."""
+        if not self._old:
+            return False
+        self.resets += 1
+        self._old = []
+        return True
 
     def next_input(self, x: np.ndarray, r: np.ndarray) -> np.ndarray:
         """``F(x) + W c``, ``V c = -r`` in the least-squares sense (constant relaxation without columns)."""

@@ -96,4 +96,5 @@ class Assembly:
             contact_radius=plan.surface.radius,
             loaded_until=max(ramps, default=0.0),
             needs_first_solve=loaded,
+            mean_loads=getattr(structure, "interface_loads", "end") == "mean",
         )

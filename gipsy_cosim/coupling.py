@@ -98,6 +98,9 @@ class StructureLink:
         loaded_until: the structure has time-dependent loads until this time [s] (inf: always;
             0: none, or only constant loads such as gravity which it has settled under).
         needs_first_solve: constant loads exist, so it must be solved before it may sleep.
+        mean_loads: the structure takes the written load as the mean over its step
+            (``interface_loads == "mean"``, gipsy_dolfinx.mean_loads), not as its end value; the
+            structure's book of the interface work follows (``F . du`` instead of the trapezoid).
     """
 
     participant: Participant
@@ -106,6 +109,7 @@ class StructureLink:
     contact_radius: float = 0.0
     loaded_until: float = 0.0
     needs_first_solve: bool = False
+    mean_loads: bool = False
     solves: int = 0
     asleep: bool = False
 
@@ -305,15 +309,20 @@ class StaggeredCoupling:
         h = self.dt * k / m if k > 1 else self.dt / m
         for buf in self.buffers.values():
             buf.clear_accumulator()
+        # The surfaces move linearly from x0 to x1 over the step, so that is their velocity for the
+        # DEM (contact damping, friction and the DEM's book of the interface work); for a
+        # trapezoidal (Newmark 1/4, 1/2) structure it is (v0 + v1) / 2 exactly.
+        vel = {lk.name: self.buffers[lk.name].chord_velocity(self.dt * k) for lk in active}
         for j in range(1, m + 1):
             alpha = j / m
             for link in active:
                 buf = self.buffers[link.name]
+                v = vel[link.name]
                 if j < m:
                     with t("coupling"):
-                        x, v, w = buf.at(alpha)
+                        x, _, w = buf.at(alpha)
                 else:  # the end state, as the structure gave it
-                    x, v, w = buf.x1, buf.v1, buf.w1
+                    x, w = buf.x1, buf.w1
                 with t("exchange"):
                     self._write_surface(link, x, v, w if link.rotations else None)
             with t("dem"):
@@ -470,19 +479,25 @@ class StaggeredCoupling:
         return 0.0 if change == 0.0 else (change / scale if scale > 0.0 else math.inf)
 
     def _qn_contacts(self, active: list[StructureLink], k: int) -> None:
-        """Drop the quasi-Newton history when the contact set or the solved structures changed.
+        """Drop quasi-Newton history when the contact set or the solved structures changed.
 
-        The contact set is the set of coupling points with a load; when it changes, the interface
-        map is another one and the old secants mislead.
+        The contact set is the set of coupling points with a load. When the solved structures
+        change, the interface vector itself changes: everything goes. When the contact set changes,
+        the interface map is another one than the past steps': their columns go, and this step's
+        secants stay. They sample the map the iterates now move on, switches included; dropping them
+        too would leave only constant relaxation wherever a contact patch moves across nodes every
+        iteration (a ball on a plate: 85 drops in 35 steps and unconverged steps at a mass ratio of
+        7, tests/coupling/test_heavy_on_light.py).
         """
-        key = (
-            tuple(lk.name for lk in active),
-            tuple(np.any(self.buffers[lk.name].acc_force != 0.0, axis=1).tobytes() for lk in active),
-        )
-        if self._qn_key is not None and key != self._qn_key:
-            self.relaxation.reset()
-            self.qn_resets += 1
-        self._qn_key = key
+        solved = tuple(lk.name for lk in active)
+        contacts = tuple(np.any(self.buffers[lk.name].acc_force != 0.0, axis=1).tobytes() for lk in active)
+        if self._qn_key is not None:
+            if solved != self._qn_key[0]:
+                self.relaxation.reset()
+                self.qn_resets += 1
+            elif contacts != self._qn_key[1] and self.relaxation.forget_past():
+                self.qn_resets += 1
+        self._qn_key = (solved, contacts)
 
     def _commit(self, applied: dict[str, np.ndarray], k: int) -> bool:
         """End the step of ``k`` coupling steps: check, book the applied loads, keep the DEM's new ones.
@@ -509,7 +524,7 @@ class StaggeredCoupling:
             if self.opt.relaxation == "iqn-ils" and link.name in self._x_ref:
                 u = float(np.linalg.norm(buf.x1 - self._x_ref[link.name]))
                 self._disp_scale = max(self._disp_scale, u)
-            buf.commit_step(applied[link.name])
+            buf.commit_step(applied[link.name], mean=link.mean_loads)
             if self.dem is not None:
                 if self.opt.predictor == "linear":
                     self._force_prev[link.name] = buf.force.copy()

@@ -34,6 +34,7 @@ class EnergyAudit:
         self.scene, self.dem, self.structures, self.coupling = scene, dem, structures, coupling
         self.e0: float | None = None
         self.load_work: dict[str, list] = {}
+        self.interfaces: dict[str, tuple[float, float]] = {}
         self._entry = {s.name: scene.structure(s.name) for s in structures}
         self._penalty: dict[str, float | None] = {}
         for s in structures:
@@ -82,7 +83,11 @@ class EnergyAudit:
                 e["external_work"] = math.nan
             has_damping = st.damping.mass > 0 or st.damping.stiffness > 0
             e["dissipated"] += float(se.get("dissipated", math.nan if has_damping else 0.0))
-        e["interface_work"] = float(sum(self.coupling.interface_work().values()))
+        works = self.coupling.interface_work()
+        e["interface_work"] = float(sum(works.values()))
+        dem_books = {} if self.dem is None else de
+        #: each structure's interface work as the structure and as the DEM books it [J]
+        self.interfaces = {n: (w, float(dem_books.get(f"work_{n}", math.nan))) for n, w in works.items()}
         total = (
             e["kinetic_particles"]
             + e["kinetic_structures"]

@@ -71,6 +71,10 @@ class InterfaceBuffer:
         b = 1.0 - alpha
         return b * self.x0 + alpha * self.x1, b * self.v0 + alpha * self.v1, b * self.w0 + alpha * self.w1
 
+    def chord_velocity(self, dt: float) -> np.ndarray:
+        """The velocity of the straight motion from x0 to x1 in ``dt`` [m/s]."""
+        return (self.x1 - self.x0) / dt
+
     def clear_accumulator(self) -> None:
         """Start a new DEM interval."""
         self.acc_force.fill(0.0)
@@ -87,15 +91,18 @@ class InterfaceBuffer:
         if moment is not None:
             self.acc_moment += weight * moment
 
-    def commit_step(self, applied_force: np.ndarray) -> float:
+    def commit_step(self, applied_force: np.ndarray, mean: bool = False) -> float:
         """End a step: add the work of the applied load on the surface motion, move x1 to x0.
 
-        The work is that of the load the structure actually received, with the trapezoidal rule
-        of the implicit integrators (the load ramps from last step's value to this step's):
+        The work is that of the load the structure actually received: ``F . (x1 - x0)`` when it
+        takes ``F`` as the mean over its step (``mean``), else with the trapezoidal rule of the
+        implicit integrators (the load ramps from last step's value to this step's):
         ``(F_prev + F) / 2 . (x1 - x0)``. Moments times spins are left out (spins come only from
         friction). This is the structure side of the interface energy audit. Returns the step's work.
         """
-        if self.applied_prev.any() or np.any(applied_force):
+        if mean:
+            dw = float(np.sum(applied_force * (self.x1 - self.x0))) if np.any(applied_force) else 0.0
+        elif self.applied_prev.any() or np.any(applied_force):
             dw = float(np.sum(0.5 * (self.applied_prev + applied_force) * (self.x1 - self.x0)))
         else:  # no load before or now (a structure between impacts): no work, exactly
             dw = 0.0

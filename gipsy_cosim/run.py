@@ -395,5 +395,8 @@ def build(
     with timers("setup"):
         engines = assembly.build(comm)
     sim = Simulation(scene, raw_yaml, out_dir, engines, comm=comm, timers=timers)
-    sim.monitor = stability.RunMonitor()
+    mon = scene.coupling.monitor
+    sim.monitor = stability.RunMonitor(
+        stability.Limits(warn_growth=mon.warn_growth, max_growth=mon.max_growth)
+    )
     return sim

@@ -23,8 +23,9 @@ e.g. the work of gravity is not booked, the gap between the structure's and the 
 interface work against the larger of them and the peak particle kinetic energy). Case 6.1 injects 0.11 %; a
 rod 8000x lighter than the paper's injects 64 % in 0.4 ms and is stopped. From ``warn_growth`` (3 %)
 of that energy a warning is said once on stderr; past ``max_growth`` (25 %) the run stops; both are
-:class:`Limits` fields (``sim.monitor = RunMonitor(Limits(...))`` from Python). The advice names
-only what the scene does not use already: iterations, then IQN-ILS, then a smaller step. It raises
+:class:`Limits` fields, set from a scene by ``coupling.monitor: {warn_growth, max_growth}``. The
+message names the interface whose two books of the work differ most, and the advice names only
+what the scene does not use already: iterations, then IQN-ILS, then a smaller step. It raises
 :class:`~gipsy_cosim.errors.DivergenceError` saying what happened, when, and what to change; the
 run's ``finally`` closes ``results.h5`` with every frame written so far (the last good output).
 The decision is reduced over all ranks, so that every rank stops together.
@@ -70,6 +71,25 @@ def _advice(sim: Any) -> str:
             "raise coupling.iterations or reduce time.dt"
         )
     return "reduce time.dt"
+
+
+def _where(sim: Any) -> str:
+    """The interface the energy books point at: the structure whose two books differ most.
+
+    The structure books ``F . du`` of the loads it was given, the DEM the work of its contact
+    forces on the moving surface; where they differ, the staggering created (or destroyed) the
+    difference at that interface.
+    """
+    books = getattr(getattr(sim, "audit", None), "interfaces", None) or {}
+    gaps = {n: abs(ws - wd) for n, (ws, wd) in books.items() if math.isfinite(ws - wd)}
+    if not gaps:
+        return ""
+    name = max(gaps, key=lambda n: gaps[n])
+    ws, wd = books[name]
+    return (
+        f" at the interface of structure {name!r} (the structure books {ws:.3g} J of interface work, "
+        f"the DEM {wd:.3g} J)"
+    )
 
 
 def _speed(scene: Any) -> float:
@@ -177,7 +197,8 @@ class RunMonitor:
             self.warned = True
             if sim.comm is None or sim.comm.rank == 0:
                 print(
-                    f"warning: at step {step} (t = {sim.coupling.time:.6g} s) {self.warning}; {_advice(sim)} "
+                    f"warning: at step {step} (t = {sim.coupling.time:.6g} s) {self.warning}{_where(sim)}; "
+                    f"{_advice(sim)} "
                     f"(the run stops past {self.lim.max_growth:g})",
                     file=sys.stderr,
                     flush=True,
@@ -198,7 +219,7 @@ class RunMonitor:
                 return msg
         if frame:
             growth = self._energy(sim.last_energy)
-            return None if growth is None else f"{growth}; {_advice(sim)}"
+            return None if growth is None else f"{growth}{_where(sim)}; {_advice(sim)}"
         return None
 
     def _penetration(self, sim: Any, pos: np.ndarray, rad: np.ndarray) -> str | None:

@@ -45,10 +45,16 @@ __all__ = ["AutoBeamStructure"]
 class AutoBeamStructure(AutoSwitch, BeamStructure):
     """A beam with ``model: auto`` (see the module docstring)."""
 
-    def __init__(self, spec: BeamSpec, comm: MPI.Comm = MPI.COMM_WORLD, dt: float | None = None) -> None:
+    def __init__(
+        self,
+        spec: BeamSpec,
+        comm: MPI.Comm = MPI.COMM_WORLD,
+        dt: float | None = None,
+        interface_loads: str = "end",
+    ) -> None:
         if not isinstance(spec, BeamSpec) or spec.model != "auto":
             raise ConfigError(f"given {getattr(spec, 'model', spec)!r}, expected a BeamSpec with model auto")
-        super().__init__(spec, comm, dt)
+        super().__init__(spec, comm, dt, interface_loads)  # type: ignore[arg-type]
         self.auto_spec = spec  # the spec stays the auto one: its BeamModel is the linear model
         self.linear: BeamModel | None = None
         self.nonlinear: BeamModel | None = None
@@ -77,6 +83,7 @@ class AutoBeamStructure(AutoSwitch, BeamStructure):
             m.initialize()
             self._switch_if_rotated()
         self.model.set_dt(dt)
+        self._take_loads(self.model)
         self.model.step()
 
     def _nonlinear_model(self) -> BeamModel:

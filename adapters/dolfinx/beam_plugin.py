@@ -18,6 +18,7 @@ from gipsy_cosim.errors import ConfigError, at_path
 from gipsy_cosim.plugin import BuildContext, ContactSurface
 from gipsy_cosim.scene import Beam, Scene
 from gipsy_dolfinx import beam_spec as bs
+from gipsy_dolfinx.mean_loads import interface_loads
 
 __all__ = ["BEAM", "BeamKind", "BeamPlan", "beam_spec"]
 
@@ -140,6 +141,7 @@ class BeamPlan:
         else:  # the FE nodes are the chain: read at the nodes directly
             points = axis_points(self.spec)
         self.surface = ContactSurface(points, None, st.contact_radius, rotations)
+        self.loads = interface_loads(scene)
 
     def build(self, comm: Any, dt: float) -> Any:
         """The initialized beam participant (collective)."""
@@ -148,9 +150,9 @@ class BeamPlan:
         if self.spec.model == "auto":
             from gipsy_dolfinx.beam_auto import AutoBeamStructure
 
-            beam: BeamStructure = AutoBeamStructure(self.spec, comm, dt=dt)
+            beam: BeamStructure = AutoBeamStructure(self.spec, comm, dt=dt, interface_loads=self.loads)
         else:
-            beam = BeamStructure(self.spec, comm, dt=dt)
+            beam = BeamStructure(self.spec, comm, dt=dt, interface_loads=self.loads)
         beam.initialize()
         return beam
 

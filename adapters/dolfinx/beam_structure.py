@@ -5,7 +5,9 @@ Coupling points are the contact-sphere centres at the spec's ``coupling_points``
 default: every FE node in axis order). Fields read: ``surface_position`` [m], ``surface_velocity``
 [m/s], ``surface_angular_velocity`` [rad/s]; fields written: ``contact_force`` [N] and
 ``contact_moment`` [N m] on the structure, (n_points, 3), applied with the element shape functions
-at the points over the next :meth:`BeamStructure.advance`. Arrays are copies, in the fixed global
+at the points over the next :meth:`BeamStructure.advance`: as the mean over that step
+(``interface_loads="mean"``, what the coupling manager writes; see :mod:`~.mean_loads`) or as the
+load at its end (``"end"``, the default for direct use). Arrays are copies, in the fixed global
 order, identical on every rank. ``save_state`` / ``restore_state`` snapshot everything in memory
 (displacement, rotation increment, nodal and quadrature-point rotations and curvatures, velocity,
 acceleration, integrator time, the written contact loads).
@@ -22,6 +24,7 @@ from gipsy_cosim.errors import ConfigError
 from gipsy_cosim.protocol import StructureNodes
 from gipsy_dolfinx.beam_model import BeamModel
 from gipsy_dolfinx.beam_spec import BeamSpec
+from gipsy_dolfinx.mean_loads import InterfaceLoads, impulse_weight, to_end_load
 
 __all__ = ["BeamStructure"]
 
@@ -35,9 +38,19 @@ class BeamStructure:
     kind = "beam"
     switch_time: float | None = None
 
-    def __init__(self, spec: BeamSpec, comm: MPI.Comm = MPI.COMM_WORLD, dt: float | None = None) -> None:
+    def __init__(
+        self,
+        spec: BeamSpec,
+        comm: MPI.Comm = MPI.COMM_WORLD,
+        dt: float | None = None,
+        interface_loads: InterfaceLoads = "end",
+    ) -> None:
         if not isinstance(spec, BeamSpec):
             raise ConfigError(f"given {type(spec).__name__}, expected a BeamSpec")
+        if interface_loads not in ("mean", "end"):
+            raise ConfigError(f"given interface_loads={interface_loads!r}, expected 'mean' or 'end'")
+        self.interface_loads = interface_loads
+        self._mean: dict[str, np.ndarray] = {}  # the written step means (interface_loads "mean")
         self.spec = spec
         self.name = spec.name
         self.comm = comm
@@ -69,7 +82,16 @@ class BeamStructure:
         """Advance by ``dt`` [s] with the contact loads last written."""
         m = self._ensure()
         m.set_dt(dt)
+        self._take_loads(m)
         m.step()
+
+    def _take_loads(self, m: BeamModel) -> None:
+        """Turn the written step means into the step's end loads (``interface_loads="mean"``)."""
+        if self._mean:
+            m.initialize()
+            g = impulse_weight(m.integrator)
+            to_end_load(self._mean["contact_force"], m.contact.force, g)
+            to_end_load(self._mean["contact_moment"], m.contact.moment, g)
 
     def _check_mesh(self, mesh_name: str) -> None:
         if mesh_name != self.name:
@@ -99,8 +121,13 @@ class BeamStructure:
             raise ConfigError(
                 f"given {field} of shape {arr.shape}, expected finite values of shape ({m.contact.n}, 3)"
             )
-        target = m.contact.force if field == "contact_force" else m.contact.moment
-        target[:] = arr
+        if self.interface_loads == "mean":
+            if not self._mean:
+                self._mean = {k: np.zeros((m.contact.n, 3)) for k in _WRITE}
+            self._mean[field][:] = arr
+        else:
+            target = m.contact.force if field == "contact_force" else m.contact.moment
+            target[:] = arr
 
     def energy(self) -> dict[str, float]:
         """``kinetic`` and ``strain`` energy [J] (collective)."""

@@ -35,10 +35,14 @@ __all__ = ["AutoShellStructure"]
 class AutoShellStructure(AutoSwitch, ShellStructure):
     """A shell with ``model: auto`` (see the module docstring)."""
 
-    def __init__(self, spec: ShellSpec, comm=MPI.COMM_WORLD, surface=None) -> None:
+    def __init__(
+        self, spec: ShellSpec, comm=MPI.COMM_WORLD, surface=None, interface_loads: str = "end"
+    ) -> None:
         if not isinstance(spec, ShellSpec) or spec.model != "auto":
             raise ConfigError(f"given {getattr(spec, 'model', spec)!r}, expected a ShellSpec with model auto")
-        super().__init__(dataclasses.replace(spec, model="linear"), comm, surface=surface)
+        super().__init__(
+            dataclasses.replace(spec, model="linear"), comm, surface=surface, interface_loads=interface_loads  # type: ignore[arg-type]
+        )
         self.auto_spec = spec
         self._nl_spec = dataclasses.replace(spec, model="nonlinear")
         self._lin: tuple[Any, Any] | None = None  # (model, integrator) of the linear phase

@@ -19,6 +19,7 @@ from gipsy_cosim.errors import ConfigError, at_path
 from gipsy_cosim.plugin import BuildContext, ContactSurface
 from gipsy_cosim.scene import Scene, Shell
 from gipsy_dolfinx import shell_spec as ss
+from gipsy_dolfinx.mean_loads import interface_loads
 from gipsy_dolfinx.shell_surface import sub_triangles
 
 __all__ = ["SHELL", "ShellKind", "ShellPlan", "shell_spec"]
@@ -111,6 +112,7 @@ class ShellPlan:
         self.name = st.name
         tri = sub_triangles(np.asarray(self.mesh.cells))
         self.surface = ContactSurface(np.asarray(self.mesh.points, dtype=float), tri, 0.0, False)
+        self.loads = interface_loads(scene)
 
     def build(self, comm: Any, dt: float) -> Any:
         """The initialized shell participant (collective), on the plan's surface mesh."""
@@ -119,9 +121,11 @@ class ShellPlan:
         if self.spec.model == "auto":
             from gipsy_dolfinx.shell_auto import AutoShellStructure
 
-            shell: ShellStructure = AutoShellStructure(self.spec, comm, surface=self.mesh)
+            shell: ShellStructure = AutoShellStructure(
+                self.spec, comm, surface=self.mesh, interface_loads=self.loads
+            )
         else:
-            shell = ShellStructure(self.spec, comm, surface=self.mesh)
+            shell = ShellStructure(self.spec, comm, surface=self.mesh, interface_loads=self.loads)
         shell.initialize()
         return shell
 

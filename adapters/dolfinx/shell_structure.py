@@ -22,6 +22,7 @@ from dolfinx import fem
 from gipsy_cosim.errors import ConfigError
 from gipsy_cosim.protocol import StructureNodes
 from gipsy_dolfinx.integrators import GeneralizedAlpha, Newmark, QuasiStatic, Rayleigh
+from gipsy_dolfinx.mean_loads import InterfaceLoads, impulse_weight, to_end_load
 from gipsy_dolfinx.newton import NewtonOptions
 from gipsy_dolfinx.shell_model import ShellModel
 from gipsy_dolfinx.shell_spec import ShellSpec
@@ -36,9 +37,17 @@ class ShellStructure:
     kind = "shell"
     switch_time: float | None = None
 
-    def __init__(self, spec: ShellSpec, comm=MPI.COMM_WORLD, surface=None) -> None:
+    def __init__(
+        self, spec: ShellSpec, comm=MPI.COMM_WORLD, surface=None, interface_loads: InterfaceLoads = "end"
+    ) -> None:
         if not isinstance(spec, ShellSpec):
             raise ConfigError(f"given {type(spec).__name__}, expected a ShellSpec")
+        if interface_loads not in ("mean", "end"):
+            raise ConfigError(f"given interface_loads={interface_loads!r}, expected 'mean' or 'end'")
+        #: the written contact loads are the mean over the coming step ("mean", what the coupling
+        #: manager writes; see :mod:`~.mean_loads`) or the load at its end ("end")
+        self.interface_loads = interface_loads
+        self._mean: np.ndarray | None = None  # the written step means (owned nodes, 6 columns)
         self.spec = spec
         self.name = spec.name
         self.comm = comm
@@ -90,6 +99,8 @@ class ShellStructure:
                 self.integrator.dt = float(dt)
             else:
                 self.integrator.set_dt(dt)
+        if self._mean is not None:
+            to_end_load(self._mean, self._ensure().contact, impulse_weight(self.integrator))
         self.last_result = self.integrator.step()
 
     @property
@@ -140,7 +151,8 @@ class ShellStructure:
             return self.node_velocities()[:, 3:]
         if field in ("contact_force", "contact_moment"):
             k = 0 if field == "contact_force" else 3
-            return self.coupling.gather(self._ensure().contact[:, k : k + 3])
+            src = self._ensure().contact if self._mean is None else self._mean
+            return self.coupling.gather(src[:, k : k + 3])
         raise ConfigError(
             f"given field {field!r}, expected surface_position, surface_velocity, "
             "surface_angular_velocity, contact_force or contact_moment"
@@ -155,10 +167,13 @@ class ShellStructure:
             raise ConfigError(
                 f"given {field} of shape {vals.shape}, expected finite ({self.coupling.n_nodes}, 3)"
             )
+        if self.interface_loads == "mean" and self._mean is None:
+            self._mean = np.zeros_like(model.contact)
+        target = model.contact if self._mean is None else self._mean
         if field == "contact_force":
-            model.contact[:, :3] = self.coupling.scatter(vals)
+            target[:, :3] = self.coupling.scatter(vals)
         elif field == "contact_moment":
-            model.contact[:, 3:] = self.coupling.scatter(vals)
+            target[:, 3:] = self.coupling.scatter(vals)
         else:
             raise ConfigError(f"given field {field!r} to write, expected contact_force or contact_moment")
 

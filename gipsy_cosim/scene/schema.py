@@ -79,6 +79,7 @@ __all__ = [
     "Contact",
     "Relaxation",
     "Multirate",
+    "Monitor",
     "Coupling",
     "Study",
 ]
@@ -718,6 +719,27 @@ class Multirate(Strict):
     safety: Annotated[float, NoBool, Field(ge=1.0, le=100.0)] = 2.0  # factor on the reach distance
 
 
+class Monitor(Strict):
+    """``coupling.monitor``: when the run monitor warns of and stops on energy growth.
+
+    Both are fractions of the energy the system can have (its mechanical energy at the first
+    frame plus the magnitude of the external work so far) that the coupling injected
+    (:mod:`gipsy_cosim.stability`): a warning once from ``warn_growth``, a stop past ``max_growth``.
+    """
+
+    warn_growth: Annotated[float, NoBool, Field(gt=0, le=10.0, allow_inf_nan=False)] = 0.03
+    max_growth: Annotated[float, NoBool, Field(gt=0, le=10.0, allow_inf_nan=False)] = 0.25
+
+    @model_validator(mode="after")
+    def _ordered(self) -> Monitor:
+        if self.warn_growth > self.max_growth:
+            raise ValueError(
+                f"given warn_growth {self.warn_growth:g} above max_growth {self.max_growth:g}, "
+                "expected warn_growth <= max_growth"
+            )
+        return self
+
+
 class Coupling(Strict):
     """``coupling``: the staggered scheme and its options."""
 
@@ -727,12 +749,14 @@ class Coupling(Strict):
     tolerance: Positive = 1e-6
     relaxation: Relaxation = Field(default_factory=Relaxation)
     sleep: bool = True
-    # What the DEM hands the structures for a coupling step: the impulse / dt of the interval
-    # (momentum exact per step), or the load at the end of the step, which is what a trapezoidal
-    # (Newmark gamma = 1/2) structure expects at t_n+1 and, with one DEM step per coupling step,
-    # also passes the momentum exactly (the structure's trapezoid is the particles' Verlet sum).
+    # What the DEM hands the structures for a coupling step: the impulse / dt of the interval,
+    # which a Newmark structure takes as the mean load of its step (gipsy_dolfinx.mean_loads:
+    # momentum and work as the DEM books them), or the load at the end of the step, which it takes
+    # at t_n+1 (with one DEM step per coupling step the same loads: the Verlet step's impulse / dt
+    # is the mean of its end loads).
     dem_loads: Literal["impulse", "end_of_step"] = "impulse"
     multirate: Multirate | None = None
+    monitor: Monitor = Field(default_factory=Monitor)
 
 
 # --------------------------------------------------------------------------- study

@@ -326,3 +326,39 @@ def test_space_frame_along_x_y_z_nonlinear_matches_linear_at_small_load(cantilev
     scale = np.abs(out["linear"]).max()
     assert np.all(np.isfinite(out["nonlinear"])) and scale > 0
     assert np.abs(out["nonlinear"] - out["linear"]).max() < 1e-5 * scale
+
+
+@pytest.mark.parametrize("loads", ["mean", "end"])
+def test_step_mean_loads_give_the_rod_the_impulse_written(cantilever, loads):
+    """A free rod (no support) pushed by contact forces that change every step.
+
+    Written as step means (``interface_loads="mean"``, what the coupling manager writes: the DEM's
+    impulse / H), the rod's momentum after EVERY step is the impulse written so far, H sum(F_k), to
+    round-off: the particles lose what the rod gains. Read as end-of-step loads (``"end"``), a Newmark
+    step takes the trapezoid H (P_k-1 + P_k) / 2 instead: its closed form is checked too, and it
+    differs from the DEM's book by H P_k / 2 at each step (the lag that made converged iterations
+    create energy; tests/coupling/test_energy_consistency.py).
+    """
+    from gipsy_dolfinx.beam_structure import BeamStructure
+
+    h = 1e-3
+    spec = cantilever(model="linear", kind="newmark", supports=())
+    beam = BeamStructure(spec, dt=h, interface_loads=loads)
+    beam.initialize()
+    x = beam.read("rod", "surface_position")[:, 0]
+    le = np.diff(x[::2])
+    rng = np.random.default_rng(7)
+    history = rng.normal(size=(12, len(x), 3)) * 1e-3
+    history[8:] = 0.0  # the contact ends: the momentum must stay
+    prev = np.zeros(3)
+    impulse = np.zeros(3)
+    for f in history:
+        beam.write("rod", "contact_force", f)
+        beam.advance(h)
+        total = f.sum(axis=0)
+        impulse += h * total if loads == "mean" else h * 0.5 * (prev + total)
+        prev = total
+        v = beam.read("rod", "surface_velocity")  # P2 field: Simpson's rule per element is exact
+        p = DENSITY * AREA * np.sum(le[:, None] / 6 * (v[0:-1:2] + 4 * v[1::2] + v[2::2]), axis=0)
+        # round-off of a 60-dof solve relative to the impulse (observed 1e-14)
+        assert np.allclose(p, impulse, rtol=0, atol=1e-10 * np.abs(impulse).max()), (p, impulse)

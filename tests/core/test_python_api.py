@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -24,8 +25,11 @@ def test_the_documented_example_runs(tmp_path):
         cwd=ROOT, capture_output=True, text=True, timeout=600, check=False,
     )
     assert out.returncode == 0, out.stderr[-3000:]
-    # 59.5762 m/s: case 6.1's rebound (cases/rod_impact/README.md), reached when the contact ends
-    assert "rebound 59.5762 m/s" in out.stdout, out.stdout
+    # case 6.1's rebound, reached when the contact ends: the exact-in-time reference rebounds at
+    # 59.5421 m/s (cases/rod_impact/README.md); the paper's explicit staggering within 0.06 m/s
+    # (tests/coupling/test_engine_rod.py; observed 59.5668 m/s)
+    m = re.search(r"rebound ([0-9.]+) m/s", out.stdout)
+    assert m and abs(float(m.group(1)) - 59.5421) < 0.06, out.stdout
     assert "stepped to t = 1.000e-04 s" in out.stdout, out.stdout
     assert (tmp_path / "impact" / "results.h5").is_file() and (tmp_path / "stepped" / "results.h5").is_file()
 

@@ -4,9 +4,11 @@
 N point masses m_s,i on the x axis, joined by springs k (both ends fixed), move along x; on each a
 particle of mass m_a,i rests, glued by a contact stiffer than anything the step resolves, under a
 body force g. The DEM side (:class:`GluedParticles`) answers an advance with the load that the
-written surface velocity change implies, L_i = m_a,i (g - dv_i / H); the structure
-(:class:`SpringChain`) is integrated with average-acceleration Newmark. One coupling step is the
-fixed point of the linear map x -> L(x) with the Jacobian about -diag(m_a / m_s) / 2: its eigenvalues
+written surface velocity change implies, L_i = m_a,i (g - dv_i / H), where the manager writes the
+velocity of the surface's straight motion over the step, (x1 - x0) / H (what a particle glued to
+LIGGGHTS' interpolated mesh follows); the structure (:class:`SpringChain`) is integrated with
+average-acceleration Newmark. One coupling step is the fixed point of the linear map x -> L(x) with
+the Jacobian about -diag(m_a / m_s) / 4: its eigenvalues
 spread over the particles' mass ratios, which a single relaxation factor (Aitken) cannot all damp
 at once, while a quasi-Newton method learns them.
 
@@ -173,22 +175,25 @@ def coupled(ratio: float, steps: int, k: float = 1.0e4, **opts) -> tuple[np.ndar
 def monolithic(ratio: float, steps: int, k: float = 1.0e4) -> np.ndarray:
     """The combined system with the coupled scheme's rule, one solve per step (the reference).
 
-    The structure: M a1 + K u1 = L with Newmark; the particles: L = m_a (g - (v1 - v0) / H) and
-    v1 - v0 = H (a0 + a1) / 2. So (M + M_a / 2) a1 + K u1 = m_a g - M_a a0 / 2, with u1 from Newmark.
+    The structure: M a1 + K u1 = L with Newmark (the load at the step's end); the particles:
+    L = m_a (g - (c1 - c0) / H) with the chord velocities c1 = (u1 - u0) / H of this step and c0 of
+    the last. With u1 = p + b H^2 a1 (p: Newmark's predictor):
+    (M + b M_a + b H^2 K) a1 = m_a g - M_a ((p - u0) / H - c0) / H - K p.
     """
     ms, ma = masses(ratio)
     K = stiffness(len(ms), k)
     u0 = np.linalg.solve(K, ma * G)
     u, v, a = u0.copy(), np.full(len(ms), 1e-3), np.zeros(len(ms))
+    c = v.copy()  # the velocity first written to the DEM: the structure's initial one
     b, dt = 0.25, H
     hist = np.zeros((steps, len(ms)))
     for i in range(steps):
-        # u1 = u + dt v + dt^2 ((1/2 - b) a + b a1); unknown a1
         pred = u + dt * v + dt * dt * (0.5 - b) * a
-        A = np.diag(ms + 0.5 * ma) + b * dt * dt * K
-        a1 = np.linalg.solve(A, ma * G - 0.5 * ma * a - K @ pred)
+        A = np.diag(ms + b * ma) + b * dt * dt * K
+        a1 = np.linalg.solve(A, ma * G - ma * ((pred - u) / dt - c) / dt - K @ pred)
         u1 = pred + b * dt * dt * a1
         v = v + 0.5 * dt * (a + a1)
+        c = (u1 - u) / dt
         u, a = u1, a1
         hist[i] = u - u0
     return hist

@@ -80,10 +80,11 @@ def test_particle_strikes_linear_rod_against_modal_reference(tmp_out):
     assert 1.6 < dtip1 / dtip_half < 2.6, (dtip1, dtip_half)
     iterated = run_case(tmp_out / "iterated", [*common, "coupling.iterations=20", "coupling.tolerance=1e-10"])
     dv2, dtip2, _ = _errors(iterated)
-    # Iterating to convergence removes the one-step lag: the tip error halves (observed 0.61 % ->
-    # 0.32 %); what remains is that the rod takes the interval-average force as its end-of-step
-    # load. Rebound error observed 0.017 m/s.
-    assert dtip2 < dtip1 / 1.5 and dv2 < 0.06, (dv1, dv2, dtip1, dtip2)
+    # Iterating to convergence removes the one-step lag, and the rod takes the DEM's interval-mean
+    # load as the mean of its step (gipsy_dolfinx.mean_loads): the tip error drops by more than 2.5
+    # (observed 0.61 % -> 0.17 %; 0.32 % while the rod took the mean as its end-of-step load).
+    # Rebound error observed 0.017 m/s.
+    assert dtip2 < dtip1 / 2.5 and dv2 < 0.06, (dv1, dv2, dtip1, dtip2)
     assert iterated["attrs"]["unconverged_steps"] == 0
     # With 4 DEM sub-steps (DEM dt = 5e-7 s, surfaces interpolated by the adapter) the answer
     # stays within the same bounds (observed 0.0045 m/s, 0.33 %).
@@ -93,14 +94,16 @@ def test_particle_strikes_linear_rod_against_modal_reference(tmp_out):
     )
     dv3, dtip3, _ = _errors(sub)
     assert dv3 < 0.06 and dtip3 < 0.01, (dv3, dtip3)
-    # The DEM's end-of-step load (coupling.dem_loads: end_of_step) is the load a trapezoidal rod
-    # expects at t_n+1: iterated, the tip error halves again (observed 0.32 % -> 0.17 %).
+    # With one DEM step per coupling step the Verlet step's impulse / H is (F_n + F_n+1) / 2, so the
+    # step-mean load and the DEM's end-of-step load (coupling.dem_loads: end_of_step) give the
+    # Newmark rod the same loads: the same tip history to the iterations' tolerance (observed 3e-9
+    # relative to the error itself).
     eos = run_case(
         tmp_out / "eos",
         [*common, "coupling.iterations=20", "coupling.tolerance=1e-10", "coupling.dem_loads=end_of_step"],
     )
     _, dtip4, _ = _errors(eos)
-    assert dtip4 < dtip2 / 1.4, (dtip2, dtip4)
+    assert abs(dtip4 - dtip2) < 1e-4 * dtip2, (dtip2, dtip4)
     # the peak contact force: the reference's 16.6 kN (v0 sqrt(k m) for a rigid rod, less here)
     peak = np.max(np.abs(iterated["force"]))
     assert abs(peak - np.max(np.abs(ref["force"]))) < 0.03 * peak  # frames every 10 steps sample the peak

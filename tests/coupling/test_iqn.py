@@ -2,7 +2,7 @@
 """IQN-ILS against Aitken on the analytic many-point added-mass model (added_mass_chain.py).
 
 Six glued particles of mass ratios r/10 .. r on a chain of six unit masses: each coupling step is a
-linear fixed point whose Jacobian has six different eigenvalues, about -m_a,i / (2 m_s). The
+linear fixed point whose Jacobian has six different eigenvalues, about -m_a,i / (4 m_s). The
 converged iterated coupling must reproduce the monolithic solution of the combined system
 (:func:`added_mass_chain.monolithic`); IQN-ILS must get there in fewer iterations than Aitken.
 
@@ -31,7 +31,7 @@ def _run(ratio: float, **opts) -> tuple[float, float, int]:
 def test_iqn_ils_converges_to_the_monolithic_solution_in_fewer_iterations_than_aitken(ratio):
     it_a, err_a, bad_a = _run(ratio, relaxation="aitken")
     it_q, err_q, bad_q = _run(ratio, relaxation="iqn-ils")
-    # measured (mean iterations per step): Aitken 6.8 / 8.0 / 10.0, IQN-ILS 3.1 / 3.5 / 3.6 at
+    # measured (mean iterations per step): Aitken 5.8 / 7.3 / 8.7, IQN-ILS 3.0 / 3.5 / 3.4 at
     # r = 3 / 30 / 100; both reproduce the monolithic history to < 3e-7 of its amplitude
     assert bad_a == 0 and bad_q == 0
     assert err_q < 1e-6 and err_a < 1e-6, (err_q, err_a)
@@ -40,15 +40,16 @@ def test_iqn_ils_converges_to_the_monolithic_solution_in_fewer_iterations_than_a
 
 
 def test_reuse_of_past_steps_is_what_makes_it_cheap():
-    # without reuse IQN-ILS needs about N + 1 iterations for N independent modes (here 6: 9.3
-    # measured at r = 100, like Aitken's 10); reusing 8 past steps' secants, about 3.6
+    # without reuse IQN-ILS needs about N + 1 iterations for N independent modes (here 6: 8.7
+    # measured at r = 100, like Aitken's 8.7); reusing 8 past steps' secants, 3.4
     it_0, err_0, _ = _run(100, relaxation="iqn-ils", reuse=0)
     it_8, err_8, _ = _run(100, relaxation="iqn-ils", reuse=8)
     assert it_8 < 0.5 * it_0 and max(err_0, err_8) < 1e-6, (it_0, it_8)
 
 
 def test_a_contact_switch_resets_the_history_and_is_counted():
-    """Particles that lift off (zero load at a point) change the interface map: the history goes."""
+    """Particles that lift off (zero load at a point) change the interface map: the past steps'
+    columns go (this step's stay)."""
     from gipsy_cosim.acceleration import IQNILS
 
     h, c, _ = coupled(3, 5, iterations=20, tolerance=1e-8, relaxation="iqn-ils")
@@ -60,7 +61,7 @@ def test_a_contact_switch_resets_the_history_and_is_counted():
 
 
 def test_the_linear_predictor_saves_iterations():
-    # measured at r = 30: 3.5 iterations per step without, 2.1 with the predictor 2 F_n - F_n-1
+    # measured at r = 30: 3.5 iterations per step without, 2.3 with the predictor 2 F_n - F_n-1
     it_none, err_none, _ = _run(30, relaxation="iqn-ils")
     it_lin, err_lin, _ = _run(30, relaxation="iqn-ils", predictor="linear")
     assert it_lin <= it_none and max(err_none, err_lin) < 1e-6, (it_none, it_lin)
