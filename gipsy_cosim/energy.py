@@ -105,7 +105,7 @@ class EnergyAudit:
         return (
             d is not None
             and all(m.restitution == 1.0 for m in d.materials.values())
-            and all(c.damping == 0.0 for c in self.scene.contact)
+            and all(not c.damping and c.restitution in (None, 1.0) for c in self.scene.contact)
             and d.drag is None
         )
 

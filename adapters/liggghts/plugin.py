@@ -26,7 +26,8 @@ from gipsy_cosim.plugin import BuildContext, ContactSurface, ParticleStart
 from gipsy_cosim.scene import BoxRegion, MeshWall, Pack, Scene, SingleParticle
 from gipsy_liggghts import spec as ls
 from gipsy_liggghts.packing import pack_positions
-from gipsy_liggghts.script import Layout, build_layout, plane_triangles
+from gipsy_liggghts.restitution import restitution_warnings
+from gipsy_liggghts.script import Layout, build_layout, mean_masses, plane_triangles
 from gipsy_liggghts.stl import read_stl
 from gipsy_liggghts.timestep import TimestepLimit, check_timestep
 
@@ -124,6 +125,7 @@ def liggghts_spec(
                         model=c.model,
                         stiffness=c.stiffness if c.model == "penalty" else None,
                         damping=c.damping if c.model == "penalty" else None,
+                        restitution=c.restitution,
                         friction=c.friction,
                     ),
                 )
@@ -235,6 +237,7 @@ class LiggghtsPlan:
                     "time.dt",
                 ) from None
         self.warnings = [str(w.message) for w in caught]
+        self.warnings += restitution_warnings(scene, mean_masses(self.spec, self.layout))
         self.starts = [
             ParticleStart(f"dem.particles[{j}].position", np.array([p.position]), np.array([p.radius]))
             for j, p in enumerate(d.particles)

@@ -9,7 +9,6 @@ Fix and mesh IDs are generated here (``w0``, ``w1``...); no name from a scene is
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -17,6 +16,7 @@ import numpy as np
 
 from gipsy_cosim.geometry import sphere_mass
 from gipsy_liggghts.packing import pack_positions
+from gipsy_liggghts.restitution import penalty_damping
 from gipsy_liggghts.spec import (
     BeamSurface,
     Contact,
@@ -28,7 +28,15 @@ from gipsy_liggghts.spec import (
 )
 from gipsy_liggghts.stl import read_stl, write_stl
 
-__all__ = ["Layout", "build_layout", "setup_commands", "mesh_commands", "BEAM_MASS_FACTOR"]
+__all__ = [
+    "Layout",
+    "build_layout",
+    "setup_commands",
+    "mesh_commands",
+    "BEAM_MASS_FACTOR",
+    "penalty_damping",
+    "mean_masses",
+]
 
 # Beam spheres are atoms with a mass this many times the heaviest particle's, so that the
 # effective mass of a particle-beam contact is the particle's (to 1e-15), as for a wall.
@@ -105,8 +113,14 @@ def build_layout(spec: LiggghtsSpec, places: list[tuple[np.ndarray, np.ndarray]]
 
 
 def _nominal_mass(spec: LiggghtsSpec, layout: Layout, material: str) -> float:
+    """The mean mass of a particle material's particles [kg] (1 without any)."""
     sel = layout.types == layout.ptype[material]
     return float(np.mean(layout.masses[sel])) if sel.any() else 1.0
+
+
+def mean_masses(spec: LiggghtsSpec, layout: Layout) -> dict[str, float]:
+    """The mean particle mass of each particle material [kg] (the nominal mass of its contacts)."""
+    return {m: _nominal_mass(spec, layout, m) for m in layout.ptype}
 
 
 def _pair_table(
@@ -133,15 +147,6 @@ def _pair_table(
             mu = c.friction if c.friction is not None else min(mat_a.friction, mat_b.friction)
             out[(i, j)] = (c, e, mu, m_eff)
     return out
-
-
-def penalty_damping(stiffness: float, restitution: float, m_eff: float) -> float:
-    """Absolute damping [N s/m] giving a linear spring-dashpot impact the restitution e."""
-    if restitution >= 1.0:
-        return 0.0
-    ln = math.log(restitution)
-    zeta = -ln / math.sqrt(math.pi**2 + ln**2)
-    return 2.0 * zeta * math.sqrt(stiffness * m_eff)
 
 
 def _matrix(layout: Layout, table: dict, value) -> str:

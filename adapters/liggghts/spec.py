@@ -12,9 +12,10 @@ Units are SI throughout. Contact laws:
 * ``hertz``: Hertz-Mindlin with tangential history (stick-slip), restitution by LIGGGHTS' damping
   law, Young's modulus and Poisson ratio from the two materials.
 * ``penalty``: a linear spring-dashpot (LIGGGHTS ``hooke/stiffness``, ``absolute_damping on``):
-  F_n = kn * overlap + damping * closing speed; either ``damping`` [N s/m] or ``restitution`` is
-  given (restitution is converted to a damping with the pair's nominal effective mass), plus an
-  optional tangential stiffness (default 2/7 of kn) and friction.
+  F_n = kn * overlap + damping * closing speed; ``damping`` [N s/m] if given, else derived from
+  the restitution (the contact's, else the smaller of the two materials') with the pair's mean
+  effective mass (:mod:`~gipsy_liggghts.restitution`), plus an optional tangential stiffness
+  (default 2/7 of kn) and friction.
 
 LIGGGHTS 3.8 has a single pair style, so every particle-particle and particle-beam contact of a
 scene must use the same law (beam spheres are atoms); walls and shells may each have their own.

@@ -6,7 +6,8 @@ The section and key names are fixed (see ``cases/rod_impact/case.yaml`` for a fu
     name, time: {dt, end}, output: {dir, every}
     dem: {engine: liggghts, domain, gravity, materials: {NAME: {...}}, particles: [...], walls: [...]}
     structures: [{name, kind: beam|shell, model, material, damping, integrator, supports, loads, ...}]
-    contact: [{between: [MATERIAL, STRUCTURE|MATERIAL], model: hertz|penalty, stiffness, damping, friction}]
+    contact: [{between: [MATERIAL, STRUCTURE|MATERIAL], model: hertz|penalty, stiffness, restitution, damping,
+              friction}]
     coupling: {scheme: staggered, substeps, iterations, tolerance, relaxation}
 
 Every model forbids unknown keys (with a did-you-mean) and every error is a

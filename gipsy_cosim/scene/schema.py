@@ -655,12 +655,20 @@ Structure = Annotated[Beam | Shell, Field(discriminator="kind")]
 
 # --------------------------------------------------------------------------- contact and coupling
 class Contact(Strict):
-    """A contact law between a particle material and a structure (or another material)."""
+    """A contact law between a particle material and a structure (or another material).
+
+    Normal damping, one rule for both models: the contact's ``restitution`` if given, else the
+    smaller restitution of the two materials. ``hertz`` turns it into LIGGGHTS' Hertz damping;
+    ``penalty`` into the linear spring-dashpot's absolute damping 2 zeta sqrt(k m_eff) with
+    e = exp(-zeta pi / sqrt(1 - zeta^2)) for the pair's mean effective mass, unless ``damping``
+    [N s/m] is given (then it is used as is; giving both is an error).
+    """
 
     between: tuple[Name, Name]
     model: Literal["hertz", "penalty"]
     stiffness: Stiffness | None = None
-    damping: NonNegative = 0.0
+    damping: NonNegative | None = None
+    restitution: Annotated[float, NoBool, Field(gt=0.0, le=1.0)] | None = None
     friction: NonNegative = 0.0
 
     @model_validator(mode="after")
@@ -671,6 +679,25 @@ class Contact(Strict):
             raise ValueError(
                 f"given stiffness {self.stiffness:g} with model: hertz, expected no stiffness "
                 "(Hertz stiffness follows from the materials)"
+            )
+        if self.model == "hertz" and self.damping is not None:
+            raise SceneError(
+                "damping",
+                f"given damping {self.damping:g} with model: hertz, expected no damping (Hertz damping "
+                "follows from the restitution: give restitution here or in the materials)",
+            )
+        if self.model == "hertz" and self.restitution is not None and self.restitution <= 0.05:
+            raise SceneError(
+                "restitution",
+                f"given {self.restitution:g} with model: hertz, expected a number in (0.05, 1] "
+                "(LIGGGHTS' Hertz damping law)",
+            )
+        if self.damping is not None and self.restitution is not None:
+            raise SceneError(
+                "damping",
+                f"given damping {self.damping:g} N s/m and restitution {self.restitution:g} (the "
+                "restitution key of the same entry), expected only one of them (each sets the normal "
+                "damping of this contact)",
             )
         return self
 
