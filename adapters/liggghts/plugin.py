@@ -208,6 +208,30 @@ def _check_in_domain(domain: ls.Domain, surfaces: dict[str, ContactSurface]) -> 
             )
 
 
+def _limit_paths(scene: Scene) -> Any:
+    """The YAML path a time-step limit comes from: its pair's contact entry, else the materials."""
+    d = scene.dem
+    assert d is not None
+    walls = {f"wall{j}": (j, w.material or next(iter(d.materials))) for j, w in enumerate(d.walls)}
+
+    def where(lim: TimestepLimit) -> str:
+        a, b = lim.pair
+        if lim.of_material:
+            return f"dem.materials.{a}"
+        name = walls[b][1] if b in walls else b
+        c = scene.contact_for(a, name)
+        if c is not None:
+            return f"contact[{scene.contact.index(c)}]"
+        if b in walls:
+            return f"no contact entry: hertz from dem.materials.{a} and dem.walls[{walls[b][0]}]"
+        if b in d.materials:
+            return f"no contact entry: hertz from dem.materials.{a} and dem.materials.{b}"
+        k = [st.name for st in scene.structures].index(b)
+        return f"no contact entry: hertz from dem.materials.{a} and structures[{k}]"
+
+    return where
+
+
 class LiggghtsPlan:
     """The scene's DEM, validated: spec, particle layout, time-step limits and warnings."""
 
@@ -229,14 +253,14 @@ class LiggghtsPlan:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
             try:
-                self.limits: list[TimestepLimit] = check_timestep(self.spec)
+                self.limits: list[TimestepLimit] = check_timestep(self.spec, _limit_paths(scene))
             except ConfigError as exc:
                 raise ConfigError(
                     f"{exc.message} (the DEM step is time.dt / coupling.substeps = {scene.time.dt:g} s / "
                     f"{scene.coupling.substeps}: lower time.dt or use more coupling.substeps)",
                     "time.dt",
                 ) from None
-        self.warnings = [str(w.message) for w in caught]
+        self.warnings = [f"time.dt: {w.message}" for w in caught]
         self.warnings += restitution_warnings(scene, mean_masses(self.spec, self.layout))
         self.starts = [
             ParticleStart(f"dem.particles[{j}].position", np.array([p.position]), np.array([p.radius]))

@@ -1,10 +1,13 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""The DEM time-step check, done before the first step.
+"""The DEM time-step check, done before the first step: the one place that judges the DEM step.
 
-Limits, for the smallest particle of each material and each contact it can make:
+Limits, for the smallest particle of each material and each contact it can actually make (two
+particles of one material only if the scene has at least two; particles of two materials if both
+exist; a particle and each surface):
 
-* Rayleigh time (Hertz contacts): dt_R = pi R sqrt(rho / G) / (0.1631 nu + 0.8766), G = E / (2 (1 + nu)).
-  dt > dt_R is an error (a dense pack is unstable); dt > 0.2 dt_R is a warning (LIGGGHTS' guideline).
+* Rayleigh time (materials with a Hertz contact): dt_R = pi R sqrt(rho / G) / (0.1631 nu + 0.8766),
+  G = E / (2 (1 + nu)). dt > dt_R is an error (a dense pack is unstable); dt > 0.2 dt_R is a
+  warning (LIGGGHTS' guideline).
 * Hertz contact duration at the fastest speed the scene can reach (initial speeds, and free fall
   across the domain): fewer than 10 steps per contact is a warning.
 * Penalty contacts (linear spring kn, effective mass m, omega = sqrt(kn / m)): omega dt > 0.5 is an
@@ -14,12 +17,18 @@ Limits, for the smallest particle of each material and each contact it can make:
 
 Effective masses: m / 2 between two particles of one material, m1 m2 / (m1 + m2) between two
 materials, m against a surface (walls and structures are far heavier).
+
+Each limit is one :class:`TimestepLimit`; its :meth:`~TimestepLimit.message` says
+"dt = X s exceeds <the limit Y s and what it is> by <margin> (<pair>, <where>): use dt <= Y s".
+Only limits that dt exceeds are ever said; ``where`` (a YAML path, given by the caller that knows
+the scene) names the entry the pair's law comes from.
 """
 
 from __future__ import annotations
 
 import math
 import warnings
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -28,21 +37,58 @@ from gipsy_cosim.errors import ConfigError
 from gipsy_cosim.geometry import sphere_mass
 from gipsy_liggghts.spec import ContactModel, LiggghtsSpec
 
-__all__ = ["TimestepLimit", "timestep_limits", "check_timestep", "rayleigh_time", "hertz_duration"]
+__all__ = [
+    "TimestepLimit",
+    "timestep_limits",
+    "check_timestep",
+    "rayleigh_time",
+    "hertz_duration",
+    "STEPS_PER_CONTACT",
+    "PENALTY_OMEGA_DT",
+]
 
 STEPS_PER_CONTACT = 10
 #: The largest omega dt of a penalty contact (omega = sqrt(k / m)).
 PENALTY_OMEGA_DT = 0.5
 
+#: The YAML path a limit comes from (its pair's contact entry, or its material).
+Where = Callable[["TimestepLimit"], str]
+
+
+def _margin(dt: float, limit: float) -> str:
+    ratio = dt / limit
+    return f"a factor {ratio:.3g}" if ratio >= 2.0 else f"{100.0 * (ratio - 1.0):.2g} %"
+
 
 @dataclass(frozen=True)
 class TimestepLimit:
-    """One limit: ``error`` above ``hard`` (None: no hard limit), a warning above ``soft``."""
+    """One limit on the DEM step: dt > ``limit`` [s] is an error if ``fatal``, else a warning.
 
+    ``what`` names the limit with its value and how it follows from the pair ("the contact limit
+    1.4e-05 s for penalty ..."); ``pair`` is (particle material, partner); ``fix`` is advice added
+    after "use dt <= limit"; ``of_material``: the limit is the particle material's own (Rayleigh
+    time), brought in by ``pair``'s Hertz law.
+    """
+
+    pair: tuple[str, str]
+    limit: float
+    fatal: bool
     what: str
-    hard: float | None
-    soft: float
-    fix: str
+    fix: str = ""
+    of_material: bool = False
+
+    def exceeded(self, dt: float) -> bool:
+        """Whether dt is above this limit."""
+        return dt > self.limit
+
+    def message(self, dt: float, where: str = "") -> str:
+        """The one line that says dt exceeds this limit, by how much, for which pair, from where."""
+        origin = f"{self.pair[0]}-{self.pair[1]}" + (f", {where}" if where else "")
+        fix = f" ({self.fix})" if self.fix else ""
+        return (
+            f"dt = {dt:.3g} s exceeds {self.what} by {_margin(dt, self.limit)} ({origin}): "
+            f"use dt <= {self.limit:.3g} s{fix}"
+        )
 
 
 def rayleigh_time(radius: float, young: float, poisson: float, density: float) -> float:
@@ -56,13 +102,17 @@ def hertz_duration(m_eff: float, r_eff: float, y_eff: float, speed: float) -> fl
     return 2.9432 * (15.0 * m_eff / (16.0 * y_eff * math.sqrt(r_eff))) ** 0.4 * speed**-0.2
 
 
-def _smallest(spec: LiggghtsSpec) -> dict[str, float]:
+def _population(spec: LiggghtsSpec) -> tuple[dict[str, float], dict[str, int]]:
+    """The smallest radius and the number of particles of each particle material."""
     radii: dict[str, float] = {}
+    counts: dict[str, int] = {}
     for p in spec.particles:
         radii[p.material] = min(radii.get(p.material, math.inf), p.radius)
+        counts[p.material] = counts.get(p.material, 0) + 1
     for pk in spec.packs:
         radii[pk.material] = min(radii.get(pk.material, math.inf), min(pk.radii or ()))
-    return radii
+        counts[pk.material] = counts.get(pk.material, 0) + pk.count
+    return radii, counts
 
 
 def _max_speed(spec: LiggghtsSpec) -> float:
@@ -72,75 +122,102 @@ def _max_speed(spec: LiggghtsSpec) -> float:
     return max(v + [0.0]) + math.sqrt(2.0 * g * max(spec.extent))
 
 
-def timestep_limits(spec: LiggghtsSpec, beam_radius_default: float = 0.0) -> list[TimestepLimit]:
-    """All limits that apply to a spec."""
+def _penalty(pair: tuple[str, str], k: float, m_eff: float) -> list[TimestepLimit]:
+    hard = PENALTY_OMEGA_DT * math.sqrt(m_eff / k)
+    duration = math.pi * math.sqrt(m_eff / k)
+    law = f"penalty {k:.3g} N/m and effective mass {m_eff:.3g} kg"
+    return [
+        TimestepLimit(
+            pair,
+            hard,
+            True,
+            f"the contact limit {hard:.3g} s for {law} (omega dt <= {PENALTY_OMEGA_DT:g}, a quarter of the "
+            "explicit stability limit 2 sqrt(m/k))",
+            f"better <= {duration / STEPS_PER_CONTACT:.2g} s, {STEPS_PER_CONTACT} steps per contact",
+        ),
+        TimestepLimit(
+            pair,
+            duration / STEPS_PER_CONTACT,
+            False,
+            f"the limit {duration / STEPS_PER_CONTACT:.3g} s = the contact duration pi sqrt(m/k) = "
+            f"{duration:.3g} s over {STEPS_PER_CONTACT} steps for {law}",
+        ),
+    ]
+
+
+def timestep_limits(spec: LiggghtsSpec) -> list[TimestepLimit]:
+    """All limits of the contacts the spec's particles can make."""
     out = []
     speed = max(_max_speed(spec), 1e-3)
-    smallest = _smallest(spec)
+    smallest, counts = _population(spec)
     masses = {mat: sphere_mass(spec.materials[mat].density, r) for mat, r in smallest.items()}
     for i, (mat, r) in enumerate(smallest.items()):
         m = spec.materials[mat]
         mass = masses[mat]
-        partners: list[tuple[str, float, float]] = [(mat, r, 0.5 * mass)]  # (other, its radius, m_eff)
+        partners: list[tuple[str, float, float]] = []  # (other, its radius, m_eff)
+        if counts[mat] > 1:
+            partners.append((mat, r, 0.5 * mass))
         for other in list(smallest)[i + 1 :]:  # each pair of particle materials once
             partners.append((other, smallest[other], mass * masses[other] / (mass + masses[other])))
         for s in spec.surfaces.values():
             partners.append((s.name, getattr(s, "radius", math.inf), mass))
-        t_r = rayleigh_time(r, m.young, m.poisson, m.density)
-        any_hertz = False
+        hertz_pair = None
         for other, r_other, m_eff in partners:
             c = spec.contact_for(mat, other)
             if c.model is ContactModel.PENALTY:
-                k = float(c.stiffness)  # type: ignore[arg-type]
-                hard = PENALTY_OMEGA_DT * math.sqrt(m_eff / k)
-                soft = math.pi * math.sqrt(m_eff / k) / STEPS_PER_CONTACT
-                out.append(
-                    TimestepLimit(
-                        f"the contact limit {hard:.3g} s for penalty {k:.3g} N/m and effective mass "
-                        f"{m_eff:.3g} kg ({mat}-{other}; omega dt <= {PENALTY_OMEGA_DT:g}, a quarter of "
-                        "the explicit stability limit 2 sqrt(m/k))",
-                        hard,
-                        soft,
-                        f"use dt <= {hard:.3g} s, better <= {soft:.2g} s "
-                        f"({STEPS_PER_CONTACT} steps per contact duration pi sqrt(m/k))",
-                    )
-                )
+                out += _penalty((mat, other), float(c.stiffness), m_eff)  # type: ignore[arg-type]
                 continue
-            any_hertz = True
+            hertz_pair = hertz_pair or (mat, other)
             o = spec.material_of(other)
             y_eff = 1.0 / ((1 - m.poisson**2) / m.young + (1 - o.poisson**2) / o.young)
             r_eff = 1.0 / (1.0 / r + (0.0 if math.isinf(r_other) else 1.0 / r_other))
             t_h = hertz_duration(m_eff, r_eff, y_eff, speed)
+            if math.isfinite(t_h) and t_h > 0.0:  # not for speeds beyond floating point
+                out.append(
+                    TimestepLimit(
+                        (mat, other),
+                        t_h / STEPS_PER_CONTACT,
+                        False,
+                        f"the limit {t_h / STEPS_PER_CONTACT:.3g} s = the Hertz contact duration {t_h:.3g} s "
+                        f"at {speed:.3g} m/s over {STEPS_PER_CONTACT} steps",
+                    )
+                )
+        if hertz_pair is not None:
+            t_r = rayleigh_time(r, m.young, m.poisson, m.density)
+            of = f"of material {mat} (radius {r:.3g} m)"
             out.append(
                 TimestepLimit(
-                    f"the Hertz contact duration {t_h:.3g} s / {STEPS_PER_CONTACT} at {speed:.3g} m/s "
-                    f"({mat}-{other})",
-                    None,
-                    t_h / STEPS_PER_CONTACT,
-                    f"use dt <= {t_h / STEPS_PER_CONTACT:.2g} s",
+                    hertz_pair,
+                    t_r,
+                    True,
+                    f"the Rayleigh time {t_r:.3g} s {of}",
+                    f"better <= {0.2 * t_r:.2g} s, 20 % of it",
+                    of_material=True,
                 )
             )
-        if any_hertz:
             out.append(
                 TimestepLimit(
-                    f"the Rayleigh time {t_r:.3g} s of material {mat} (radius {r:.3g} m)",
-                    t_r,
+                    hertz_pair,
                     0.2 * t_r,
-                    f"use dt <= {0.2 * t_r:.2g} s (20 % of the Rayleigh time)",
+                    False,
+                    f"the limit {0.2 * t_r:.3g} s = 20 % of the Rayleigh time {t_r:.3g} s {of}",
+                    of_material=True,
                 )
             )
     return out
 
 
-def check_timestep(spec: LiggghtsSpec) -> list[TimestepLimit]:
-    """Raise ConfigError if dt exceeds a hard limit; warn (RuntimeWarning) above a soft one."""
+def check_timestep(spec: LiggghtsSpec, where: Where | None = None) -> list[TimestepLimit]:
+    """Raise ConfigError for the first fatal limit dt exceeds; warn (RuntimeWarning) for the others.
+
+    ``where`` gives the YAML path a limit comes from (named in the messages).
+    """
     limits = timestep_limits(spec)
+    path = where or (lambda lim: "")
     for lim in limits:
-        if lim.hard is not None and spec.dt > lim.hard:
-            raise ConfigError(f"dt = {spec.dt:.3g} s exceeds {lim.what}; {lim.fix}")
+        if lim.fatal and lim.exceeded(spec.dt):
+            raise ConfigError(lim.message(spec.dt, path(lim)))
     for lim in limits:
-        if spec.dt > lim.soft:
-            warnings.warn(
-                f"dt = {spec.dt:.3g} s is above {lim.what}: {lim.fix}", RuntimeWarning, stacklevel=2
-            )
+        if lim.exceeded(spec.dt):
+            warnings.warn(lim.message(spec.dt, path(lim)), RuntimeWarning, stacklevel=2)
     return limits

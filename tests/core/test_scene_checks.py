@@ -160,7 +160,7 @@ def test_the_penalty_limit_between_two_particle_materials_is_checked_by_validate
     msg = str(exc.value)
     assert exc.value.path == "time.dt", msg
     assert f"exceeds the contact limit {limit:.3g} s for penalty 1e+05 N/m" in msg, msg
-    assert "(glass-steel;" in msg, msg
+    assert "(glass-steel, contact[2])" in msg, msg
     d["time"] = {"dt": 1.0e-5, "end": 2.0e-3}
     d["output"]["every"] = 1.0e-4
     Assembly(parse_scene(d), PILE.parent, tmp_path)  # inside the limit

@@ -110,8 +110,11 @@ def test_run_a_particles_only_scene(tmp_path):
 
 def test_validate_runs_the_adapters_checks_without_engines():
     # The DEM time-step check of the LIGGGHTS adapter is pure Python: validate runs it too.
-    r = gipsy(
-        "validate", str(SCENES / "free_fall.yaml"), "--set", "time.dt=1e-4", "--set", "output.every=1e-3"
-    )
+    pile = SCENES.parents[1] / "robustness" / "scenes" / "pile.yaml"  # 40 grains: Hertz pairs
+    sets = ["--set", "time.dt=1e-4", "--set", "time.end=1e-3", "--set", "output.every=1e-4"]
+    r = gipsy("validate", str(pile), *sets)
     assert r.returncode == 2, r.stderr
     assert "exceeds the Rayleigh time" in r.stderr and "Traceback" not in r.stderr
+    # one sphere in free fall can touch nothing: no contact limit applies to it
+    r = gipsy("validate", str(SCENES / "free_fall.yaml"), *sets)
+    assert r.returncode == 0 and "dt = " not in r.stderr, r.stderr

@@ -108,16 +108,21 @@ def test_penalty_time_step_limit_names_the_limit_and_the_fix():
 
 
 def test_rayleigh_limit_and_warning():
+    floor = [PlaneWall("floor", "z", 0.1, "glass")]  # a Hertz contact it can make
     with pytest.raises(ConfigError, match="exceeds the Rayleigh time"):
-        check_timestep(sphere_spec(OUT, dt=1e-2))
+        check_timestep(sphere_spec(OUT, dt=1e-2, walls=floor))
     import warnings
 
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        check_timestep(sphere_spec(OUT, dt=3e-4))  # Rayleigh time of this glass sphere: 8.7e-4 s
+        check_timestep(sphere_spec(OUT, dt=3e-4, walls=floor))  # Rayleigh time of this sphere: 8.7e-4 s
     texts = [str(w.message) for w in caught]
     assert any("20 % of the Rayleigh time" in t for t in texts), texts
-    assert any("Hertz contact duration" in t for t in texts), texts  # 1.5e-3 s at 4.4 m/s: 5 steps
+    assert any("Hertz contact duration" in t for t in texts), texts  # 1.7e-3 s at 4.4 m/s: 6 steps
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        check_timestep(sphere_spec(OUT, dt=1e-2))  # alone in its box, it touches nothing
+    assert not caught, [str(w.message) for w in caught]
 
 
 def test_p2_split_keeps_orientation_and_nodes():
