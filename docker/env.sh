@@ -135,7 +135,8 @@ exec 9>"$cache/lock-$key"
 flock 9
 [ -d "$tree" ] || build_tree
 flock -u 9
-say "path: tree $tree; not native: ${why[0]#native: }; not docker: ${why[1]#docker: }"
+# With GIPSY_ENV=tree the other paths were not tried, so there is no reason to give for them.
+if [ "${#why[@]}" -gt 0 ]; then say "path: tree $tree; not $(joined)"; else say "path: tree $tree (GIPSY_ENV=tree)"; fi
 
 # Pass through a small, known set of variables; everything else starts clean.
 pass=(PATH="$venv/bin:/usr/local/bin:/usr/bin:/bin:/usr/sbin:/sbin" HOME=/root LANG=C.UTF-8

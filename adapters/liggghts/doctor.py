@@ -9,7 +9,6 @@ process has mapped before and after.
 
 from __future__ import annotations
 
-import re
 from pathlib import Path
 from typing import Any
 
@@ -20,7 +19,7 @@ __all__ = ["check_environment"]
 
 
 def liggghts_version() -> tuple[str, str]:
-    """Open one LIGGGHTS instance on MPI_COMM_SELF; return (version from its banner, helper path).
+    """Open one LIGGGHTS instance on MPI_COMM_SELF; return (its version, the helper path).
 
     This goes through the project's own binding, so it also builds (or finds cached) the C++ helper.
     """
@@ -33,10 +32,9 @@ def liggghts_version() -> tuple[str, str]:
 
     with tempfile.TemporaryDirectory() as tmp:
         lmp = Liggghts(Path(tmp), MPI.COMM_SELF)
+        version = lmp.version()
         lmp.close()
-        banner = (Path(tmp) / "log.liggghts").read_text().splitlines()[:1]
-    match = re.search(r"Version\s+([^,)]+)", banner[0] if banner else "")
-    return (match.group(1).strip() if match else "unknown"), str(helper_path())
+    return version, str(helper_path())
 
 
 def check_environment(rep: Any) -> None:

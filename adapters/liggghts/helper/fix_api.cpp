@@ -3,12 +3,17 @@
 // The C interface of the coupling fix: create it, register beams and shells, set the target
 // states of an advance, reset them at a restore, read the loads, the work and the timers.
 #include "gipsy_helper.h"
+#include "universe.h"
 
 using namespace gipsy;
 
 extern "C" {
 
 int gh_version() { return 1; }
+
+// The version string LIGGGHTS was built with (the text of its banner), e.g.
+// "Version LIGGGHTS-PUBLIC 3.8.0, compiled 2025-03-01-12:12:48, git commit unknown".
+const char *gh_liggghts_version(void *handle) { return as_lmp(handle)->universe->version; }
 
 // Create the coupling fix and append it to LIGGGHTS' fix list (before the first run).
 void *gh_fix_create(void *handle) {
