@@ -96,6 +96,7 @@ def case_shell(out: Path) -> tuple[LiggghtsEngine, callable]:
                 gap=0.2,
                 seed=5,
                 velocity=(0.0, 0.0, -0.5),
+                arrangement="lattice",  # as the recorded timings
             )
         ],
         shells=[ShellSurface("sheet", nodes, tris, "alu")],

@@ -76,7 +76,15 @@ def liggghts_spec(
                 )
             if p.radius is not None:
                 packs.append(
-                    ls.Pack(p.material, p.count, region, radius=p.radius, seed=p.seed, velocity=p.velocity)
+                    ls.Pack(
+                        p.material,
+                        p.count,
+                        region,
+                        radius=p.radius,
+                        seed=p.seed,
+                        velocity=p.velocity,
+                        arrangement=ls.PackArrangement(p.arrangement),
+                    )
                 )
             else:
                 dist = p.distribution
@@ -90,6 +98,7 @@ def liggghts_spec(
                         fractions=tuple([1.0 / len(radii)] * len(radii)),
                         seed=p.seed,
                         velocity=p.velocity,
+                        arrangement=ls.PackArrangement(p.arrangement),
                     )
                 )
     walls = []

@@ -45,6 +45,7 @@ __all__ = [
     "BoxRegion",
     "CylinderRegion",
     "Pack",
+    "PackArrangement",
     "Drag",
     "PlaneWall",
     "StlWall",
@@ -83,6 +84,13 @@ class LoadAverage(enum.Enum):
 
     IMPULSE = "impulse"
     END_OF_STEP = "end_of_step"
+
+
+class PackArrangement(enum.Enum):
+    """How a pack's spheres are placed (:mod:`~gipsy_liggghts.packing`)."""
+
+    RANDOM = "random"
+    LATTICE = "lattice"
 
 
 class Axis(enum.Enum):
@@ -383,9 +391,11 @@ class Pack:
     """``count`` non-overlapping spheres placed at random (``seed``) inside a region.
 
     Give either ``radius`` or a discrete size distribution ``radii`` with number ``fractions``
-    (summing to 1). Placement: a cubic lattice of spacing 2 r_max (1 + gap) inside the region,
-    from which ``count`` sites are drawn without replacement; the pack starts at rest unless
-    ``velocity`` is given.
+    (summing to 1). Placement (``arrangement``): ``random`` (default), spheres moved at random
+    inside the cells of a cubic lattice of spacing 2 r_max (1 + gap) + r_max / 2, or ``lattice``, at
+    the sites of a cubic lattice of spacing 2 r_max (1 + gap); ``count`` cells drawn without
+    replacement (:mod:`~gipsy_liggghts.packing`). The pack starts at rest unless ``velocity`` is
+    given.
     """
 
     material: str
@@ -397,8 +407,15 @@ class Pack:
     seed: int = 12345
     velocity: tuple[float, float, float] = (0.0, 0.0, 0.0)
     gap: float = 0.05
+    arrangement: PackArrangement = PackArrangement.RANDOM
 
     def __post_init__(self) -> None:
+        try:
+            _set(self, arrangement=PackArrangement(self.arrangement))
+        except ValueError:
+            raise ConfigError(
+                f"arrangement: given {self.arrangement!r}, expected 'random' or 'lattice'"
+            ) from None
         _set(
             self,
             material=_name("material", self.material),

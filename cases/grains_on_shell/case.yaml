@@ -28,6 +28,7 @@ dem:
       count: 2080
       region: {box: [[0.047, -0.018, 0.030], [0.103, 0.018, 0.073]]}   # inside the container
       seed: 62
+      arrangement: lattice   # the README's numbers were made with it
   walls:
     - {mesh: container.stl, material: box}                 # open-bottomed tube (make_mesh.py)
     - {plane: true, point: [0.0, 0.0, -0.025], normal: [0.0, 0.0, 1.0], material: box}  # catch floor

@@ -211,6 +211,9 @@ class Pack(Strict):
     ]
     velocity: Vec3 = (0.0, 0.0, 0.0)
     seed: Annotated[int, NoBool, Field(ge=1, lt=2**31)] = 12345
+    #: ``random``: jittered in the cells of a lattice (no two spheres stacked exactly); ``lattice``:
+    #: at the sites of a cubic lattice (docs/scenes_and_results.md, "Packs")
+    arrangement: Literal["random", "lattice"] = "random"
 
     @model_validator(mode="after")
     def _size(self) -> Pack:

@@ -134,17 +134,40 @@ def test_p2_split_keeps_orientation_and_nodes():
     assert np.allclose(n, [0, 0, 1.0])  # each sub-triangle: area 1/2 of the parent's 2, same normal
 
 
-def test_cylinder_pack_is_inside_and_deterministic():
+@pytest.mark.parametrize("arrangement", ["random", "lattice"])
+def test_pack_arrangements(arrangement):
+    """``random`` (the default) leaves no two spheres on one vertical line; ``lattice`` stacks them
+    in columns of spacing 2 r (1 + gap). Both: inside the region, no overlap, decided by the seed."""
+    box = BoxRegion((0.0, 0.0, 0.0), (0.1, 0.1, 0.1))
+    pack = Pack("glass", 100, box, radius=0.005, seed=9, arrangement=arrangement)
+    x, r = pack_positions(pack)
+    assert np.array_equal(x, pack_positions(pack)[0])
+    assert np.all((x - 0.005 >= -1e-12) & (x + 0.005 <= 0.1 + 1e-12))
+    d = np.linalg.norm(x[:, None] - x[None], axis=2) + np.eye(len(x))
+    assert d.min() >= 0.01 - 1e-12
+    horizontal = np.linalg.norm(x[:, None, :2] - x[None, :, :2], axis=2) + np.eye(len(x))
+    if arrangement == "lattice":
+        assert np.sum(horizontal < 1e-9) > 0  # stacked exactly (the trap)
+        assert np.allclose(np.diff(np.unique(np.round(x[:, 2], 9))), 0.01 * 1.05)  # layers 2 r (1 + gap)
+    else:
+        assert horizontal.min() > 1e-6  # no two on one vertical line (a measure-zero event)
+        assert Pack("glass", 1, box, radius=0.005).arrangement.value == "random"  # the default
+
+
+@pytest.mark.parametrize(("arrangement", "count"), [("random", 15), ("lattice", 40)])
+def test_cylinder_pack_is_inside_and_deterministic(arrangement, count):
     from gipsy_liggghts.spec import CylinderRegion
 
     reg = CylinderRegion("z", (0.5, 0.5, 0.0), 0.1, 0.2, 0.4)
-    pack = Pack("glass", 40, reg, radii=(0.01, 0.015), fractions=(0.5, 0.5), seed=4)
+    pack = Pack(
+        "glass", count, reg, radii=(0.01, 0.015), fractions=(0.5, 0.5), seed=4, arrangement=arrangement
+    )
     x, r = pack_positions(pack)
     x2, r2 = pack_positions(pack)
     assert np.array_equal(x, x2) and np.array_equal(r, r2)  # the seed decides
     rho = np.hypot(x[:, 0] - 0.5, x[:, 1] - 0.5)
     assert np.all(rho + r <= 0.1 + 1e-12) and np.all(x[:, 2] - r >= 0.2) and np.all(x[:, 2] + r <= 0.4)
-    d = np.linalg.norm(x[:, None] - x[None], axis=2) + np.eye(40)
+    d = np.linalg.norm(x[:, None] - x[None], axis=2) + np.eye(count)
     assert np.all(d >= r[:, None] + r[None] - 1e-12)  # no overlaps
     assert set(np.round(r, 6)) == {0.01, 0.015}
 

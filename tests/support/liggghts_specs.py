@@ -86,8 +86,11 @@ def grain_pack(
     velocity: tuple[float, float, float],
     radius: float = 0.003,
 ) -> Pack:
-    """``count`` spheres of material 'grain', packed at random (``seed``) in the box [lo, hi]."""
-    return Pack("grain", count, BoxRegion(lo, hi), radius=radius, seed=seed, velocity=velocity)
+    """``count`` spheres of material 'grain' at lattice sites drawn at random (``seed``) in the box
+    [lo, hi] (the tests' numbers were made with the lattice)."""
+    return Pack(
+        "grain", count, BoxRegion(lo, hi), radius=radius, seed=seed, velocity=velocity, arrangement="lattice"
+    )
 
 
 # -------------------------------------------------------------------------------------- surfaces

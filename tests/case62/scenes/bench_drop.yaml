@@ -9,7 +9,7 @@ dem:
   materials:
     grain: {young: 1.0e6, poisson: 0.3, density: 2000.0, restitution: 0.5, friction: 0.3}
   particles:
-    - {material: grain, radius: 1.0e-3, count: 20, seed: 7,
+    - {material: grain, radius: 1.0e-3, count: 20, seed: 7, arrangement: lattice,
        region: {box: [[0.06, -0.006, 0.0025], [0.09, 0.006, 0.0060]]}}
 structures:
   - name: chute

@@ -30,6 +30,7 @@ dem:
   - material: glass
     radius: 0.002
     count: 20
+    arrangement: lattice
     region:
       box:
       - - -0.0171
@@ -46,6 +47,7 @@ dem:
   - material: glass
     radius: 0.002
     count: 20
+    arrangement: lattice
     region:
       box:
       - - 0.0001

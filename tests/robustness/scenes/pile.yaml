@@ -15,11 +15,13 @@ dem:
       region: {box: [[-0.0171, -0.01, 0.0006], [-0.0001, 0.01, 0.02]]}
       velocity: [2.0, 0.1, -1.0]
       seed: 3
+      arrangement: lattice   # the contact timing above depends on it
     - material: glass
       radius: 0.002
       count: 20
       region: {box: [[0.0001, -0.01, 0.0006], [0.0171, 0.01, 0.02]]}
       velocity: [-2.0, 0.0, -1.0]
       seed: 4
+      arrangement: lattice
   walls:
     - {plane: true, point: [0.0, 0.0, 0.0005], normal: [0.0, 0.0, 1.0], material: glass}
