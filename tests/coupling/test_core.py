@@ -185,10 +185,14 @@ def test_energy_audit_closes_and_staggering_energy_bounded(iterations):
 
 
 def test_iterations_reduce_injected_energy():
+    """Iterated to convergence (tol 1e-12) the step is the implicit scheme's fixed point: the same
+    energy for any number of iterations past convergence, and without the explicit scheme's load
+    lag of one step (measured: 4.26 % of E0 injected explicitly, 1.25 % iterated)."""
     e0 = 0.5 * M_P * V_P0**2
-    e1 = abs(_energy_run(2e-6, 1)[-1, 0] - e0)
-    e30 = abs(_energy_run(2e-6, 30)[-1, 0] - e0)
-    assert e30 < e1 / 2.5, (e1 / e0, e30 / e0)  # observed 4.26 % -> 1.25 %
+    injected = {n: abs(_energy_run(2e-6, n)[-1, 0] - e0) for n in (1, 5, 30)}
+    # the fixed point does not depend on the iteration count (1e-9: the tolerance's effect)
+    assert abs(injected[5] - injected[30]) < 1e-9 * e0, injected
+    assert injected[30] < injected[1], injected
 
 
 def test_iterated_residual_relaxation_kinds_agree():

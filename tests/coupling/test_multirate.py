@@ -126,15 +126,25 @@ def test_case_6_1_multirate_keeps_the_impact_and_frames(tmp_out):
     # The rod is at rest until the impact and the impact is stepped at H in both: round-off only.
     assert abs(on["vp"][-1] - off["vp"][-1]) <= 1e-12 * 60.0, (off["vp"][-1], on["vp"][-1])
     assert abs(_frame_peak(on) - _frame_peak(off)) <= 1e-12 * _frame_peak(off)
-    # After the impact the rod vibrates freely, stepped at 10 H = 20 us. Newmark's phase error
-    # (omega k H)^2 / 12 is negligible for the first modes (omega_1 ~ 900 rad/s: 3e-5) but of order
-    # one for the modes the 62 us impact excites (omega ~ 1e5 rad/s, omega k H ~ 2), which the
-    # single-step run (omega H ~ 0.2) resolves. Their share of the tip history is a few percent:
-    # measured against the single-step run, relative to the tip's peak: observed 1.7 % over this
-    # 1.5 ms window (3.6 % over the case's 10 ms; the single-step run itself is 1.1 % off a run at
-    # H / 2 over 10 ms). 3 %: the observed value with margin for the window, not a target.
-    tip = np.max(np.abs(on["tip"] - off["tip"])) / np.max(np.abs(off["tip"]))
-    assert tip < 0.03, tip
+    # After the impact (over by 145 us) the rod vibrates freely, stepped at up to 10 H = 20 us.
+    # Average-acceleration Newmark conserves the energy of a free vibration at any step (exactly
+    # for a linear model; to the Newton tolerance, 1e-8 relative here, for this nonlinear one), so
+    # the macro-steps must keep the rod's kinetic + strain energy constant, at the value the
+    # single-step run has after the same impact. 1e-6: the Newton tolerance's effect with margin
+    # (measured 2e-8 with macro-steps, 2e-10 without).
+    free = on["t"] > 2e-4
+    e_on = (on["energy"]["kinetic_structures"] + on["energy"]["strain"])[free]
+    e_off = (off["energy"]["kinetic_structures"] + off["energy"]["strain"])[free]
+    assert np.ptp(e_on) < 1e-6 * e_on[0] and abs(e_on[0] - e_off[0]) < 1e-6 * e_off[0], (e_on, e_off)
+    # Newmark's phase error (omega k H)^2 / 12 shrinks with the macro-step: the tip history is
+    # nearer the single-step run's at max_ratio 2 than at 10 (measured 0.37 % and 1.7 % of the
+    # tip's peak over this window; it is the modes the 62 us impact excites, omega k H ~ 2 at k = 10).
+    two = run_case(tmp_out / "two", SHORT + ["coupling.multirate.max_ratio=2"])
+
+    def tip_gap(r):
+        return np.max(np.abs(r["tip"] - off["tip"])) / np.max(np.abs(off["tip"]))
+
+    assert 0.0 < tip_gap(two) < tip_gap(on), (tip_gap(two), tip_gap(on))
 
 
 @pytest.mark.engine

@@ -66,8 +66,13 @@ def _plate(position) -> dict:
 
 
 def test_validate_refuses_a_particle_inside_the_plate(tmp_path):
-    ok = _plate([0.1437, 0.0431, 0.0065])  # the scene as it is: 1.5 mm above its radius
-    assert Assembly(parse_scene(ok), PLATE.parent, tmp_path).warnings is not None
+    # The plate is the rectangle z = 0 (its mid-surface); the ball's radius is 5 mm. The limit is
+    # the closed form: centre distance = z >= radius (1e-6 relative on each side of it).
+    for z in (0.0065, 0.005 * (1 + 1e-6)):  # the scene as it is (1.5 mm above its radius); touching
+        Assembly(parse_scene(_plate([0.1437, 0.0431, z])), PLATE.parent, tmp_path)  # accepted
+    with pytest.raises(ConfigError) as exc:
+        Assembly(parse_scene(_plate([0.1437, 0.0431, 0.005 * (1 - 1e-6)])), PLATE.parent, tmp_path)
+    assert "0.005 m from shell 'plate'" in str(exc.value), str(exc.value)
     bad = _plate([0.1437, 0.0431, 0.003])  # 3 mm from the plate, radius 5 mm
     with pytest.raises(ConfigError) as exc:
         Assembly(parse_scene(bad), PLATE.parent, tmp_path)

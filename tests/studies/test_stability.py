@@ -306,23 +306,29 @@ def test_real_light_rod_blow_up_is_stopped(tmp_path):
 
 
 def test_interface_gap_stops_a_run_whose_energy_audit_is_incomplete():
-    # Frames of the paper-size case 6.2 with the linear shell (0.5 s, 2 ranks, measured): gravity's
-    # work is not booked, so 'injected' is NaN and only the two books of the interface work can
-    # tell. The structure's and the DEM's books agree while the grains land (t = 0.10 s) and part
-    # as the staggering pumps the chute (the shell's energy grew x1e4 by 0.5 s).
-    mon = stability.RunMonitor()
+    """With 'injected' NaN (an incomplete audit) the monitor judges |W_structure - W_dem| against
+    the larger of the two books and the peak particle kinetic energy so far: a stop just past
+    max_growth of that scale, none just below, and the peak is remembered when the particles stop."""
+    lim = stability.Limits()
     nan = float("nan")
 
-    def frame(kin, w_s, w_d):
+    def frame(kin, w_s, w_d, injected=nan):
         return {"kinetic_particles": kin, "kinetic_structures": 0.0, "strain": 0.0, "contact": nan,
-                "dissipated": nan, "external_work": nan, "injected": nan,
+                "dissipated": nan, "external_work": nan, "injected": injected,
                 "interface_work": w_s, "interface_work_dem": w_d}
 
-    assert mon._energy(frame(4.659e-3, 2.418e-7, 2.40e-7)) is None   # t = 0.075 s
-    assert mon._energy(frame(3.079e-3, 1.136e-6, 1.104e-6)) is None   # t = 0.100 s
-    assert mon._energy(frame(3.291e-5, 2.948e-5, -8.092e-5)) is None  # t = 0.200 s: gap 2 % of the scale
-    msg = mon._energy(frame(2.524e-5, 6.347e-4, -1.862e-3))           # t = 0.250 s: 54 %
-    assert msg and "disagree by 0.0025 J on the interface work" in msg  # the advice is added by _problem
+    below, above = (1 - 1e-3) * lim.max_growth, (1 + 1e-3) * lim.max_growth
+    mon = stability.RunMonitor()
+    assert mon._energy(frame(1.0, 0.1, 0.1)) is None  # the books agree
+    assert mon._energy(frame(1.0, 0.1, 0.1 + below)) is None  # the peak kinetic energy (1 J) is the scale
+    msg = mon._energy(frame(0.0, 0.1, 0.1 + above))  # particles at rest: the peak still counts
+    assert msg and f"disagree by {above:.3g} J" in msg, msg
+    mon = stability.RunMonitor()  # no kinetic energy: the larger book (2 J) is the scale
+    assert mon._energy(frame(0.0, 2.0, 2.0 * (1 - below))) is None
+    assert mon._energy(frame(0.0, 2.0, 2.0 * (1 - above)))
+    # a complete audit (injected finite) is judged by 'injected', not by the interface books
+    complete = frame(1.0, 0.0, 10.0, injected=0.0) | {"contact": 0.0, "dissipated": 0.0, "external_work": 0.0}
+    assert stability.RunMonitor()._energy(complete) is None
 
 
 def test_growth_is_said_early_and_the_advice_names_what_the_scene_lacks(tmp_path, capsys):
