@@ -149,7 +149,8 @@ def test_hertz_restitution_is_liggghts_damping_law(tmp_out, pair, e):
 
 
 @pytest.mark.engine
-def test_penalty_restitution_on_a_beam(tmp_out):
+@pytest.mark.parametrize("model", ["penalty", "hertz"])
+def test_restitution_on_a_beam(tmp_out, model):
     """A ball onto a chain of beam spheres (the pair style, not a wall): e from the material."""
     e, rb = 0.5, 0.002
     mats = {"ball": steel(e, young=1e8), "rod": steel(1.0, young=2e11)}
@@ -161,17 +162,20 @@ def test_penalty_restitution_on_a_beam(tmp_out):
         gravity=(0, 0, 0),
         particles=[Particle("ball", R, (0.0, 0.0, R + rb + 1e-5), (0, 0, -V))],
         beams=[rod(rod_line(11, 0.02), "rod", rb)],  # spheres 4 mm apart: the ball touches only one
-        contacts=[penalty(("ball", "rod"), KN)],
+        contacts=[penalty(("ball", "rod"), KN)] if model == "penalty" else [],  # default: hertz
     )
     eng = LiggghtsEngine(spec)
     eng.initialize()
-    eng.advance(1.5e-3)
+    eng.advance(3e-3)  # the Hertz contact on a 2 mm sphere lasts about 1.8 ms
     v = eng.particles().velocity[0]
     eng.finalize()
     m = sphere_mass(RHO, R)
-    zeta = penalty_damping(KN, e, m) / (2 * math.sqrt(KN * m))
-    tol = 4 * zeta * math.sqrt(KN / m) * DT  # as on the wall
-    assert abs(v[2] / V - e) < tol, f"e = {v[2] / V:.5f}, expected {e}"
+    if model == "penalty":
+        zeta = penalty_damping(KN, e, m) / (2 * math.sqrt(KN * m))
+        e_ref, tol = e, 4 * zeta * math.sqrt(KN / m) * DT  # as on the wall
+    else:
+        e_ref, tol = hertz_law_restitution(e), 3e-3  # as on the wall (a stiffer, shorter contact)
+    assert abs(v[2] / V - e_ref) < tol, f"e = {v[2] / V:.5f}, expected {e_ref:.5f}"
 
 
 def test_damping_and_restitution_in_one_entry_is_an_error():
