@@ -104,6 +104,7 @@ def _rebound(scene: dict, out) -> float:
 
 
 @pytest.mark.engine
+@pytest.mark.mpi
 @pytest.mark.parametrize("pair", [False, True], ids=["wall", "pair"])
 def test_penalty_restitution_from_the_material(tmp_out, pair):
     """No ``damping``: the material's e = 0.5 (it rebounded with e = 1.000 before)."""
