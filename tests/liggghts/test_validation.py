@@ -107,6 +107,26 @@ def test_penalty_time_step_limit_names_the_limit_and_the_fix():
     assert "use dt <=" in msg
 
 
+def test_no_limit_is_said_that_dt_does_not_exceed():
+    """Every message is 'dt = X s exceeds ... Y s' with X > Y; a speed beyond floating point
+    (|v| = inf) gives no 'contact duration 0 s at inf m/s'."""
+    import re
+    import warnings
+
+    floor = [PlaneWall("floor", "z", 0.1, "glass")]
+    fast = [Particle("glass", 0.01, (0.5, 0.5, 0.5), (1e308, 1e308, 0.0))]
+    for dt, parts in ((3e-4, None), (1e-6, fast)):
+        extra = {"particles": parts} if parts else {}
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            check_timestep(sphere_spec(OUT, dt=dt, walls=floor, **extra))
+        for w in caught:
+            text = str(w.message)
+            m = re.match(r"dt = (\S+) s exceeds (?:the [A-Za-z ]+?) (\S+) s", text)
+            assert m and float(m.group(1)) > float(m.group(2)), text
+            assert " 0 s" not in text and "inf m/s" not in text, text
+
+
 def test_rayleigh_limit_and_warning():
     floor = [PlaneWall("floor", "z", 0.1, "glass")]  # a Hertz contact it can make
     with pytest.raises(ConfigError, match="exceeds the Rayleigh time"):
