@@ -218,27 +218,32 @@ def _check_in_domain(domain: ls.Domain, surfaces: dict[str, ContactSurface]) -> 
 
 
 def _limit_paths(scene: Scene) -> Any:
-    """The YAML path a time-step limit comes from: its pair's contact entry, else the materials."""
+    """Name a time-step limit's pair as the scene does, with the YAML path of its law.
+
+    The path is its contact entry, else the materials: ``glass-dem.walls[0], dem.materials.glass``.
+    """
     d = scene.dem
     assert d is not None
     walls = {f"wall{j}": (j, w.material or next(iter(d.materials))) for j, w in enumerate(d.walls)}
 
-    def where(lim: TimestepLimit) -> str:
+    names = [st.name for st in scene.structures]
+
+    def label(b: str) -> str:
+        if b in walls:
+            return f"dem.walls[{walls[b][0]}]"
+        return b if b in d.materials else f"structures[{names.index(b)}]"
+
+    def path(lim: TimestepLimit) -> str:
         a, b = lim.pair
         if lim.of_material:
             return f"dem.materials.{a}"
-        name = walls[b][1] if b in walls else b
-        c = scene.contact_for(a, name)
+        c = scene.contact_for(a, walls[b][1] if b in walls else b)
         if c is not None:
             return f"contact[{scene.contact.index(c)}]"
-        if b in walls:
-            return f"no contact entry: hertz from dem.materials.{a} and dem.walls[{walls[b][0]}]"
-        if b in d.materials:
-            return f"no contact entry: hertz from dem.materials.{a} and dem.materials.{b}"
-        k = [st.name for st in scene.structures].index(b)
-        return f"no contact entry: hertz from dem.materials.{a} and structures[{k}]"
+        other = f"dem.materials.{b}" if b in d.materials else label(b)
+        return f"no contact entry: hertz from dem.materials.{a} and {other}"
 
-    return where
+    return lambda lim: f"{lim.pair[0]}-{label(lim.pair[1])}, {path(lim)}"
 
 
 class LiggghtsPlan:

@@ -20,8 +20,8 @@ materials, m against a surface (walls and structures are far heavier).
 
 Each limit is one :class:`TimestepLimit`; its :meth:`~TimestepLimit.message` says
 "dt = X s exceeds <the limit Y s and what it is> by <margin> (<pair>, <where>): use dt <= Y s".
-Only limits that dt exceeds are ever said; ``where`` (a YAML path, given by the caller that knows
-the scene) names the entry the pair's law comes from.
+Only limits that dt exceeds are ever said; ``where`` (given by the caller that knows the scene)
+names the pair as the scene does and the entry its law comes from.
 """
 
 from __future__ import annotations
@@ -51,7 +51,8 @@ STEPS_PER_CONTACT = 10
 #: The largest omega dt of a penalty contact (omega = sqrt(k / m)).
 PENALTY_OMEGA_DT = 0.5
 
-#: The YAML path a limit comes from (its pair's contact entry, or its material).
+#: The pair of a limit as the scene names it, and the YAML path the limit comes from (its pair's
+#: contact entry, or its material), e.g. "glass-dem.walls[0], dem.materials.glass".
 Where = Callable[["TimestepLimit"], str]
 
 
@@ -81,9 +82,12 @@ class TimestepLimit:
         """Whether dt is above this limit."""
         return dt > self.limit
 
-    def message(self, dt: float, where: str = "") -> str:
-        """The one line that says dt exceeds this limit, by how much, for which pair, from where."""
-        origin = f"{self.pair[0]}-{self.pair[1]}" + (f", {where}" if where else "")
+    def message(self, dt: float, origin: str = "") -> str:
+        """The one line that says dt exceeds this limit, by how much, for which pair, from where.
+
+        ``origin``: the pair and the YAML path of its law (default: the pair's spec names).
+        """
+        origin = origin or f"{self.pair[0]}-{self.pair[1]}"
         fix = f" ({self.fix})" if self.fix else ""
         return (
             f"dt = {dt:.3g} s exceeds {self.what} by {_margin(dt, self.limit)} ({origin}): "
@@ -210,7 +214,7 @@ def timestep_limits(spec: LiggghtsSpec) -> list[TimestepLimit]:
 def check_timestep(spec: LiggghtsSpec, where: Where | None = None) -> list[TimestepLimit]:
     """Raise ConfigError for the first fatal limit dt exceeds; warn (RuntimeWarning) for the others.
 
-    ``where`` gives the YAML path a limit comes from (named in the messages).
+    ``where`` names a limit's pair and its YAML path in the messages (see :data:`Where`).
     """
     limits = timestep_limits(spec)
     path = where or (lambda lim: "")

@@ -89,7 +89,7 @@ def test_rayleigh_error_names_the_pair_the_limit_and_the_path(tmp_path):
     ((said_dt, limit),) = _said_limits(lines)
     assert math.isclose(limit, rayleigh(), rel_tol=2e-3), (limit, rayleigh())  # 3 digits printed
     assert said_dt > limit and "by a factor 2" in line, line
-    assert "(glass-wall0, dem.materials.glass)" in line, line
+    assert "(glass-dem.walls[0], dem.materials.glass)" in line, line
     assert line.startswith("gipsy validate: error: time.dt:"), line
 
 
@@ -105,7 +105,7 @@ def test_warnings_name_the_limit_they_exceed(tmp_path):
     assert all(d > lim for d, lim in said), lines  # never 'exceeds' a limit it does not exceed
     ray = [s for s in lines if "Rayleigh" in s]
     assert len(ray) == 1 and f"the limit {0.2 * t_r:.3g} s = 20 % of the Rayleigh time {t_r:.3g} s" in ray[0]
-    assert "by 50 %" in ray[0] and "glass-wall0, dem.materials.glass" in ray[0], ray[0]
+    assert "by 50 %" in ray[0] and "glass-dem.walls[0], dem.materials.glass" in ray[0], ray[0]
 
 
 @pytest.mark.engine
