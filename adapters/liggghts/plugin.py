@@ -26,7 +26,8 @@ from gipsy_cosim.plugin import BuildContext, ContactSurface, ParticleStart
 from gipsy_cosim.scene import BoxRegion, MeshWall, Pack, Scene, SingleParticle
 from gipsy_liggghts import spec as ls
 from gipsy_liggghts.packing import pack_positions
-from gipsy_liggghts.script import Layout, build_layout, plane_triangles
+from gipsy_liggghts.restitution import restitution_warnings
+from gipsy_liggghts.script import Layout, build_layout, mean_masses, plane_triangles
 from gipsy_liggghts.stl import read_stl
 from gipsy_liggghts.timestep import TimestepLimit, check_timestep
 
@@ -75,7 +76,15 @@ def liggghts_spec(
                 )
             if p.radius is not None:
                 packs.append(
-                    ls.Pack(p.material, p.count, region, radius=p.radius, seed=p.seed, velocity=p.velocity)
+                    ls.Pack(
+                        p.material,
+                        p.count,
+                        region,
+                        radius=p.radius,
+                        seed=p.seed,
+                        velocity=p.velocity,
+                        arrangement=ls.PackArrangement(p.arrangement),
+                    )
                 )
             else:
                 dist = p.distribution
@@ -89,6 +98,7 @@ def liggghts_spec(
                         fractions=tuple([1.0 / len(radii)] * len(radii)),
                         seed=p.seed,
                         velocity=p.velocity,
+                        arrangement=ls.PackArrangement(p.arrangement),
                     )
                 )
     walls = []
@@ -124,6 +134,7 @@ def liggghts_spec(
                         model=c.model,
                         stiffness=c.stiffness if c.model == "penalty" else None,
                         damping=c.damping if c.model == "penalty" else None,
+                        restitution=c.restitution,
                         friction=c.friction,
                     ),
                 )
@@ -206,6 +217,35 @@ def _check_in_domain(domain: ls.Domain, surfaces: dict[str, ContactSurface]) -> 
             )
 
 
+def _limit_paths(scene: Scene) -> Any:
+    """Name a time-step limit's pair as the scene does, with the YAML path of its law.
+
+    The path is its contact entry, else the materials: ``glass-dem.walls[0], dem.materials.glass``.
+    """
+    d = scene.dem
+    assert d is not None
+    walls = {f"wall{j}": (j, w.material or next(iter(d.materials))) for j, w in enumerate(d.walls)}
+
+    names = [st.name for st in scene.structures]
+
+    def label(b: str) -> str:
+        if b in walls:
+            return f"dem.walls[{walls[b][0]}]"
+        return b if b in d.materials else f"structures[{names.index(b)}]"
+
+    def path(lim: TimestepLimit) -> str:
+        a, b = lim.pair
+        if lim.of_material:
+            return f"dem.materials.{a}"
+        c = scene.contact_for(a, walls[b][1] if b in walls else b)
+        if c is not None:
+            return f"contact[{scene.contact.index(c)}]"
+        other = f"dem.materials.{b}" if b in d.materials else label(b)
+        return f"no contact entry: hertz from dem.materials.{a} and {other}"
+
+    return lambda lim: f"{lim.pair[0]}-{label(lim.pair[1])}, {path(lim)}"
+
+
 class LiggghtsPlan:
     """The scene's DEM, validated: spec, particle layout, time-step limits and warnings."""
 
@@ -227,14 +267,15 @@ class LiggghtsPlan:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
             try:
-                self.limits: list[TimestepLimit] = check_timestep(self.spec)
+                self.limits: list[TimestepLimit] = check_timestep(self.spec, _limit_paths(scene))
             except ConfigError as exc:
                 raise ConfigError(
                     f"{exc.message} (the DEM step is time.dt / coupling.substeps = {scene.time.dt:g} s / "
                     f"{scene.coupling.substeps}: lower time.dt or use more coupling.substeps)",
                     "time.dt",
                 ) from None
-        self.warnings = [str(w.message) for w in caught]
+        self.warnings = [f"time.dt: {w.message}" for w in caught]
+        self.warnings += restitution_warnings(scene, mean_masses(self.spec, self.layout))
         self.starts = [
             ParticleStart(f"dem.particles[{j}].position", np.array([p.position]), np.array([p.radius]))
             for j, p in enumerate(d.particles)

@@ -12,9 +12,10 @@ Units are SI throughout. Contact laws:
 * ``hertz``: Hertz-Mindlin with tangential history (stick-slip), restitution by LIGGGHTS' damping
   law, Young's modulus and Poisson ratio from the two materials.
 * ``penalty``: a linear spring-dashpot (LIGGGHTS ``hooke/stiffness``, ``absolute_damping on``):
-  F_n = kn * overlap + damping * closing speed; either ``damping`` [N s/m] or ``restitution`` is
-  given (restitution is converted to a damping with the pair's nominal effective mass), plus an
-  optional tangential stiffness (default 2/7 of kn) and friction.
+  F_n = kn * overlap + damping * closing speed; ``damping`` [N s/m] if given, else derived from
+  the restitution (the contact's, else the smaller of the two materials') with the pair's mean
+  effective mass (:mod:`~gipsy_liggghts.restitution`), plus an optional tangential stiffness
+  (default 2/7 of kn) and friction.
 
 LIGGGHTS 3.8 has a single pair style, so every particle-particle and particle-beam contact of a
 scene must use the same law (beam spheres are atoms); walls and shells may each have their own.
@@ -44,6 +45,7 @@ __all__ = [
     "BoxRegion",
     "CylinderRegion",
     "Pack",
+    "PackArrangement",
     "Drag",
     "PlaneWall",
     "StlWall",
@@ -82,6 +84,13 @@ class LoadAverage(enum.Enum):
 
     IMPULSE = "impulse"
     END_OF_STEP = "end_of_step"
+
+
+class PackArrangement(enum.Enum):
+    """How a pack's spheres are placed (:mod:`~gipsy_liggghts.packing`)."""
+
+    RANDOM = "random"
+    LATTICE = "lattice"
 
 
 class Axis(enum.Enum):
@@ -382,9 +391,11 @@ class Pack:
     """``count`` non-overlapping spheres placed at random (``seed``) inside a region.
 
     Give either ``radius`` or a discrete size distribution ``radii`` with number ``fractions``
-    (summing to 1). Placement: a cubic lattice of spacing 2 r_max (1 + gap) inside the region,
-    from which ``count`` sites are drawn without replacement; the pack starts at rest unless
-    ``velocity`` is given.
+    (summing to 1). Placement (``arrangement``): ``random`` (default), spheres moved at random
+    inside the cells of a cubic lattice of spacing 2 r_max (1 + gap) + r_max / 2, or ``lattice``, at
+    the sites of a cubic lattice of spacing 2 r_max (1 + gap); ``count`` cells drawn without
+    replacement (:mod:`~gipsy_liggghts.packing`). The pack starts at rest unless ``velocity`` is
+    given.
     """
 
     material: str
@@ -396,8 +407,15 @@ class Pack:
     seed: int = 12345
     velocity: tuple[float, float, float] = (0.0, 0.0, 0.0)
     gap: float = 0.05
+    arrangement: PackArrangement = PackArrangement.RANDOM
 
     def __post_init__(self) -> None:
+        try:
+            _set(self, arrangement=PackArrangement(self.arrangement))
+        except ValueError:
+            raise ConfigError(
+                f"arrangement: given {self.arrangement!r}, expected 'random' or 'lattice'"
+            ) from None
         _set(
             self,
             material=_name("material", self.material),

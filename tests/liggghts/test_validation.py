@@ -107,17 +107,42 @@ def test_penalty_time_step_limit_names_the_limit_and_the_fix():
     assert "use dt <=" in msg
 
 
+def test_no_limit_is_said_that_dt_does_not_exceed():
+    """Every message is 'dt = X s exceeds ... Y s' with X > Y; a speed beyond floating point
+    (|v| = inf) gives no 'contact duration 0 s at inf m/s'."""
+    import re
+    import warnings
+
+    floor = [PlaneWall("floor", "z", 0.1, "glass")]
+    fast = [Particle("glass", 0.01, (0.5, 0.5, 0.5), (1e308, 1e308, 0.0))]
+    for dt, parts in ((3e-4, None), (1e-6, fast)):
+        extra = {"particles": parts} if parts else {}
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            check_timestep(sphere_spec(OUT, dt=dt, walls=floor, **extra))
+        for w in caught:
+            text = str(w.message)
+            m = re.match(r"dt = (\S+) s exceeds (?:the [A-Za-z ]+?) (\S+) s", text)
+            assert m and float(m.group(1)) > float(m.group(2)), text
+            assert " 0 s" not in text and "inf m/s" not in text, text
+
+
 def test_rayleigh_limit_and_warning():
+    floor = [PlaneWall("floor", "z", 0.1, "glass")]  # a Hertz contact it can make
     with pytest.raises(ConfigError, match="exceeds the Rayleigh time"):
-        check_timestep(sphere_spec(OUT, dt=1e-2))
+        check_timestep(sphere_spec(OUT, dt=1e-2, walls=floor))
     import warnings
 
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        check_timestep(sphere_spec(OUT, dt=3e-4))  # Rayleigh time of this glass sphere: 8.7e-4 s
+        check_timestep(sphere_spec(OUT, dt=3e-4, walls=floor))  # Rayleigh time of this sphere: 8.7e-4 s
     texts = [str(w.message) for w in caught]
     assert any("20 % of the Rayleigh time" in t for t in texts), texts
-    assert any("Hertz contact duration" in t for t in texts), texts  # 1.5e-3 s at 4.4 m/s: 5 steps
+    assert any("Hertz contact duration" in t for t in texts), texts  # 1.7e-3 s at 4.4 m/s: 6 steps
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        check_timestep(sphere_spec(OUT, dt=1e-2))  # alone in its box, it touches nothing
+    assert not caught, [str(w.message) for w in caught]
 
 
 def test_p2_split_keeps_orientation_and_nodes():
@@ -129,17 +154,40 @@ def test_p2_split_keeps_orientation_and_nodes():
     assert np.allclose(n, [0, 0, 1.0])  # each sub-triangle: area 1/2 of the parent's 2, same normal
 
 
-def test_cylinder_pack_is_inside_and_deterministic():
+@pytest.mark.parametrize("arrangement", ["random", "lattice"])
+def test_pack_arrangements(arrangement):
+    """``random`` (the default) leaves no two spheres on one vertical line; ``lattice`` stacks them
+    in columns of spacing 2 r (1 + gap). Both: inside the region, no overlap, decided by the seed."""
+    box = BoxRegion((0.0, 0.0, 0.0), (0.1, 0.1, 0.1))
+    pack = Pack("glass", 100, box, radius=0.005, seed=9, arrangement=arrangement)
+    x, r = pack_positions(pack)
+    assert np.array_equal(x, pack_positions(pack)[0])
+    assert np.all((x - 0.005 >= -1e-12) & (x + 0.005 <= 0.1 + 1e-12))
+    d = np.linalg.norm(x[:, None] - x[None], axis=2) + np.eye(len(x))
+    assert d.min() >= 0.01 - 1e-12
+    horizontal = np.linalg.norm(x[:, None, :2] - x[None, :, :2], axis=2) + np.eye(len(x))
+    if arrangement == "lattice":
+        assert np.sum(horizontal < 1e-9) > 0  # stacked exactly (the trap)
+        assert np.allclose(np.diff(np.unique(np.round(x[:, 2], 9))), 0.01 * 1.05)  # layers 2 r (1 + gap)
+    else:
+        assert horizontal.min() > 1e-6  # no two on one vertical line (a measure-zero event)
+        assert Pack("glass", 1, box, radius=0.005).arrangement.value == "random"  # the default
+
+
+@pytest.mark.parametrize(("arrangement", "count"), [("random", 15), ("lattice", 40)])
+def test_cylinder_pack_is_inside_and_deterministic(arrangement, count):
     from gipsy_liggghts.spec import CylinderRegion
 
     reg = CylinderRegion("z", (0.5, 0.5, 0.0), 0.1, 0.2, 0.4)
-    pack = Pack("glass", 40, reg, radii=(0.01, 0.015), fractions=(0.5, 0.5), seed=4)
+    pack = Pack(
+        "glass", count, reg, radii=(0.01, 0.015), fractions=(0.5, 0.5), seed=4, arrangement=arrangement
+    )
     x, r = pack_positions(pack)
     x2, r2 = pack_positions(pack)
     assert np.array_equal(x, x2) and np.array_equal(r, r2)  # the seed decides
     rho = np.hypot(x[:, 0] - 0.5, x[:, 1] - 0.5)
     assert np.all(rho + r <= 0.1 + 1e-12) and np.all(x[:, 2] - r >= 0.2) and np.all(x[:, 2] + r <= 0.4)
-    d = np.linalg.norm(x[:, None] - x[None], axis=2) + np.eye(40)
+    d = np.linalg.norm(x[:, None] - x[None], axis=2) + np.eye(count)
     assert np.all(d >= r[:, None] + r[None] - 1e-12)  # no overlaps
     assert set(np.round(r, 6)) == {0.01, 0.015}
 
