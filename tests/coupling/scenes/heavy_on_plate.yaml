@@ -7,8 +7,7 @@ dem:
   domain: [[-0.05, -0.05, -0.1], [0.25, 0.25, 0.12]]
   gravity: [0.0, 0.0, 0.0]
   materials:
-    # young only enters LIGGGHTS' Rayleigh time-step check (the contact is a penalty spring)
-    tungsten: {young: 3.0e9, poisson: 0.28, density: 19300.0}
+    tungsten: {young: 4.0e11, poisson: 0.28, density: 19300.0}
   particles:
     - {material: tungsten, radius: 0.03, position: [0.1, 0.1, 0.031], velocity: [0.0, 0.0, -1.0]}
 structures:
