@@ -71,7 +71,17 @@ def _plane_stress(e, lam_ps, mu):
 
 
 def shell_forms(
-    mesh, q, director, h, thickness, young, poisson, density, drill: float = 1.0, linear: bool = False
+    mesh,
+    q,
+    director,
+    h,
+    thickness,
+    young,
+    poisson,
+    density,
+    drill: float = 1.0,
+    linear: bool = False,
+    locking: str = "psri",
 ) -> ShellForms:
     """Build the strain energy (PSRI) and the mass of the shell.
 
@@ -153,7 +163,14 @@ def shell_forms(
         t1, t2 = Lam * e1, Lam * e2
         drl = 0.5 * (ufl.dot(t2, F[0]) - ufl.dot(t1, F[1]))
 
-    alpha = ufl.min_value(t * t / (h * h), 1.0)
+    if locking == "psri":
+        alpha = ufl.min_value(t * t / (h * h), 1.0)
+    elif locking == "reduced":
+        alpha = 0.0
+    elif locking == "full":
+        alpha = 1.0
+    else:
+        raise ValueError(f"given locking={locking!r}, expected psri, reduced or full")
     psi_m = 0.5 * t * ufl.inner(_plane_stress(eps, lam_ps, mu), eps)
     psi_b = 0.5 * t**3 / 12 * ufl.inner(_plane_stress(kap, lam_ps, mu), kap)
     psi_s = 0.5 * (5.0 / 6.0) * mu * t * ufl.dot(gam, gam)

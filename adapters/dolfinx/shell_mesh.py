@@ -83,23 +83,57 @@ class SurfaceMesh:
 
 
 # ----------------------------------------------------------------------------------- generators
+def _ratio_1_to_n(n: int) -> np.ndarray:
+    """Grid-line positions in [0, 1] dividing an edge in the ratio 1 : 2 : ... : n."""
+    c = np.concatenate([[0.0], np.cumsum(np.arange(1, n + 1, dtype=float))])
+    return c / c[-1]
+
+
+def _distorted_parameters(nx: int, ny: int, flip: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Fine-grid parameters (s, t) of the distorted mesh of Lee & Bathe (2004).
+
+    Each edge of the square is divided in the ratio 1 : 2 : ... : n, opposite edges in reverse,
+    and the grid lines join them (so every cell has a different size and skew). Mid-side nodes
+    sit at the parameter midpoints of their edges (straight sides in the parameter plane).
+    """
+    a_s, a_t = _ratio_1_to_n(nx), _ratio_1_to_n(ny)
+    u, v = np.linspace(0.0, 1.0, nx + 1), np.linspace(0.0, 1.0, ny + 1)
+    S = np.zeros((2 * nx + 1, 2 * ny + 1))
+    T = np.zeros_like(S)
+    S[::2, ::2] = (1 - v[None, :]) * a_s[:, None] + v[None, :] * (1 - a_s[::-1])[:, None]
+    T[::2, ::2] = (1 - u[:, None]) * a_t[None, :] + u[:, None] * (1 - a_t[::-1])[None, :]
+    for P in (S, T):
+        P[1::2, ::2] = 0.5 * (P[:-1:2, ::2] + P[2::2, ::2])
+        P[::2, 1::2] = 0.5 * (P[::2, :-1:2] + P[::2, 2::2])
+        main = 0.5 * (P[:-1:2, :-1:2] + P[2::2, 2::2])  # diagonal (0,0)-(2,2)
+        anti = 0.5 * (P[2::2, :-1:2] + P[:-1:2, 2::2])  # diagonal (2,0)-(0,2)
+        P[1::2, 1::2] = np.where(flip.reshape(nx, ny), anti, main)
+    return S, T
+
+
 def _grid(
-    nx: int, ny: int, mapping: Callable[[np.ndarray, np.ndarray], np.ndarray], alternate: bool = False
+    nx: int,
+    ny: int,
+    mapping: Callable[[np.ndarray, np.ndarray], np.ndarray],
+    alternate: bool = False,
+    distorted: bool = False,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Structured P2 triangles on the unit square (s, t), mapped to 3D by ``mapping(s, t)``.
 
+    ``distorted``: the grid of :func:`_distorted_parameters` instead of a uniform one.
     Returns points (n, 3), cells (m, 6) in gmsh order and the fine-grid index array (2nx+1, 2ny+1).
     """
     if nx < 1 or ny < 1:
         raise ConfigError(f"given a grid of {nx} x {ny} cells, expected at least 1 x 1")
-    s = np.linspace(0.0, 1.0, 2 * nx + 1)
-    t = np.linspace(0.0, 1.0, 2 * ny + 1)
-    S, T = np.meshgrid(s, t, indexing="ij")
-    pts = np.asarray(mapping(S.ravel(), T.ravel()), dtype=np.float64).reshape(-1, 3)
-    idx = np.arange(S.size).reshape(S.shape)
     i, j = np.meshgrid(np.arange(nx), np.arange(ny), indexing="ij")
     i, j = 2 * i.ravel(), 2 * j.ravel()
     flip = ((i // 2 + j // 2) % 2 == 1) if alternate else np.zeros(i.shape, bool)
+    if distorted:
+        S, T = _distorted_parameters(nx, ny, flip)
+    else:
+        S, T = np.meshgrid(np.linspace(0.0, 1.0, 2 * nx + 1), np.linspace(0.0, 1.0, 2 * ny + 1), indexing="ij")
+    pts = np.asarray(mapping(S.ravel(), T.ravel()), dtype=np.float64).reshape(-1, 3)
+    idx = np.arange(S.size).reshape(S.shape)
 
     def n(di: int, dj: int) -> np.ndarray:
         return idx[i + di, j + dj]
@@ -156,11 +190,18 @@ def plate(
 
 
 def cylinder_panel(
-    radius: float, length: float, angle_deg: float, nx: int, ny: int, alternate: bool = False
+    radius: float,
+    length: float,
+    angle_deg: float,
+    nx: int,
+    ny: int,
+    alternate: bool = False,
+    distorted: bool = False,
 ) -> SurfaceMesh:
     """A circular cylindrical panel about the x axis: x in [0, length], angle in [0, angle_deg].
 
     The point at angle phi is (x, R sin phi, R cos phi): the crown (phi = 0) is on top (+z).
+    ``distorted``: Lee & Bathe's distorted grid (edges divided 1 : 2 : ... : n, see :func:`_grid`).
     """
     _positive(radius=radius, length=length, angle_deg=angle_deg)
     a = np.deg2rad(angle_deg)
@@ -168,20 +209,25 @@ def cylinder_panel(
     def m(s, t):
         return np.stack([s * length, radius * np.sin(t * a), radius * np.cos(t * a)], 1)
 
-    pts, cells, idx = _grid(nx, ny, m, alternate)
+    pts, cells, idx = _grid(nx, ny, m, alternate, distorted)
     return SurfaceMesh(
         pts, cells, _edge_groups(idx, ("x0", "x1", "crown", "edge")), {"all": np.arange(len(cells))}
     )
 
 
 def hemisphere(
-    radius: float, hole_deg: float, n: int, alternate: bool = False, grading: float = 0.0
+    radius: float,
+    hole_deg: float,
+    n: int,
+    alternate: bool = False,
+    grading: float = 0.0,
+    distorted: bool = False,
 ) -> SurfaceMesh:
     """A quarter hemisphere (x, y >= 0, z >= 0) with a polar hole of half-angle ``hole_deg``.
 
     n x n cells along the azimuth (0..90 deg, from the x axis) and the colatitude (hole..90 deg).
     ``grading`` in [0, 1) clusters the cells towards the equator points A, B (the load points of
-    the pinched hemisphere): 0 is uniform.
+    the pinched hemisphere): 0 is uniform. ``distorted``: Lee & Bathe's distorted grid (:func:`_grid`).
     """
     _positive(radius=radius, hole_deg=hole_deg)
     if not (0.0 <= grading < 1.0):
@@ -195,7 +241,7 @@ def hemisphere(
         th = h + t * (np.pi / 2 - h)
         return radius * np.stack([np.sin(th) * np.cos(psi), np.sin(th) * np.sin(psi), np.cos(th)], 1)
 
-    pts, cells, idx = _grid(n, n, m, alternate)
+    pts, cells, idx = _grid(n, n, m, alternate, distorted)
     pts[np.abs(pts) < 1e-14 * radius] = 0.0
     groups = _edge_groups(idx, ("y0", "x0", "hole", "equator"))
     groups["A"] = np.array([idx[0, -1]])

@@ -193,6 +193,7 @@ class ShellModel:
             c["poisson"],
             c["density"],
             drill=c["drill"],
+            locking=spec.locking,
             linear=spec.model != "nonlinear",  # auto: starts linear
         )
         R = expand_derivatives(ufl.derivative(self.forms.strain_energy, self._z, self.v))

@@ -29,9 +29,12 @@ __all__ = [
     "ShellGeometry",
     "ShellSpec",
     "DOF_NAMES",
+    "LOCKING",
 ]
 
 DOF_NAMES = ("ux", "uy", "uz", "rx", "ry", "rz")
+#: treatments of shear and membrane locking (:func:`.shell_forms.shell_forms`)
+LOCKING = ("psri", "reduced", "full")
 _GEOMETRIES = {
     "rectangle": ("origin", "u", "v", "divisions"),
     "plate": ("length", "width", "divisions"),
@@ -297,6 +300,7 @@ class ShellSpec:
     gravity: tuple[float, float, float] | None = None
     drilling: float = 1.0
     bubble: bool = False
+    locking: str = "psri"
     #: model auto: switch to nonlinear when the largest nodal rotation passes this [rad]
     switch_rotation: float = 0.1
 
@@ -312,6 +316,8 @@ class ShellSpec:
             )
         if not isinstance(self.bubble, bool):
             raise ConfigError(f"given bubble={self.bubble!r}, expected true or false")
+        if self.locking not in LOCKING:
+            raise ConfigError(f"given locking={self.locking!r}, expected one of {', '.join(LOCKING)}")
         if self.model not in ("nonlinear", "linear", "auto"):
             raise ConfigError(f"given model={self.model!r}, expected nonlinear or linear, or auto")
         if not (isinstance(self.switch_rotation, int | float) and 0 < self.switch_rotation <= math.pi):

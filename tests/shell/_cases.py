@@ -18,9 +18,12 @@ from gipsy_dolfinx.shell_spec import (
 STATIC = ShellIntegrator("quasi_static")
 
 
-def scordelis_lo(n: int, model: str = "linear") -> ShellSpec:
-    """Quarter Scordelis-Lo roof (R 25, L 50, 40 deg, t 0.25, E 4.32e8, nu 0, 90 per unit area)."""
-    surf = sm.cylinder_panel(25.0, 25.0, 40.0, n, n)
+def scordelis_lo(n: int, model: str = "linear", distorted: bool = False, **options) -> ShellSpec:
+    """Quarter Scordelis-Lo roof (R 25, L 50, 40 deg, t 0.25, E 4.32e8, nu 0, 90 per unit area).
+
+    ``options``: further :class:`ShellSpec` fields (``locking``, ``bubble``, ...).
+    """
+    surf = sm.cylinder_panel(25.0, 25.0, 40.0, n, n, distorted=distorted)
     thickness = 0.25
     # self-weight 90 per unit area = rho t g with g = 1: density 360
     return ShellSpec(
@@ -36,7 +39,43 @@ def scordelis_lo(n: int, model: str = "linear") -> ShellSpec:
             ShellSupport(group="x1", fix=("ux", "ry", "rz")),  # symmetry x = L/2
             ShellSupport(group="crown", fix=("uy", "rx", "rz")),  # symmetry y = 0
         ),
+        **options,
     )
+
+
+#: where the Scordelis-Lo roof is measured: the midpoint of the free edge (vertical displacement)
+SCORDELIS_LO_POINT = (25.0, 25 * np.sin(np.deg2rad(40.0)), 25 * np.cos(np.deg2rad(40.0)))
+
+
+def pinched_cylinder(n: int, distorted: bool = False, **options) -> ShellSpec:
+    """One eighth of the pinched cylinder with rigid end diaphragms (MacNeal & Harder 1985).
+
+    R 300, L 600, t 3, E 3e6, nu 0.3, two opposite radial forces P = 1 at mid-length: the model
+    is x in [0, L/2] (x = 0 the diaphragm), angle 0..90 deg from the crown (+z) where P/4 acts
+    in -z. Reference radial displacement under the load (linear): 1.8248e-5.
+    """
+    surf = sm.cylinder_panel(300.0, 300.0, 90.0, n, n, distorted=distorted)
+    point = np.array(PINCHED_CYLINDER_POINT)
+    return ShellSpec(
+        name="cylinder",
+        thickness=3.0,
+        material=ShellMaterial(3.0e6, 0.3, 1.0),
+        surface=surf,
+        model="linear",
+        integrator=STATIC,
+        supports=(
+            ShellSupport(group="x0", fix=("uy", "uz", "rx")),  # rigid diaphragm
+            ShellSupport(group="x1", fix=("ux", "ry", "rz")),  # symmetry x = L/2
+            ShellSupport(group="crown", fix=("uy", "rx", "rz")),  # symmetry y = 0
+            ShellSupport(group="edge", fix=("uz", "rx", "ry")),  # symmetry z = 0
+        ),
+        loads=(ShellLoad(box=(tuple(point - 1e-6), tuple(point + 1e-6)), force=(0.0, 0.0, -0.25)),),
+        **options,
+    )
+
+
+#: the load point of the pinched cylinder's eighth model
+PINCHED_CYLINDER_POINT = (300.0, 0.0, 300.0)
 
 
 def cantilever(nx: int, ny: int, model: str = "nonlinear", modified: bool = False) -> ShellSpec:
@@ -54,13 +93,13 @@ def cantilever(nx: int, ny: int, model: str = "nonlinear", modified: bool = Fals
     )
 
 
-def hemisphere(n: int, load: float, model: str) -> ShellSpec:
+def hemisphere(n: int, load: float, model: str, distorted: bool = False, **options) -> ShellSpec:
     """Quarter pinched hemisphere with an 18 deg hole (R 10, t 0.04, E 6.825e7, nu 0.3).
 
     ``load`` is the force at each of A (+x) and B (-y) of the quarter model, that is half the
     force of the full hemisphere (A and B lie on the symmetry planes).
     """
-    surf = sm.hemisphere(10.0, 18.0, n)
+    surf = sm.hemisphere(10.0, 18.0, n, distorted=distorted)
     mid = surf.points[surf.groups["equator"][n]]  # equator at 45 deg: removes the rigid z motion
     return ShellSpec(
         name="hemisphere",
@@ -69,7 +108,6 @@ def hemisphere(n: int, load: float, model: str) -> ShellSpec:
         surface=surf,
         model=model,
         integrator=STATIC,
-        bubble=True,  # P2 + B3: far less membrane locking under these point loads
         newton=ShellNewton(max_iterations=40),
         supports=(
             ShellSupport(group="y0", fix=("uy", "rx", "rz")),
@@ -80,6 +118,7 @@ def hemisphere(n: int, load: float, model: str) -> ShellSpec:
             ShellLoad(group="A", force=(load, 0.0, 0.0), ramp_until=1.0),
             ShellLoad(group="B", force=(0.0, -load, 0.0), ramp_until=1.0),
         ),
+        **{"bubble": True, **options},  # P2 + B3: far less membrane locking under these point loads
     )
 
 
