@@ -5,7 +5,8 @@ An aluminium chute (E 70 GPa, nu 0.3, rho 2700, t 1 mm) clamped at one end, unde
 Newmark with dt = 1e-4 s (the paper's step). Prints the median time of: the Jacobian assembly,
 the LU factorization (MUMPS), a solve that reuses the factorization, the residual assembly, and
 the time per step with full Newton, modified Newton and the linear model. The baseline is the
-linear model's step, measured in the same run.
+linear model's step, measured in the same run. The Jacobian and residual assembly are also timed
+for the element without the cubic bubble (the default before the bubble became the default).
 
     docker/env.sh python3 benchmarks/bench_shell.py [--steps 5]
 """
@@ -31,7 +32,7 @@ from gipsy_dolfinx.shell_structure import ShellStructure
 DT = 1e-4
 
 
-def _spec(model: str, modified: bool) -> ShellSpec:
+def _spec(model: str, modified: bool, bubble: bool = True) -> ShellSpec:
     return ShellSpec(
         name="chute",
         thickness=1e-3,
@@ -42,6 +43,7 @@ def _spec(model: str, modified: bool) -> ShellSpec:
         newton=ShellNewton(modified=modified),
         supports=(ShellSupport(group="x0"),),
         gravity=(0.0, 0.0, -9.81),
+        bubble=bubble,
     )
 
 
@@ -86,6 +88,17 @@ def _measure(label: str, model: str, modified: bool, steps: int, out: dict, iter
     s.finalize()
 
 
+def _assembly(bubble: bool, out: dict) -> None:
+    """Jacobian and residual assembly times of the full-Newton shell, with or without the bubble."""
+    s = ShellStructure(_spec("nonlinear", False, bubble), MPI.COMM_WORLD)
+    s.initialize()
+    s.advance(DT)
+    label = "P2 + bubble" if bubble else "P2"
+    out[f"Jacobian assembly ({label})"] = _median(s.integrator.solver.assemble_jacobian, 5)
+    out[f"residual assembly ({label})"] = _median(s.integrator.solver.assemble_rhs, 5)
+    s.finalize()
+
+
 def main() -> None:
     """Run the measurements and print them (rank 0)."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -99,6 +112,8 @@ def main() -> None:
         ("modified", "nonlinear", True),
     ):
         _measure(label, model, modified, args.steps, out, iterations)
+    for bubble in (False, True):
+        _assembly(bubble, out)
     comm = MPI.COMM_WORLD
     if comm.rank == 0:
         n = sm.chute()

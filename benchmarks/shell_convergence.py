@@ -18,37 +18,9 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
-
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from gipsy_dolfinx.shell_structure import ShellStructure  # noqa: E402
-from tests.shell import _cases  # noqa: E402
-
-REFERENCES = {"pinched cylinder": 1.8248e-5, "Scordelis-Lo": 0.3024, "pinched hemisphere": 0.094}
-
-
-def solve(case: str, n: int, distorted: bool, **options) -> float:
-    """The benchmark's measured displacement on an n x n mesh (linear model, one solve)."""
-    if case == "pinched cylinder":
-        spec = _cases.pinched_cylinder(n, distorted, **options)
-    elif case == "Scordelis-Lo":
-        spec = _cases.scordelis_lo(n, "linear", distorted, **options)
-    else:
-        spec = _cases.hemisphere(n, 1.0, "linear", distorted, **options)
-    s = ShellStructure(spec)
-    s.initialize()
-    s.advance(1.0)
-    u = s.node_values()
-    pts = s.coupling.reference_points
-    if case == "pinched cylinder":
-        value = -u[_cases.node_at(pts, _cases.PINCHED_CYLINDER_POINT), 2]
-    elif case == "Scordelis-Lo":
-        value = -u[_cases.node_at(pts, _cases.SCORDELIS_LO_POINT), 2]
-    else:
-        value = u[s.model.surface.groups["A"][0], 0]
-    s.finalize()
-    return float(value)
+from tests.shell._cases import OBSTACLE_COURSE, obstacle_course  # noqa: E402
 
 
 def main() -> None:
@@ -56,10 +28,8 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, nargs="+", default=[8, 16], help="cells per side of the quarter")
     ap.add_argument("--locking", nargs="+", default=["psri"], help="locking treatments to compare")
-    ap.add_argument(
-        "--bubble", nargs="+", default=["default"], help="default (the case's), on or off"
-    )
-    ap.add_argument("--cases", nargs="+", default=list(REFERENCES), help="benchmarks to run")
+    ap.add_argument("--bubble", nargs="+", default=["default"], help="default (the case's), on or off")
+    ap.add_argument("--cases", nargs="+", default=list(OBSTACLE_COURSE), help="benchmarks to run")
     args = ap.parse_args()
     for locking in args.locking:
         for bubble in args.bubble:
@@ -70,12 +40,12 @@ def main() -> None:
             print("| benchmark | mesh | N | result | reference | error | ratio e(N/2)/e(N) |")
             print("|---|---|---|---|---|---|---|")
             for case in args.cases:
-                ref = REFERENCES[case]
+                ref = OBSTACLE_COURSE[case]
                 for distorted in (False, True):
                     prev = None
                     for n in args.n:
                         t0 = time.perf_counter()
-                        value = solve(case, n, distorted, **options)
+                        value = obstacle_course(case, n, distorted, **options)
                         err = value / ref - 1
                         ratio = "" if prev is None else f"{abs(prev / err):.2f}" if err else "inf"
                         prev = err

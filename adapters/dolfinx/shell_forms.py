@@ -97,6 +97,9 @@ def shell_forms(
         drill: factor of the drilling stiffness E t^3 / h^2.
         linear: use the strain measures linearised at q = 0 (the small-displacement model; its
             energy is the second variation of the nonlinear one at q = 0).
+        locking: how the membrane, shear and drilling energies are integrated: ``psri`` (the
+            default: a fraction t^2/h^2 with six points, the rest with three), ``reduced`` (all
+            with three points) or ``full`` (all with six: locks; a reference for comparisons).
     """
     t, E, nu, rho = thickness, young, poisson, density
     mu = E / (2 * (1 + nu))

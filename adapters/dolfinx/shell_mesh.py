@@ -131,7 +131,8 @@ def _grid(
     if distorted:
         S, T = _distorted_parameters(nx, ny, flip)
     else:
-        S, T = np.meshgrid(np.linspace(0.0, 1.0, 2 * nx + 1), np.linspace(0.0, 1.0, 2 * ny + 1), indexing="ij")
+        s, t = np.linspace(0.0, 1.0, 2 * nx + 1), np.linspace(0.0, 1.0, 2 * ny + 1)
+        S, T = np.meshgrid(s, t, indexing="ij")
     pts = np.asarray(mapping(S.ravel(), T.ravel()), dtype=np.float64).reshape(-1, 3)
     idx = np.arange(S.size).reshape(S.shape)
 

@@ -279,10 +279,15 @@ class ShellSpec:
     :class:`~.shell_mesh.SurfaceMesh`, for programs and tests).
     ``gravity`` [m/s^2] is the acceleration of gravity acting on the shell's mass, or None.
     ``drilling``: factor of the drilling stiffness ``E t^3 / h^2``.
-    ``bubble``: enrich the displacement with the cubic bubble (P2 + B3). It reduces membrane
-    locking markedly where point loads dominate (the pinched hemisphere), but together with the
-    three-point reduced integration it lets a spurious membrane mode appear under distributed
-    loads on curved shells (an inflated cylinder shows nodal oscillations), so it is off by default.
+    ``bubble``: enrich the displacement with the cubic bubble (P2 + B3), on by default. With PSRI
+    it removes most of the membrane locking of the P2 triangle in bending-dominated shells: on
+    the 8 x 8 quarter meshes of the obstacle course the pinched cylinder goes from -32 % to
+    +2.5 % of the reference, the pinched hemisphere (16 x 16) from -12 % to -3.4 % (tests/shell/
+    README.md). Off: the plain P2 element (stiffer; no cubic dofs, cheaper assembly).
+    ``locking``: the integration of the membrane, shear and drilling energies (:data:`LOCKING`):
+    ``psri`` (default, Arnold-Brezzi partial selective reduced integration), ``reduced`` (all
+    three-point: under-stabilised with the bubble, +7.6 % on the pinched cylinder) or ``full``
+    (six points: locks; a reference for comparisons).
     """
 
     name: str
@@ -299,7 +304,7 @@ class ShellSpec:
     loads: tuple[ShellLoad, ...] = ()
     gravity: tuple[float, float, float] | None = None
     drilling: float = 1.0
-    bubble: bool = False
+    bubble: bool = True
     locking: str = "psri"
     #: model auto: switch to nonlinear when the largest nodal rotation passes this [rad]
     switch_rotation: float = 0.1

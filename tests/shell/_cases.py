@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""Benchmark shells shared by the shell tests (specs only; no engine work at import)."""
+"""Benchmark shells shared by the shell tests and benchmarks (no engine work at import)."""
 
 from __future__ import annotations
 
@@ -14,6 +14,7 @@ from gipsy_dolfinx.shell_spec import (
     ShellSpec,
     ShellSupport,
 )
+from gipsy_dolfinx.shell_structure import ShellStructure
 
 STATIC = ShellIntegrator("quasi_static")
 
@@ -120,6 +121,33 @@ def hemisphere(n: int, load: float, model: str, distorted: bool = False, **optio
         ),
         **{"bubble": True, **options},  # P2 + B3: far less membrane locking under these point loads
     )
+
+
+#: the linear obstacle course: benchmark -> published reference displacement
+OBSTACLE_COURSE = {"pinched cylinder": 1.8248e-5, "Scordelis-Lo": 0.3024, "pinched hemisphere": 0.094}
+
+
+def obstacle_course(case: str, n: int, distorted: bool, **options) -> float:
+    """The benchmark's measured displacement on an n x n mesh (linear model, one solve)."""
+    if case == "pinched cylinder":
+        spec = pinched_cylinder(n, distorted, **options)
+    elif case == "Scordelis-Lo":
+        spec = scordelis_lo(n, "linear", distorted, **options)
+    else:
+        spec = hemisphere(n, 1.0, "linear", distorted, **options)
+    s = ShellStructure(spec)
+    s.initialize()
+    s.advance(1.0)
+    u = s.node_values()
+    pts = s.coupling.reference_points
+    if case == "pinched cylinder":
+        value = -u[node_at(pts, PINCHED_CYLINDER_POINT), 2]
+    elif case == "Scordelis-Lo":
+        value = -u[node_at(pts, SCORDELIS_LO_POINT), 2]
+    else:
+        value = u[s.model.surface.groups["A"][0], 0]
+    s.finalize()
+    return float(value)
 
 
 def node_at(points: np.ndarray, p) -> int:
