@@ -3,9 +3,9 @@
 
 Kinematics (Simo-Fox type, on the reference mesh; no analytic parametrisation):
 
-- the unknown is ``q = (u, theta)`` on 6-node triangles, both quadratic (P2): the mid-surface
-  displacement ``u`` and the total rotation vector ``theta`` of the director, three components
-  each per node;
+- the unknown is ``q = (u, theta)`` on 6-node triangles: the mid-surface displacement ``u``
+  (P2, or P2 enriched by the cubic bubble, P2 + B3, with ``ShellSpec.bubble``) and the total
+  rotation vector ``theta`` of the director (P2), three components each;
 - at each quadrature point an orthonormal tangent frame ``E1, E2`` and the normal ``E3`` come from
   the Jacobian of the (curved, quadratic) cell; the reference director ``D`` is the cell normal
   interpolated per cell (discontinuous P2), so folds between cells are allowed: only the rotation
@@ -20,8 +20,13 @@ Kinematics (Simo-Fox type, on the reference mesh; no analytic parametrisation):
 - resultants of an isotropic plane-stress material: N = t C e, M = t^3/12 C k, Q = 5/6 mu t g,
   and a drilling penalty of stiffness ``drill * E t^3 / h^2`` (h the cell diameter);
 - shear and membrane locking are treated by PSRI (Arnold-Brezzi partial selective reduced
-  integration): a fraction alpha = t^2/h^2 of the membrane and shear energy is integrated fully
-  (degree 4, six points), the rest with the three-point rule (degree 2).
+  integration): a fraction alpha = t^2/h^2 of the membrane, shear and drilling energy is
+  integrated fully (degree 4, six points), the rest with the three-point rule (degree 2)
+  (``locking="psri"``; ``reduced`` is alpha = 0, ``full`` alpha = 1). The bubble is what makes
+  the reduced part effective against membrane locking (the strains of plain P2 on a flat cell
+  are linear, which the three-point rule integrates exactly); PSRI's fully integrated fraction
+  holds the bubble's weakly constrained modes, but weakly when t << h (the reason the bubble is
+  not the default). tests/shell/README.md compares the options on the obstacle course.
 
 The linear model uses the same measures linearised at q = 0 (so its energy is the second
 variation of the nonlinear energy there), written out explicitly for cheap kernels.

@@ -279,14 +279,18 @@ class ShellSpec:
     :class:`~.shell_mesh.SurfaceMesh`, for programs and tests).
     ``gravity`` [m/s^2] is the acceleration of gravity acting on the shell's mass, or None.
     ``drilling``: factor of the drilling stiffness ``E t^3 / h^2``.
-    ``bubble``: enrich the displacement with the cubic bubble (P2 + B3), on by default. With PSRI
-    it removes most of the membrane locking of the P2 triangle in bending-dominated shells: on
-    the 8 x 8 quarter meshes of the obstacle course the pinched cylinder goes from -32 % to
-    +2.5 % of the reference, the pinched hemisphere (16 x 16) from -12 % to -3.4 % (tests/shell/
-    README.md). Off: the plain P2 element (stiffer; no cubic dofs, cheaper assembly).
+    ``bubble``: enrich the displacement with the cubic bubble (P2 + B3); off by default. With PSRI
+    it removes most of the membrane locking of the P2 triangle in bending-dominated curved shells
+    (8 x 8 quarter meshes: the pinched cylinder goes from -32 % to +2.5 % of the reference, the
+    pinched hemisphere, 16 x 16, from -12 % to -3.4 %; tests/shell/README.md), so use it there.
+    It is off by default because its modes are held only by PSRI's fully integrated fraction
+    t^2/h^2: under a distributed load on a curved shell in a membrane state they show as nodal
+    oscillations (an inflated cylinder of R/t = 100 with 8 cells over 90 degrees: 1.5 % radius
+    error between vertex and mid-side nodes, 0.9 % with 16, 0.3 % with 32; without the bubble
+    4e-5), and it adds three unknowns per cell.
     ``locking``: the integration of the membrane, shear and drilling energies (:data:`LOCKING`):
     ``psri`` (default, Arnold-Brezzi partial selective reduced integration), ``reduced`` (all
-    three-point: under-stabilised with the bubble, +7.6 % on the pinched cylinder) or ``full``
+    three-point: the bubble's modes are free, +7.6 % on the 16 x 16 pinched cylinder) or ``full``
     (six points: locks; a reference for comparisons).
     """
 
@@ -304,7 +308,7 @@ class ShellSpec:
     loads: tuple[ShellLoad, ...] = ()
     gravity: tuple[float, float, float] | None = None
     drilling: float = 1.0
-    bubble: bool = True
+    bubble: bool = False
     locking: str = "psri"
     #: model auto: switch to nonlinear when the largest nodal rotation passes this [rad]
     switch_rotation: float = 0.1

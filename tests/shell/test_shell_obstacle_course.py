@@ -5,10 +5,11 @@ The pinched cylinder with rigid end diaphragms (1.8248e-5 under the load), the S
 (0.3024 at the midpoint of the free edge) and the pinched hemisphere with an 18 degree hole (0.094
 at the load points), each on the N x N quarter (eighth) meshes of the obstacle course, N = 4, 8, 16
 (2 N^2 six-node triangles), regular and distorted (Lee & Bathe 2004: every edge divided in the
-ratio 1 : 2 : ... : N, opposite edges in reverse), with the default element (P2 + cubic bubble
-displacement, P2 rotation, PSRI). Each case asserts the value at N = 8 and 16 and how fast the
-error falls between N and 2N. The table of all of them (and of the other locking treatments) is
-``benchmarks/shell_convergence.py``; see tests/shell/README.md.
+ratio 1 : 2 : ... : N, opposite edges in reverse), with the element these bending-dominated shells
+need: P2 + cubic bubble displacement (``bubble=True``), P2 rotation, PSRI. Each case asserts the
+value at N = 8 and 16 and how fast the error falls between N and 2N. The table of all of them
+(and of the other locking treatments) is made by ``benchmarks/shell_convergence.py``; see
+tests/shell/README.md.
 """
 
 from __future__ import annotations
@@ -25,7 +26,9 @@ pytestmark = pytest.mark.engine
 @functools.cache
 def _errors(case: str, distorted: bool) -> dict[int, float]:
     """Relative errors against the published reference at N = 4, 8, 16."""
-    return {n: obstacle_course(case, n, distorted) / OBSTACLE_COURSE[case] - 1 for n in (4, 8, 16)}
+    return {
+        n: obstacle_course(case, n, distorted, bubble=True) / OBSTACLE_COURSE[case] - 1 for n in (4, 8, 16)
+    }
 
 
 def _check(case, distorted, bound8, bound16, ratio_from, min_ratio):
@@ -39,9 +42,9 @@ def _check(case, distorted, bound8, bound16, ratio_from, min_ratio):
 
 
 def test_pinched_cylinder_regular():
-    # Observed +2.50 % (N 8), +2.47 % (N 16): the discrete limit lies about 2.5 % above the
-    # thin-shell (Flugge) reference; a Reissner-Mindlin shell under a point load is softer by its
-    # transverse-shear deflection, which grows like ln(1/h) under the load. Bounds 3 %.
+    # Observed +2.50 % (N 8), +2.47 % (N 16), then +1.97 % (32), +1.80 % (64): the element
+    # converges from above towards about 1.856e-5 (Richardson from 16, 32, 64), 1.7 % above the
+    # thin-shell reference (a shear-deformable shell is softer under a point load). Bounds 3 %.
     # Order: the error falls 2.7x from N 4 to 8 (-6.7 % -> +2.5 %; bound 2); N 8 -> 16 changes the
     # value by 3e-4 of itself only, asserted below as the Cauchy difference.
     _check("pinched cylinder", False, 0.03, 0.03, 4, 2.0)
@@ -79,3 +82,15 @@ def test_pinched_hemisphere_distorted():
     # the side instead of 1/N) at both load points, so N 16 resolves them like a regular N 8.5.
     # Bounds 65 %, 25 %: what the element does, not a target. Order: 2.9x from N 8 to 16 (bound 2.5).
     _check("pinched hemisphere", True, 0.65, 0.25, 8, 2.5)
+
+
+def test_the_bubble_relieves_membrane_locking():
+    # The plain P2 element (the default) on the pinched cylinder, N 8: observed -32.1 % against
+    # +2.5 % with the bubble (13x smaller). Bound: at least 5x smaller, and plain P2 over 20 % stiff
+    # (the locking the bubble is for; a test that it is still there to be relieved).
+    plain = (
+        obstacle_course("pinched cylinder", 8, False, bubble=False) / OBSTACLE_COURSE["pinched cylinder"] - 1
+    )
+    bubble = _errors("pinched cylinder", False)[8]
+    assert plain < -0.2, f"plain P2 error {plain:+.2%}"
+    assert abs(bubble) < abs(plain) / 5, f"with the bubble {bubble:+.2%}, plain P2 {plain:+.2%}"
