@@ -14,6 +14,28 @@ from gipsy_dolfinx.shell_structure import ShellStructure
 from ._cases import STATIC
 
 
+def test_distorted_grids_of_lee_and_bathe():
+    # Edges divided 1 : 2 : ... : N, the opposite edge in reverse; nodes stay on the surface.
+    n = 4
+    c = sm.cylinder_panel(1.0, 10.0, 90.0, n, n, distorted=True)
+    x0_edge = np.sort(c.points[c.groups["crown"], 0])[::2]  # vertices along the crown (phi = 0)
+    np.testing.assert_allclose(np.diff(x0_edge) / np.diff(x0_edge)[0], [1, 2, 3, 4], rtol=1e-12)
+    far = np.sort(c.points[c.groups["edge"], 0])[::2]
+    np.testing.assert_allclose(np.diff(far) / np.diff(far)[-1], [4, 3, 2, 1], rtol=1e-12)
+    np.testing.assert_allclose(np.linalg.norm(c.points[:, 1:], axis=1), 1.0, rtol=1e-14)
+    h = sm.hemisphere(10.0, 18.0, n, distorted=True)
+    np.testing.assert_allclose(np.linalg.norm(h.points, axis=1), 10.0, rtol=1e-14)
+    np.testing.assert_allclose(h.points[h.groups["A"][0]], [10.0, 0.0, 0.0], atol=1e-13)
+    # mid-side nodes halfway (in the parameters) between their vertices: on a plane, the midpoints
+    pts, cells, _ = sm._grid(n, n, lambda s, t: np.stack([s, t, 0 * s], 1), distorted=True)
+    for a, b, m in ((0, 1, 3), (1, 2, 4), (2, 0, 5)):
+        np.testing.assert_allclose(pts[cells[:, m]], 0.5 * (pts[cells[:, a]] + pts[cells[:, b]]), atol=1e-15)
+    area = 0.5 * np.cross(pts[cells[:, 1]] - pts[cells[:, 0]], pts[cells[:, 2]] - pts[cells[:, 0]])[:, 2]
+    assert np.all(area > 0) and np.isclose(area.sum(), 1.0), (
+        "cells keep their orientation and tile the square"
+    )
+
+
 def test_paper_size_chute_and_generators():
     c = sm.chute()
     assert (c.n_cells, c.n_nodes) == (3000, 6161)  # the paper's shell, section 6.2
