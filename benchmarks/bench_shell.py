@@ -8,7 +8,7 @@ the time per step with full Newton, modified Newton and the linear model. The ba
 linear model's step, measured in the same run. The Jacobian and residual assembly are also timed
 for the element without the cubic bubble (the default before the bubble became the default).
 
-    docker/env.sh python3 benchmarks/bench_shell.py [--steps 5]
+    docker/env.sh python3 benchmarks/bench_shell.py [--steps 5] [--assembly-only]
 """
 
 from __future__ import annotations
@@ -88,21 +88,38 @@ def _measure(label: str, model: str, modified: bool, steps: int, out: dict, iter
     s.finalize()
 
 
-def _assembly(bubble: bool, out: dict) -> None:
-    """Jacobian and residual assembly times of the full-Newton shell, with or without the bubble."""
-    s = ShellStructure(_spec("nonlinear", False, bubble), MPI.COMM_WORLD)
-    s.initialize()
-    s.advance(DT)
-    label = "P2 + bubble" if bubble else "P2"
-    out[f"Jacobian assembly ({label})"] = _median(s.integrator.solver.assemble_jacobian, 5)
-    out[f"residual assembly ({label})"] = _median(s.integrator.solver.assemble_rhs, 5)
-    s.finalize()
+def _assembly(out: dict, repeats: int = 7) -> None:
+    """Jacobian and residual assembly of the full-Newton shell, plain P2 and P2 + bubble.
+
+    Both shells are built first and their assemblies alternate, so that a change in the load of
+    a shared machine falls on both alike; the medians are printed.
+    """
+    shells = {}
+    for bubble, label in ((False, "P2"), (True, "P2 + bubble")):
+        s = ShellStructure(_spec("nonlinear", False, bubble), MPI.COMM_WORLD)
+        s.initialize()
+        s.advance(DT)
+        shells[label] = s
+    times: dict[str, list[float]] = {}
+    for _ in range(repeats):
+        for label, s in shells.items():
+            for piece, fn in (
+                ("Jacobian", s.integrator.solver.assemble_jacobian),
+                ("residual", s.integrator.solver.assemble_rhs),
+            ):
+                times.setdefault(f"{piece} assembly ({label})", []).append(_median(fn, 1))
+    out.update({k: statistics.median(v) for k, v in sorted(times.items())})
+    for s in shells.values():
+        s.finalize()
 
 
 def main() -> None:
     """Run the measurements and print them (rank 0)."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--steps", type=int, default=5, help="time steps per solver kind")
+    ap.add_argument(
+        "--assembly-only", action="store_true", help="only the assembly times with and without the bubble"
+    )
     args = ap.parse_args()
     out: dict[str, float] = {}
     iterations: dict[str, float] = {}
@@ -111,17 +128,18 @@ def main() -> None:
         ("newton", "nonlinear", False),
         ("modified", "nonlinear", True),
     ):
-        _measure(label, model, modified, args.steps, out, iterations)
-    for bubble in (False, True):
-        _assembly(bubble, out)
+        if not args.assembly_only:
+            _measure(label, model, modified, args.steps, out, iterations)
+    _assembly(out)
     comm = MPI.COMM_WORLD
     if comm.rank == 0:
         n = sm.chute()
         head = f"bench_shell: {n.n_cells} six-node triangles, {n.n_nodes} nodes, {comm.size} rank(s)"
         print(f"{head}, dt = {DT:g} s")
-        base = out["step (linear)"]
+        base = out.get("step (linear)")
         for k, v in out.items():
-            print(f"  {k:<34s} {1e3 * v:10.2f} ms   {v / base:8.2f} x linear step")
+            rel = f"   {v / base:8.2f} x linear step" if base else ""
+            print(f"  {k:<34s} {1e3 * v:10.2f} ms{rel}")
         for k, v in iterations.items():
             print(f"  iterations per step ({k}): {v:.1f}")
 
