@@ -44,6 +44,10 @@ BAD = [
         lambda: ShellSpec(name="s", thickness=1e-3, material=MAT, geometry=GEO, model="big"),
         "nonlinear or linear",
     ),
+    (
+        lambda: ShellSpec(name="s", thickness=1e-3, material=MAT, geometry=GEO, locking="mitc"),
+        "locking='mitc', expected one of psri, reduced, full",
+    ),
     (lambda: ShellSpec(name="", thickness=1e-3, material=MAT, geometry=GEO), "expected a non-empty string"),
     (
         lambda: ShellGeometry("plate", {"length": 1.0, "width": 1.0, "divisions": [0, 2]}).build(),
