@@ -23,8 +23,6 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from gipsy_cosim import registry, stability
 from gipsy_cosim.coupling import StructureLink
 from gipsy_cosim.errors import ConfigError, at_path
@@ -88,7 +86,7 @@ class Assembly:
         st = self.scene.structure(plan.name)
         ramps = [ld.ramp.until for ld in st.loads if ld.ramp is not None]
         d = self.scene.dem
-        loaded = bool(st.loads) or (st.gravity and d is not None and bool(np.any(d.gravity)))
+        loaded = bool(st.loads) or st.gravity_vector(d) is not None
         return StructureLink(
             structure,
             plan.name,

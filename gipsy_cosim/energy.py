@@ -98,7 +98,7 @@ class EnergyAudit:
 
     def _has_loads(self, st: Any) -> bool:
         d = self.scene.dem
-        return bool(st.loads) or (st.gravity and d is not None and any(d.gravity))
+        return bool(st.loads) or st.gravity_vector(d) is not None
 
     def _dem_elastic(self) -> bool:
         d = self.scene.dem
@@ -152,7 +152,7 @@ class EnergyAudit:
             st = self._entry[s.name]
             if not isinstance(st, Beam) or not st.loads:
                 continue
-            gravity = st.gravity and self.scene.dem is not None and any(self.scene.dem.gravity)
+            gravity = st.gravity_vector(self.scene.dem) is not None
             if gravity or any(ld.moment is not None or ld.force is None for ld in st.loads):
                 continue
             x = s.read(s.name, "surface_position")

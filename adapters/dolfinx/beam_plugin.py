@@ -54,13 +54,13 @@ def beam_spec(scene: Scene, i: int) -> Any:
                 f"given pressure {ld.pressure:g} on a beam, expected force or moment",
                 f"{where}.loads[{j}].pressure",
             )
+        ramp = None if ld.ramp is None else ld.ramp.until
+        if ld.line_load is not None:
+            loads.append(bs.LoadSpec(at=None, distributed=ld.line_load, ramp=ramp))
+            continue
         if ld.at is None:
             raise ConfigError("given a box load on a beam, expected at: start|end", f"{where}.loads[{j}]")
-        loads.append(
-            bs.LoadSpec(
-                at=ld.at, force=ld.force, moment=ld.moment, ramp=None if ld.ramp is None else ld.ramp.until
-            )
-        )
+        loads.append(bs.LoadSpec(at=ld.at, force=ld.force, moment=ld.moment, ramp=ramp))
     n = st.newton
     solver = "linear" if st.model == "linear" else ("modified" if n.modified else "newton")
     integ = bs.IntegratorSpec(
@@ -72,7 +72,7 @@ def beam_spec(scene: Scene, i: int) -> Any:
         tolerance=n.tolerance,
         max_iterations=n.max_iterations,
     )
-    gravity = scene.dem.gravity if (scene.dem is not None and st.gravity) else (0.0, 0.0, 0.0)
+    gravity = st.gravity_vector(scene.dem) or (0.0, 0.0, 0.0)
     return bs.BeamSpec(
         name=st.name,
         geometry=geom,

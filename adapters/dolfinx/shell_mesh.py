@@ -5,7 +5,8 @@ A :class:`SurfaceMesh` is the serial description of a shell surface: node coordi
 triangles in gmsh node order (three vertices, then the mid-side nodes of edges 01, 12, 20) and
 named groups. A group holds the node indices it covers (lines, points or surfaces of a gmsh
 physical group, or a generated edge such as ``x0``) and, for surface groups, its cells. Supports
-and loads select places by group or by box; :func:`to_dolfinx` builds the distributed dolfinx mesh
+and loads select places by group (by these indices, never by coordinates: :mod:`.shell_places`)
+or by box; :func:`to_dolfinx` builds the distributed dolfinx mesh
 with a quadratic (curved) coordinate element, so the mid-side nodes lie on the true surface.
 
 Generators (all structured, the mid-side nodes mapped onto the exact surface):
@@ -72,14 +73,30 @@ class SurfaceMesh:
         """Number of 6-node triangles."""
         return int(self.cells.shape[0])
 
+    def group_nodes(self, name: str) -> np.ndarray:
+        """Sorted node indices of a group; raises ConfigError for an unknown name (with a did-you-mean)."""
+        if name in self.groups:
+            return np.asarray(self.groups[name], dtype=np.int64)
+        if name in self.cell_groups:
+            return np.unique(self.cells[self.cell_groups[name]])
+        import difflib
+
+        names = sorted(set(self.groups) | set(self.cell_groups))
+        close = difflib.get_close_matches(name, names, n=1, cutoff=0.6)
+        hint = f"; did you mean {close[0]!r}?" if close else ""
+        raise ConfigError(f"given group {name!r}{hint} (expected one of: {', '.join(names) or '(none)'})")
+
     def group_points(self, name: str) -> np.ndarray:
         """Coordinates (k, 3) of the nodes of a group; raises ConfigError for an unknown name."""
-        if name in self.groups:
-            return self.points[self.groups[name]]
+        return self.points[self.group_nodes(name)]
+
+    def group_cells(self, name: str) -> np.ndarray:
+        """Cell indices of a group: its cells (a surface group), else the cells whose nodes it all holds."""
         if name in self.cell_groups:
-            return self.points[np.unique(self.cells[self.cell_groups[name]])]
-        known = ", ".join(sorted(set(self.groups) | set(self.cell_groups))) or "(none)"
-        raise ConfigError(f"given group {name!r}, expected one of: {known}")
+            return np.asarray(self.cell_groups[name], dtype=np.int64)
+        mask = np.zeros(self.n_nodes, bool)
+        mask[self.group_nodes(name)] = True
+        return np.flatnonzero(np.all(mask[self.cells], axis=1))
 
 
 # ----------------------------------------------------------------------------------- generators

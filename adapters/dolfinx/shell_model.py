@@ -26,6 +26,7 @@ from dolfinx import fem
 from gipsy_cosim.errors import ConfigError
 from gipsy_dolfinx import shell_mesh as sm
 from gipsy_dolfinx.shell_forms import local_frame, shell_forms
+from gipsy_dolfinx.shell_places import Place
 from gipsy_dolfinx.shell_spec import ShellLoad, ShellSpec
 
 __all__ = ["ShellModel", "NodeDofs", "cell_size", "reference_director"]
@@ -68,32 +69,6 @@ def _broadcast_surface(spec: ShellSpec, comm):
     if err is not None:
         raise ConfigError(err)
     return surface
-
-
-class _Selection:
-    """Nodes (and boundary edges, cells) of a place: a box or a group of the surface mesh."""
-
-    def __init__(self, surface: sm.SurfaceMesh, place, tol: float) -> None:
-        self.tol = tol
-        if place.box is not None:
-            lo, hi = (np.asarray(c, float) for c in place.box)
-            self.lo, self.hi, self.points, self.cells = lo - tol, hi + tol, None, None
-        else:
-            self.points = surface.group_points(place.group)
-            self.cells = surface.cell_groups.get(place.group)
-        self.kind = "box" if place.box is not None else "group"
-
-    def __call__(self, x: np.ndarray) -> np.ndarray:
-        """Marker on coordinates (3, n) -> bool (n,)."""
-        if self.kind == "box":
-            return np.all((x.T >= self.lo) & (x.T <= self.hi), axis=1)
-        out = np.zeros(x.shape[1], bool)
-        P = self.points
-        chunk = max(1, int(2_000_000 // max(len(P), 1)))  # bounded memory: chunk x len(P) distances
-        for s in range(0, x.shape[1], chunk):
-            d2 = ((x.T[s : s + chunk, None, :] - P[None]) ** 2).sum(-1)
-            out[s : s + chunk] = d2.min(axis=1) <= self.tol**2
-        return out
 
 
 class NodeDofs:
@@ -206,8 +181,7 @@ class ShellModel:
         V, nodes = self.V, self.nodes
         bcs = []
         for i, sup in enumerate(self.spec.supports):
-            marker = _Selection(self.surface, sup, self.tol)
-            picked = np.flatnonzero(marker(nodes.x.T))
+            picked = Place(self.surface, self.mesh, sup, self.tol).nodes()
             if self.comm.allreduce(len(picked), op=MPI.SUM) == 0:
                 where = sup.group if sup.group is not None else f"box {sup.box}"
                 raise ConfigError(f"support {i}: given {where}, expected a place holding at least one node")
@@ -231,32 +205,32 @@ class ShellModel:
             ext.append(c["density"] * c["thickness"] * ufl.dot(g, vu) * ufl.dx(domain=mesh))
         tdim = mesh.topology.dim
         mesh.topology.create_connectivity(tdim - 1, tdim)
-        from dolfinx.mesh import exterior_facet_indices, locate_entities, meshtags
+        from dolfinx.mesh import exterior_facet_indices, meshtags
 
         bfacets = exterior_facet_indices(mesh.topology)
         n_owned_cells = mesh.topology.index_map(tdim).size_local
+        dx4 = ufl.Measure("dx", domain=mesh, metadata={"quadrature_degree": 4})
         for i, ld in enumerate(self.spec.loads):
-            sel = _Selection(self.surface, ld, self.tol)
+            sel = Place(self.surface, mesh, ld, self.tol)
             ramp = fem.Constant(mesh, ld.factor(0.0))
             self._ramps.append((ld, ramp))
-            if ld.pressure is not None:
-                if sel.kind == "group" and sel.cells is not None:
-                    orig = np.asarray(mesh.topology.original_cell_index)
-                    cells = np.flatnonzero(np.isin(orig, sel.cells)).astype(np.int32)
-                else:
-                    cells = locate_entities(mesh, tdim, sel)
+            if ld.pressure is not None or ld.traction is not None:
+                cells = sel.cells()
                 n_here = int(np.count_nonzero(cells < n_owned_cells))
                 if self.comm.allreduce(n_here, op=MPI.SUM) == 0:
-                    raise ConfigError(f"load {i}: given a pressure on a place with no cell, expected cells")
-                chi = fem.Function(fem.functionspace(mesh, ("DG", 0)), name=f"pressure_region_{i}")
+                    raise ConfigError(f"load {i}: given a pressure or traction on a place with no cell, "
+                                      "expected cells")
+                chi = fem.Function(fem.functionspace(mesh, ("DG", 0)), name=f"load_region_{i}")
                 chi.x.array[chi.function_space.dofmap.list[cells, 0]] = 1.0
-                p = fem.Constant(mesh, float(ld.pressure))
-                dx4 = ufl.Measure("dx", domain=mesh, metadata={"quadrature_degree": 4})
-                ext.append(ramp * p * chi * ufl.dot(self._pressure_normal(), vu) * dx4)
+                if ld.pressure is not None:
+                    p = fem.Constant(mesh, float(ld.pressure))
+                    ext.append(ramp * p * chi * ufl.dot(self._pressure_normal(), vu) * dx4)
+                if ld.traction is not None:  # per unit reference area, fixed direction
+                    tr = fem.Constant(mesh, np.asarray(ld.traction, float))
+                    ext.append(ramp * chi * ufl.dot(tr, vu) * dx4)
             if ld.force is None and ld.moment is None:
                 continue
-            facets = locate_entities(mesh, tdim - 1, sel)
-            facets = np.intersect1d(facets, bfacets).astype(np.int32)
+            facets = sel.facets(bfacets)
             n_facets = self.comm.allreduce(len(facets), op=MPI.SUM)
             if n_facets > 0:
                 tags = meshtags(mesh, tdim - 1, facets, np.full(len(facets), 1, np.int32))
@@ -267,7 +241,7 @@ class ShellModel:
                         f = fem.Constant(mesh, np.asarray(vec, float) / length)
                         self._vectors.append((ld, self._assemble_once(ufl.dot(f, test) * ds(1)), ramp))
                 continue
-            owned = self.surface_rows(sel)
+            owned = np.flatnonzero(sel.node_mask[self.nodes.owned])
             count = self.comm.allreduce(len(owned), op=MPI.SUM)
             if count == 0:
                 raise ConfigError(f"load {i}: given a place with no node, expected at least one node")

@@ -45,11 +45,12 @@ def shell_spec(scene: Scene, i: int, base_dir: Path) -> Any:
             force=ld.force,
             moment=ld.moment,
             pressure=ld.pressure,
+            traction=ld.traction,
             ramp_until=None if ld.ramp is None else ld.ramp.until,
         )
         for ld in st.loads
     )
-    gravity = scene.dem.gravity if (scene.dem is not None and st.gravity) else None
+    gravity = st.gravity_vector(scene.dem)
     return ss.ShellSpec(
         name=st.name,
         thickness=st.thickness,
@@ -69,29 +70,49 @@ def shell_spec(scene: Scene, i: int, base_dir: Path) -> Any:
         supports=supports,
         loads=loads,
         gravity=gravity,
+        drilling=st.drilling,
+        bubble=st.bubble,
     )
 
 
 def _check_places(st: Shell, surface: Any, where: str) -> None:
-    """Every group a support or load names exists in the mesh, and every box holds a node.
+    """Every group a support or load names exists in the mesh, and every place holds what it needs.
 
-    The same rules the engine applies when it builds supports and loads (a misspelt group, a box
-    beside the mesh), found here at validate time.
+    The rules the engine applies when it builds supports and loads, found at validate time under
+    the YAML path: a group is known (with a did-you-mean), a box holds a node, and the place of a
+    pressure or a traction holds a cell (a group: a surface group, or nodes covering whole cells).
     """
     pts = np.asarray(surface.points, dtype=float)
+    cells = np.asarray(surface.cells)
     tol = 1e-7 * max(float(np.ptp(pts, axis=0).max()), 1e-300)  # the engine's tolerance
+    span = f"{pts.min(axis=0).round(9).tolist()}..{pts.max(axis=0).round(9).tolist()}"
     for key, items in (("supports", st.supports), ("loads", st.loads)):
         for j, item in enumerate(items):
+            needs_cells = key == "loads" and (item.pressure is not None or item.traction is not None)
+            what = "pressure" if key == "loads" and item.pressure is not None else "traction"
             if item.group is not None:
-                with at_path(f"{where}.{key}[{j}].group"):
-                    surface.group_points(item.group)
+                path = f"{where}.{key}[{j}].group"
+                with at_path(path):
+                    surface.group_nodes(item.group)
+                if needs_cells and len(surface.group_cells(item.group)) == 0:
+                    raise ConfigError(
+                        f"given group {item.group!r} (nodes of points or edges only) for a {what}, "
+                        "expected a surface group (a force per area acts on cells)",
+                        path,
+                    )
             elif item.box is not None:
                 lo, hi = (np.asarray(c, dtype=float) for c in item.box)
-                if not np.any(np.all((pts >= lo - tol) & (pts <= hi + tol), axis=1)):
-                    span = f"{pts.min(axis=0).round(9).tolist()}..{pts.max(axis=0).round(9).tolist()}"
+                inside = np.all((pts >= lo - tol) & (pts <= hi + tol), axis=1)
+                if not np.any(inside):
                     raise ConfigError(
                         f"given box {[list(c) for c in item.box]} that holds no node of shell {st.name!r} "
                         f"(its nodes span {span}), expected a box around at least one node",
+                        f"{where}.{key}[{j}].box",
+                    )
+                if needs_cells and not np.any(np.all(inside[cells], axis=1)):
+                    raise ConfigError(
+                        f"given box {[list(c) for c in item.box]} that holds no whole cell of shell "
+                        f"{st.name!r} for a {what}, expected a box around at least one cell",
                         f"{where}.{key}[{j}].box",
                     )
 

@@ -5,7 +5,7 @@ The names follow the scene YAML (``structures: [{kind: shell, ...}]``): ``mesh``
 ``geometry`` (generated), ``thickness``, ``material: {young, poisson, density}``,
 ``damping: {mass, stiffness}``, ``integrator: {scheme, beta, gamma, rho_inf}``,
 ``newton: {tolerance, max_iterations, modified}``, ``supports: [{box | group, fix}]``,
-``loads: [{box | group, force, moment, pressure, ramp: {until}}]``,
+``loads: [{box | group, force, moment, pressure, traction, ramp: {until}}]``,
 ``model: nonlinear | linear | auto`` (:mod:`.shell_auto`).
 Every check raises :class:`~gipsy_cosim.errors.ConfigError` saying what was given and expected,
 before any engine object is built.
@@ -190,7 +190,9 @@ class ShellLoad:
     ``force`` [N] / ``moment`` [N m] is the total on the place: a uniform line load along the
     boundary edges inside the place, or shared equally by its nodes if it holds no boundary edge.
     ``pressure`` [Pa] acts on the cells of the place along the normal of the mesh's orientation
-    (a follower load in the nonlinear model). ``ramp_until`` [s]: linear ramp from t = 0.
+    (a follower load in the nonlinear model). ``traction`` [Pa] is a force per unit reference area
+    in a fixed direction on the cells of the place (the whole shell when the place is omitted).
+    ``ramp_until`` [s]: linear ramp from t = 0.
     """
 
     box: tuple | None = None
@@ -199,11 +201,18 @@ class ShellLoad:
     moment: tuple[float, float, float] | None = None
     pressure: float | None = None
     ramp_until: float | None = None
+    traction: tuple[float, float, float] | None = None
 
     def __post_init__(self) -> None:
-        _check_place("load", self.box, self.group)
-        if self.force is None and self.moment is None and self.pressure is None:
-            raise ConfigError("given a load with no force, moment or pressure, expected at least one")
+        only_traction = self.force is None and self.moment is None and self.pressure is None
+        if not (only_traction and self.box is None and self.group is None):
+            _check_place("load", self.box, self.group)
+        if only_traction and self.traction is None:
+            raise ConfigError(
+                "given a load with no force, moment, pressure or traction, expected at least one"
+            )
+        if self.traction is not None:
+            _vec3("traction", self.traction)
         if self.force is not None:
             _vec3("force", self.force)
         if self.moment is not None:
@@ -275,7 +284,9 @@ class ShellSpec:
     ``geometry`` (:class:`ShellGeometry`) or ``surface`` (a ready
     :class:`~.shell_mesh.SurfaceMesh`, for programs and tests).
     ``gravity`` [m/s^2] is the acceleration of gravity acting on the shell's mass, or None.
-    ``drilling``: factor of the drilling stiffness ``E t^3 / h^2``.
+    ``drilling``: factor of the drilling stiffness ``E t^3 / h^2`` (h the cell size): a penalty on
+    the in-plane rotation's difference from the membrane's own rotation, which only makes the
+    rotation about the normal determinate (default 1).
     ``bubble``: enrich the displacement with the cubic bubble (P2 + B3). It reduces membrane
     locking markedly where point loads dominate (the pinched hemisphere), but together with the
     three-point reduced integration it lets a spurious membrane mode appear under distributed

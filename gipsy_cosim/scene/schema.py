@@ -343,16 +343,25 @@ Dof = Literal["ux", "uy", "uz", "rx", "ry", "rz"]
 
 
 class Place(Strict):
-    """A selection of nodes: ``at`` (beams), ``box`` or ``group`` (gmsh physical group); exactly one."""
+    """A selection of nodes: ``at`` (beams), ``box`` or ``group`` (a mesh group); exactly one.
+
+    A group selects the mesh's own entities (the nodes, edges or cells of the group), so two
+    coincident nodes of a slit belong to the group of their own edge only; a box selects by
+    coordinates (everything inside it, coincident nodes alike).
+    """
 
     at: Literal["start", "end"] | None = None
     box: Box | None = None
     group: Name | None = None
 
+    def _whole(self) -> bool:
+        """Whether an entry without a place means the whole structure (distributed loads)."""
+        return False
+
     @model_validator(mode="after")
     def _one(self) -> Place:
         given = [k for k in ("at", "box", "group") if getattr(self, k) is not None]
-        if len(given) != 1:
+        if len(given) > 1 or (not given and not self._whole()):
             raise ValueError(f"given {given or 'no place'}, expected exactly one of at, box, group")
         if self.box is not None:
             _check_box(self.box, "box")
@@ -396,17 +405,38 @@ class Support(Place):
 
 
 class Load(Place):
-    """A load at a place: ``force`` [N], ``moment`` [N m] or ``pressure`` [Pa]; optional ramp."""
+    """A load at a place; optional ramp.
+
+    ``force`` [N] and ``moment`` [N m] (totals on the place), ``pressure`` [Pa] (a shell, along
+    its normal), ``traction`` [Pa = N/m^2] (a shell, force per unit reference area in a fixed
+    direction), ``line_load`` [N/m] (a beam, force per unit reference length in a fixed direction,
+    along the whole axis). A traction without a place acts on the whole shell.
+    """
 
     force: Vec3 | None = None
     moment: Vec3 | None = None
     pressure: Real | None = None
+    traction: Vec3 | None = None
+    line_load: Vec3 | None = None
     ramp: Ramp | None = None
+
+    def _whole(self) -> bool:
+        spread = self.traction is not None or self.line_load is not None
+        return spread and self.force is None and self.moment is None and self.pressure is None
 
     @model_validator(mode="after")
     def _some(self) -> Load:
-        if self.force is None and self.moment is None and self.pressure is None:
-            raise ValueError("given no force, moment or pressure, expected at least one")
+        kinds = ("force", "moment", "pressure", "traction", "line_load")
+        if all(getattr(self, k) is None for k in kinds):
+            raise ValueError(f"given no load, expected at least one of {', '.join(kinds)}")
+        if self.line_load is not None:
+            other = [k for k in kinds[:4] if getattr(self, k) is not None]
+            if other or self.at is not None or self.box is not None or self.group is not None:
+                given = other + [k for k in ("at", "box", "group") if getattr(self, k) is not None]
+                raise ValueError(
+                    f"given line_load with {', '.join(given)}, expected line_load alone "
+                    "(it acts along the whole beam; a point load is a separate entry)"
+                )
         return self
 
 
@@ -489,7 +519,19 @@ class StructureBase(Strict):
     newton: Newton = Field(default_factory=Newton)
     supports: list[Support] = Field(default_factory=list)
     loads: list[Load] = Field(default_factory=list)
-    gravity: bool = True
+    #: true: the DEM section's gravity (none without a DEM section); false: none; [gx, gy, gz]
+    #: [m/s^2]: this acceleration of gravity on the structure's mass, with or without a DEM section
+    gravity: bool | Vec3 = True
+
+    def gravity_vector(self, dem: Dem | None) -> tuple[float, float, float] | None:
+        """The acceleration of gravity on this structure [m/s^2], or None when it has none."""
+        if self.gravity is True:
+            g = None if dem is None else tuple(dem.gravity)
+        elif self.gravity is False:
+            g = None
+        else:
+            g = tuple(float(c) for c in self.gravity)
+        return g if g is not None and any(g) else None
 
 
 class BeamContact(Strict):
@@ -542,7 +584,7 @@ class Beam(StructureBase):
     def _places(self) -> Beam:
         for key, items in (("supports", self.supports), ("loads", self.loads)):
             for j, s in enumerate(items):
-                if s.at is None:
+                if s.at is None and not s._whole():
                     what = "box" if s.box is not None else f"group {s.group!r}"
                     raise SceneError(
                         f"{key}[{j}]", f"given {what} on a beam, expected at: start or at: end"
@@ -551,7 +593,12 @@ class Beam(StructureBase):
             if ld.pressure is not None:
                 raise SceneError(
                     f"loads[{j}].pressure",
-                    f"given pressure {ld.pressure:g} on a beam, expected force or moment",
+                    f"given pressure {ld.pressure:g} on a beam, expected force, moment or line_load",
+                )
+            if ld.traction is not None:
+                raise SceneError(
+                    f"loads[{j}].traction",
+                    f"given traction {list(ld.traction)} on a beam, expected line_load (force per length)",
                 )
         return self
 
@@ -638,6 +685,10 @@ class Shell(StructureBase):
     mesh: str | None = None
     geometry: ShellGeometry | None = None
     thickness: Length
+    #: factor of the drilling (in-plane rotation) penalty stiffness ``drilling * E t^3 / h^2``
+    drilling: Annotated[float, NoBool, Field(gt=0.0, le=1e6, allow_inf_nan=False)] = 1.0
+    #: enrich the displacement with the cubic bubble (P2 + B3)
+    bubble: bool = False
 
     @model_validator(mode="after")
     def _source(self) -> Shell:
@@ -647,6 +698,13 @@ class Shell(StructureBase):
             for j, s in enumerate(items):
                 if s.at is not None:
                     raise SceneError(f"{key}[{j}].at", f"given at: {s.at} on a shell, expected box or group")
+        for j, ld in enumerate(self.loads):
+            if ld.line_load is not None:
+                raise SceneError(
+                    f"loads[{j}].line_load",
+                    f"given line_load {list(ld.line_load)} on a shell, expected traction (force per area) "
+                    "or force (a total along the boundary edges of the place)",
+                )
         return self
 
 
