@@ -19,6 +19,7 @@ Every error names its YAML path.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -85,6 +86,8 @@ class Assembly:
         """How the coupling manager sees a structure: spins, contact radius, when loads change."""
         st = self.scene.structure(plan.name)
         ramps = [ld.ramp.until for ld in st.loads if ld.ramp is not None]
+        if st.integrator.scheme == "static" and st.integrator.control.method == "arc_length":
+            ramps.append(math.inf)  # path following: the load factor changes at every step
         d = self.scene.dem
         loaded = bool(st.loads) or st.gravity_vector(d) is not None
         return StructureLink(

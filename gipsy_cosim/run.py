@@ -27,7 +27,7 @@ from gipsy_cosim._version import __version__
 from gipsy_cosim.assembly import Assembly, Engines
 from gipsy_cosim.coupling import StaggeredCoupling, StepReport
 from gipsy_cosim.energy import EnergyAudit
-from gipsy_cosim.errors import ConfigError, GipsyError
+from gipsy_cosim.errors import ConfigError, DivergenceError, GipsyError
 from gipsy_cosim.options import coupling_options
 from gipsy_cosim.progress import Progress
 from gipsy_cosim.protocol import Structure, StructureNodes
@@ -162,6 +162,24 @@ class Simulation:
         self.last_energy = energy  # for the run monitor
         self.writer.frame(self.coupling.time, None if f is None else f.arrays, structs, energy)
 
+    def _with_history(self, exc: DivergenceError) -> DivergenceError:
+        """``exc`` with its iteration history written to ``DIR/newton_history.txt`` (rank 0).
+
+        The message stays one line (the solver puts the last residuals in it) and names the file,
+        which holds one line per iteration of every attempt (``key=value`` pairs).
+        """
+        if not exc.history:
+            return exc
+        path = self.writer.dir / "newton_history.txt"
+        if self.writer.rank == 0:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            rows = [f"# {exc}"]
+            for h in exc.history:
+                rows.append(" ".join(f"{k}={v:.9g}" if isinstance(v, float) else f"{k}={v}"
+                                     for k, v in h.items()))
+            path.write_text("\n".join(rows) + "\n")
+        return DivergenceError(f"{exc} (every iteration: {path})", step=exc.step, history=exc.history)
+
     # ------------------------------------------------------------------ stepping
     def start(self) -> None:
         """Initialize the coupling and write the first frame (or continue a restored run's file)."""
@@ -200,12 +218,15 @@ class Simulation:
         if fault is not None and i == fault[1]:
             faults.inject(self, fault[0])
         ratio = self.coupling.opt.multirate
-        if ratio > 1 and not self.audit.load_work:
-            k = self._macro_limit(i, ratio, every, n, checkpoint_every, fault)
-            report = self.coupling.step(k)
-            i += report.steps - 1
-        else:
-            report = self.coupling.step()
+        try:
+            if ratio > 1 and not self.audit.load_work:
+                k = self._macro_limit(i, ratio, every, n, checkpoint_every, fault)
+                report = self.coupling.step(k)
+                i += report.steps - 1
+            else:
+                report = self.coupling.step()
+        except DivergenceError as exc:
+            raise self._with_history(exc) from None
         if self.audit.load_work:
             with self.timers("coupling"):
                 self.audit.step_load_work(self.coupling.time)

@@ -47,9 +47,9 @@ from gipsy_dolfinx.beam_spec import BeamSpec, ramp_factor
 from gipsy_dolfinx.integrators import (
     GeneralizedAlpha,
     Newmark,
-    QuasiStatic,
     Rayleigh,
 )
+from gipsy_dolfinx.load_control import make_static
 from gipsy_dolfinx.newton import NewtonOptions
 
 __all__ = ["BeamModel"]
@@ -163,11 +163,24 @@ class BeamModel:
             q = np.zeros(3)
             for ld in self._distributed:
                 q += np.array(ld.distributed) * ramp_factor(ld.ramp, load_time)
-            self._q.value = q
+            self._q.value = q * self.load_scale
         if self._end_loads:
             self._end_force[:], self._end_moment[:] = self._end_force_of(load_time)
+            self._end_force *= self.load_scale
+            self._end_moment *= self.load_scale
             self._end_moment_on = bool(self._end_moment.any())
             self._end_on = self._end_moment_on or bool(self._end_force.any())
+
+    #: the factor on every load and gravity (the load factor of arc-length path following)
+    load_scale: float = 1.0
+
+    def set_load_scale(self, scale: float) -> None:
+        """Scale every load and gravity by ``scale`` (contact loads excepted), at the same load time."""
+        if scale == self.load_scale:
+            return
+        self.load_scale = float(scale)
+        self._g.value = np.asarray(self.spec.gravity, dtype=float) * self.load_scale
+        self.set_time(self.t_target, self.load_time)
 
     def transport_rates(self, v: fem.Function, a: fem.Function) -> None:
         """After a converged step: ``omega, alpha <- exp(psi) omega, exp(psi) alpha`` at the nodes.
@@ -299,7 +312,7 @@ class BeamModel:
         if ispec.kind == "static":
             if damping.active:
                 raise ConfigError("given damping with a static integrator, expected no damping", "damping")
-            self.integrator = QuasiStatic(self, dt, solver=solver, options=opts)
+            self.integrator = make_static(self, dt, solver, opts, ispec.control)
         elif ispec.kind == "newmark":
             self.integrator = Newmark(
                 self, dt, beta=ispec.beta, gamma=ispec.gamma, rayleigh=damping, solver=solver, options=opts

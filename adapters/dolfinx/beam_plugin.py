@@ -18,6 +18,7 @@ from gipsy_cosim.errors import ConfigError, at_path
 from gipsy_cosim.plugin import BuildContext, ContactSurface
 from gipsy_cosim.scene import Beam, Scene
 from gipsy_dolfinx import beam_spec as bs
+from gipsy_dolfinx.load_control import control_spec
 
 __all__ = ["BEAM", "BeamKind", "BeamPlan", "beam_spec"]
 
@@ -71,6 +72,7 @@ def beam_spec(scene: Scene, i: int) -> Any:
         solver=solver,
         tolerance=n.tolerance,
         max_iterations=n.max_iterations,
+        control=control_spec(st),
     )
     gravity = st.gravity_vector(scene.dem) or (0.0, 0.0, 0.0)
     return bs.BeamSpec(

@@ -267,6 +267,8 @@ class IntegratorSpec:
     solver: Literal["newton", "modified", "linear"] = "newton"
     tolerance: float = 1e-8
     max_iterations: int = 30
+    #: static only: load control (:class:`~.load_control.LoadControlSpec`); None: fixed steps
+    control: object = None
 
     def __post_init__(self) -> None:
         p = "integrator"

@@ -40,7 +40,7 @@ from dolfinx import fem
 from dolfinx.fem import petsc as fem_petsc
 from gipsy_cosim.errors import ConfigError, DivergenceError
 from gipsy_dolfinx.linear import LinearSolver
-from gipsy_dolfinx.newton import NewtonOptions, NewtonResult, NewtonSolver, make_lu_solver
+from gipsy_dolfinx.newton import NewtonOptions, NewtonResult, NewtonSolver, failure_text, make_lu_solver
 
 __all__ = [
     "StructuralModel",
@@ -170,6 +170,9 @@ class _Integrator:
         self.w_n = fem.Function(V, name="w_n")
         self.w_n.x.array[:] = model.w.x.array
         self.solver: NewtonSolver
+
+    #: the load factor found by path following (:class:`~.arc_length.ArcLength`); None otherwise
+    load_factor: float | None = None
 
     def _solve_step(self, t_new: float, load_time: float) -> NewtonResult:
         self.model.set_time(t_new, load_time)
@@ -360,23 +363,40 @@ class GeneralizedAlpha(_Dynamic):
 class QuasiStatic(_Integrator):
     """Load stepping: ``internal(w) = external(t)`` at ``t = t0 + dt, t0 + 2 dt, ...`` (no inertia).
 
-    ``t`` is the load parameter the model's ramps read (a pseudo-time). A step that fails is retried
-    in halves, at most ``max_cutbacks`` times; then DivergenceError is raised with the state of
-    the last converged step kept. With ``extrapolate`` (default) Newton starts from the last step's
-    increment scaled to the new step (``w_n + dw_prev h/h_prev``; for a per-step rotation increment
-    that is "the same incremental rotation again"), which saves iterations on smooth load paths.
+    ``t`` is the load parameter the model's ramps read (a pseudo-time). Each step of ``dt`` is
+    taken in sub-steps of ``h`` (automatic load control):
+
+    - a sub-step whose Newton solve fails is halved and retried from the last converged state,
+      down to ``h_min = dt / 2**max_cutbacks``; failing there raises DivergenceError (one line: the
+      step, the load parameter, the last three residuals) with every attempt's iterations in its
+      ``history``;
+    - after ``grow_after`` sub-steps in a row that each converged in at most ``easy_iterations``
+      iterations, ``h`` doubles, up to ``dt``; the next step starts with the last ``h``.
+
+    With the defaults (``max_cutbacks=0``) every step is one solve of ``dt``. With ``extrapolate``
+    (default) Newton starts from the last sub-step's increment scaled to the new one
+    (``w_n + dw_prev h/h_prev``; for a per-step rotation increment that is "the same incremental
+    rotation again"), which saves iterations on smooth load paths. :attr:`substeps` records
+    ``(t, h, iterations)`` of the last step's converged sub-steps.
     """
 
     def __init__(self, model: StructuralModel, dt: float, *, solver: SolverKind = "newton",
                  options: NewtonOptions | None = None, t0: float = 0.0, max_cutbacks: int = 0,
-                 extrapolate: bool = True) -> None:
+                 grow_after: int = 3, easy_iterations: int = 5, extrapolate: bool = True) -> None:
         super().__init__(model, dt, t0)
-        if not (isinstance(max_cutbacks, int) and max_cutbacks >= 0):
-            raise ConfigError(f"given max_cutbacks={max_cutbacks!r}, expected an integer >= 0")
+        for name, v, low in (("max_cutbacks", max_cutbacks, 0), ("grow_after", grow_after, 1),
+                             ("easy_iterations", easy_iterations, 1)):
+            if not (isinstance(v, int) and not isinstance(v, bool) and v >= low):
+                raise ConfigError(f"given {name}={v!r}, expected an integer >= {low}")
         self.max_cutbacks = max_cutbacks
+        self.grow_after = grow_after
+        self.easy_iterations = easy_iterations
         self.extrapolate = bool(extrapolate)
         self._dw: np.ndarray | None = None
         self._h_prev = 0.0
+        self.h = self.dt  # the sub-step the next step starts with
+        self._easy = 0
+        self.substeps: list[tuple[float, float, int]] = []
         F = model.internal_form(model.w)
         ext = model.external_form()
         if ext is not None:
@@ -387,6 +407,7 @@ class QuasiStatic(_Integrator):
     def set_dt(self, dt: float) -> None:
         """Change the load step (the Jacobian does not depend on it: no refactorization)."""
         self.dt = _check_dt(dt)
+        self.h = min(self.h, self.dt)
 
     def _one(self, t_new: float) -> NewtonResult:
         h = t_new - self.t
@@ -406,24 +427,42 @@ class QuasiStatic(_Integrator):
         return result
 
     def step(self) -> NewtonResult:
-        """Advance the load parameter by ``dt`` (with cut-backs if allowed)."""
+        """Advance the load parameter by ``dt`` in sub-steps (cut and grown; see the class)."""
         target = self.t + self.dt
-        h, cuts = self.dt, 0
+        h_min = self.dt / 2**self.max_cutbacks
+        h = min(self.h, self.dt) if self.max_cutbacks > 0 else self.dt
         iterations = 0
+        self.substeps = []
+        tried: list[dict] = []  # every attempt's iterations, for the history of a failure
+        end = 1e-12 * max(1.0, abs(target))
         while True:
-            t_new = min(self.t + h, target)
+            t_new = target if target - (self.t + h) <= end else self.t + h
+            h_used = t_new - self.t
             try:
                 res = self._one(t_new)
-            except DivergenceError:
-                if cuts >= self.max_cutbacks:
-                    raise
-                cuts += 1
+            except DivergenceError as err:
+                reason, hist = getattr(self.solver, "last_failure", (str(err), err.history))
+                tried += [{"t": t_new, "h": h_used, **it} for it in hist]
+                if h <= h_min * (1 + 1e-9):
+                    cut = f", the smallest allowed: dt/2^{self.max_cutbacks}" if self.max_cutbacks else ""
+                    raise DivergenceError(
+                        f"Newton failed in load step {self.step_index + 1} at load parameter "
+                        f"t = {t_new:.6g} (sub-step {h_used:.3g}{cut}): {failure_text(reason, hist)}",
+                        step=self.step_index + 1, history=tried) from None
                 h *= 0.5
+                self._easy = 0
                 continue
             iterations += res.iterations
-            if t_new >= target - 1e-14 * max(1.0, abs(target)):
+            tried += [{"t": t_new, "h": h_used, **it} for it in res.history]
+            self.substeps.append((t_new, h_used, res.iterations))
+            self._easy = self._easy + 1 if res.iterations <= self.easy_iterations else 0
+            if self.max_cutbacks > 0 and self._easy >= self.grow_after and h < self.dt:
+                h = min(2.0 * h, self.dt)
+                self._easy = 0
+            if t_new == target:
                 break
         self.t = target
+        self.h = h
         self.step_index += 1
         res.iterations = iterations
         return res
@@ -432,7 +471,8 @@ class QuasiStatic(_Integrator):
         """A complete in-memory snapshot."""
         return {"t": self.t, "step": self.step_index, "w": self.model.w.x.array.copy(),
                 "w_n": self.w_n.x.array.copy(), "model": self.model.save_state(),
-                "dw": None if self._dw is None else self._dw.copy(), "h_prev": self._h_prev}
+                "dw": None if self._dw is None else self._dw.copy(), "h_prev": self._h_prev,
+                "h": self.h, "easy": self._easy}
 
     def restore_state(self, state: dict) -> None:
         """Return to a snapshot of :meth:`save_state`."""
@@ -441,5 +481,6 @@ class QuasiStatic(_Integrator):
         self.w_n.x.array[:] = state["w_n"]
         self._dw = None if state["dw"] is None else state["dw"].copy()
         self._h_prev = state["h_prev"]
+        self.h, self._easy = state.get("h", self.dt), state.get("easy", 0)
         self.model.restore_state(state["model"])
         self.model.set_time(self.t, self.t)

@@ -21,7 +21,9 @@ a model's ``update`` hook). Convergence needs BOTH
 * the increment norm: ``||du_k|| <= rtol * ||du_0||`` (or ``<= atol``), and
 * the energy norm: ``|du_k . R_k| <= etol * |du_0 . R_0|`` (or ``<= eatol``),
 
-so it never waits on the raw residual, which stalls at round-off. With ``modified=True`` the
+so it never waits on the raw residual, which stalls at round-off. A solve that starts at equilibrium
+(only round-off left: the increment below ``atol``) is converged from its second iteration when its
+energy norm is below ``etol`` times the largest first energy norm of any solve so far. With ``modified=True`` the
 factorization is kept across iterations and across solves; it is renewed when the contraction rate
 ``||du_k|| / ||du_{k-1}||`` exceeds ``refactor_rate`` (and at the first iteration after
 :meth:`NewtonSolver.invalidate`). An increment computed with a stale factorization that is more than
@@ -29,7 +31,9 @@ factorization is kept across iterations and across solves; it is renewed when th
 is repeated from the same state with a fresh Jacobian (it is marked ``rejected`` in the history).
 On failure (max iterations, a non-finite norm, a failed
 factorization) the unknown is put back to its value at the start of :meth:`NewtonSolver.solve` and
-:class:`gipsy_cosim.errors.DivergenceError` is raised with the step and the iteration history.
+:class:`gipsy_cosim.errors.DivergenceError` is raised with the step and the iteration history
+(its message is one line: the reason and the last three energy norms; the whole history is on the
+exception, and ``gipsy run`` writes it to the output folder).
 
 Hooks (all optional, all collective):
 
@@ -61,7 +65,15 @@ from dolfinx import fem
 from dolfinx.fem import petsc as fem_petsc
 from gipsy_cosim.errors import DivergenceError
 
-__all__ = ["NewtonOptions", "NewtonResult", "NewtonSolver", "make_lu_solver", "null_pivots", "FactorSolver"]
+__all__ = [
+    "NewtonOptions",
+    "NewtonResult",
+    "NewtonSolver",
+    "make_lu_solver",
+    "null_pivots",
+    "FactorSolver",
+    "failure_text",
+]
 
 #: the sparse LU behind the KSP: MUMPS (parallel, null-pivot detection) or PETSc's own (serial only;
 #: a zero pivot fails the factorization, which the KSP reports as a negative converged reason)
@@ -156,6 +168,12 @@ def null_pivots(ksp: PETSc.KSP) -> int:
         return 0
 
 
+def failure_text(reason: str, history: Sequence[dict]) -> str:
+    """``reason; the last residuals |du.R| = a, b, c; ...``: one line, whatever the iteration count."""
+    last = ", ".join(f"{h['energy']:.3e}" for h in list(history)[-3:]) or "none"
+    return f"{reason}; the last residuals |du.R| = {last}; the state of the last converged step is kept"
+
+
 class NewtonSolver:
     """Newton's method for ``R(w) = 0`` with forms compiled and PETSc objects created once.
 
@@ -224,6 +242,7 @@ class NewtonSolver:
         self._fresh = False
         self._last_saved: tuple[dict, int] | None = None  # (snapshot, n_jacobian when taken)
         self.n_jacobian = self.n_factor = self.n_residual = self.n_solve = 0
+        self._e_scale = 0.0  # the largest first energy norm of any solve: the problem's scale
 
     # -- pieces -----------------------------------------------------------------------------
     def use_factor_solver(self, solver: FactorSolver) -> None:
@@ -381,13 +400,18 @@ class NewtonSolver:
                 self._fail(step, history, "a non-finite increment")
             if du0 is None:
                 du0, e0 = dnorm, energy
+                self._e_scale = max(self._e_scale, energy)
             if dnorm > o.divergence_limit * max(du0, o.atol):
                 self._fail(step, history, f"the increment grew past {o.divergence_limit:g} x the first")
             self.update(self.du)
             if self.on_increment is not None:
                 self.on_increment(k)
             ok_du = dnorm <= o.atol or (k > 0 and dnorm <= o.rtol * du0)
-            ok_e = energy <= o.eatol or (k > 0 and energy <= o.etol * e0)
+            # a solve that starts at equilibrium (a load held, a predictor already on the path) has
+            # only round-off to reduce: with the increment at the floor atol, an energy below etol
+            # times the problem's scale (the largest first energy of any solve) is converged too
+            ok_e = (energy <= o.eatol or (k > 0 and energy <= o.etol * e0)
+                    or (k > 0 and dnorm <= o.atol and energy <= o.etol * self._e_scale))
             if ok_du and ok_e:
                 return NewtonResult(iterations=k + 1, factorizations=factorizations, history=history)
             if o.modified:
@@ -401,11 +425,9 @@ class NewtonSolver:
         self._backup.copy(self.x)
         self.x.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
         self._factored = False
-        lines = "; ".join(f"it {h['it']}: |du|={h['du']:.3e} |du.R|={h['energy']:.3e}"
-                          + (" (new J)" if h["refactored"] else "")
-                          + (" (rejected)" if h.get("rejected") else "") for h in history)
-        raise DivergenceError(f"Newton failed in step {step}: {reason}. History: {lines or 'none'}. "
-                              "The state of the last converged step is kept.", step=step, history=history)
+        self.last_failure = (reason, history)
+        raise DivergenceError(f"Newton failed in step {step}: {failure_text(reason, history)}",
+                              step=step, history=history)
 
     def destroy(self) -> None:
         """Free the PETSc objects (collective)."""

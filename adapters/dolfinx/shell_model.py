@@ -200,8 +200,9 @@ class ShellModel:
         self._nodal: list[tuple[ShellLoad, np.ndarray, np.ndarray, np.ndarray]] = []
         self._vectors: list[tuple[ShellLoad, np.ndarray, fem.Constant]] = []
         ext = []
+        self._gravity = None
         if self.spec.gravity is not None:
-            g = fem.Constant(mesh, np.asarray(self.spec.gravity, float))
+            g = self._gravity = fem.Constant(mesh, np.asarray(self.spec.gravity, float))
             ext.append(c["density"] * c["thickness"] * ufl.dot(g, vu) * ufl.dx(domain=mesh))
         tdim = mesh.topology.dim
         mesh.topology.create_connectivity(tdim - 1, tdim)
@@ -324,9 +325,21 @@ class ShellModel:
             arr += float(ramp.value) * vec
 
     def set_time(self, t: float, load_time: float) -> None:
-        """Ramps to ``load_time`` (supports are fixed)."""
+        """Ramps to ``load_time`` (supports are fixed), times the load scale."""
+        self._load_time = load_time
         for ld, ramp in self._ramps:
-            ramp.value = ld.factor(load_time)
+            ramp.value = ld.factor(load_time) * self.load_scale
+
+    #: the factor on every load and gravity (the load factor of arc-length path following)
+    load_scale: float = 1.0
+    _load_time: float = 0.0
+
+    def set_load_scale(self, scale: float) -> None:
+        """Scale every load and gravity by ``scale`` (contact loads excepted), at the same load time."""
+        self.load_scale = float(scale)
+        if self._gravity is not None:
+            self._gravity.value = np.asarray(self.spec.gravity, float) * self.load_scale
+        self.set_time(0.0, self._load_time)
 
     def accept_step(self) -> None:
         """Nothing: the unknown is the total rotation vector, updated additively."""

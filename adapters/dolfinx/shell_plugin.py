@@ -19,6 +19,7 @@ from gipsy_cosim.errors import ConfigError, at_path
 from gipsy_cosim.plugin import BuildContext, ContactSurface
 from gipsy_cosim.scene import Scene, Shell
 from gipsy_dolfinx import shell_spec as ss
+from gipsy_dolfinx.load_control import control_spec
 from gipsy_dolfinx.shell_surface import sub_triangles
 
 __all__ = ["SHELL", "ShellKind", "ShellPlan", "shell_spec"]
@@ -65,6 +66,7 @@ def shell_spec(scene: Scene, i: int, base_dir: Path) -> Any:
             beta=st.integrator.beta,
             gamma=st.integrator.gamma,
             rho_inf=st.integrator.rho_inf,
+            control=control_spec(st),
         ),
         newton=ss.ShellNewton(st.newton.tolerance, st.newton.max_iterations, st.newton.modified),
         supports=supports,

@@ -97,6 +97,8 @@ class ShellIntegrator:
     beta: float = 0.25
     gamma: float = 0.5
     rho_inf: float = 1.0
+    #: quasi_static only: load control (:class:`~.load_control.LoadControlSpec`); None: fixed steps
+    control: Any = None
 
     def __post_init__(self) -> None:
         if self.scheme not in ("newmark", "generalized_alpha", "quasi_static"):

@@ -21,7 +21,8 @@ from mpi4py import MPI
 from dolfinx import fem
 from gipsy_cosim.errors import ConfigError
 from gipsy_cosim.protocol import StructureNodes
-from gipsy_dolfinx.integrators import GeneralizedAlpha, Newmark, QuasiStatic, Rayleigh
+from gipsy_dolfinx.integrators import GeneralizedAlpha, Newmark, Rayleigh
+from gipsy_dolfinx.load_control import make_static
 from gipsy_dolfinx.newton import NewtonOptions
 from gipsy_dolfinx.shell_model import ShellModel
 from gipsy_dolfinx.shell_spec import ShellSpec
@@ -68,7 +69,7 @@ class ShellStructure:
         kind = "linear" if spec.model != "nonlinear" else ("modified" if n.modified else "newton")
         integ = spec.integrator
         if integ.scheme == "quasi_static":
-            return QuasiStatic(model, dt, solver=kind, options=options)
+            return make_static(model, dt, kind, options, integ.control)
         ray = Rayleigh(spec.damping.mass, spec.damping.stiffness)
         if integ.scheme == "generalized_alpha":
             return GeneralizedAlpha(
@@ -86,10 +87,7 @@ class ShellStructure:
             if v0 is not None and hasattr(self.integrator, "v_n"):
                 self._ensure().set_nodal(self.integrator.v_n, self.coupling.scatter(v0))
         elif dt != self.integrator.dt:
-            if isinstance(self.integrator, QuasiStatic):
-                self.integrator.dt = float(dt)
-            else:
-                self.integrator.set_dt(dt)
+            self.integrator.set_dt(dt)
         self.last_result = self.integrator.step()
 
     @property

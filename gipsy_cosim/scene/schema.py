@@ -58,6 +58,7 @@ __all__ = [
     "Dem",
     "StructureMaterial",
     "Rayleigh",
+    "LoadControl",
     "Integrator",
     "Newton",
     "Ramp",
@@ -316,13 +317,47 @@ class Rayleigh(Strict):
     stiffness: NonNegative = 0.0
 
 
+class LoadControl(Strict):
+    """``integrator.control``: how ``scheme: static`` follows the load path.
+
+    ``load`` (default): each step of ``time.dt`` raises the load parameter (the ramps' time) by dt
+    in sub-steps; a sub-step whose Newton solve fails is halved and retried, down to
+    ``dt / 2**max_cutbacks``; after ``grow_after`` sub-steps in a row that converged in at most
+    ``easy_iterations`` iterations the sub-step doubles, up to dt.
+
+    ``arc_length``: Crisfield's arc-length method; the load factor lambda on every load of the
+    structure (its loads and gravity, ramps not allowed) is an unknown of each step, found on a
+    sphere (``shape: spherical``) or cylinder (``cylindrical``: displacements only) of radius dl
+    about the last converged state. Each coupling step is one arc-length step; dl starts where the
+    first step's predictor raises lambda by ``initial``, is halved (at most ``max_cutbacks`` times)
+    when a step fails, doubles after ``grow_after`` easy steps, up to ``max_ratio`` x its start.
+    """
+
+    method: Literal["load", "arc_length"] = "load"
+    max_cutbacks: Annotated[int, NoBool, Field(ge=0, le=30)] = 8
+    grow_after: Annotated[int, NoBool, Field(ge=1, le=1000)] = 3
+    easy_iterations: Annotated[int, NoBool, Field(ge=1, le=1000)] = 5
+    initial: Annotated[float, NoBool, Field(gt=0.0, le=1e6, allow_inf_nan=False)] = 0.1
+    shape: Literal["cylindrical", "spherical"] = "cylindrical"
+    max_ratio: Annotated[float, NoBool, Field(ge=1.0, le=1e6, allow_inf_nan=False)] = 4.0
+
+
 class Integrator(Strict):
-    """Implicit time integrator of a structure."""
+    """Implicit time integrator of a structure; ``control`` for ``scheme: static`` only."""
 
     scheme: Literal["newmark", "generalized_alpha", "static"] = "newmark"
     beta: Annotated[float, NoBool, Field(gt=0.0, le=0.5)] = 0.25
     gamma: Annotated[float, NoBool, Field(ge=0.5, le=1.0)] = 0.5
     rho_inf: Annotated[float, NoBool, Field(ge=0.0, le=1.0)] = 1.0
+    control: LoadControl = Field(default_factory=LoadControl)
+
+    @model_validator(mode="before")
+    @classmethod
+    def _control_static(cls, data: Any) -> Any:
+        if isinstance(data, dict) and "control" in data and data.get("scheme", "newmark") != "static":
+            scheme = data.get("scheme", "newmark")
+            raise SceneError("control", f"given control with scheme {scheme}, expected scheme: static")
+        return data
 
 
 class Newton(Strict):
@@ -522,6 +557,20 @@ class StructureBase(Strict):
     #: true: the DEM section's gravity (none without a DEM section); false: none; [gx, gy, gz]
     #: [m/s^2]: this acceleration of gravity on the structure's mass, with or without a DEM section
     gravity: bool | Vec3 = True
+
+    @model_validator(mode="after")
+    def _arc_length_loads(self) -> StructureBase:
+        if self.integrator.scheme == "static" and self.integrator.control.method == "arc_length":
+            for j, ld in enumerate(self.loads):
+                if ld.ramp is not None:
+                    raise SceneError(
+                        f"loads[{j}].ramp",
+                        f"given ramp until {ld.ramp.until:g} with control.method arc_length, expected no "
+                        "ramp (the path following finds the load factor on every load)",
+                    )
+            if not self.loads and self.gravity is False:
+                raise SceneError("loads", "given no load with control.method arc_length, expected loads")
+        return self
 
     def gravity_vector(self, dem: Dem | None) -> tuple[float, float, float] | None:
         """The acceleration of gravity on this structure [m/s^2], or None when it has none."""

@@ -77,7 +77,7 @@ def test_damping_is_accepted_where_the_engines_take_it():
             ROD,
             "structures.rod.loads=[{at: end, pressure: 1.0e3}]",
             "structures[0].loads[0].pressure",
-            "given pressure 1000 on a beam, expected force or moment",
+            "given pressure 1000 on a beam, expected force, moment or line_load",
         ),
         (
             PLATE,

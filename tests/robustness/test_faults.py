@@ -45,9 +45,16 @@ def test_a_newton_step_that_does_not_converge_reports_the_step_and_its_residuals
     assert len(lines) == 1 and "Traceback" not in r.stderr, r.stderr[-3000:]
     msg = lines[0]
     assert msg.startswith("gipsy run: error: Newton failed in step 4: no convergence in 5 iterations"), msg
-    history = re.findall(r"it (\d+): \|du\|=([0-9.e+-]+) \|du\.R\|=([0-9.e+-]+)", msg)
-    assert [int(h[0]) for h in history] == [0, 1, 2, 3, 4], msg
-    assert all(np.isfinite(float(h[1])) for h in history)
+    # one line whatever the iteration count: the last three energy norms, then the file that holds
+    # the whole history (one line per iteration)
+    last = re.search(r"the last residuals \|du\.R\| = ([^;]+);", msg).group(1).split(", ")
+    assert len(last) == 3 and all(np.isfinite(float(v)) for v in last), msg
+    assert msg.endswith(f"(every iteration: {out / 'newton_history.txt'})"), msg
+    rows = [ln for ln in (out / "newton_history.txt").read_text().splitlines() if not ln.startswith("#")]
+    history = [dict(kv.split("=") for kv in ln.split()) for ln in rows]
+    assert [int(h["it"]) for h in history] == [0, 1, 2, 3, 4], rows
+    assert all(np.isfinite(float(h["du"])) for h in history)
+    assert [f"{float(h['energy']):.3e}" for h in history[-3:]] == last
     # the last good output is kept: frames at steps 0..3, finite
     with h5py.File(out / "results.h5", "r") as f:
         assert np.allclose(f["time"][:], [0.0, 1e-3, 2e-3, 3e-3], rtol=0, atol=1e-15)
