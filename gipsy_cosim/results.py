@@ -11,6 +11,9 @@ Layout of ``results.h5`` (n = frames, p = particles, k = nodes of a structure)::
     /structures/NAME/reference_position  (k, 3)      [m]
     /structures/NAME/displacement        (n, k, 3)   [m]
     /structures/NAME/velocity            (n, k, 3)   [m/s]
+    /structures/NAME/rotation            (n, k, 3)   [rad] rotation vector from the reference
+                                                     orientation (axis x angle, angle <= pi)
+    /structures/NAME/load_factor         (n,)        [-] path following only (arc_length)
     /structures/NAME/contact_force       (n, 3)      total interface force on the structure [N]
     /energy/kinetic_particles, kinetic_structures, strain, contact, external_work, dissipated,
             interface_work, interface_work_dem, injected     (n,)        [J]
@@ -24,6 +27,12 @@ total (kinetic + strain + contact + dissipated - external work) minus its initia
 an engine does not report a term. Root attributes: ``gipsy_version``, ``liggghts_version``,
 ``dolfinx_version``, ``scene_yaml`` (the scene as it was run), ``timing_<stage>`` [s] and
 ``timings`` (JSON), ``steps``, ``dt``.
+
+Every dataset has a ``units`` attribute (SI; ``1`` for numbers without a unit). ``rotation`` is
+written for the structures whose engine gives rotations (beams: the cross-section's; shells: the
+director's): the rotation vector of the rotation from the reference to the current orientation
+at each node, as its principal value (a rotation by more than pi reads as the equivalent one of
+less than pi about the opposite axis).
 
 Only rank 0 writes; the caller passes global (gathered) arrays in a fixed order. The file is
 flushed at every frame, so a killed run keeps every frame written before.
@@ -189,8 +198,9 @@ class ResultsWriter:
         Args:
             attrs: root attributes (versions, scene_yaml, ...).
             particles: ``id`` and ``radius`` of all particles, or None without DEM.
-            structures: per structure ``reference_position`` (k, 3) and optional ``cells``
-                (``("line" | "triangle", connectivity)``) for ParaView.
+            structures: per structure ``reference_position`` (k, 3), optional ``cells``
+                (``("line" | "triangle", connectivity)``) for ParaView, and the flags
+                ``rotation`` and ``load_factor`` (write those datasets; their frames must give them).
         """
         if self.rank != 0:
             return
@@ -201,29 +211,41 @@ class ResultsWriter:
         self.h5 = f
         for k, v in attrs.items():
             f.attrs[k] = v
-        f.create_dataset("time", shape=(0,), maxshape=(None,), dtype="f8", chunks=(256,))
+        f.create_dataset("time", shape=(0,), maxshape=(None,), dtype="f8", chunks=(256,)).attrs["units"] = "s"
         if particles is not None:
             g = f.create_group("particles")
-            g.create_dataset("id", data=np.asarray(particles["id"], dtype=np.int64))
-            g.create_dataset("radius", data=np.asarray(particles["radius"], dtype=float))
+            g.create_dataset("id", data=np.asarray(particles["id"], dtype=np.int64)).attrs["units"] = "1"
+            g.create_dataset("radius", data=np.asarray(particles["radius"], dtype=float)).attrs["units"] = "m"
             p = len(particles["id"])
-            for name in ("position", "velocity"):
+            for name, unit in (("position", "m"), ("velocity", "m/s")):
                 g.create_dataset(
                     name, shape=(0, p, 3), maxshape=(None, p, 3), dtype="f8", chunks=(1, max(p, 1), 3)
-                )
+                ).attrs["units"] = unit
         sg = f.create_group("structures")
         for name, info in structures.items():
             g = sg.create_group(name)
             ref = np.asarray(info["reference_position"], dtype=float)
-            g.create_dataset("reference_position", data=ref)
+            g.create_dataset("reference_position", data=ref).attrs["units"] = "m"
             k = ref.shape[0]
-            for ds in ("displacement", "velocity"):
-                g.create_dataset(ds, shape=(0, k, 3), maxshape=(None, k, 3), dtype="f8", chunks=(1, k, 3))
-            g.create_dataset("contact_force", shape=(0, 3), maxshape=(None, 3), dtype="f8", chunks=(256, 3))
+            fields = [("displacement", "m"), ("velocity", "m/s")]
+            if info.get("rotation"):
+                fields.append(("rotation", "rad"))
+            for ds, unit in fields:
+                g.create_dataset(
+                    ds, shape=(0, k, 3), maxshape=(None, k, 3), dtype="f8", chunks=(1, k, 3)
+                ).attrs["units"] = unit
+            g.create_dataset(
+                "contact_force", shape=(0, 3), maxshape=(None, 3), dtype="f8", chunks=(256, 3)
+            ).attrs["units"] = "N"
+            if info.get("load_factor"):
+                g.create_dataset(
+                    "load_factor", shape=(0,), maxshape=(None,), dtype="f8", chunks=(256,)
+                ).attrs["units"] = "1"
             self._cells[name] = info.get("cells")
         eg = f.create_group("energy")
         for term in ENERGY_TERMS:
-            eg.create_dataset(term, shape=(0,), maxshape=(None,), dtype="f8", chunks=(256,))
+            ds = eg.create_dataset(term, shape=(0,), maxshape=(None,), dtype="f8", chunks=(256,))
+            ds.attrs["units"] = "J"
         f.flush()
         if self.paraview:
             (self.dir / "paraview").mkdir(exist_ok=True)
@@ -316,8 +338,9 @@ class ResultsWriter:
             self._append(ds("particles/position"), particles["position"])
             self._append(ds("particles/velocity"), particles["velocity"])
         for name, s in structures.items():
-            for key in ("displacement", "velocity", "contact_force"):
-                self._append(ds(f"structures/{name}/{key}"), s[key])
+            for key in ("displacement", "velocity", "contact_force", "rotation", "load_factor"):
+                if key in s and s[key] is not None:
+                    self._append(ds(f"structures/{name}/{key}"), s[key])
         for term in ENERGY_TERMS:
             self._append(ds(f"energy/{term}"), float(energy.get(term, np.nan)))
         self.h5.flush()
@@ -343,12 +366,10 @@ class ResultsWriter:
             if ref is None:
                 ref = self._refs[name] = np.asarray(self.h5[f"structures/{name}/reference_position"])
             file = f"{name}_{self.n:06d}.vtu"
-            write_vtu(
-                pv / file,
-                ref + s["displacement"],
-                self._cells.get(name),
-                {"displacement": s["displacement"], "velocity": s["velocity"]},
-            )
+            data = {"displacement": s["displacement"], "velocity": s["velocity"]}
+            if s.get("rotation") is not None:
+                data["rotation"] = s["rotation"]
+            write_vtu(pv / file, ref + s["displacement"], self._cells.get(name), data)
             self._pvd[name].add(t, file)
 
     def close(self, attrs: dict[str, Any] | None = None) -> None:

@@ -135,7 +135,9 @@ class Simulation:
         structs = {}
         for s in self.structures:
             n = s.nodes()
-            structs[s.name] = {"reference_position": n.reference_position, "cells": n.cells}
+            structs[s.name] = {"reference_position": n.reference_position, "cells": n.cells,
+                               "rotation": n.rotation_vector is not None,
+                               "load_factor": n.load_factor is not None}
         attrs = {
             "gipsy_version": __version__,
             "liggghts_version": self.dem.version if self.dem is not None else "not used",
@@ -157,6 +159,8 @@ class Simulation:
                 "displacement": n.displacement,
                 "velocity": n.velocity,
                 "contact_force": self.coupling.total_contact_force(s.name),
+                "rotation": n.rotation_vector,
+                "load_factor": n.load_factor,
             }
         energy = self.audit(f)
         self.last_energy = energy  # for the run monitor

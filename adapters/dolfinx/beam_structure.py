@@ -22,6 +22,7 @@ from gipsy_cosim.errors import ConfigError
 from gipsy_cosim.protocol import StructureNodes
 from gipsy_dolfinx.beam_model import BeamModel
 from gipsy_dolfinx.beam_spec import BeamSpec
+from gipsy_dolfinx.rotations import np_logm
 
 __all__ = ["BeamStructure"]
 
@@ -116,7 +117,9 @@ class BeamStructure:
         n = len(x)
         cells = np.column_stack([np.arange(n - 1), np.arange(1, n)])
         rot = m.rotations_at(m.contact)
-        return StructureNodes(self._reference, x - self._reference, v, rot, ("line", cells))
+        return StructureNodes(self._reference, x - self._reference, v, rot, ("line", cells),
+                              rotation_vector=np_logm(rot),
+                              load_factor=None if m.integrator is None else m.integrator.load_factor)
 
     def global_state(self, state: Any) -> Any | None:
         """The partition-free form of a :meth:`save_state` snapshot (collective)."""

@@ -23,16 +23,16 @@ a model's ``update`` hook). Convergence needs BOTH
 
 so it never waits on the raw residual, which stalls at round-off. A solve that starts at equilibrium
 (only round-off left: the increment below ``atol``) is converged from its second iteration when its
-energy norm is below ``etol`` times the largest first energy norm of any solve so far. With ``modified=True`` the
-factorization is kept across iterations and across solves; it is renewed when the contraction rate
-``||du_k|| / ||du_{k-1}||`` exceeds ``refactor_rate`` (and at the first iteration after
-:meth:`NewtonSolver.invalidate`). An increment computed with a stale factorization that is more than
-``reject_rate`` times the previous one (or not finite) is rejected, not applied: the iteration
-is repeated from the same state with a fresh Jacobian (it is marked ``rejected`` in the history).
-On failure (max iterations, a non-finite norm, a failed
-factorization) the unknown is put back to its value at the start of :meth:`NewtonSolver.solve` and
-:class:`gipsy_cosim.errors.DivergenceError` is raised with the step and the iteration history
-(its message is one line: the reason and the last three energy norms; the whole history is on the
+energy norm is below ``etol`` times the largest first energy norm of any solve so far. With
+``modified=True`` the factorization is kept across iterations and across solves; it is renewed when
+the contraction rate ``||du_k|| / ||du_{k-1}||`` exceeds ``refactor_rate`` (and at the first
+iteration after :meth:`NewtonSolver.invalidate`). An increment computed with a stale factorization
+that is more than ``reject_rate`` times the previous one (or not finite) is rejected, not applied:
+the iteration is repeated from the same state with a fresh Jacobian (it is marked ``rejected`` in
+the history). On failure (max iterations, a non-finite norm, a failed factorization) the unknown is
+put back to its value at the start of :meth:`NewtonSolver.solve` and
+:class:`gipsy_cosim.errors.DivergenceError` is raised with the step and the iteration history (its
+message is one line: the reason and the last three energy norms; the whole history is on the
 exception, and ``gipsy run`` writes it to the output folder).
 
 Hooks (all optional, all collective):

@@ -24,6 +24,7 @@ from gipsy_cosim.protocol import StructureNodes
 from gipsy_dolfinx.integrators import GeneralizedAlpha, Newmark, Rayleigh
 from gipsy_dolfinx.load_control import make_static
 from gipsy_dolfinx.newton import NewtonOptions
+from gipsy_dolfinx.rotations import np_expm, np_logm
 from gipsy_dolfinx.shell_model import ShellModel
 from gipsy_dolfinx.shell_spec import ShellSpec
 from gipsy_dolfinx.shell_surface import CouplingSurface
@@ -190,10 +191,14 @@ class ShellStructure:
     def nodes(self) -> StructureNodes:
         """The coupling surface's nodes now (collective); the reference is the undeformed mesh."""
         self._ensure()
-        x = self.read(self.name, "surface_position")
+        q = self.node_values()
+        x = self.coupling.reference_points + q[:, :3]
         v = self.read(self.name, "surface_velocity")
         assert self._reference is not None
-        return StructureNodes(self._reference, x - self._reference, v, None, ("triangle", self.triangles))
+        rot = np_expm(q[:, 3:])  # the director's rotation from the reference (total rotation vector)
+        lam = None if self.integrator is None else self.integrator.load_factor
+        return StructureNodes(self._reference, x - self._reference, v, rot, ("triangle", self.triangles),
+                              rotation_vector=np_logm(rot), load_factor=lam)
 
     def global_state(self, state: Any) -> Any | None:
         """The partition-free form of a :meth:`save_state` snapshot (collective)."""

@@ -16,6 +16,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+import h5py
 import numpy as np
 import pytest
 import yaml
@@ -70,17 +71,23 @@ def test_arc_length_follows_the_snap_through_of_a_two_bar_truss(tmp_path):
             sim.step()
             lam.append(beam.model.integrator.load_factor)
             w.append(-float(sim.nodes("bar").displacement[-1, 2]))
+        integ = beam.model.integrator
+        assert integ.dl0 < integ.dl <= 2.0 * integ.dl0 * (1 + 1e-12)  # grown, within max_ratio
     lam_a, w_a = np.array(lam), np.array(w)
+    with h5py.File(tmp_path / "results.h5", "r") as f:  # every step is a frame, lambda with it
+        ds = f["structures/bar/load_factor"]
+        assert ds.attrs["units"] == "1"
+        np.testing.assert_array_equal(ds[:], lam_a)
     exact = _half_load(w_a) / F_REF
     # on the closed-form curve at every step: Newton to 1e-10, a straight bar is exact in the
-    # beam's kinematics, so the only error is round-off and the tolerance (observed < 1e-9)
+    # beam's kinematics, so the only error is round-off and the tolerance (observed 1.7e-13)
     assert np.max(np.abs(lam_a - exact)) < 1e-6, np.max(np.abs(lam_a - exact))
     # the whole path: over the limit point (lambda_max = 1), through lambda < 0 (the minimum is
     # -1 by symmetry) and past w = 2 h, where the load rises again
     assert lam_a.max() > 0.98 and lam_a.min() < -0.98, (lam_a.max(), lam_a.min())
     assert w_a[-1] > 2 * H and lam_a[-1] > 0
     assert np.all(np.diff(w_a) > 0)  # the path goes on, it does not turn back
-    # the arc length grew from its start (initial 0.25 of lambda) and fewer than 60 steps did it
+    # the arc length grew from its start (initial 0.2 of lambda) and fewer than 60 steps did it
     assert len(lam) < 60, len(lam)
 
 
