@@ -561,6 +561,12 @@ class StructureBase(Strict):
     @model_validator(mode="after")
     def _arc_length_loads(self) -> StructureBase:
         if self.integrator.scheme == "static" and self.integrator.control.method == "arc_length":
+            if self.model != "nonlinear":
+                raise SceneError(
+                    "integrator.control.method",
+                    f"given arc_length with model {self.model}, expected model: nonlinear (a linear "
+                    "path has no limit point to follow)",
+                )
             for j, ld in enumerate(self.loads):
                 if ld.ramp is not None:
                     raise SceneError(

@@ -136,15 +136,13 @@ def test_traction_on_a_box_and_the_shell_options_reach_the_engine(tmp_path):
     assert abs(-u[:, 2].min() / exact - 1) < 5e-3, (-u[:, 2].min(), exact)
 
 
-def _slit_mesh(path: Path) -> None:
-    """A 1 x 2 plate with a slit along y = 1 for 0 <= x < 0.5: lips ``lip_low`` and ``lip_high``.
+def slit_surface():
+    """A 1 x 2 plate with a slit along y = 1 for 0 <= x < 0.5: (points, cells, lip_low, lip_high).
 
     4 x 4 cells (vertices 0.25 apart along x). The slit's nodes are doubled: the cells above
     y = 1 use the copies, so the lips are two edges of the mesh with coincident nodes (the slit's
-    tip, x = 0.5, is shared). Written as a gmsh 2.2 file with the lips as physical lines.
+    tip, x = 0.5, is shared). The lips are (2, 3) gmsh line3 edges (two ends, then the middle).
     """
-    import meshio
-
     from gipsy_dolfinx import shell_mesh as sm
 
     s = sm.plate(1.0, 2.0, 4, 4)
@@ -160,13 +158,21 @@ def _slit_mesh(path: Path) -> None:
         sub[sub == i] = j
     cells[above] = sub
 
-    def lip(ids: dict[int, int]) -> np.ndarray:  # gmsh line3: the two ends, then the middle
+    def lip(ids: dict[int, int]) -> np.ndarray:
         n = {x: ids.get(i, i) for x, i in at.items()}
         return np.array([[n[0.0], n[0.25], n[0.125]], [n[0.25], n[0.5], n[0.375]]])
 
+    return pts, cells, lip({}), lip(copy)
+
+
+def _slit_mesh(path: Path) -> None:
+    """:func:`slit_surface` as a gmsh 2.2 file with the lips as physical lines."""
+    import meshio
+
+    pts, cells, low, high = slit_surface()
     mesh = meshio.Mesh(
         pts,
-        [("triangle6", cells), ("line3", lip({})), ("line3", lip(copy))],
+        [("triangle6", cells), ("line3", low), ("line3", high)],
         cell_data={"gmsh:physical": [np.full(len(cells), 3), [1, 1], [2, 2]],
                    "gmsh:geometrical": [np.full(len(cells), 1), [1, 1], [2, 2]]},
         field_data={"lip_low": np.array([1, 1]), "lip_high": np.array([2, 1]), "plate": np.array([3, 2])},
