@@ -24,7 +24,7 @@ is (displacements and rotations together).
 from __future__ import annotations
 
 import math
-from typing import Literal
+from typing import Any, Literal
 
 from petsc4py import PETSc
 
@@ -228,12 +228,18 @@ class ArcLength(_Integrator):
         self.step_index += 1
         return NewtonResult(iterations=its, factorizations=its + 1, history=history)
 
+    def _local(self, vec: PETSc.Vec) -> Any:
+        """The local array (owned and ghost entries, as ``Function.x.array``) of a ghosted vector."""
+        vec.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
+        with vec.localForm() as loc:
+            return loc.array.copy()
+
     def save_state(self) -> dict:
-        """A complete in-memory snapshot (the path's state included)."""
+        """A complete in-memory snapshot (the path's state included; ``arc_prev`` is on the space)."""
         return {"t": self.t, "step": self.step_index, "w": self.model.w.x.array.copy(),
                 "w_n": self.w_n.x.array.copy(), "model": self.model.save_state(), "lam": self.lam,
                 "dl": self.dl, "dl0": self.dl0, "easy": self._easy, "prev_dlam": self._prev_dlam,
-                "prev": None if self._prev is None else self._prev.array.copy()}
+                "arc_prev": None if self._prev is None else self._local(self._prev)}
 
     def restore_state(self, state: dict) -> None:
         """Return to a snapshot of :meth:`save_state`."""
@@ -242,12 +248,13 @@ class ArcLength(_Integrator):
         self.w_n.x.array[:] = state["w_n"]
         self.lam, self.dl, self.dl0 = state["lam"], state["dl"], state["dl0"]
         self._easy, self._prev_dlam = state["easy"], state["prev_dlam"]
-        if state["prev"] is None:
+        if state["arc_prev"] is None:
             self._prev = None
         else:
             if self._prev is None:
                 self._prev = self._dw.duplicate()
-            self._prev.array[:] = state["prev"]
+            with self._prev.localForm() as loc:
+                loc.array[:] = state["arc_prev"]
         self.model.restore_state(state["model"])
         self.model.set_load_scale(self.lam)
         self.model.set_time(self.t, self.t)

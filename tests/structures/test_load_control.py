@@ -161,3 +161,21 @@ def test_a_failed_static_run_writes_its_iteration_history(tmp_path):
     its = [ln for ln in text if " it=" in ln]
     assert len(its) == 30, text
     assert [ln.split()[1] for ln in its[::10]] == ["h=0.5", "h=0.25", "h=0.125"], its[::10]
+
+
+def test_an_arc_length_run_restores_from_its_partition_free_state(tmp_path):
+    control = {"method": "arc_length", "initial": 0.2, "max_ratio": 2.0}
+    with gc.simulate(_truss(8, control), out_dir=tmp_path) as sim:
+        beam = sim.structure("bar")
+        for _ in range(4):
+            sim.step()
+        saved = beam.global_state(beam.save_state())  # as a checkpoint holds it
+        for _ in range(2):
+            sim.step()
+        first = (beam.model.integrator.load_factor, beam.read("bar", "surface_position").copy())
+        beam.restore_state(beam.local_state(saved))
+        beam.advance(1.0)
+        beam.advance(1.0)
+        again = (beam.model.integrator.load_factor, beam.read("bar", "surface_position"))
+    # the same two steps again: the path direction, arc length and load factor were restored
+    assert again[0] == first[0] and np.array_equal(again[1], first[1])
