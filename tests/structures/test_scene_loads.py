@@ -114,6 +114,10 @@ def test_plate_strip_under_uniform_traction(tmp_path):
     # 3.2); asserted: better than second order, and the finest within 0.5 % of the closed form
     assert order > 2.5, (order, err)
     assert err[8] < 5e-3, err
+    # the same load as self-weight, gravity on the shell alone (no dem section): q = rho t g
+    g = q / (1000.0 * T)
+    ug = _run(_strip(8, gravity=[0.0, 0.0, -g]), tmp_path / "g", "strip")
+    assert abs(ug[:, 2].min() / u[:, 2].min() - 1) < 1e-12  # the same consistent load vector
 
 
 def test_traction_on_a_box_and_the_shell_options_reach_the_engine(tmp_path):
