@@ -63,14 +63,14 @@ def test_beam_line_load_and_self_weight_without_dem(tmp_path):
         w[n] = -u[-1, 2]
     exact = _beam_tip(q)
     err = {n: abs(w[n] / exact - 1) for n in w}
-    # The quadratic Timoshenko element under a uniform load: the tip is within round-off of the
-    # closed form already at one element (the load's work is integrated exactly); at worst 1e-6.
-    assert max(err.values()) < 1e-6, err
+    # The quadratic Timoshenko element under a uniform load is nodally exact: observed 6e-13 at one
+    # element to 1.6e-11 at four (round-off growing with the condition number); asserted 1e-9
+    assert max(err.values()) < 1e-9, err
     # self-weight, gravity on the structure alone (no dem section): q = rho A g
     g = 9.81
     u = _run(_beam(2, gravity=[0.0, 0.0, -g]), tmp_path / "g", "rod")
     exact_g = _beam_tip(RHO * math.pi * R * R * g)
-    assert abs(-u[-1, 2] / exact_g - 1) < 1e-6, (-u[-1, 2], exact_g)
+    assert abs(-u[-1, 2] / exact_g - 1) < 1e-9, (-u[-1, 2], exact_g)  # observed 1.8e-12
     # gravity: true without a dem section means none: the beam is unloaded
     u0 = _run(_beam(2, gravity=True, loads=[{"at": "end", "force": [0.0, 0.0, 0.0]}]), tmp_path / "t", "rod")
     assert np.all(u0 == 0.0)
