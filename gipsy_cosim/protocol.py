@@ -81,10 +81,10 @@ class StructureNodes:
     """A structure's output nodes at one instant, in its fixed global order (the coupling points).
 
     ``reference_position`` is the undeformed state, taken when the engine was initialized (not at
-    the first call). ``rotation`` is (n, 3, 3) rotation matrices from the reference orientation to
-    the current one (beams: of the cross-section; shells: of the director), or None when the
-    engine has no rotations; ``rotation_vector`` (n, 3) [rad] is the same rotation as a rotation
-    vector (axis times angle, the principal value: angle <= pi). ``cells`` is
+    the first call). ``rotation`` is (n, 3, 3) rotation matrices from the reference orientation of
+    a beam's cross-sections to the current one, None for shells; ``rotation_vector`` (n, 3) [rad]
+    is the rotation from the reference as a rotation vector (axis times angle, the principal
+    value: angle <= pi), of a beam's cross-sections or a shell's directors, or None. ``cells`` is
     ``("line", (m, 2))`` for beams and ``("triangle", (m, 3))`` for shells. ``load_factor`` is the
     factor on the structure's loads found by path following (arc-length), else None.
     """

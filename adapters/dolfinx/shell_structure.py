@@ -24,12 +24,30 @@ from gipsy_cosim.protocol import StructureNodes
 from gipsy_dolfinx.integrators import GeneralizedAlpha, Newmark, Rayleigh
 from gipsy_dolfinx.load_control import make_static
 from gipsy_dolfinx.newton import NewtonOptions
-from gipsy_dolfinx.rotations import np_expm, np_logm
 from gipsy_dolfinx.shell_model import ShellModel
 from gipsy_dolfinx.shell_spec import ShellSpec
 from gipsy_dolfinx.shell_surface import CouplingSurface
 
 __all__ = ["ShellStructure"]
+
+
+def principal_rotation(theta: np.ndarray) -> np.ndarray:
+    """The principal value (angle <= pi) of rotation vectors (n, 3): the same rotations.
+
+    The shell's unknown is the director's total rotation vector, which may pass pi; its angle is
+    taken modulo 2 pi into (-pi, pi] along the same axis (a negative angle flips the axis).
+    """
+    theta = np.asarray(theta, dtype=float)
+    angle = np.linalg.norm(theta, axis=1)
+    big = angle > np.pi
+    if not np.any(big):
+        return theta.copy()
+    out = theta.copy()
+    a = angle[big]
+    wrapped = np.mod(a + np.pi, 2 * np.pi) - np.pi  # in [-pi, pi)
+    wrapped[wrapped == -np.pi] = np.pi
+    out[big] = theta[big] * (wrapped / a)[:, None]
+    return out
 
 
 class ShellStructure:
@@ -195,10 +213,9 @@ class ShellStructure:
         x = self.coupling.reference_points + q[:, :3]
         v = self.read(self.name, "surface_velocity")
         assert self._reference is not None
-        rot = np_expm(q[:, 3:])  # the director's rotation from the reference (total rotation vector)
         lam = None if self.integrator is None else self.integrator.load_factor
-        return StructureNodes(self._reference, x - self._reference, v, rot, ("triangle", self.triangles),
-                              rotation_vector=np_logm(rot), load_factor=lam)
+        return StructureNodes(self._reference, x - self._reference, v, None, ("triangle", self.triangles),
+                              rotation_vector=principal_rotation(q[:, 3:]), load_factor=lam)
 
     def global_state(self, state: Any) -> Any | None:
         """The partition-free form of a :meth:`save_state` snapshot (collective)."""

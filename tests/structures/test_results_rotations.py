@@ -81,3 +81,15 @@ def test_shell_rotations_of_a_plate_strip_under_an_end_moment(tmp_path):
     np.testing.assert_allclose(theta[:, [0, 2]], 0.0, atol=1e-9)
     # and it is the slope of the deflection: w = M x^2 / (2 D b), dw/dx = -theta_y
     np.testing.assert_allclose(uz, M * x**2 / (2 * D * b), rtol=0, atol=1e-9 * M * L**2 / (D * b))
+
+
+def test_a_shell_rotation_past_pi_is_written_as_its_principal_value():
+    from gipsy_dolfinx.rotations import np_expm
+    from gipsy_dolfinx.shell_structure import principal_rotation
+
+    axis = np.array([0.0, 0.6, 0.8])
+    angles = np.array([0.5, math.pi, 1.5 * math.pi, 2 * math.pi + 0.25, -4.0])
+    p = principal_rotation(angles[:, None] * axis)
+    # the same rotations, angle in [-pi, pi] along the same axis: 1.5 pi -> -0.5 pi, 2 pi + 0.25 -> 0.25
+    np.testing.assert_allclose(p @ axis, [0.5, math.pi, -0.5 * math.pi, 0.25, 2 * math.pi - 4.0], atol=1e-14)
+    np.testing.assert_allclose(np_expm(p), np_expm(angles[:, None] * axis), atol=1e-14)
