@@ -274,10 +274,6 @@ class ShellModel:
         gu = ufl.grad(u)
         return ufl.cross(e1 + gu * e1, e2 + gu * e2)
 
-    def surface_rows(self, marker) -> np.ndarray:
-        """Rows (into the owned nodes) of the nodes that satisfy ``marker`` (coordinates (3, n) -> bool)."""
-        return np.flatnonzero(marker(self.nodes.x[self.nodes.owned].T))
-
     def set_nodal(self, f: fem.Function, owned_values: np.ndarray) -> None:
         """Set a Function of the shell space from (n_owned, 6) values at the owned nodes.
 
