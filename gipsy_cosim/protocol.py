@@ -81,8 +81,12 @@ class StructureNodes:
     """A structure's output nodes at one instant, in its fixed global order (the coupling points).
 
     ``reference_position`` is the undeformed state, taken when the engine was initialized (not at
-    the first call). ``rotation`` is (n, 3, 3) rotation matrices for beams and None for shells.
-    ``cells`` is ``("line", (m, 2))`` for beams and ``("triangle", (m, 3))`` for shells.
+    the first call). ``rotation`` is (n, 3, 3) rotation matrices from the reference orientation of
+    a beam's cross-sections to the current one, None for shells; ``rotation_vector`` (n, 3) [rad]
+    is the rotation from the reference as a rotation vector (axis times angle, the principal
+    value: angle <= pi), of a beam's cross-sections or a shell's directors, or None. ``cells`` is
+    ``("line", (m, 2))`` for beams and ``("triangle", (m, 3))`` for shells. ``load_factor`` is the
+    factor on the structure's loads found by path following (arc-length), else None.
     """
 
     reference_position: np.ndarray
@@ -90,6 +94,8 @@ class StructureNodes:
     velocity: np.ndarray
     rotation: np.ndarray | None
     cells: tuple[str, np.ndarray]
+    rotation_vector: np.ndarray | None = None
+    load_factor: float | None = None
 
 
 @runtime_checkable

@@ -27,7 +27,7 @@ from gipsy_cosim._version import __version__
 from gipsy_cosim.assembly import Assembly, Engines
 from gipsy_cosim.coupling import StaggeredCoupling, StepReport
 from gipsy_cosim.energy import EnergyAudit
-from gipsy_cosim.errors import ConfigError, GipsyError
+from gipsy_cosim.errors import ConfigError, DivergenceError, GipsyError
 from gipsy_cosim.options import coupling_options
 from gipsy_cosim.progress import Progress
 from gipsy_cosim.protocol import Structure, StructureNodes
@@ -135,7 +135,9 @@ class Simulation:
         structs = {}
         for s in self.structures:
             n = s.nodes()
-            structs[s.name] = {"reference_position": n.reference_position, "cells": n.cells}
+            structs[s.name] = {"reference_position": n.reference_position, "cells": n.cells,
+                               "rotation": n.rotation_vector is not None,
+                               "load_factor": n.load_factor is not None}
         attrs = {
             "gipsy_version": __version__,
             "liggghts_version": self.dem.version if self.dem is not None else "not used",
@@ -157,10 +159,30 @@ class Simulation:
                 "displacement": n.displacement,
                 "velocity": n.velocity,
                 "contact_force": self.coupling.total_contact_force(s.name),
+                "rotation": n.rotation_vector,
+                "load_factor": n.load_factor,
             }
         energy = self.audit(f)
         self.last_energy = energy  # for the run monitor
         self.writer.frame(self.coupling.time, None if f is None else f.arrays, structs, energy)
+
+    def _with_history(self, exc: DivergenceError) -> DivergenceError:
+        """``exc`` with its iteration history written to ``DIR/newton_history.txt`` (rank 0).
+
+        The message stays one line (the solver puts the last residuals in it) and names the file,
+        which holds one line per iteration of every attempt (``key=value`` pairs).
+        """
+        if not exc.history:
+            return exc
+        path = self.writer.dir / "newton_history.txt"
+        if self.writer.rank == 0:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            rows = [f"# {exc}"]
+            for h in exc.history:
+                rows.append(" ".join(f"{k}={v:.9g}" if isinstance(v, float) else f"{k}={v}"
+                                     for k, v in h.items()))
+            path.write_text("\n".join(rows) + "\n")
+        return DivergenceError(f"{exc} (every iteration: {path})", step=exc.step, history=exc.history)
 
     # ------------------------------------------------------------------ stepping
     def start(self) -> None:
@@ -200,12 +222,15 @@ class Simulation:
         if fault is not None and i == fault[1]:
             faults.inject(self, fault[0])
         ratio = self.coupling.opt.multirate
-        if ratio > 1 and not self.audit.load_work:
-            k = self._macro_limit(i, ratio, every, n, checkpoint_every, fault)
-            report = self.coupling.step(k)
-            i += report.steps - 1
-        else:
-            report = self.coupling.step()
+        try:
+            if ratio > 1 and not self.audit.load_work:
+                k = self._macro_limit(i, ratio, every, n, checkpoint_every, fault)
+                report = self.coupling.step(k)
+                i += report.steps - 1
+            else:
+                report = self.coupling.step()
+        except DivergenceError as exc:
+            raise self._with_history(exc) from None
         if self.audit.load_work:
             with self.timers("coupling"):
                 self.audit.step_load_work(self.coupling.time)

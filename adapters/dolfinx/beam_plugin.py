@@ -18,6 +18,7 @@ from gipsy_cosim.errors import ConfigError, at_path
 from gipsy_cosim.plugin import BuildContext, ContactSurface
 from gipsy_cosim.scene import Beam, Scene
 from gipsy_dolfinx import beam_spec as bs
+from gipsy_dolfinx.load_control import control_spec
 from gipsy_dolfinx.mean_loads import interface_loads
 
 __all__ = ["BEAM", "BeamKind", "BeamPlan", "beam_spec"]
@@ -55,13 +56,13 @@ def beam_spec(scene: Scene, i: int) -> Any:
                 f"given pressure {ld.pressure:g} on a beam, expected force or moment",
                 f"{where}.loads[{j}].pressure",
             )
+        ramp = None if ld.ramp is None else ld.ramp.until
+        if ld.line_load is not None:
+            loads.append(bs.LoadSpec(at=None, distributed=ld.line_load, ramp=ramp))
+            continue
         if ld.at is None:
             raise ConfigError("given a box load on a beam, expected at: start|end", f"{where}.loads[{j}]")
-        loads.append(
-            bs.LoadSpec(
-                at=ld.at, force=ld.force, moment=ld.moment, ramp=None if ld.ramp is None else ld.ramp.until
-            )
-        )
+        loads.append(bs.LoadSpec(at=ld.at, force=ld.force, moment=ld.moment, ramp=ramp))
     n = st.newton
     solver = "linear" if st.model == "linear" else ("modified" if n.modified else "newton")
     integ = bs.IntegratorSpec(
@@ -72,8 +73,9 @@ def beam_spec(scene: Scene, i: int) -> Any:
         solver=solver,
         tolerance=n.tolerance,
         max_iterations=n.max_iterations,
+        control=control_spec(st),
     )
-    gravity = scene.dem.gravity if (scene.dem is not None and st.gravity) else (0.0, 0.0, 0.0)
+    gravity = st.gravity_vector(scene.dem) or (0.0, 0.0, 0.0)
     return bs.BeamSpec(
         name=st.name,
         geometry=geom,

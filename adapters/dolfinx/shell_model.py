@@ -26,6 +26,7 @@ from dolfinx import fem
 from gipsy_cosim.errors import ConfigError
 from gipsy_dolfinx import shell_mesh as sm
 from gipsy_dolfinx.shell_forms import local_frame, shell_forms
+from gipsy_dolfinx.shell_places import Place
 from gipsy_dolfinx.shell_spec import ShellLoad, ShellSpec
 
 __all__ = ["ShellModel", "NodeDofs", "cell_size", "reference_director"]
@@ -68,32 +69,6 @@ def _broadcast_surface(spec: ShellSpec, comm):
     if err is not None:
         raise ConfigError(err)
     return surface
-
-
-class _Selection:
-    """Nodes (and boundary edges, cells) of a place: a box or a group of the surface mesh."""
-
-    def __init__(self, surface: sm.SurfaceMesh, place, tol: float) -> None:
-        self.tol = tol
-        if place.box is not None:
-            lo, hi = (np.asarray(c, float) for c in place.box)
-            self.lo, self.hi, self.points, self.cells = lo - tol, hi + tol, None, None
-        else:
-            self.points = surface.group_points(place.group)
-            self.cells = surface.cell_groups.get(place.group)
-        self.kind = "box" if place.box is not None else "group"
-
-    def __call__(self, x: np.ndarray) -> np.ndarray:
-        """Marker on coordinates (3, n) -> bool (n,)."""
-        if self.kind == "box":
-            return np.all((x.T >= self.lo) & (x.T <= self.hi), axis=1)
-        out = np.zeros(x.shape[1], bool)
-        P = self.points
-        chunk = max(1, int(2_000_000 // max(len(P), 1)))  # bounded memory: chunk x len(P) distances
-        for s in range(0, x.shape[1], chunk):
-            d2 = ((x.T[s : s + chunk, None, :] - P[None]) ** 2).sum(-1)
-            out[s : s + chunk] = d2.min(axis=1) <= self.tol**2
-        return out
 
 
 class NodeDofs:
@@ -207,8 +182,7 @@ class ShellModel:
         V, nodes = self.V, self.nodes
         bcs = []
         for i, sup in enumerate(self.spec.supports):
-            marker = _Selection(self.surface, sup, self.tol)
-            picked = np.flatnonzero(marker(nodes.x.T))
+            picked = Place(self.surface, self.mesh, sup, self.tol).nodes()
             if self.comm.allreduce(len(picked), op=MPI.SUM) == 0:
                 where = sup.group if sup.group is not None else f"box {sup.box}"
                 raise ConfigError(f"support {i}: given {where}, expected a place holding at least one node")
@@ -227,37 +201,38 @@ class ShellModel:
         self._nodal: list[tuple[ShellLoad, np.ndarray, np.ndarray, np.ndarray]] = []
         self._vectors: list[tuple[ShellLoad, np.ndarray, fem.Constant]] = []
         ext = []
+        self._gravity = None
         if self.spec.gravity is not None:
-            g = fem.Constant(mesh, np.asarray(self.spec.gravity, float))
+            g = self._gravity = fem.Constant(mesh, np.asarray(self.spec.gravity, float))
             ext.append(c["density"] * c["thickness"] * ufl.dot(g, vu) * ufl.dx(domain=mesh))
         tdim = mesh.topology.dim
         mesh.topology.create_connectivity(tdim - 1, tdim)
-        from dolfinx.mesh import exterior_facet_indices, locate_entities, meshtags
+        from dolfinx.mesh import exterior_facet_indices, meshtags
 
         bfacets = exterior_facet_indices(mesh.topology)
         n_owned_cells = mesh.topology.index_map(tdim).size_local
+        dx4 = ufl.Measure("dx", domain=mesh, metadata={"quadrature_degree": 4})
         for i, ld in enumerate(self.spec.loads):
-            sel = _Selection(self.surface, ld, self.tol)
+            sel = Place(self.surface, mesh, ld, self.tol)
             ramp = fem.Constant(mesh, ld.factor(0.0))
             self._ramps.append((ld, ramp))
-            if ld.pressure is not None:
-                if sel.kind == "group" and sel.cells is not None:
-                    orig = np.asarray(mesh.topology.original_cell_index)
-                    cells = np.flatnonzero(np.isin(orig, sel.cells)).astype(np.int32)
-                else:
-                    cells = locate_entities(mesh, tdim, sel)
+            if ld.pressure is not None or ld.traction is not None:
+                cells = sel.cells()
                 n_here = int(np.count_nonzero(cells < n_owned_cells))
                 if self.comm.allreduce(n_here, op=MPI.SUM) == 0:
-                    raise ConfigError(f"load {i}: given a pressure on a place with no cell, expected cells")
-                chi = fem.Function(fem.functionspace(mesh, ("DG", 0)), name=f"pressure_region_{i}")
+                    raise ConfigError(f"load {i}: given a pressure or traction on a place with no cell, "
+                                      "expected cells")
+                chi = fem.Function(fem.functionspace(mesh, ("DG", 0)), name=f"load_region_{i}")
                 chi.x.array[chi.function_space.dofmap.list[cells, 0]] = 1.0
-                p = fem.Constant(mesh, float(ld.pressure))
-                dx4 = ufl.Measure("dx", domain=mesh, metadata={"quadrature_degree": 4})
-                ext.append(ramp * p * chi * ufl.dot(self._pressure_normal(), vu) * dx4)
+                if ld.pressure is not None:
+                    p = fem.Constant(mesh, float(ld.pressure))
+                    ext.append(ramp * p * chi * ufl.dot(self._pressure_normal(), vu) * dx4)
+                if ld.traction is not None:  # per unit reference area, fixed direction
+                    tr = fem.Constant(mesh, np.asarray(ld.traction, float))
+                    ext.append(ramp * chi * ufl.dot(tr, vu) * dx4)
             if ld.force is None and ld.moment is None:
                 continue
-            facets = locate_entities(mesh, tdim - 1, sel)
-            facets = np.intersect1d(facets, bfacets).astype(np.int32)
+            facets = sel.facets(bfacets)
             n_facets = self.comm.allreduce(len(facets), op=MPI.SUM)
             if n_facets > 0:
                 tags = meshtags(mesh, tdim - 1, facets, np.full(len(facets), 1, np.int32))
@@ -268,7 +243,7 @@ class ShellModel:
                         f = fem.Constant(mesh, np.asarray(vec, float) / length)
                         self._vectors.append((ld, self._assemble_once(ufl.dot(f, test) * ds(1)), ramp))
                 continue
-            owned = self.surface_rows(sel)
+            owned = np.flatnonzero(sel.node_mask[self.nodes.owned])
             count = self.comm.allreduce(len(owned), op=MPI.SUM)
             if count == 0:
                 raise ConfigError(f"load {i}: given a place with no node, expected at least one node")
@@ -299,10 +274,6 @@ class ShellModel:
         u = ufl.as_vector([self.w[0], self.w[1], self.w[2]])
         gu = ufl.grad(u)
         return ufl.cross(e1 + gu * e1, e2 + gu * e2)
-
-    def surface_rows(self, marker) -> np.ndarray:
-        """Rows (into the owned nodes) of the nodes that satisfy ``marker`` (coordinates (3, n) -> bool)."""
-        return np.flatnonzero(marker(self.nodes.x[self.nodes.owned].T))
 
     def set_nodal(self, f: fem.Function, owned_values: np.ndarray) -> None:
         """Set a Function of the shell space from (n_owned, 6) values at the owned nodes.
@@ -351,9 +322,21 @@ class ShellModel:
             arr += float(ramp.value) * vec
 
     def set_time(self, t: float, load_time: float) -> None:
-        """Ramps to ``load_time`` (supports are fixed)."""
+        """Ramps to ``load_time`` (supports are fixed), times the load scale."""
+        self._load_time = load_time
         for ld, ramp in self._ramps:
-            ramp.value = ld.factor(load_time)
+            ramp.value = ld.factor(load_time) * self.load_scale
+
+    #: the factor on every load and gravity (the load factor of arc-length path following)
+    load_scale: float = 1.0
+    _load_time: float = 0.0
+
+    def set_load_scale(self, scale: float) -> None:
+        """Scale every load and gravity by ``scale`` (contact loads excepted), at the same load time."""
+        self.load_scale = float(scale)
+        if self._gravity is not None:
+            self._gravity.value = np.asarray(self.spec.gravity, float) * self.load_scale
+        self.set_time(0.0, self._load_time)
 
     def accept_step(self) -> None:
         """Nothing: the unknown is the total rotation vector, updated additively."""

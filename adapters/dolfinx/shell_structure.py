@@ -21,7 +21,8 @@ from mpi4py import MPI
 from dolfinx import fem
 from gipsy_cosim.errors import ConfigError
 from gipsy_cosim.protocol import StructureNodes
-from gipsy_dolfinx.integrators import GeneralizedAlpha, Newmark, QuasiStatic, Rayleigh
+from gipsy_dolfinx.integrators import GeneralizedAlpha, Newmark, Rayleigh
+from gipsy_dolfinx.load_control import make_static
 from gipsy_dolfinx.mean_loads import InterfaceLoads, impulse_weight, to_end_load
 from gipsy_dolfinx.newton import NewtonOptions
 from gipsy_dolfinx.shell_model import ShellModel
@@ -29,6 +30,25 @@ from gipsy_dolfinx.shell_spec import ShellSpec
 from gipsy_dolfinx.shell_surface import CouplingSurface
 
 __all__ = ["ShellStructure"]
+
+
+def principal_rotation(theta: np.ndarray) -> np.ndarray:
+    """The principal value (angle <= pi) of rotation vectors (n, 3): the same rotations.
+
+    The shell's unknown is the director's total rotation vector, which may pass pi; its angle is
+    taken modulo 2 pi into (-pi, pi] along the same axis (a negative angle flips the axis).
+    """
+    theta = np.asarray(theta, dtype=float)
+    angle = np.linalg.norm(theta, axis=1)
+    big = angle > np.pi
+    if not np.any(big):
+        return theta.copy()
+    out = theta.copy()
+    a = angle[big]
+    wrapped = np.mod(a + np.pi, 2 * np.pi) - np.pi  # in [-pi, pi)
+    wrapped[wrapped == -np.pi] = np.pi
+    out[big] = theta[big] * (wrapped / a)[:, None]
+    return out
 
 
 class ShellStructure:
@@ -77,7 +97,7 @@ class ShellStructure:
         kind = "linear" if spec.model != "nonlinear" else ("modified" if n.modified else "newton")
         integ = spec.integrator
         if integ.scheme == "quasi_static":
-            return QuasiStatic(model, dt, solver=kind, options=options)
+            return make_static(model, dt, kind, options, integ.control)
         ray = Rayleigh(spec.damping.mass, spec.damping.stiffness)
         if integ.scheme == "generalized_alpha":
             return GeneralizedAlpha(
@@ -95,10 +115,7 @@ class ShellStructure:
             if v0 is not None and hasattr(self.integrator, "v_n"):
                 self._ensure().set_nodal(self.integrator.v_n, self.coupling.scatter(v0))
         elif dt != self.integrator.dt:
-            if isinstance(self.integrator, QuasiStatic):
-                self.integrator.dt = float(dt)
-            else:
-                self.integrator.set_dt(dt)
+            self.integrator.set_dt(dt)
         if self._mean is not None:
             to_end_load(self._mean, self._ensure().contact, impulse_weight(self.integrator))
         self.last_result = self.integrator.step()
@@ -207,10 +224,13 @@ class ShellStructure:
     def nodes(self) -> StructureNodes:
         """The coupling surface's nodes now (collective); the reference is the undeformed mesh."""
         self._ensure()
-        x = self.read(self.name, "surface_position")
+        q = self.node_values()
+        x = self.coupling.reference_points + q[:, :3]
         v = self.read(self.name, "surface_velocity")
         assert self._reference is not None
-        return StructureNodes(self._reference, x - self._reference, v, None, ("triangle", self.triangles))
+        lam = None if self.integrator is None else self.integrator.load_factor
+        return StructureNodes(self._reference, x - self._reference, v, None, ("triangle", self.triangles),
+                              rotation_vector=principal_rotation(q[:, 3:]), load_factor=lam)
 
     def global_state(self, state: Any) -> Any | None:
         """The partition-free form of a :meth:`save_state` snapshot (collective)."""
