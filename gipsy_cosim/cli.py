@@ -3,7 +3,8 @@
 
 Each subcommand is a function ``cmd_<name>(args) -> int`` registered in :func:`build_parser`.
 A :class:`~gipsy_cosim.errors.GipsyError` is printed as one line (no traceback) and turned into
-its exit code; set ``GIPSY_DEBUG=1`` to see the traceback.
+its exit code; any other exception is a defect of gipsy, said as one line too (exit code 1) with
+the advice to run with ``--debug`` (or ``GIPSY_DEBUG=1``), which shows the traceback.
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ import time
 from collections.abc import Callable
 
 from gipsy_cosim._version import __version__
-from gipsy_cosim.errors import ConfigError, GipsyError
+from gipsy_cosim.errors import ConfigError, GipsyError, safe_text
 
 __all__ = ["build_parser", "main"]
 
@@ -59,6 +60,8 @@ def cmd_run(args: argparse.Namespace) -> int:
     from gipsy_cosim.run import build
     from gipsy_cosim.scene import load_scene, scene_to_yaml
 
+    if args.restart is not None and not args.restart.strip():
+        raise ConfigError("given an empty name, expected the folder of the run to continue", "--restart")
     scene, raw = load_scene(args.case, args.set)  # everything is validated before any engine starts
     out = checkpoint.output_folder(args, Path(args.case).parent / scene.output.dir)
     assembly = Assembly(scene, Path(args.case).parent, out)  # the adapters' own checks, still no engine
@@ -180,6 +183,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", metavar="DIR", help="work folder (default: output.dir/bench)")
     p.add_argument("--no-files", action="store_true", help="skip the text-file exchange run")
     p.set_defaults(func=cmd_bench)
+    debug = "on an error, show the Python traceback (as GIPSY_DEBUG=1 does)"
+    parser.add_argument("--debug", action="store_true", help=debug)
+    for p in sub.choices.values():  # also after the command: gipsy run CASE --debug
+        p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help=debug)
     return parser
 
 
@@ -200,10 +207,11 @@ def main(argv: list[str] | None = None) -> int:
     if func is None:
         parser.print_help()
         return 2
+    debug = args.debug or bool(os.environ.get("GIPSY_DEBUG"))
     try:
         return func(args)
     except GipsyError as exc:
-        if os.environ.get("GIPSY_DEBUG"):
+        if debug:
             raise
         rank = _launcher_rank()
         if rank == 0:
@@ -216,6 +224,17 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print(f"gipsy {args.command}: interrupted", file=sys.stderr)
         return 130
+    except Exception as exc:  # a defect of gipsy: one line, the traceback only when asked for
+        if debug:
+            raise
+        rank = _launcher_rank()
+        who = f" (rank {rank})" if rank else ""
+        print(
+            f"gipsy {args.command}: internal error{who}: {type(exc).__name__}: {safe_text(str(exc), 500)} "
+            "(a defect of gipsy: run with --debug for the traceback, and please report it)",
+            file=sys.stderr,
+        )
+        return 1
 
 
 if __name__ == "__main__":

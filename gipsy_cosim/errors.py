@@ -2,19 +2,84 @@
 
 Every error a user can cause is a :class:`GipsyError`. Messages say what was given and what was
 expected ("given X, expected Y"), and name the YAML path when the error comes from a scene file.
+
+The text of every error is made safe here, once, for a terminal: :func:`safe_text` escapes
+control characters (newlines, ANSI escapes, bidirectional overrides) and cuts it to a bounded
+length, so that a key or value taken from a scene can neither forge a second line (an "ok") nor
+move or clear the terminal. :func:`quote` is how a message quotes one user string.
 """
 from __future__ import annotations
 
+import reprlib
 from collections.abc import Iterator
 from contextlib import contextmanager
+from typing import Any
 
-__all__ = ["GipsyError", "ConfigError", "EngineError", "DivergenceError", "EnvironmentProblem", "at_path"]
+__all__ = [
+    "MAX_MESSAGE",
+    "MAX_QUOTE",
+    "GipsyError",
+    "ConfigError",
+    "EngineError",
+    "DivergenceError",
+    "EnvironmentProblem",
+    "at_path",
+    "quote",
+    "safe_text",
+]
+
+#: Longest error text printed (characters); a longer one keeps its start and end.
+MAX_MESSAGE = 2000
+#: Longest quoted user value in a message (characters).
+MAX_QUOTE = 60
+
+_repr = reprlib.Repr()
+_repr.maxlevel, _repr.maxlist, _repr.maxtuple, _repr.maxdict = 3, 6, 6, 6
+_repr.maxstring = _repr.maxother = MAX_QUOTE
+
+
+def _escape(ch: str) -> str:
+    code = ord(ch)
+    return f"\\x{code:02x}" if code < 0x100 else f"\\u{code:04x}" if code < 0x10000 else f"\\U{code:08x}"
+
+
+def safe_text(text: str, limit: int = MAX_MESSAGE) -> str:
+    r"""``text`` as one printable line: every non-printable character escaped, cut to ``limit``.
+
+    Newlines, tabs, ANSI escape sequences (ESC), other C0/C1 controls, DEL and Unicode format
+    characters (bidirectional overrides, zero-width characters) become ``\xNN``/``\uNNNN``;
+    a text longer than ``limit`` keeps its first and last parts around `` ... ``.
+    """
+    out = "".join(ch if ch.isprintable() else _escape(ch) for ch in str(text))
+    if len(out) > limit:
+        half = (limit - 5) // 2
+        out = f"{out[:half]} ... {out[-half:]}"
+    return out
+
+
+def quote(value: Any, limit: int = MAX_QUOTE) -> str:
+    """A user value quoted for a message: ``repr`` style (strings in quotes, escaped), bounded.
+
+    Never builds the full ``repr`` of a large value (a list of a million items costs nothing).
+    """
+    if isinstance(value, str):
+        text = repr(value[: limit + 1])
+    else:
+        text = _repr.repr(value)
+    text = safe_text(text, 10 * limit)
+    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 class GipsyError(Exception):
-    """Base class of all errors raised by gipsy-cosim on purpose."""
+    """Base class of all errors raised by gipsy-cosim on purpose.
+
+    ``str(error)`` is its message made safe for a terminal (:func:`safe_text`).
+    """
 
     exit_code = 1
+
+    def __str__(self) -> str:
+        return safe_text(super().__str__())
 
 
 class ConfigError(GipsyError):
@@ -26,6 +91,11 @@ class ConfigError(GipsyError):
         self.path = path
         self.message = message
         super().__init__(f"{path}: {message}" if path else message)
+
+    def __str__(self) -> str:
+        # the path and the message are cut apart: a huge key in the path cannot hide the message
+        text = safe_text(self.message, MAX_MESSAGE - 200)
+        return f"{safe_text(self.path, 200)}: {text}" if self.path else text
 
 
 @contextmanager

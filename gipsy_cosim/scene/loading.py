@@ -9,20 +9,42 @@ from typing import Any
 import yaml
 from pydantic import ValidationError
 
-from gipsy_cosim.errors import ConfigError
+from gipsy_cosim.errors import ConfigError, quote
+from gipsy_cosim.files import MAX_MESH_BYTES, MAX_SCENE_BYTES, check_input_file, read_input_file
 from gipsy_cosim.scene.document import Scene
 from gipsy_cosim.scene.errors import SceneError, convert
+from gipsy_cosim.scene.reader import read_yaml
 from gipsy_cosim.scene.schema import MeshWall, Shell
 from gipsy_cosim.scene.types import short
 
 __all__ = ["load_scene", "parse_scene", "apply_overrides", "scene_to_yaml"]
 
 
-def _parse_value(text: str) -> Any:
+def _parse_value(text: str, key: str) -> Any:
+    """A ``--set`` value read as YAML by the scene's rules; a comment in it is refused, not dropped."""
+    where = f"--set {key}"
     try:
-        return yaml.safe_load(text)
-    except yaml.YAMLError:
-        return text
+        value = read_yaml(text, where)
+    except ConfigError as exc:
+        if "syntax error" not in exc.message:
+            raise
+        value = text  # not YAML: the text itself (a string; the schema says if one fits)
+    if "#" in text and _hashes(value) < text.count("#"):
+        raise ConfigError(
+            f"given {quote(text)}: the text from '#' on would be read as a YAML comment and dropped; "
+            "expected a value without it, or quoted (--set 'key=\"a # b\"')",
+            where,
+        )
+    return value
+
+
+def _hashes(value: Any) -> int:
+    """How many '#' the strings (keys and values) of a read value hold."""
+    if isinstance(value, dict):
+        return sum(_hashes(k) + _hashes(v) for k, v in value.items())
+    if isinstance(value, list):
+        return sum(_hashes(v) for v in value)
+    return value.count("#") if isinstance(value, str) else 0
 
 
 def apply_overrides(data: dict[str, Any], overrides: list[str]) -> dict[str, Any]:
@@ -45,12 +67,12 @@ def apply_overrides(data: dict[str, Any], overrides: list[str]) -> dict[str, Any
             if isinstance(node, list):
                 idx = _list_index(node, part, where)
                 if last:
-                    node[idx] = _parse_value(text)
+                    node[idx] = _parse_value(text, key.strip())
                 else:
                     node = node[idx]
             elif isinstance(node, dict):
                 if last:
-                    node[part] = _parse_value(text)
+                    node[part] = _parse_value(text, key.strip())
                 else:
                     if node.get(part) is None:
                         node[part] = {}
@@ -88,28 +110,31 @@ def parse_scene(data: Any, base_dir: Path | None = None) -> Scene:
 
 
 def _check_files(scene: Scene, base: Path) -> None:
+    """Each mesh file is a regular file of sane size (:mod:`gipsy_cosim.files`), before any reading."""
     for i, st in enumerate(scene.structures):
-        if isinstance(st, Shell) and st.mesh is not None and not (base / st.mesh).is_file():
-            raise ConfigError(f"given {st.mesh!r}, expected an existing mesh file", f"structures[{i}].mesh")
+        if isinstance(st, Shell) and st.mesh is not None:
+            check_input_file(base / st.mesh, "mesh file", f"structures[{i}].mesh", MAX_MESH_BYTES)
     if scene.dem is not None:
         for i, w in enumerate(scene.dem.walls):
-            if isinstance(w, MeshWall) and not (base / w.mesh).is_file():
-                raise ConfigError(f"given {w.mesh!r}, expected an existing STL file", f"dem.walls[{i}].mesh")
+            if isinstance(w, MeshWall):
+                check_input_file(base / w.mesh, "STL file", f"dem.walls[{i}].mesh", MAX_MESH_BYTES)
 
 
 def load_scene(path: str | Path, overrides: list[str] | None = None) -> tuple[Scene, dict[str, Any]]:
-    """Read, override and validate a scene file. Returns the scene and the raw mapping as run."""
+    """Read, override and validate a scene file. Returns the scene and the raw mapping as run.
+
+    The file must be a regular file of at most :data:`~gipsy_cosim.files.MAX_SCENE_BYTES`; its
+    YAML is read by the rules of :mod:`.reader` (no duplicate keys, no YAML 1.1 numbers, bounded
+    nesting and aliases).
+    """
     p = Path(path)
-    if not p.is_file():
-        raise ConfigError(f"given {str(path)!r}, expected an existing scene file", "scene")
+    where = quote(str(path), 120)[1:-1]
+    raw = read_input_file(p, "scene file", "scene", MAX_SCENE_BYTES)
     try:
-        data = yaml.safe_load(p.read_text())
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f"line {mark.line + 1}, column {mark.column + 1}" if mark else "unknown place"
-        raise ConfigError(f"YAML syntax error at {where}: {getattr(exc, 'problem', exc)}", str(p)) from None
+        text = raw.decode("utf-8")
     except UnicodeDecodeError:
-        raise ConfigError("given a binary file, expected YAML text", str(p)) from None
+        raise ConfigError("given a binary file, expected YAML text (UTF-8)", where) from None
+    data = read_yaml(text, where)
     if data is None:
         data = {}
     if isinstance(data, dict) and overrides:

@@ -24,6 +24,7 @@ from pydantic import (
 )
 from pydantic_core import PydanticCustomError
 
+from gipsy_cosim.errors import quote
 from gipsy_cosim.scene.errors import SceneError
 from gipsy_cosim.scene.types import (
     Box,
@@ -99,7 +100,7 @@ class Strict(BaseModel):
             if key not in known:
                 close = difflib.get_close_matches(str(key), sorted(known), n=1, cutoff=0.6)
                 hint = f"; did you mean {close[0]!r}?" if close else ""
-                text = f"given unknown key {str(key)!r}{hint} (expected one of: {', '.join(sorted(known))})"
+                text = f"given unknown key {quote(key)}{hint} (expected one of: {', '.join(sorted(known))})"
                 raise PydanticCustomError(
                     "unknown_key", text.replace("{", "(").replace("}", ")"), {"key": str(key)}
                 )

@@ -13,6 +13,8 @@ from typing import Annotated, Any
 
 from pydantic import BeforeValidator, Field
 
+from gipsy_cosim.errors import quote
+
 __all__ = [
     "MAX_NAME",
     "NAME_PATTERN",
@@ -37,9 +39,8 @@ NAME_PATTERN = rf"^[A-Za-z][A-Za-z0-9_]{{0,{MAX_NAME - 1}}}$"
 
 
 def short(v: Any) -> str:
-    """``repr(v)``, cut to 60 characters for an error message."""
-    s = repr(v)
-    return s if len(s) <= 60 else s[:57] + "..."
+    """``repr(v)``, escaped and cut to 60 characters for an error message (never a huge repr)."""
+    return quote(v)
 
 
 def _no_bool(v: Any) -> Any:
