@@ -28,6 +28,8 @@ from pathlib import Path
 import numpy as np
 
 from gipsy_cosim.errors import ConfigError
+from gipsy_cosim.files import MAX_MESH_BYTES, read_input_file
+from gipsy_dolfinx.mesh_file import check_msh_nodes, check_points_and_cells
 
 __all__ = [
     "SurfaceMesh",
@@ -278,15 +280,17 @@ def read_mesh(path: str | Path) -> SurfaceMesh:
     import meshio
 
     p = Path(path)
-    if not p.is_file():
-        raise ConfigError(f"given mesh file {str(p)!r}, expected an existing file")
+    check_msh_nodes(p, read_input_file(p, "mesh file", "", MAX_MESH_BYTES))
     try:
         m = meshio.read(p)
     except (Exception, SystemExit) as exc:  # meshio raises many kinds (its gmsh reader may sys.exit)
         raise ConfigError(f"given mesh file {str(p)!r}, expected a mesh meshio can read ({exc})") from exc
     pts = np.asarray(m.points, float)
+    if pts.ndim != 2 or pts.shape[1] not in (2, 3):
+        raise ConfigError(f"given mesh file {str(p)!r} with points of shape {pts.shape}, expected (n, 3)")
     if pts.shape[1] == 2:
         pts = np.hstack([pts, np.zeros((len(pts), 1))])
+    check_points_and_cells(p, pts, m.cells)
     phys = m.cell_data.get("gmsh:physical")
     names = {int(v[0]): k for k, v in getattr(m, "field_data", {}).items()}
     tri6, tri3, tri6_tag, tri3_tag = [], [], [], []

@@ -8,7 +8,10 @@ import numpy as np
 from gipsy_cosim.errors import ConfigError
 from gipsy_liggghts.spec import Pack
 
-__all__ = ["pack_positions"]
+__all__ = ["LATTICE_SITES", "pack_positions"]
+
+#: Lattices of at most this many sites (or 4 x count) are enumerated; larger ones are sampled.
+LATTICE_SITES = 2**22
 
 
 def pack_positions(pack: Pack, where: str = "pack") -> tuple[np.ndarray, np.ndarray]:
@@ -17,10 +20,16 @@ def pack_positions(pack: Pack, where: str = "pack") -> tuple[np.ndarray, np.ndar
     Sites are a cubic lattice of spacing 2 r_max (1 + gap) whose spheres lie wholly inside the
     region; ``count`` of them are drawn without replacement with ``seed``, and each gets a radius
     drawn from the number fractions. Spheres cannot overlap since each fits in its lattice cell.
+    A lattice of more than :data:`LATTICE_SITES` (and 4 x count) sites is never built: its sites
+    are drawn by their indices (memory in proportion to ``count``, not to the region).
     """
     rmax = pack.radius_max
     h = 2.0 * rmax * (1.0 + pack.gap)
     lo, hi = pack.region.bounds()
+    if all(hi[k] - lo[k] >= 2.0 * rmax for k in range(3)):
+        n_axis = [int(np.floor((hi[k] - lo[k] - 2.0 * rmax) / h + 1e-12)) + 1 for k in range(3)]
+        if n_axis[0] * n_axis[1] * n_axis[2] > max(LATTICE_SITES, 4 * pack.count):
+            return _sampled(pack, where, lo, rmax, h, n_axis)
     axes = [np.arange(lo[k] + rmax, hi[k] - rmax + 1e-12 * h, h) for k in range(3)]
     if any(a.size == 0 for a in axes):
         raise ConfigError(
@@ -38,3 +47,27 @@ def pack_positions(pack: Pack, where: str = "pack") -> tuple[np.ndarray, np.ndar
     chosen = np.sort(rng.choice(len(sites), size=pack.count, replace=False))
     radii = rng.choice(np.asarray(pack.radii), size=pack.count, p=np.asarray(pack.fractions))
     return sites[chosen], radii
+
+
+def _sampled(
+    pack: Pack, where: str, lo: np.ndarray, rmax: float, h: float, n_axis: list[int]
+) -> tuple[np.ndarray, np.ndarray]:
+    """``count`` distinct lattice sites inside the region, drawn by index (a huge, sparse lattice)."""
+    rng = np.random.default_rng(pack.seed)
+    n = np.array(n_axis, dtype=np.int64)
+    found = np.empty((0, 3), dtype=np.int64)
+    for _ in range(64):
+        need = pack.count - len(found)
+        idx = (rng.random((2 * need + 64, 3)) * n).astype(np.int64).clip(0, n - 1)
+        x = lo + rmax + idx * h
+        idx = idx[pack.region.contains(x, rmax * (1.0 - 1e-12))]
+        allidx = np.vstack([found, idx])
+        _, first = np.unique(allidx, axis=0, return_index=True)
+        found = allidx[np.sort(first)][: pack.count]
+        if len(found) == pack.count:
+            radii = rng.choice(np.asarray(pack.radii), size=pack.count, p=np.asarray(pack.fractions))
+            return lo + rmax + found * h, radii
+    raise ConfigError(
+        f"{where}.count: given {pack.count}, expected fewer spheres of radius {rmax} (gap {pack.gap}): "
+        f"{len(found)} distinct places found in this region; enlarge the region or lower the count"
+    )

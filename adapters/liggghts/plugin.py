@@ -25,6 +25,7 @@ from gipsy_cosim.errors import ConfigError, at_path
 from gipsy_cosim.plugin import BuildContext, ContactSurface, ParticleStart
 from gipsy_cosim.scene import BoxRegion, MeshWall, Pack, Scene, SingleParticle
 from gipsy_liggghts import spec as ls
+from gipsy_liggghts.bins import check_bins
 from gipsy_liggghts.packing import pack_positions
 from gipsy_liggghts.script import Layout, build_layout, plane_triangles
 from gipsy_liggghts.stl import read_stl
@@ -218,6 +219,7 @@ class LiggghtsPlan:
         _check_in_domain(ls.Domain(d.domain[0], d.domain[1]), surfaces)
         with at_path("dem"):
             self.spec = liggghts_spec(scene, surfaces, ctx.out_dir, ctx.base_dir)
+        check_bins(self.spec)
         packs = [k for k, p in enumerate(d.particles) if isinstance(p, Pack)]
         places = [
             pack_positions(pk, f"dem.particles[{k}]") for k, pk in zip(packs, self.spec.packs, strict=True)

@@ -9,13 +9,17 @@ from pathlib import Path
 import numpy as np
 
 from gipsy_cosim.errors import ConfigError
+from gipsy_cosim.files import MAX_MESH_BYTES, read_input_file
 
 __all__ = ["read_stl", "write_stl"]
 
 
 def read_stl(path: Path, where: str = "path") -> np.ndarray:
-    """Return the triangles of an STL file as an (m, 3, 3) array; ConfigError if it is not one."""
-    data = Path(path).read_bytes()
+    """Return the triangles of an STL file as an (m, 3, 3) array; ConfigError if it is not one.
+
+    The file must be a regular data file of bounded size (:mod:`gipsy_cosim.files`).
+    """
+    data = read_input_file(path, "STL file", where, MAX_MESH_BYTES)
     if len(data) >= 84:
         (n,) = struct.unpack_from("<I", data, 80)
         if len(data) == 84 + 50 * n and n > 0:

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import difflib
 import itertools
-import math
 from typing import Any
 
 import numpy as np
@@ -20,7 +19,14 @@ from gipsy_cosim.scene.errors import SceneError
 from gipsy_cosim.scene.schema import Beam, BoxRegion, Dem, PlaneWall, SingleParticle
 from gipsy_cosim.scene.types import Box, Vec3
 
-__all__ = ["check_scene", "check_dem"]
+__all__ = ["MAX_STEPS", "MAX_FRAMES", "MAX_CONTACT_SPHERES", "check_scene", "check_dem"]
+
+#: Most coupling steps of a scene (time.end / time.dt).
+MAX_STEPS = 10**9
+#: Most output frames of a scene (results.h5 holds them all).
+MAX_FRAMES = 10**6
+#: Most contact spheres on one beam's axis.
+MAX_CONTACT_SPHERES = 10**6
 
 
 def _inside(p: Vec3, r: float, box: Box) -> bool:
@@ -54,6 +60,12 @@ def check_scene(s: Any) -> None:
             "given a predictor with iterations: 1, expected iterations > 1 (it predicts the first iterate)",
         )
     steps = s.time.end / s.time.dt
+    if steps > MAX_STEPS:
+        raise SceneError(
+            "time.end",
+            f"given end = {s.time.end:g} s with dt = {s.time.dt:g} s, {steps:.3g} steps, expected at most "
+            f"{MAX_STEPS:.0e} steps",
+        )
     if abs(steps - round(steps)) > 1e-6 * max(1.0, steps):
         raise SceneError(
             "time.end", f"given end = {s.time.end:g} s, expected a multiple of dt = {s.time.dt:g} s"
@@ -65,6 +77,13 @@ def check_scene(s: Any) -> None:
                 "output.every",
                 f"given {s.output.every:g} s, expected a positive multiple of dt = {s.time.dt:g} s",
             )
+    frames = s.n_steps // s.output_every + 1
+    if frames > MAX_FRAMES:
+        raise SceneError(
+            "output.every",
+            f"given {s.output.every:g} s for time.end = {s.time.end:g} s, {frames} frames, expected at most "
+            f"{MAX_FRAMES} frames (results.h5 holds them all)",
+        )
     materials = set(s.dem.materials) if s.dem else set()
     overlap = materials & set(names)
     if overlap:
@@ -122,6 +141,14 @@ def _check_sphere_chains(s: Any) -> None:
         if not isinstance(st, Beam):
             continue
         R = st.contact_radius
+        want = st.contact.spacing if st.contact.spacing is not None else R
+        if st.length / want > MAX_CONTACT_SPHERES:
+            key = "contact.spacing" if st.contact.spacing is not None else "section"
+            raise SceneError(
+                f"structures[{i}].{key}",
+                f"given a contact sphere spacing of {want:g} m on an axis of {st.length:g} m, "
+                f"{st.length / want:.3g} spheres, expected at most {MAX_CONTACT_SPHERES:.0e}",
+            )
         _, d = st.contact.chain(st.length, R, st.n_nodes)
         if d >= 2.0 * (R + r):
             raise SceneError(
@@ -263,18 +290,40 @@ def check_dem(d: Dem) -> None:
                 raise SceneError(
                     f"dem.particles[{i}].region", "given a region, expected it inside dem.domain"
                 )
-    singles = [(i, p) for i, p in enumerate(d.particles) if isinstance(p, SingleParticle)]
-    for a in range(len(singles)):
-        for b in range(a):
-            (i, p), (j, q) = singles[a], singles[b]
-            if math.dist(p.position, q.position) < p.radius + q.radius:
-                raise SceneError(
-                    f"dem.particles[{i}].position",
-                    f"given {list(p.position)}, overlapping dem.particles[{j}]; expected a centre distance "
-                    f">= {p.radius + q.radius:g} m",
-                )
+    _check_overlaps(d)
     for i, w in enumerate(d.walls):
         if w.material is not None and w.material not in d.materials:
             raise SceneError(
                 f"dem.walls[{i}].material", f"given {w.material!r}, expected one of dem.materials"
             )
+
+
+def _check_overlaps(d: Dem) -> None:
+    """No two single particles overlap: a k-d tree of the centres, O(n log n).
+
+    Each pair closer than twice the largest radius is a candidate; the first overlapping pair
+    in entry order is reported (the later entry, as the one to move).
+    """
+    singles = [(i, p) for i, p in enumerate(d.particles) if isinstance(p, SingleParticle)]
+    if len(singles) < 2:
+        return
+    from scipy.spatial import cKDTree
+
+    x = np.array([p.position for _, p in singles], dtype=float)
+    r = np.array([p.radius for _, p in singles], dtype=float)
+    pairs = cKDTree(x).query_pairs(2.0 * float(r.max()), output_type="ndarray")
+    if not len(pairs):
+        return
+    a, b = pairs[:, 0], pairs[:, 1]
+    gap = np.linalg.norm(x[a] - x[b], axis=1) - (r[a] + r[b])
+    hit = gap < 0.0
+    if not hit.any():
+        return
+    lo, hi = np.minimum(a, b)[hit], np.maximum(a, b)[hit]
+    k = int(np.lexsort((lo, hi))[0])  # the pair whose later entry comes first, as a loop would find it
+    (i, p), (j, q) = singles[int(hi[k])], singles[int(lo[k])]
+    raise SceneError(
+        f"dem.particles[{i}].position",
+        f"given {list(p.position)}, overlapping dem.particles[{j}]; expected a centre distance "
+        f">= {p.radius + q.radius:g} m",
+    )

@@ -42,6 +42,7 @@ from gipsy_cosim.scene.types import (
 )
 
 __all__ = [
+    "MAX_BEAM_ELEMENTS",
     "Strict",
     "Time",
     "Output",
@@ -469,10 +470,14 @@ class LineGeometry(Strict):
         return sum(math.dist(a, b) for a, b in zip(pts[:-1], pts[1:], strict=True))
 
 
-class Elements(Strict):
-    """Beam discretization: element count and nodes per element."""
+#: Most elements of one beam (20 001 nodes with 3-node elements).
+MAX_BEAM_ELEMENTS = 10_000
 
-    count: Annotated[int, NoBool, Field(ge=1, le=100_000)]
+
+class Elements(Strict):
+    """Beam discretization: element count (at most :data:`MAX_BEAM_ELEMENTS`) and nodes per element."""
+
+    count: Annotated[int, NoBool, Field(ge=1, le=MAX_BEAM_ELEMENTS)]
     nodes: Literal[2, 3] = 3
 
 
@@ -554,6 +559,17 @@ class Beam(StructureBase):
                     f"loads[{j}].pressure",
                     f"given pressure {ld.pressure:g} on a beam, expected force or moment",
                 )
+        return self
+
+    @model_validator(mode="after")
+    def _elements_follow_the_axis(self) -> Beam:
+        segments = len(self.geometry.points()) - 1
+        if self.elements.count < segments:
+            raise SceneError(
+                "elements.count",
+                f"given {self.elements.count} elements for a polyline of {segments} segments, expected at "
+                f"least {segments} (one per segment: an element cannot follow a kink)",
+            )
         return self
 
     @model_validator(mode="after")
