@@ -25,14 +25,13 @@ from __future__ import annotations
 
 import copy
 import re
-from dataclasses import dataclass, field
 from typing import Any
 
 import yaml
 
 from gipsy_cosim.errors import ConfigError, quote
 
-__all__ = ["MAX_DEPTH", "MAX_ALIAS_NODES", "read_yaml", "count_nodes"]
+__all__ = ["MAX_DEPTH", "MAX_ALIAS_NODES", "read_yaml"]
 
 #: Deepest nesting of mappings and lists in a scene (a scene needs about 6).
 MAX_DEPTH = 64
@@ -71,37 +70,61 @@ def _path(parts: list[Any]) -> str:
     return out
 
 
-@dataclass
 class _Open:
-    """A mapping or list being read: its value, its path, and (mappings) the next key."""
+    """A mapping or list being read: its value, where it sits, and (mappings) the pending key."""
 
-    value: Any
-    path: list[Any]
-    line: int
-    anchor: str | None = None
-    key: Any = None
-    has_key: bool = False
-    key_line: int = 0
-    key_merge: bool = False
-    lines: dict[Any, int] = field(default_factory=dict)
-    merges: list[dict[Any, Any]] = field(default_factory=list)
-    nodes: int = 1
+    __slots__ = (
+        "value",
+        "is_map",
+        "parent",
+        "slot",
+        "line",
+        "anchor",
+        "key",
+        "has_key",
+        "key_line",
+        "key_merge",
+        "lines",
+        "merges",
+        "nodes",
+    )
+
+    def __init__(self, value: Any, parent: _Open | None, slot: Any, line: int, anchor: str | None) -> None:
+        self.value = value
+        self.is_map = isinstance(value, dict)
+        self.parent, self.slot, self.line, self.anchor = parent, slot, line, anchor
+        self.key: Any = None
+        self.has_key = False
+        self.key_line = 0
+        self.key_merge = False
+        self.lines: dict[Any, int] = {}
+        self.merges: list[dict[Any, Any]] = []
+        self.nodes = 1
+
+    def path(self) -> list[Any]:
+        """The keys and indices from the document's root to this value."""
+        parts, node = [], self
+        while node is not None and node.parent is not None:
+            parts.append(node.slot)
+            node = node.parent
+        return parts[::-1]
+
+    def next_slot(self) -> Any:
+        """The key or index of the value that comes next in here (None: a key comes next)."""
+        if not self.is_map:
+            return len(self.value)
+        return self.key if self.has_key else None
 
 
-def count_nodes(value: Any) -> int:
-    """The number of values in a plain document (a mapping or list counts one, plus its items)."""
-    if isinstance(value, dict):
-        return 1 + sum(count_nodes(k) + count_nodes(v) for k, v in value.items())
-    if isinstance(value, list):
-        return 1 + sum(count_nodes(v) for v in value)
-    return 1
+_PLAIN_START = set("0123456789+-.~nNtTfF")
 
 
 class _Reader:
     def __init__(self, text: str, where: str) -> None:
         self.text = text
         self.where = where
-        self.stack: list[_Open] = []
+        self.top: _Open | None = None
+        self.depth = 0
         self.anchors: dict[str, tuple[Any, int]] = {}
         self.alias_nodes = 0
         self.result: Any = None
@@ -115,22 +138,21 @@ class _Reader:
 
     def here(self) -> list[Any]:
         """The path of the value that comes next."""
-        if not self.stack:
+        top = self.top
+        if top is None:
             return []
-        top = self.stack[-1]
-        if isinstance(top.value, list):
-            return [*top.path, len(top.value)]
-        return [*top.path, top.key] if top.has_key else list(top.path)
+        slot = top.next_slot()
+        return [*top.path(), slot] if slot is not None else top.path()
 
     # --------------------------------------------------------------------------- scalars
     def scalar(self, ev: yaml.ScalarEvent) -> Any:
-        value, tag, line = ev.value, ev.tag, ev.start_mark.line
-        plain = ev.implicit[0]
-        if tag not in (None, *_SCALAR_TAGS):
-            raise self.fail(f"given the tag {quote(tag)}, expected plain YAML (no tags)", line)
-        if tag in (None, "!") and not plain:
-            return value
-        if tag == f"{_CORE}str" or tag == "!":
+        value, tag = ev.value, ev.tag
+        if tag is None:
+            if not ev.implicit[0] or (value and value[0] not in _PLAIN_START):
+                return value  # quoted, or plain and not a number, null or bool
+        elif tag not in _SCALAR_TAGS:
+            raise self.fail(f"given the tag {quote(tag)}, expected plain YAML (no tags)", ev.start_mark.line)
+        elif tag == "!" or tag == f"{_CORE}str":
             return value
         if tag is None:
             if value in _NULL:
@@ -141,18 +163,19 @@ class _Reader:
                 return False
         if tag in (None, f"{_CORE}int") and _INT.fullmatch(value):
             return int(value)
-        if tag in (None, f"{_CORE}float") and _FLOAT.fullmatch(value):
-            return float(value)
-        if tag in (None, f"{_CORE}float") and _INF.fullmatch(value):
-            return float("-inf") if value.startswith("-") else float("inf")
-        if tag in (None, f"{_CORE}float") and _NAN.fullmatch(value):
-            return float("nan")
+        if tag in (None, f"{_CORE}float"):
+            if _FLOAT.fullmatch(value):
+                return float(value)
+            if _INF.fullmatch(value):
+                return float("-inf") if value.startswith("-") else float("inf")
+            if _NAN.fullmatch(value):
+                return float("nan")
         for pattern, what in _YAML11:
             if pattern.fullmatch(value):
                 raise self.fail(
                     f"given {quote(value)}, {what}, which YAML readers differ on; expected a decimal "
                     "number (or quotes, for a string)",
-                    line,
+                    ev.start_mark.line,
                 )
         if tag is None:
             return value
@@ -160,17 +183,19 @@ class _Reader:
             return value in _TRUE
         if tag == f"{_CORE}null" and value in _NULL:
             return None
-        raise self.fail(f"given {quote(value)} tagged {tag.removeprefix(_CORE)}, expected one", line)
+        raise self.fail(
+            f"given {quote(value)} tagged {tag.removeprefix(_CORE)}, expected one", ev.start_mark.line
+        )
 
     # --------------------------------------------------------------------------- structure
     def put(self, value: Any, line: int, nodes: int) -> None:
         """Place a finished value into the open mapping or list (or make it the document)."""
-        if not self.stack:
+        top = self.top
+        if top is None:
             self.result = value
             return
-        top = self.stack[-1]
         top.nodes += nodes
-        if isinstance(top.value, list):
+        if not top.is_map:
             top.value.append(value)
             return
         if not top.has_key:
@@ -192,26 +217,31 @@ class _Reader:
                 f"given the key {quote(key)} twice in one mapping (lines {top.lines[key] + 1} and "
                 f"{top.key_line + 1}), expected each key once",
                 line,
-                [*top.path, key],
+                [*top.path(), key],
             )
         top.lines[key] = top.key_line
         top.value[key] = value
 
     def open(self, value: Any, ev: Any) -> None:
-        if len(self.stack) >= MAX_DEPTH:
+        line = ev.start_mark.line
+        top = self.top
+        if top is not None and top.is_map and not top.has_key:
+            raise self.fail("given a mapping or list as a key, expected a plain key", line)
+        if self.depth >= MAX_DEPTH:
             raise self.fail(
-                f"given mappings or lists nested deeper than {MAX_DEPTH} levels, expected fewer",
-                ev.start_mark.line,
+                f"given mappings or lists nested deeper than {MAX_DEPTH} levels, expected fewer", line
             )
-        if ev.tag not in (None, "!", f"{_CORE}map", f"{_CORE}seq"):
-            raise self.fail(
-                f"given the tag {quote(ev.tag)}, expected plain YAML (no tags)", ev.start_mark.line
-            )
-        self.stack.append(_Open(value, self.here(), ev.start_mark.line, ev.anchor))
+        if ev.tag is not None and ev.tag not in ("!", f"{_CORE}map", f"{_CORE}seq"):
+            raise self.fail(f"given the tag {quote(ev.tag)}, expected plain YAML (no tags)", line)
+        self.top = _Open(value, top, top.next_slot() if top is not None else None, line, ev.anchor)
+        self.depth += 1
 
-    def close(self, ev: Any) -> None:
-        top = self.stack.pop()
-        if isinstance(top.value, dict):
+    def close(self) -> None:
+        top = self.top
+        assert top is not None
+        self.top = top.parent
+        self.depth -= 1
+        if top.merges:
             for m in top.merges:
                 for k, v in m.items():
                     if k not in top.value:
@@ -223,7 +253,10 @@ class _Reader:
     def alias(self, ev: yaml.AliasEvent) -> None:
         line = ev.start_mark.line
         if ev.anchor not in self.anchors:
-            opened = any(o.anchor == ev.anchor for o in self.stack)
+            opened, node = False, self.top
+            while node is not None:
+                opened = opened or node.anchor == ev.anchor
+                node = node.parent
             what = "an alias inside its own anchor" if opened else "an alias to no anchor"
             raise self.fail(
                 f"given {what} *{quote(ev.anchor)[1:-1]}, expected an anchor defined before", line
@@ -238,39 +271,38 @@ class _Reader:
             )
         self.put(copy.deepcopy(value), line, nodes)
 
-    def wants_key(self) -> bool:
-        """Whether the next value is a mapping's key."""
-        return bool(self.stack) and isinstance(self.stack[-1].value, dict) and not self.stack[-1].has_key
-
     def run(self) -> Any:
         loader = _Loader(self.text)
+        get = loader.get_event
+        scalar_t, alias_t = yaml.ScalarEvent, yaml.AliasEvent
+        ends = (yaml.MappingEndEvent, yaml.SequenceEndEvent)
         try:
             while True:
-                ev = loader.get_event()
-                if isinstance(ev, yaml.ScalarEvent):
+                ev = get()
+                t = type(ev)
+                if t is scalar_t:
                     value = self.scalar(ev)
-                    if self.wants_key():
-                        self.stack[-1].key_merge = value == "<<" and ev.implicit[0]
+                    top = self.top
+                    if top is not None and top.is_map and not top.has_key:
+                        top.key_merge = value == "<<" and ev.implicit[0]
                     if ev.anchor is not None:
                         self.anchors[ev.anchor] = (value, 1)
                     self.put(value, ev.start_mark.line, 1)
-                elif isinstance(ev, yaml.MappingStartEvent | yaml.SequenceStartEvent):
-                    if self.wants_key():
-                        raise self.fail(
-                            "given a mapping or list as a key, expected a plain key", ev.start_mark.line
-                        )
-                    self.open({} if isinstance(ev, yaml.MappingStartEvent) else [], ev)
-                elif isinstance(ev, yaml.MappingEndEvent | yaml.SequenceEndEvent):
-                    self.close(ev)
-                elif isinstance(ev, yaml.AliasEvent):
+                elif t in ends:
+                    self.close()
+                elif t is yaml.MappingStartEvent:
+                    self.open({}, ev)
+                elif t is yaml.SequenceStartEvent:
+                    self.open([], ev)
+                elif t is alias_t:
                     self.alias(ev)
-                elif isinstance(ev, yaml.DocumentStartEvent):
+                elif t is yaml.DocumentStartEvent:
                     self.documents += 1
                     if self.documents > 1:
                         raise self.fail(
                             "given more than one YAML document (---), expected one", ev.start_mark.line
                         )
-                elif isinstance(ev, yaml.StreamEndEvent):
+                elif t is yaml.StreamEndEvent:
                     return self.result
         finally:
             loader.dispose()

@@ -18,7 +18,7 @@ from tests.robustness._cli import gipsy
 
 CORPUS = Path(__file__).parent / "bad_scenes"
 FILES = sorted(CORPUS.glob("*.yaml"))
-RUN_TOO = ("inject_", "mesh_", "stl_", "particle", "pack_", "dt_", "beam_", "shell_")
+RUN_TOO = ("inject_", "mesh_", "stl_", "particle", "pack_", "dt_", "beam_", "shell_", "num_")
 CATEGORIES = {  # prefix -> what the issue asks the corpus to cover
     "type_": "wrong types",
     ("neg_", "zero_", "poisson_", "restitution_"): "negative or zero physical values",
@@ -28,6 +28,9 @@ CATEGORIES = {  # prefix -> what the issue asks the corpus to cover
     ("beam_", "shell_outside"): "structures outside the DEM box",
     ("dt_", "output_not", "substeps_"): "dt beyond its limits",
     "inject_": "strings that would inject LIGGGHTS commands",
+    "yaml_": "YAML read differently by other readers: duplicate keys, YAML 1.1 numbers, depth, alias bombs",
+    "quote_": "keys that would forge lines or drive the terminal when printed",
+    "num_": "numeric extremes and the limits of derived counts (steps, frames, elements, bins)",
 }
 
 
@@ -44,6 +47,8 @@ def _assert_one_clear_error(r, command: str, fragment: str) -> None:
     assert "Traceback" not in r.stderr and "ERROR" not in r.stderr, r.stderr[-2000:]
     assert len(lines) == 1, f"expected one line, got {len(lines)}:\n{r.stderr[-2000:]}"
     assert lines[0].startswith(f"gipsy {command}: error: "), lines[0]
+    assert lines[0].isprintable(), lines[0]  # no control character reaches the terminal
+    assert len(lines[0]) <= 2100, len(lines[0])
     assert fragment in lines[0], f"{fragment!r} not in {lines[0]!r}"
     assert r.stdout.strip() == "", r.stdout
 
