@@ -79,8 +79,8 @@ def _split_values(text: str) -> list[str]:
 
 
 def parse_vary(items: list[str]) -> dict[str, list[Any]]:
-    """Parse ``key.path=v1,v2,...`` arguments (values as YAML, the finest first)."""
-    import yaml
+    """Parse ``key.path=v1,v2,...`` arguments (values as YAML by the scene's rules, the finest first)."""
+    from gipsy_cosim.scene.reader import read_yaml
 
     vary: dict[str, list[Any]] = {}
     for item in items:
@@ -91,7 +91,7 @@ def parse_vary(items: list[str]) -> dict[str, list[Any]]:
             raise ConfigError(
                 f"given {item!r}, expected key.path=v1,v2,... (the finest value first)", "--vary"
             )
-        vary[key] = [_number(yaml.safe_load(v)) for v in values]
+        vary[key] = [_number(read_yaml(v, f"--vary {key}")) for v in values]
     return vary
 
 
