@@ -39,7 +39,7 @@ def cmd_validate(args: argparse.Namespace) -> int:
     case_dir = Path(args.case).parent
     # every check `gipsy run` makes before it starts an engine, and no engine
     for w in Assembly(scene, case_dir, case_dir / scene.output.dir).warnings:
-        print(f"warning: {w}", file=sys.stderr)
+        print(f"warning: {safe_text(w)}", file=sys.stderr)
     parts = []
     if scene.dem is not None:
         n = len(scene.dem.particles)
@@ -47,7 +47,7 @@ def cmd_validate(args: argparse.Namespace) -> int:
     parts.append(f"{len(scene.structures)} structure(s)")
     dem_dt = f", DEM dt {scene.dem_dt:g} s" if scene.dem is not None else ""
     steps = f"{scene.n_steps} steps of {scene.time.dt:g} s{dem_dt}"
-    print(f"{args.case}: valid scene {scene.name!r} ({', '.join(parts)}; {steps})")
+    print(f"{safe_text(args.case, 500)}: valid scene {scene.name!r} ({', '.join(parts)}; {steps})")
     return 0
 
 

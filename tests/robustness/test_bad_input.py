@@ -212,3 +212,16 @@ def test_an_internal_error_is_one_line_and_debug_shows_the_traceback(command, tm
     r = cli("--debug")
     assert r.returncode == 1, r.stderr
     assert "Traceback (most recent call last)" in r.stderr and "KeyError: 'a defect'" in r.stderr, r.stderr
+
+
+def test_a_file_name_cannot_forge_lines_or_drive_the_terminal(tmp_path):
+    name = tmp_path / "case\nok: all good\x1b[2J.yaml"
+    name.write_text(CASE.read_text())
+    r = gipsy("validate", str(name), timeout=120)
+    assert r.returncode == 0, r.stderr
+    lines = r.stdout.strip().splitlines()
+    assert len(lines) == 1 and lines[0].isprintable(), lines
+    assert "case\\x0aok: all good\\x1b[2J.yaml: valid scene" in lines[0], lines[0]
+    r = gipsy("validate", str(tmp_path / "absent\n\x1b[2J.yaml"), timeout=60)
+    line = _one_line(r, "validate", "expected an existing scene file")
+    assert line.isprintable(), line

@@ -97,7 +97,7 @@ def test_gmsh_file_with_physical_groups(tmp_out, order):
 
 
 def test_read_errors(tmp_path):
-    with pytest.raises(ConfigError, match="expected an existing file"):
+    with pytest.raises(ConfigError, match="expected an existing mesh file"):
         sm.read_mesh(tmp_path / "missing.msh")
     bad = tmp_path / "bad.msh"
     bad.write_text("not a mesh")
