@@ -33,7 +33,14 @@ MAX_MESSAGE = 2000
 #: Longest quoted user value in a message (characters).
 MAX_QUOTE = 60
 
-_repr = reprlib.Repr()
+class _Repr(reprlib.Repr):
+    def repr_int(self, x: int, level: int) -> str:
+        if abs(x).bit_length() > 4 * MAX_QUOTE:  # repr() refuses ints of more than 4300 digits
+            return f"<an integer of {abs(x).bit_length()} bits>"
+        return super().repr_int(x, level)
+
+
+_repr = _Repr()
 _repr.maxlevel, _repr.maxlist, _repr.maxtuple, _repr.maxdict = 3, 6, 6, 6
 _repr.maxstring = _repr.maxother = MAX_QUOTE
 

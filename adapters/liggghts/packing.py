@@ -53,6 +53,12 @@ def _sampled(
     pack: Pack, where: str, lo: np.ndarray, rmax: float, h: float, n_axis: list[int]
 ) -> tuple[np.ndarray, np.ndarray]:
     """``count`` distinct lattice sites inside the region, drawn by index (a huge, sparse lattice)."""
+    if max(n_axis) > 2**52:  # indices drawn as floats: exact up to 2^53
+        raise ConfigError(
+            f"given {rmax:g} m in a region {max(n_axis) * h:.3g} m wide: {max(n_axis):.3g} lattice sites "
+            "along an axis, expected at most 2^52 (a larger radius, or a smaller region)",
+            f"{where}.radius",
+        )
     rng = np.random.default_rng(pack.seed)
     n = np.array(n_axis, dtype=np.int64)
     found = np.empty((0, 3), dtype=np.int64)
@@ -68,6 +74,7 @@ def _sampled(
             radii = rng.choice(np.asarray(pack.radii), size=pack.count, p=np.asarray(pack.fractions))
             return lo + rmax + found * h, radii
     raise ConfigError(
-        f"{where}.count: given {pack.count}, expected fewer spheres of radius {rmax} (gap {pack.gap}): "
-        f"{len(found)} distinct places found in this region; enlarge the region or lower the count"
+        f"given {pack.count}, expected fewer spheres of radius {rmax} (gap {pack.gap}): "
+        f"{len(found)} distinct places found in this region; enlarge the region or lower the count",
+        f"{where}.count",
     )

@@ -31,10 +31,12 @@ import yaml
 
 from gipsy_cosim.errors import ConfigError, quote
 
-__all__ = ["MAX_DEPTH", "MAX_ALIAS_NODES", "read_yaml"]
+__all__ = ["MAX_DEPTH", "MAX_DIGITS", "MAX_ALIAS_NODES", "read_yaml"]
 
 #: Deepest nesting of mappings and lists in a scene (a scene needs about 6).
 MAX_DEPTH = 64
+#: Most digits of an integer (no count or index of a scene needs more).
+MAX_DIGITS = 30
 #: Most values that the copies of all aliases of a document may add.
 MAX_ALIAS_NODES = 100_000
 
@@ -162,6 +164,11 @@ class _Reader:
             if value in _FALSE:
                 return False
         if tag in (None, f"{_CORE}int") and _INT.fullmatch(value):
+            if len(value) > MAX_DIGITS:
+                raise self.fail(
+                    f"given an integer of {len(value)} digits, expected at most {MAX_DIGITS}",
+                    ev.start_mark.line,
+                )
             return int(value)
         if tag in (None, f"{_CORE}float"):
             if _FLOAT.fullmatch(value):
