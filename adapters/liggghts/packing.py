@@ -21,7 +21,11 @@ import numpy as np
 from gipsy_cosim.errors import ConfigError
 from gipsy_liggghts.spec import CylinderRegion, Pack, PackArrangement
 
-__all__ = ["pack_positions", "cell_size"]
+__all__ = ["LATTICE_SITES", "pack_positions", "cell_size"]
+
+#: Lattices of at most this many sites (or 4 x count) are enumerated; larger ones are sampled by
+#: index (memory in proportion to ``count``, not to the region).
+LATTICE_SITES = 2**22
 
 
 def cell_size(pack: Pack) -> float:
@@ -31,13 +35,24 @@ def cell_size(pack: Pack) -> float:
 
 
 def pack_positions(pack: Pack, where: str = "pack") -> tuple[np.ndarray, np.ndarray]:
-    """Return (positions (count, 3), radii (count,)) for a pack; the same on every rank."""
+    """Return (positions (count, 3), radii (count,)) for a pack; the same on every rank.
+
+    A lattice of more than :data:`LATTICE_SITES` (and 4 x count) cells is never built: its cells
+    are drawn by their indices.
+    """
     rmax = pack.radius_max
     h = cell_size(pack)
     lo, hi = pack.region.bounds()
     random = pack.arrangement is PackArrangement.RANDOM
     # how far a cell's sphere can reach from the cell centre, along an axis and across the cylinder
     reach = h / 2 if random else rmax
+    # a cell belongs to the region when the sphere it holds does, wherever it moves in the cell
+    inside = reach * (np.sqrt(2.0) if random and isinstance(pack.region, CylinderRegion) else 1.0)
+    if all(hi[k] - lo[k] >= 2.0 * reach for k in range(3)):
+        n_axis = [int(np.floor((hi[k] - lo[k] - 2.0 * reach) / h + 1e-12)) + 1 for k in range(3)]
+        if n_axis[0] * n_axis[1] * n_axis[2] > max(LATTICE_SITES, 4 * pack.count):
+            x, radii, rng = _sampled(pack, where, lo + reach, inside, h, n_axis)
+            return _jittered(x, radii, h, rng) if random else x, radii
     axes = [np.arange(lo[k] + reach, hi[k] - reach + 1e-12 * h, h) for k in range(3)]
     if any(a.size == 0 for a in axes):
         raise ConfigError(
@@ -46,10 +61,7 @@ def pack_positions(pack: Pack, where: str = "pack") -> tuple[np.ndarray, np.ndar
             f"{pack.arrangement.value})"
         )
     grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
-    # a cell belongs to the region when the sphere it holds does, wherever it moves in the cell
-    if random and isinstance(pack.region, CylinderRegion):
-        reach *= np.sqrt(2.0)  # the cell's corner across the axis
-    sites = grid[pack.region.contains(grid, reach * (1.0 - 1e-12))]
+    sites = grid[pack.region.contains(grid, inside * (1.0 - 1e-12))]
     if len(sites) < pack.count:
         raise ConfigError(
             f"{where}.count: given {pack.count}, expected at most {len(sites)} spheres of radius "
@@ -60,7 +72,42 @@ def pack_positions(pack: Pack, where: str = "pack") -> tuple[np.ndarray, np.ndar
     chosen = np.sort(rng.choice(len(sites), size=pack.count, replace=False))
     radii = rng.choice(np.asarray(pack.radii), size=pack.count, p=np.asarray(pack.fractions))
     x = sites[chosen]
-    if random:
-        room = (h / 2 - radii)[:, None]
-        x = x + rng.uniform(-1.0, 1.0, size=x.shape) * room
-    return x, radii
+    return _jittered(x, radii, h, rng) if random else x, radii
+
+
+def _jittered(x: np.ndarray, radii: np.ndarray, h: float, rng: np.random.Generator) -> np.ndarray:
+    """Each sphere moved inside its cell of edge ``h`` by a uniform offset (``random``)."""
+    room = (h / 2 - radii)[:, None]
+    return x + rng.uniform(-1.0, 1.0, size=x.shape) * room
+
+
+def _sampled(
+    pack: Pack, where: str, first: np.ndarray, inside: float, h: float, n_axis: list[int]
+) -> tuple[np.ndarray, np.ndarray, np.random.Generator]:
+    """``count`` distinct cells inside the region, drawn by index (a huge, sparse lattice)."""
+    rmax = pack.radius_max
+    if max(n_axis) > 2**52:  # indices drawn as floats: exact up to 2^53
+        raise ConfigError(
+            f"given {rmax:g} m in a region {max(n_axis) * h:.3g} m wide: {max(n_axis):.3g} lattice sites "
+            "along an axis, expected at most 2^52 (a larger radius, or a smaller region)",
+            f"{where}.radius",
+        )
+    rng = np.random.default_rng(pack.seed)
+    n = np.array(n_axis, dtype=np.int64)
+    found = np.empty((0, 3), dtype=np.int64)
+    for _ in range(64):
+        need = pack.count - len(found)
+        idx = (rng.random((2 * need + 64, 3)) * n).astype(np.int64).clip(0, n - 1)
+        x = first + idx * h
+        idx = idx[pack.region.contains(x, inside * (1.0 - 1e-12))]
+        allidx = np.vstack([found, idx])
+        _, first_seen = np.unique(allidx, axis=0, return_index=True)
+        found = allidx[np.sort(first_seen)][: pack.count]
+        if len(found) == pack.count:
+            radii = rng.choice(np.asarray(pack.radii), size=pack.count, p=np.asarray(pack.fractions))
+            return first + found * h, radii, rng
+    raise ConfigError(
+        f"given {pack.count}, expected fewer spheres of radius {rmax} (gap {pack.gap}): "
+        f"{len(found)} distinct places found in this region; enlarge the region or lower the count",
+        f"{where}.count",
+    )

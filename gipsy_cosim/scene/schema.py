@@ -24,6 +24,7 @@ from pydantic import (
 )
 from pydantic_core import PydanticCustomError
 
+from gipsy_cosim.errors import quote
 from gipsy_cosim.scene.errors import SceneError
 from gipsy_cosim.scene.types import (
     Box,
@@ -41,6 +42,7 @@ from gipsy_cosim.scene.types import (
 )
 
 __all__ = [
+    "MAX_BEAM_ELEMENTS",
     "Strict",
     "Time",
     "Output",
@@ -101,7 +103,7 @@ class Strict(BaseModel):
             if key not in known:
                 close = difflib.get_close_matches(str(key), sorted(known), n=1, cutoff=0.6)
                 hint = f"; did you mean {close[0]!r}?" if close else ""
-                text = f"given unknown key {str(key)!r}{hint} (expected one of: {', '.join(sorted(known))})"
+                text = f"given unknown key {quote(key)}{hint} (expected one of: {', '.join(sorted(known))})"
                 raise PydanticCustomError(
                     "unknown_key", text.replace("{", "(").replace("}", ")"), {"key": str(key)}
                 )
@@ -537,10 +539,14 @@ class LineGeometry(Strict):
         return sum(math.dist(a, b) for a, b in zip(pts[:-1], pts[1:], strict=True))
 
 
-class Elements(Strict):
-    """Beam discretization: element count and nodes per element."""
+#: Most elements of one beam (20 001 nodes with 3-node elements).
+MAX_BEAM_ELEMENTS = 10_000
 
-    count: Annotated[int, NoBool, Field(ge=1, le=100_000)]
+
+class Elements(Strict):
+    """Beam discretization: element count (at most :data:`MAX_BEAM_ELEMENTS`) and nodes per element."""
+
+    count: Annotated[int, NoBool, Field(ge=1, le=MAX_BEAM_ELEMENTS)]
     nodes: Literal[2, 3] = 3
 
 
@@ -659,6 +665,17 @@ class Beam(StructureBase):
                     f"loads[{j}].traction",
                     f"given traction {list(ld.traction)} on a beam, expected line_load (force per length)",
                 )
+        return self
+
+    @model_validator(mode="after")
+    def _elements_follow_the_axis(self) -> Beam:
+        segments = len(self.geometry.points()) - 1
+        if self.elements.count < segments:
+            raise SceneError(
+                "elements.count",
+                f"given {self.elements.count} elements for a polyline of {segments} segments, expected at "
+                f"least {segments} (one per segment: an element cannot follow a kink)",
+            )
         return self
 
     @model_validator(mode="after")
