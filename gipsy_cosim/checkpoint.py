@@ -1,22 +1,30 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Checkpoints of a coupled run, and restarts from them.
 
-A checkpoint is a folder ``OUT/checkpoints/step_NNNNNNNN/`` holding:
+A checkpoint is a folder ``OUT/checkpoints/step_NNNNNNNN/`` holding data-only snapshot files
+(:mod:`gipsy_cosim.statefile`: numpy arrays and a JSON tree in an uncompressed ``.npz``, read
+with ``allow_pickle=False``, so that restarting from a folder received from someone else cannot
+run code):
 
-- ``dem.pkl``: the DEM engine's snapshot (:meth:`LiggghtsEngine.save_state`: every particle's
+- ``dem.npz``: the DEM engine's snapshot (:meth:`LiggghtsEngine.save_state`: every particle's
   position, velocity, spin, force and torque, the pair and wall contact histories, the coupling
   surfaces' last states and loads; gathered, the same on every rank, written by rank 0);
-- ``run.pkl``: the coupling manager's state (interface buffers, relaxation scale, step counter,
-  sleep flags) and the driver's books (initial energy, load work, frames written, ParaView
-  entries, the run monitor's scale), written by rank 0;
-- ``structures_rank_RRRR.pkl``: each rank's part of every structure's snapshot (the integrator's
+- ``run.npz``: the coupling manager's state (interface buffers, relaxation's attributes, step
+  counter, sleep flags) and the driver's books (initial energy, load work, frames written,
+  ParaView entries, the run monitor's scale), written by rank 0;
+- ``structures_rank_RRRR.npz``: each rank's part of every structure's snapshot (the integrator's
   unknowns, history, velocity and acceleration; for beams the nodal and quadrature-point
   rotations and curvatures), written by its rank;
-- ``structures_global.pkl`` (beams and shells, not the auto ones): the same states keyed by
+- ``structures_global.npz`` (beams and shells, not the auto ones): the same states keyed by
   original cell and local dof (a shell's contact loads by input node), independent of the
   partition, for a restart on another rank count (rank 0);
-- ``manifest.json``, written last: step, time, rank count, frames, the scene, and the SHA-256 of
-  every file.
+- ``manifest.json``, written last: step, time, rank count, frames, the scene, and the size and
+  SHA-256 of every file.
+
+A manifest may name only those files, as plain names of regular files in its own folder (no
+path, no link, no special file), and each is read for exactly the size the manifest gives: a
+crafted manifest cannot make the check read ``/dev/zero`` or a file elsewhere. LIGGGHTS' own
+binary restart files are not used (the DEM state is gathered through the library into arrays).
 
 Writing is collective and atomic: all files go into ``checkpoints/.tmp_step_NNNNNNNN``, every rank
 fsyncs its files, rank 0 writes the manifest and renames the folder (an atomic ``rename``).
@@ -34,9 +42,10 @@ from __future__ import annotations
 import hashlib
 import json
 import os
-import pickle
+import re
 import shutil
 import signal
+import stat
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -44,7 +53,9 @@ from typing import Any
 
 import yaml
 
+from gipsy_cosim import statefile
 from gipsy_cosim.errors import ConfigError
+from gipsy_cosim.outdir import check_target, register
 
 __all__ = [
     "CHECKPOINT_DIR",
@@ -52,34 +63,48 @@ __all__ = [
     "newest_checkpoint",
     "restore_checkpoint",
     "output_folder",
-    "prepare_output",
     "stop_on_signals",
 ]
 
 CHECKPOINT_DIR = "checkpoints"
-FORMAT = 1
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)  # each: checkpoint, close, exit 128 + n
+FORMAT = 2  # 1: pickles (no longer read: loading a pickle can run code)
+MANIFEST_LIMIT = 64 << 20  # bytes; a manifest holds the scene text and the file list
+_NAME = re.compile(r"(dem|run|structures_global|structures_rank_[0-9]{4})\.npz")
+_NOFOLLOW = getattr(os, "O_NOFOLLOW", 0)
 
 
-def _digest(path: Path) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as f:
-        for block in iter(lambda: f.read(1 << 20), b""):
-            h.update(block)
-    return h.hexdigest()
+def _read_regular(path: Path, size: int | None = None, limit: int = MANIFEST_LIMIT) -> bytes:
+    """The bytes of a regular file (no link), of exactly ``size`` bytes if given, else at most ``limit``."""
+    fd = os.open(path, os.O_RDONLY | _NOFOLLOW | getattr(os, "O_NONBLOCK", 0))
+    with os.fdopen(fd, "rb") as f:
+        st = os.fstat(fd)
+        if not stat.S_ISREG(st.st_mode):
+            raise ValueError(f"{path.name} is not a regular file")
+        if size is None and st.st_size > limit:
+            raise ValueError(f"{path.name} holds {st.st_size} bytes, expected at most {limit}")
+        want = st.st_size if size is None else size
+        if st.st_size != want:
+            raise ValueError(f"{path.name} holds {st.st_size} bytes, expected {want}")
+        data = f.read(want + 1)
+    if len(data) != want:
+        raise ValueError(f"{path.name} changed size while read")
+    return data
 
 
-def _dump(obj: Any, path: Path) -> str:
-    """Pickle ``obj`` to ``path``, fsync it; return its SHA-256."""
-    with open(path, "wb") as f:
-        pickle.dump(obj, f, protocol=pickle.HIGHEST_PROTOCOL)
-        f.flush()
-        os.fsync(f.fileno())
-    return _digest(path)
+def _digest(path: Path, size: int) -> str:
+    return hashlib.sha256(_read_regular(path, size)).hexdigest()
+
+
+def _dump(obj: Any, path: Path) -> dict[str, Any]:
+    """Write ``obj`` as a data-only snapshot to ``path`` (fsynced); its size and SHA-256."""
+    statefile.dump(obj, path)
+    size = path.stat().st_size
+    return {"bytes": size, "sha256": _digest(path, size)}
 
 
 def _load(path: Path) -> Any:
-    with open(path, "rb") as f:
-        return pickle.load(f)  # noqa: S301 - our own files, checked against the manifest's hashes
+    return statefile.load(path)
 
 
 def _scene_key(scene_yaml: str) -> Any:
@@ -126,20 +151,20 @@ def write_checkpoint(sim: Any, keep: int = 2) -> Path:
     try:
         if err is not None:
             raise OSError(err)
-        fname = f"structures_rank_{rank:04d}.pkl"
+        fname = f"structures_rank_{rank:04d}.npz"
         files[fname] = _dump(st_states, tmp / fname)
         if rank == 0:
-            files["dem.pkl"] = _dump(dem_state, tmp / "dem.pkl")
-            files["run.pkl"] = _dump(_run_state(sim), tmp / "run.pkl")
+            files["dem.npz"] = _dump(dem_state, tmp / "dem.npz")
+            files["run.npz"] = _dump(_run_state(sim), tmp / "run.npz")
             if st_global is not None and sim.structures:
-                files["structures_global.pkl"] = _dump(st_global, tmp / "structures_global.pkl")
-    except OSError as exc:
+                files["structures_global.npz"] = _dump(st_global, tmp / "structures_global.npz")
+    except (OSError, TypeError) as exc:
         err = f"{type(exc).__name__}: {exc}"
     errors = [e for e in comm.allgather(err) if e]
     gathered = comm.gather(files, root=0)
     final = root / name
     if rank == 0 and not errors:
-        allfiles: dict[str, str] = {}
+        allfiles: dict[str, dict[str, Any]] = {}
         for d in gathered:
             allfiles.update(d)
         manifest = {
@@ -163,13 +188,16 @@ def write_checkpoint(sim: Any, keep: int = 2) -> Path:
         if final.exists():
             shutil.rmtree(final)
         os.replace(tmp, final)
+        for fname in [*allfiles, "manifest.json"]:
+            register(final / fname)
         _prune(root, keep)
     comm.Barrier()
     if errors:
-        from gipsy_cosim.errors import EngineError
+        from gipsy_cosim.errors import OutputError
 
-        raise EngineError(
-            f"writing checkpoint {final}: given an I/O failure ({errors[0]}), expected it written"
+        raise OutputError(
+            f"writing checkpoint {final}: given an I/O failure ({errors[0]}), expected it written; the "
+            "run stops here"
         )
     return final
 
@@ -180,18 +208,54 @@ def _prune(root: Path, keep: int) -> None:
         shutil.rmtree(old, ignore_errors=True)
 
 
-def _valid(folder: Path) -> dict[str, Any] | None:
-    """The manifest of a complete checkpoint folder, or None."""
+_FIELDS = {
+    "step": int,
+    "time": float,
+    "ranks": int,
+    "frames": int,
+    "grid_frames": int,
+    "has_structures": bool,
+    "structures_global": bool,
+    "scene_yaml": str,
+    "files": dict,
+}
+
+
+def _valid(folder: Path) -> dict[str, Any] | str:
+    """The manifest of a complete checkpoint folder, or why it is not one."""
     try:
-        manifest = json.loads((folder / "manifest.json").read_text())
+        if not stat.S_ISDIR(os.lstat(folder).st_mode):
+            return "not a folder (a link or a file)"
+        manifest = json.loads(_read_regular(folder / "manifest.json"))
+        if not isinstance(manifest, dict):
+            return "its manifest.json is not a JSON object"
+        if manifest.get("format") == 1:
+            return (
+                "written by an older gipsy as pickles, which restarts no longer read (loading a pickle "
+                "can run code); rerun that run to make a data-only checkpoint"
+            )
         if manifest.get("format") != FORMAT:
-            return None
-        for fname, digest in manifest["files"].items():
-            if _digest(folder / fname) != digest:
-                return None
+            return f"its manifest.json has format {manifest.get('format')!r}, expected {FORMAT}"
+        for key, kind in _FIELDS.items():
+            val = manifest.get(key)
+            ok = isinstance(val, (int, float) if kind is float else kind)
+            ok = ok and (kind is bool or not isinstance(val, bool))
+            if not ok or (kind is int and val < 0):
+                return f"its manifest.json has {key} = {str(val)[:40]!r}, expected a {kind.__name__}"
+        files = manifest["files"]
+        if "run.npz" not in files:
+            return "its manifest.json lists no run.npz"
+        for fname, entry in files.items():
+            if not isinstance(fname, str) or not _NAME.fullmatch(fname):
+                return f"its manifest.json lists {str(fname)[:80]!r}, expected only its own snapshot files"
+            size = entry.get("bytes") if isinstance(entry, dict) else None
+            if type(size) is not int or size < 0 or not isinstance(entry.get("sha256"), str):
+                return f"its manifest.json gives {fname} no size and SHA-256"
+            if _digest(folder / fname, size) != entry["sha256"]:
+                return f"{fname} does not match its SHA-256"
         return manifest
-    except (OSError, ValueError, KeyError, TypeError):
-        return None
+    except (OSError, ValueError) as exc:
+        return f"{type(exc).__name__}: {exc}"
 
 
 def _results_problem(path: Path, manifest: dict[str, Any]) -> str | None:
@@ -220,22 +284,27 @@ def newest_checkpoint(out_dir: Path, comm: Any) -> tuple[Path, dict[str, Any]]:
     found = None
     if comm.rank == 0:
         root = Path(out_dir) / CHECKPOINT_DIR
-        for folder in sorted((p for p in root.glob("step_*") if p.is_dir()), reverse=True):
+        newest = None
+        for folder in sorted(root.glob("step_*"), reverse=True):
             m = _valid(folder)
-            if m is not None:
+            if isinstance(m, dict):
                 found = (folder, m)
                 break
-        if found is not None:
+            newest = newest or f"; the newest, {folder.name}, is not one: {m}"
+        if found is None and newest:
+            found = ("newest", newest)
+        if isinstance(found, tuple) and found[0] != "newest":
             problem = _results_problem(Path(out_dir) / "results.h5", found[1])
             if problem:
                 found = problem
     found = comm.bcast(found, root=0)
     if isinstance(found, str):
         raise ConfigError(found, "--restart")
-    if found is None:
+    if found is None or found[0] == "newest":
+        why = "" if found is None else found[1]
         raise ConfigError(
             f"given {out_dir}, expected an output folder with a valid checkpoint in "
-            f"{CHECKPOINT_DIR}/ (written by gipsy run --checkpoint-every N)",
+            f"{CHECKPOINT_DIR}/ (written by gipsy run --checkpoint-every N){why}",
             "--restart",
         )
     return found
@@ -249,6 +318,42 @@ def _global_structures(sim: Any, states: dict[str, Any]) -> dict[str, Any] | Non
     if any(f is None for f in forms.values()):  # the same answer on every rank
         return None
     return forms
+
+
+def _read_states(folder: Path, manifest: dict[str, Any], comm: Any, dem: bool, repartition: bool) -> tuple:
+    """(run, dem, this rank's structures, partition-free structures) of a checkpoint (collective).
+
+    Every rank reads what it needs; a file that is not a data-only snapshot of the expected form
+    is refused on every rank at once (ConfigError under ``--restart``).
+    """
+    err = None
+    run = dem_state = st_global = None
+    st_states: dict[str, Any] = {}
+    name = "run.npz"
+    try:
+        run = _load(folder / name)
+        if not isinstance(run, dict) or not {"coupling", "e0", "load_work", "pvd"} <= run.keys():
+            raise statefile.StateFileError("not the coupling manager's state")
+        if dem:
+            name = "dem.npz"
+            dem_state = _load(folder / name)
+            if not isinstance(dem_state, dict) or "particles" not in dem_state:
+                raise statefile.StateFileError("not a DEM engine's state")
+        if repartition:  # written on another rank count: the partition-free form, mapped later
+            name = "structures_global.npz"
+            st_global = _load(folder / name)
+        elif manifest["has_structures"]:
+            name = f"structures_rank_{comm.rank:04d}.npz"
+            st_states = _load(folder / name)
+        for what in (st_global, st_states):
+            if what is not None and not isinstance(what, dict):
+                raise statefile.StateFileError("not the structures' states by name")
+    except (OSError, statefile.StateFileError) as exc:
+        err = f"given {folder / name}, expected a gipsy data-only checkpoint file ({exc})"
+    errors = [e for e in comm.allgather(err) if e]
+    if errors:
+        raise ConfigError(errors[0], "--restart")
+    return run, dem_state, st_states, st_global
 
 
 def restore_checkpoint(sim: Any, folder: Path, manifest: dict[str, Any]) -> None:
@@ -284,13 +389,8 @@ def restore_checkpoint(sim: Any, folder: Path, manifest: dict[str, Any]) -> None
             "which a restart does not carry over",
             "--restart",
         )
-    run = _load(folder / "run.pkl")
-    dem_state = _load(folder / "dem.pkl") if sim.dem is not None else None
-    rank_file = folder / f"structures_rank_{comm.rank:04d}.pkl"
-    if repartition:  # written on another rank count: the partition-free form, mapped below
-        st_global = _load(folder / "structures_global.pkl")
-    else:
-        st_states = _load(rank_file) if manifest["has_structures"] else {}
+    has_dem = sim.dem is not None
+    run, dem_state, st_states, st_global = _read_states(folder, manifest, comm, has_dem, repartition)
     # the fresh engines' own t = 0 state first: buffers sized, reference positions and ids cached
     sim.coupling.initialize()
     sim.audit.init_load_work()
@@ -333,7 +433,7 @@ def output_folder(args: Any, default: Path) -> Path:
                 "in DIR, --overwrite replaces them",
                 "--restart",
             )
-        out = Path(args.restart)
+        out = check_target(Path(args.restart), "--restart")
         if args.out and Path(args.out).resolve() != out.resolve():
             raise ConfigError(
                 f"given --out {args.out} and --restart {out}, expected the same folder", "--out"
@@ -341,36 +441,12 @@ def output_folder(args: Any, default: Path) -> Path:
         if not (out / "results.h5").is_file():
             raise ConfigError(f"given {out}, expected an output folder holding results.h5", "--restart")
         return out
-    return Path(args.out) if args.out else default
-
-
-def prepare_output(out: Path, overwrite: bool, comm: Any, restart: bool = False) -> None:
-    """Refuse to write a new run into a folder holding an earlier one, unless told (collective).
-
-    An existing ``results.h5`` or ``checkpoints/`` means an earlier run: a new run would overwrite
-    it or mix with it, so it is refused unless ``--overwrite`` (they are removed first) or
-    ``--restart`` (the run continues them).
-    """
-    out = Path(out)
-    earlier = [n for n in ("results.h5", CHECKPOINT_DIR) if (out / n).exists()]
-    if restart or not earlier:
-        return
-    if not overwrite:
-        raise ConfigError(
-            f"given output folder {out}, which holds {' and '.join(earlier)} of an earlier run; expected "
-            f"a new folder (--out DIR), --overwrite to replace that run, or --restart {out} to continue it",
-            "--out",
-        )
-    if comm.rank == 0:
-        (out / "results.h5").unlink(missing_ok=True)
-        shutil.rmtree(out / CHECKPOINT_DIR, ignore_errors=True)
-        shutil.rmtree(out / "paraview", ignore_errors=True)
-    comm.Barrier()
+    return check_target(Path(args.out) if args.out else default, "--out")
 
 
 @contextmanager
 def stop_on_signals(sim: Any) -> Iterator[None]:
-    """While inside: SIGINT and SIGTERM ask ``sim`` to stop after its current step.
+    """While inside: SIGINT, SIGTERM and SIGHUP ask ``sim`` to stop after its current step.
 
     The run then writes a checkpoint (if on), closes ``results.h5`` and raises
     :class:`~gipsy_cosim.run.RunInterrupted`. A second signal interrupts at once
@@ -382,7 +458,7 @@ def stop_on_signals(sim: Any) -> Iterator[None]:
             raise KeyboardInterrupt
         sim.stop = signum
 
-    old = {sig: signal.signal(sig, handler) for sig in (signal.SIGINT, signal.SIGTERM)}
+    old = {sig: signal.signal(sig, handler) for sig in STOP_SIGNALS}
     try:
         yield
     finally:

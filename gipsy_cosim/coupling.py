@@ -539,7 +539,8 @@ class StaggeredCoupling:
             "qn_resets": self.qn_resets,
             "force_prev": {k: v.copy() for k, v in self._force_prev.items()},
             "qn_key": self._qn_key,
-            "relaxation": copy.deepcopy(self.relaxation),  # IQN-ILS keeps columns across steps
+            # its attributes, as data (IQN-ILS keeps columns across steps)
+            "relaxation": copy.deepcopy(vars(self.relaxation)),
             "buffers": bufs,
             "links": links,
         }
@@ -556,7 +557,7 @@ class StaggeredCoupling:
         self._force_prev = {k: np.array(v) for k, v in state.get("force_prev", {}).items()}
         self._qn_key = state.get("qn_key")
         if "relaxation" in state:
-            self.relaxation = copy.deepcopy(state["relaxation"])
+            self.relaxation.__dict__.update(copy.deepcopy(state["relaxation"]))
         for name, d in state["buffers"].items():
             b = self.buffers[name]
             for k, v in d.items():

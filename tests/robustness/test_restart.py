@@ -14,8 +14,10 @@ Observed on this build: 0 (bitwise) for the rod impact and for a 40-sphere pile 
 
 from __future__ import annotations
 
+import hashlib
 import json
 import pickle
+import re
 import shutil
 from pathlib import Path
 
@@ -23,6 +25,7 @@ import h5py
 import numpy as np
 import pytest
 
+from gipsy_cosim import statefile
 from tests.robustness._cli import CASE, ROOT, SCENES, gipsy
 
 ROD = ["--set", "output.every=2e-5", "--quiet"]  # rod impact: contact from step 42 on, dt 2e-6 s
@@ -39,8 +42,8 @@ def _frames(path: Path) -> dict[str, np.ndarray]:
 
 def _ckpt(path: Path, step: int) -> tuple[dict, object]:
     d = path / "checkpoints" / f"step_{step:08d}"
-    st = pickle.loads((d / "structures_rank_0000.pkl").read_bytes())
-    dem = pickle.loads((d / "dem.pkl").read_bytes())
+    st = statefile.load(d / "structures_rank_0000.npz")
+    dem = statefile.load(d / "dem.npz")
     return st, dem
 
 
@@ -173,8 +176,8 @@ def test_dem_restart_on_another_rank_count(tmp_path):
 
 
 def _global_beam(path: Path, step: int) -> dict:
-    f = path / "checkpoints" / f"step_{step:08d}" / "structures_global.pkl"
-    return pickle.loads(f.read_bytes())["rod"]
+    f = path / "checkpoints" / f"step_{step:08d}" / "structures_global.npz"
+    return statefile.load(f)["rod"]
 
 
 @pytest.mark.engine
@@ -213,8 +216,8 @@ def test_beam_restart_on_another_rank_count(tmp_path):
 
 
 def _global_shell(path: Path, step: int) -> dict:
-    f = path / "checkpoints" / f"step_{step:08d}" / "structures_global.pkl"
-    return pickle.loads(f.read_bytes())["plate"]
+    f = path / "checkpoints" / f"step_{step:08d}" / "structures_global.npz"
+    return statefile.load(f)["plate"]
 
 
 @pytest.mark.engine
@@ -301,7 +304,7 @@ def test_restart_takes_the_newest_valid_checkpoint(tmp_path):
     assert sorted(p.name for p in ck.iterdir()) == ["step_00000160", "step_00000200"]  # keeps 2
     # a checkpoint whose file was cut short, and a folder left half-written by a killed run,
     # are not checkpoints: the restart takes step 160 (t = 3.2e-4 s, 5 frames written by then)
-    dem = ck / "step_00000200" / "dem.pkl"
+    dem = ck / "step_00000200" / "dem.npz"
     dem.write_bytes(dem.read_bytes()[:100])
     shutil.copytree(ck / "step_00000160", ck / ".tmp_step_00000240")
     r = gipsy("run", str(PILE), "--restart", str(out), "--quiet")
@@ -351,3 +354,69 @@ def test_restart_refuses_a_results_file_that_is_not_the_checkpoints(tmp_path):
     (out / "results.h5").write_bytes(b"not hdf5")
     r = gipsy("run", str(PILE), "--restart", str(out), "--quiet")
     assert r.returncode == 2 and "expected a readable results file" in r.stderr, r.stderr
+
+
+class _Boom:
+    """A pickle that, when loaded, creates a file (standing for any code)."""
+
+    def __init__(self, marker: Path) -> None:
+        self.marker = str(marker)
+
+    def __reduce__(self):
+        return (open, (self.marker, "w"))
+
+
+def _plant(folder: Path, name: str, data: bytes | None = None, link: str | None = None) -> None:
+    """Replace a checkpoint file and rewrite the manifest to match it (what a folder's author can do)."""
+    path = folder / name
+    path.unlink(missing_ok=True)
+    if link is not None:
+        path.symlink_to(link)
+    else:
+        path.write_bytes(data)
+    manifest = json.loads((folder / "manifest.json").read_text())
+    body = b"" if link is not None else data
+    manifest["files"][name] = {"bytes": len(body), "sha256": hashlib.sha256(body).hexdigest()}
+    (folder / "manifest.json").write_text(json.dumps(manifest))
+
+
+@pytest.mark.engine
+def test_a_crafted_checkpoint_is_refused_and_runs_nothing(tmp_path):
+    out = tmp_path / "o"
+    _run(str(PILE), "--out", str(out), "--set", "time.end=8e-5", "--checkpoint-every", "40", "--quiet")
+    ck = out / "checkpoints" / "step_00000040"
+    keep = tmp_path / "keep"
+    shutil.copytree(ck, keep)
+    marker = tmp_path / "ran"
+
+    def refused(why: str) -> None:
+        r = gipsy("run", str(PILE), "--restart", str(out), "--quiet", timeout=60)
+        lines = r.stderr.strip().splitlines()
+        assert r.returncode == 2 and len(lines) == 1 and "Traceback" not in r.stderr, r.stderr[-3000:]
+        assert lines[0].startswith("gipsy run: error: --restart: ") and re.search(why, lines[0]), lines[0]
+        assert not marker.exists()  # nothing was executed
+        shutil.rmtree(ck)
+        shutil.copytree(keep, ck)
+
+    # a pickle that would run code, with a manifest that vouches for it
+    _plant(ck, "run.npz", pickle.dumps({"coupling": _Boom(marker)}))
+    refused(r"run\.npz, expected a gipsy data-only checkpoint file \(not a data-only snapshot")
+    # a data-only file of the wrong structure
+    f = tmp_path / "other.npz"
+    statefile.dump({"particles": 1}, f)
+    _plant(ck, "run.npz", f.read_bytes())
+    refused(r"run\.npz, expected a gipsy data-only checkpoint file \(not the coupling manager's state")
+    # a manifest naming a special file, a file outside its folder, or a link: never read
+    for name in ("/dev/zero", "../results.h5", "dem.npz/../../results.h5"):
+        manifest = json.loads((ck / "manifest.json").read_text())
+        manifest["files"][name] = {"bytes": 1 << 40, "sha256": "0" * 64}
+        (ck / "manifest.json").write_text(json.dumps(manifest))
+        refused(r"the newest, step_00000040, is not one: its manifest.json lists .*expected only its own")
+    _plant(ck, "dem.npz", link="/dev/zero")
+    refused(r"the newest, step_00000040, is not one: OSError: .*dem\.npz")
+    # an old pickle checkpoint (format 1) is said to be one
+    manifest = json.loads((ck / "manifest.json").read_text())
+    (ck / "manifest.json").write_text(json.dumps(manifest | {"format": 1}))
+    refused(r"written by an older gipsy as pickles, which restarts no longer read")
+    r = gipsy("run", str(PILE), "--restart", str(out), "--quiet")  # the real one still restarts
+    assert r.returncode == 0 and "step_00000040" in r.stdout, r.stderr[-3000:]

@@ -9,12 +9,12 @@ steps, restarted from its checkpoint, run N more; on the same rank count the bea
 from __future__ import annotations
 
 import json
-import pickle
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from gipsy_cosim import statefile
 from gipsy_cosim.checkpoint import newest_checkpoint, restore_checkpoint
 from gipsy_cosim.run import build
 from gipsy_cosim.scene import load_scene, scene_to_yaml
@@ -47,17 +47,17 @@ def test_checkpoint_and_restart_on_this_rank_count(tmp_out, comm):
     comm.Barrier()
     done = whole / "checkpoints" / "step_00000100"
     files = json.loads((done / "manifest.json").read_text())["files"]
-    ranks = [f"structures_rank_{r:04d}.pkl" for r in range(comm.size)]
-    assert sorted(files) == sorted(["dem.pkl", "run.pkl", "structures_global.pkl", *ranks])
-    name = f"structures_rank_{comm.rank:04d}.pkl"
-    a = pickle.loads((done / name).read_bytes())["rod"]
-    b = pickle.loads((split / "checkpoints" / "step_00000100" / name).read_bytes())["rod"]
+    ranks = [f"structures_rank_{r:04d}.npz" for r in range(comm.size)]
+    assert sorted(files) == sorted(["dem.npz", "run.npz", "structures_global.npz", *ranks])
+    name = f"structures_rank_{comm.rank:04d}.npz"
+    a = statefile.load(done / name)["rod"]
+    b = statefile.load(split / "checkpoints" / "step_00000100" / name)["rod"]
     for key in ("w", "w_n", "v", "a"):
         assert np.array_equal(a[key], b[key]), key
     for key in ("Qn", "kn", "Qm", "Q_nodes"):
         assert np.array_equal(a["model"][key], b["model"][key]), key
-    pa = pickle.loads((done / "dem.pkl").read_bytes()).particles
-    pb = pickle.loads((split / "checkpoints" / "step_00000100" / "dem.pkl").read_bytes()).particles
+    pa = statefile.load(done / "dem.npz").particles
+    pb = statefile.load(split / "checkpoints" / "step_00000100" / "dem.npz").particles
     for key in ("position", "velocity"):
         x, y = getattr(pa, key), getattr(pb, key)
         err = float(np.abs(x - y).max() / np.abs(x).max())
