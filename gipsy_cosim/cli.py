@@ -54,11 +54,14 @@ def cmd_run(args: argparse.Namespace) -> int:
     """Run a scene: validate everything, build the engines, step, write results."""
     from pathlib import Path
 
-    from gipsy_cosim import checkpoint
+    from gipsy_cosim import checkpoint, outdir
     from gipsy_cosim.assembly import Assembly
     from gipsy_cosim.run import build
     from gipsy_cosim.scene import load_scene, scene_to_yaml
 
+    # the run handles SIGINT, SIGTERM and SIGHUP itself (checkpoint, close, exit 128 + n): PETSc,
+    # when dolfinx starts it, must not install its own handler (which exits 59 with a PETSc trace)
+    os.environ["PETSC_OPTIONS"] = f"{os.environ.get('PETSC_OPTIONS', '')} -no_signal_handler".strip()
     scene, raw = load_scene(args.case, args.set)  # everything is validated before any engine starts
     out = checkpoint.output_folder(args, Path(args.case).parent / scene.output.dir)
     assembly = Assembly(scene, Path(args.case).parent, out)  # the adapters' own checks, still no engine
@@ -67,8 +70,11 @@ def cmd_run(args: argparse.Namespace) -> int:
     from mpi4py import MPI
 
     comm = MPI.COMM_WORLD
+    # locked for the whole run; an earlier run's files replaced only on --overwrite
+    outdir.claim(
+        out, comm, restart=bool(args.restart), overwrite=args.overwrite, allow_nonempty=args.allow_nonempty
+    )
     found = checkpoint.newest_checkpoint(out, comm) if args.restart else None
-    checkpoint.prepare_output(out, args.overwrite, comm, restart=bool(args.restart))
     t0 = time.perf_counter()
     sim = build(scene, scene_to_yaml(raw), out, Path(args.case).parent, comm=comm, assembly=assembly)
     try:
@@ -150,7 +156,14 @@ def build_parser() -> argparse.ArgumentParser:
         "--restart", metavar="DIR", help="continue the run in folder DIR from its newest valid checkpoint"
     )
     p.add_argument(
-        "--overwrite", action="store_true", help="replace the results of an earlier run in the output folder"
+        "--overwrite",
+        action="store_true",
+        help="replace an earlier run in the output folder (only its own files; refused beside others)",
+    )
+    p.add_argument(
+        "--allow-nonempty",
+        action="store_true",
+        help="write into a folder that holds other files (kept; entries of the run's own names replaced)",
     )
     p.set_defaults(func=cmd_run)
     p = sub.add_parser("validate", help="check a scene without running any engine")

@@ -3,12 +3,21 @@
 Every error a user can cause is a :class:`GipsyError`. Messages say what was given and what was
 expected ("given X, expected Y"), and name the YAML path when the error comes from a scene file.
 """
+
 from __future__ import annotations
 
 from collections.abc import Iterator
 from contextlib import contextmanager
 
-__all__ = ["GipsyError", "ConfigError", "EngineError", "DivergenceError", "EnvironmentProblem", "at_path"]
+__all__ = [
+    "GipsyError",
+    "ConfigError",
+    "EngineError",
+    "DivergenceError",
+    "EnvironmentProblem",
+    "OutputError",
+    "at_path",
+]
 
 
 class GipsyError(Exception):
@@ -75,3 +84,12 @@ class EnvironmentProblem(GipsyError):
     """The installation is inconsistent (e.g. LIGGGHTS and mpi4py use different MPI libraries)."""
 
     exit_code = 5
+
+
+class OutputError(GipsyError):
+    """The run cannot write its output (the disk is full, the folder went away); it stops there.
+
+    ``results.h5`` keeps every frame written before (it is flushed at every frame and closed).
+    """
+
+    exit_code = 6

@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from gipsy_cosim.errors import ConfigError
+from gipsy_cosim.outdir import fresh
 
 __all__ = ["plot_results"]
 
@@ -46,7 +47,7 @@ def plot_results(out_dir: Path, times: list[float] | None = None, magnify: float
                 a.legend(fontsize=8)
             fig.tight_layout()
             written.append(Path(out_dir) / "structures.png")
-            fig.savefig(written[-1], dpi=120)
+            fig.savefig(fresh(written[-1]), dpi=120)
             plt.close(fig)
         if "particles" in f and f["particles/id"].size:
             v = f["particles/velocity"][:]
@@ -59,7 +60,7 @@ def plot_results(out_dir: Path, times: list[float] | None = None, magnify: float
             ax.legend(fontsize=8)
             fig.tight_layout()
             written.append(Path(out_dir) / "particles.png")
-            fig.savefig(written[-1], dpi=120)
+            fig.savefig(fresh(written[-1]), dpi=120)
             plt.close(fig)
         written.append(_snapshots(f, t, Path(out_dir) / "snapshots.png", plt, times, magnify))
         fig, ax = plt.subplots(figsize=(7, 4))
@@ -73,7 +74,7 @@ def plot_results(out_dir: Path, times: list[float] | None = None, magnify: float
         ax.legend(fontsize=8)
         fig.tight_layout()
         written.append(Path(out_dir) / "energy.png")
-        fig.savefig(written[-1], dpi=120)
+        fig.savefig(fresh(written[-1]), dpi=120)
         plt.close(fig)
     return written
 
@@ -120,6 +121,6 @@ def _snapshots(
     if magnify != 1.0:
         fig.suptitle(f"structure displacements x {magnify:g}", fontsize=9)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    fig.savefig(fresh(path), dpi=110)
     plt.close(fig)
     return path

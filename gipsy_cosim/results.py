@@ -32,12 +32,18 @@ flushed at every frame, so a killed run keeps every frame written before.
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from gipsy_cosim.errors import OutputError
+from gipsy_cosim.outdir import fresh, open_fresh
+
 __all__ = ["ResultsWriter", "ENERGY_TERMS", "write_vtu"]
+
+RESERVE = 256 << 10  # bytes kept free for closing results.h5 (its timings and metadata)
 
 ENERGY_TERMS = (
     "kinetic_particles",
@@ -113,7 +119,8 @@ def write_vtu(
         "</UnstructuredGrid>",
         "</VTKFile>",
     ]
-    path.write_text("\n".join(lines) + "\n")
+    with open_fresh(path) as fh:
+        fh.write("\n".join(lines) + "\n")
 
 
 class _Pvd:
@@ -142,7 +149,7 @@ class _Pvd:
         self.entries.append((t, file))
         if self._fh is None:
             body = self._HEAD + "".join(self._line(tt, f) for tt, f in self.entries)
-            self._fh = open(self.path, "wb")  # noqa: SIM115 - kept open until close()
+            self._fh = open_fresh(self.path, "wb")  # kept open until close()
             data = body.encode()
             self._end = len(data)
             self._fh.write(data + self._TAIL.encode())
@@ -197,7 +204,7 @@ class ResultsWriter:
         import h5py
 
         self.dir.mkdir(parents=True, exist_ok=True)
-        f = h5py.File(self.path, "w")
+        f = h5py.File(fresh(self.path), "x")  # a new file: never through a planted link
         self.h5 = f
         for k, v in attrs.items():
             f.attrs[k] = v
@@ -300,6 +307,28 @@ class ResultsWriter:
             ds = self._handles[name] = self.h5[name]
         return ds
 
+    def _room(
+        self, particles: dict[str, np.ndarray] | None, structures: dict[str, dict[str, np.ndarray]]
+    ) -> None:
+        """Refuse a frame the file system has no room for, before any byte of it is written.
+
+        A write that fails half-way can leave HDF5's metadata inconsistent (the file no longer
+        opens); so the next frame is started only with room for it (its HDF5 rows and, with
+        ParaView, its ASCII files at 25 bytes per value, twice over) and ``RESERVE`` more for
+        closing the file. Raises OutputError.
+        """
+        values = sum(np.size(p) for k, p in (particles or {}).items() if k in ("position", "velocity"))
+        values += sum(np.size(v) for s in structures.values() for v in s.values())
+        vtu = 25 * (values + 2 * sum(np.size(p) for p in (particles or {}).values())) if self.paraview else 0
+        need = 2 * (8 * (values + len(ENERGY_TERMS) + 1) + vtu) + RESERVE
+        st = os.statvfs(self.dir)
+        free = st.f_bavail * st.f_frsize
+        if free < need:
+            raise OutputError(
+                f"writing frame {self.n} to {self.dir}: given {free} bytes free on its file system, expected "
+                f"at least {need}; the run stops here, and results.h5 keeps the {self.n} frames written"
+            )
+
     def frame(
         self,
         t: float,
@@ -307,9 +336,26 @@ class ResultsWriter:
         structures: dict[str, dict[str, np.ndarray]],
         energy: dict[str, float],
     ) -> None:
-        """Append one frame and flush."""
+        """Append one frame and flush (OutputError, with the file intact, if there is no room)."""
         if self.rank != 0:
             return
+        self._room(particles, structures)
+        try:
+            self._write(t, particles, structures, energy)
+        except OSError as exc:  # the disk filled meanwhile (another process), or went away
+            raise OutputError(
+                f"writing frame {self.n} to {self.dir}: given {type(exc).__name__}: {exc}, expected it "
+                f"written; the run stops here, and results.h5 keeps the frames written before"
+            ) from None
+        self.n += 1
+
+    def _write(
+        self,
+        t: float,
+        particles: dict[str, np.ndarray] | None,
+        structures: dict[str, dict[str, np.ndarray]],
+        energy: dict[str, float],
+    ) -> None:
         ds = self._ds
         self._append(ds("time"), t)
         if particles is not None and "particles" in self.h5:
@@ -323,7 +369,6 @@ class ResultsWriter:
         self.h5.flush()
         if self.paraview:
             self._paraview(t, particles, structures)
-        self.n += 1
 
     def _paraview(
         self, t: float, particles: dict[str, np.ndarray] | None, structures: dict[str, dict[str, np.ndarray]]
@@ -355,13 +400,20 @@ class ResultsWriter:
         """Write final attributes (timings) and close."""
         if self.rank != 0 or self.h5 is None:
             return
-        for pvd in self._pvd.values():
-            pvd.close()
-        for k, v in (attrs or {}).items():
-            self.h5.attrs[k] = v
-        self.h5.flush()
-        self.h5.close()
-        self.h5 = None
+        h5, self.h5 = self.h5, None
+        try:
+            for pvd in self._pvd.values():
+                pvd.close()
+            for k, v in (attrs or {}).items():
+                h5.attrs[k] = v
+            h5.flush()
+        except OSError:
+            pass  # no room for the timings (a full disk): the frames are flushed already
+        finally:
+            try:
+                h5.close()
+            except OSError:
+                pass
 
 
 def timing_attrs(seconds: dict[str, float]) -> dict[str, Any]:

@@ -28,6 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from gipsy_cosim.errors import EngineError, EnvironmentProblem
+from gipsy_cosim.outdir import fresh, open_fresh
 
 __all__ = ["SIGNATURES", "Liggghts", "load_liggghts", "screen_error", "engine_failure", "LIBRARY_NAME"]
 
@@ -235,6 +236,10 @@ class Liggghts:
         self.screen = self.output_dir / "screen.txt"
         self.log = self.output_dir / "log.liggghts"
         self.input = self.output_dir / "input.liggghts"
+        if self.rank == 0:  # LIGGGHTS opens its files with fopen: no planted link may redirect them
+            for f in (self.screen, self.log, self.input, *self._rank_screens(comm.Get_size())):
+                fresh(f)
+        comm.Barrier()
         self.helper.gh_exit_report(str(self.screen).encode(), 1)
         args = ["liggghts", "-screen", str(self.screen), "-log", str(self.log)]
         argv = (c_char_p * len(args))(*[a.encode() for a in args])
@@ -247,11 +252,15 @@ class Liggghts:
             raise EngineError(f"lammps_open failed; {screen_error(self.screen) or 'no message on screen'}")
         self.handle = handle
         # so that a message LIGGGHTS prints just before MPI_Abort reaches a file and stderr, on every rank
-        rank_screen = self.output_dir / f"screen.rank{self.rank}.txt"
+        rank_screen = self._rank_screens(self.rank + 1)[-1]
         self.helper.gh_line_buffer_screens(handle, str(rank_screen).encode())
         if self.rank == 0:
-            self.input.write_text("")
+            open_fresh(self.input).close()
         self.fix: int | None = None
+
+    def _rank_screens(self, n: int) -> list[Path]:
+        """The screen files of ranks 0..n-1 (only warnings and errors reach them)."""
+        return [self.output_dir / f"screen.rank{r}.txt" for r in range(n)]
 
     # ------------------------------------------------------------------ raw commands
     def version(self) -> str:

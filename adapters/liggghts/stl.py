@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from gipsy_cosim.errors import ConfigError
+from gipsy_cosim.outdir import open_fresh
 
 __all__ = ["read_stl", "write_stl"]
 
@@ -82,4 +83,5 @@ def write_stl(path: Path, tris: np.ndarray) -> None:
         lines.append("endloop")
         lines.append("endfacet")
     lines.append("endsolid gipsy")
-    Path(path).write_text("\n".join(lines) + "\n")
+    with open_fresh(Path(path)) as fh:  # never through a link planted in the output folder
+        fh.write("\n".join(lines) + "\n")
