@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import re
+import subprocess
 
 import h5py
 import numpy as np
@@ -60,3 +61,39 @@ def test_the_fault_hook_accepts_only_its_names(monkeypatch, tmp_path):
     monkeypatch.setenv("GIPSY_TEST_FAULT", "fix x all shell rm@1")
     r = gipsy("run", str(CASE), "--out", str(tmp_path / "o"), *ROD)
     assert r.returncode == 2 and "GIPSY_TEST_FAULT: given" in r.stderr and "Traceback" not in r.stderr
+
+
+@pytest.mark.engine
+def test_a_full_disk_stops_the_run_with_every_frame_readable(tmp_path):
+    # a 1 MiB tmpfs (the tests run as root in a private mount namespace); the pile writes a frame
+    # (HDF5 rows and ParaView files, ~10 kB) at every step, so the disk fills after some 50 frames
+    disk = tmp_path / "disk"
+    disk.mkdir()
+    mount = ["mount", "-t", "tmpfs", "-o", "size=1m", "tmpfs", str(disk)]
+    if subprocess.run(mount, capture_output=True).returncode:
+        pytest.skip("cannot mount a tmpfs here (not root in a private mount namespace)")
+    try:
+        out = disk / "o"
+        sets = ["--set", "output.every=2e-6", "--set", "time.end=8e-4", "--checkpoint-every", "1000"]
+        r = gipsy("run", str(SCENES / "pile.yaml"), "--out", str(out), *sets, "--quiet")
+        lines = r.stderr.strip().splitlines()
+        assert r.returncode == 6 and "Traceback" not in r.stderr, (r.returncode, r.stderr[-3000:])
+        assert len(lines) == 1, r.stderr[-3000:]
+        m = re.search(
+            r"writing frame (\d+) to .*expected at least \d+; the run stops here, and results.h5 "
+            r"keeps the (\d+) frames",
+            lines[0],
+        )
+        assert m and m.group(1) == m.group(2), lines[0]
+        n = int(m.group(1))
+        assert 5 < n < 400  # stopped by the disk, mid-run
+        with h5py.File(out / "results.h5", "r") as f:  # opens, with every frame written
+            t = f["time"][:]
+            assert len(t) == n and f["particles/position"].shape[0] == n
+            assert f["energy/kinetic_particles"].shape == (n,)
+            assert np.all(np.isfinite(f["particles/position"][-1]))
+        assert np.allclose(t, np.arange(n) * 2e-6, rtol=0, atol=1e-15)
+        pvd = (out / "paraview" / "particles.pvd").read_text()
+        assert pvd.count("<DataSet") == n and pvd.endswith("</VTKFile>\n")
+    finally:
+        subprocess.run(["umount", str(disk)], check=True)
