@@ -13,7 +13,7 @@ import h5py
 import numpy as np
 import pytest
 
-from tests.robustness._cli import ROOT, SCENES, clean_env, command, gipsy
+from tests.robustness._cli import CASE, ROOT, SCENES, clean_env, command, gipsy
 
 PILE = SCENES / "pile.yaml"
 DT, EVERY = 2.0e-6, 40  # the pile's step [s] and its output interval [steps]
@@ -107,3 +107,44 @@ def test_sigterm_to_mpirun_stops_both_ranks_cleanly(tmp_path):
     with h5py.File(out / "results.h5", "r") as f:
         t2 = f["time"][:]
     assert np.allclose(t2, np.arange(last // EVERY + 1) * EVERY * DT, rtol=0, atol=1e-15), t2
+
+
+@pytest.mark.engine
+def test_sighup_to_a_run_with_petsc_is_a_clean_stop(tmp_path):
+    # a beam (dolfinx, so PETSc is started): SIGHUP is handled like SIGTERM, not by PETSc's own
+    # handler (which ended the process with exit code 59 and a PETSc error trace)
+    out = tmp_path / "o"
+    args = [
+        "run",
+        str(CASE),
+        "--out",
+        str(out),
+        "--set",
+        "time.end=0.01",
+        "--checkpoint-every",
+        "50",
+        "--quiet",
+    ]
+    proc = subprocess.Popen(
+        command(*args), cwd=ROOT, env=clean_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
+    try:
+        deadline = time.monotonic() + 300
+        while not list((out / "checkpoints").glob("step_*")):
+            assert proc.poll() is None, proc.communicate()[1][-3000:]
+            assert time.monotonic() < deadline, "no checkpoint within 300 s"
+            time.sleep(0.05)
+        proc.send_signal(signal.SIGHUP)
+        _, err = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 128 + signal.SIGHUP, (proc.returncode, err[-3000:])
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and "PETSC" not in err.upper(), err[-3000:]
+    m = re.search(r"stopped by SIGHUP after step (\d+) .*a checkpoint to restart from", lines[0])
+    assert m, lines[0]
+    step = int(m.group(1))
+    assert (out / "checkpoints" / f"step_{step:08d}" / "manifest.json").is_file()
+    with h5py.File(out / "results.h5", "r") as f:
+        assert "timings" in f.attrs  # closed by the run
