@@ -33,6 +33,8 @@ import numpy as np
 
 from gipsy_cosim.errors import ConfigError
 
+_MAX_BINS = 2**31 - 1  # LIGGGHTS' MAXSMALLINT: the most neighbour bins Neighbor::setup_bins accepts
+
 __all__ = [
     "ContactModel",
     "DragLaw",
@@ -682,6 +684,30 @@ class LiggghtsSpec:
             _set(self, skin=self.radius_max if self.radius_max > 0 else min(self.extent) * 0.01)
         else:
             _set(self, skin=_positive("skin", self.skin))
+        self._check_bins()
+
+    def _check_bins(self) -> None:
+        """Refuse a domain for which LIGGGHTS' neighbour binning would abort the process.
+
+        LIGGGHTS' ``Neighbor::setup_bins`` (``neighbor bin``) makes bins of half the neighbour
+        cutoff ``c = 2 r_max + skin`` (the largest pair cutoff plus the skin; r_max over the
+        particles and the beam spheres) over each rank's part of the domain, extended by the ghost
+        cutoff (about c, i.e. 2 bins) and one bin on each side, and ends the whole process
+        (``Error::one``: "Too many neighbor bins") when their product exceeds 2^31 - 1. The
+        estimate here is that of one rank (the whole domain), the largest any rank can need.
+        """
+        r_max = max([self.radius_max, *(b.radius for b in self.beams)])
+        cut = 2.0 * r_max + float(self.skin)  # type: ignore[arg-type]
+        per = [math.floor(e / (0.5 * cut)) + 7 for e in self.extent]
+        total = per[0] * per[1] * per[2]
+        if total > _MAX_BINS:
+            raise ConfigError(
+                f"given a domain of {' x '.join(f'{e:.3g}' for e in self.extent)} m for a neighbour "
+                f"cutoff of {cut:.3g} m (2 x largest radius {r_max:.3g} m + skin {self.skin:.3g} m), "
+                f"expected at most {_MAX_BINS} neighbour bins of {0.5 * cut:.3g} m (LIGGGHTS' limit; this "
+                f"needs about {total:.3g}): make the domain smaller, or the particles larger",
+                "domain",
+            )
 
     # ------------------------------------------------------------------ cross-checks
     def _check_references(self) -> None:

@@ -18,7 +18,7 @@ from tests.robustness._cli import gipsy
 
 CORPUS = Path(__file__).parent / "bad_scenes"
 FILES = sorted(CORPUS.glob("*.yaml"))
-RUN_TOO = ("inject_", "mesh_", "stl_", "particle", "pack_", "dt_", "beam_", "shell_")
+RUN_TOO = ("inject_", "mesh_", "stl_", "particle", "pack_", "dt_", "beam_", "shell_", "domain_bins")
 CATEGORIES = {  # prefix -> what the issue asks the corpus to cover
     "type_": "wrong types",
     ("neg_", "zero_", "poisson_", "restitution_"): "negative or zero physical values",
