@@ -67,7 +67,9 @@ __all__ = [
 ]
 
 CHECKPOINT_DIR = "checkpoints"
-STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)  # each: checkpoint, close, exit 128 + n
+# each: checkpoint, close, exit 128 + n. SIGUSR1 is the one Open MPI's mpirun forwards to the ranks
+# and then waits for (on SIGINT/SIGTERM it ends the ranks itself a second later, exit 1)
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP, signal.SIGUSR1)
 FORMAT = 2  # 1: pickles (no longer read: loading a pickle can run code)
 MANIFEST_LIMIT = 64 << 20  # bytes; a manifest holds the scene text and the file list
 _NAME = re.compile(r"(dem|run|structures_global|structures_rank_[0-9]{4})\.npz")
@@ -446,7 +448,7 @@ def output_folder(args: Any, default: Path) -> Path:
 
 @contextmanager
 def stop_on_signals(sim: Any) -> Iterator[None]:
-    """While inside: SIGINT, SIGTERM and SIGHUP ask ``sim`` to stop after its current step.
+    """While inside: SIGINT, SIGTERM, SIGHUP and SIGUSR1 ask ``sim`` to stop after its current step.
 
     The run then writes a checkpoint (if on), closes ``results.h5`` and raises
     :class:`~gipsy_cosim.run.RunInterrupted`. A second signal interrupts at once

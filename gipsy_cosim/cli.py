@@ -221,9 +221,9 @@ def main(argv: list[str] | None = None) -> int:
         rank = _launcher_rank()
         if rank == 0:
             print(f"gipsy {args.command}: error: {exc}", file=sys.stderr)
-        elif not isinstance(exc, ConfigError):
-            # every rank validates the same input, so a ConfigError is said once, by rank 0;
-            # other errors may be one rank's own
+        elif not (isinstance(exc, ConfigError) or getattr(exc, "collective", False)):
+            # every rank validates the same input, so a ConfigError is said once, by rank 0 (and
+            # so is a stop on a signal, which all ranks agree on); other errors may be one rank's own
             print(f"gipsy {args.command}: error (rank {rank}): {exc}", file=sys.stderr)
         return exc.exit_code
     except KeyboardInterrupt:

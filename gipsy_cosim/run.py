@@ -53,7 +53,7 @@ class Simulation:
     # Called as monitor(sim, step, frame_written) after each step; may raise DivergenceError
     # (gipsy_cosim.stability.RunMonitor, set by build()).
     monitor: Any = None
-    # Set to a signal number (SIGINT, SIGTERM) to stop cleanly after the current step.
+    # Set to a signal number (SIGINT, SIGTERM, SIGHUP, SIGUSR1) to stop cleanly after the current step.
     stop: int = 0
 
     def __post_init__(self) -> None:
@@ -341,6 +341,8 @@ class Simulation:
 
 class RunInterrupted(GipsyError):
     """A run stopped on a signal; ``results.h5`` holds every frame written, and a checkpoint if on."""
+
+    collective = True  # every rank stops after the same step (said once, by rank 0)
 
     def __init__(self, signum: int, step: int, t: float, checkpoint: bool) -> None:
         self.exit_code = 128 + signum

@@ -148,3 +148,40 @@ def test_sighup_to_a_run_with_petsc_is_a_clean_stop(tmp_path):
     assert (out / "checkpoints" / f"step_{step:08d}" / "manifest.json").is_file()
     with h5py.File(out / "results.h5", "r") as f:
         assert "timings" in f.attrs  # closed by the run
+
+
+@pytest.mark.engine
+def test_sigusr1_to_mpirun_gives_the_exit_code_and_the_message(tmp_path):
+    # SIGINT/SIGTERM to mpirun: Open MPI ends the ranks itself a second later and exits 1, dropping
+    # their output (above). SIGUSR1 it forwards and waits: both ranks stop after the same step,
+    # checkpoint, close results.h5, and mpirun exits with their code, 128 + SIGUSR1, and message.
+    out = tmp_path / "o"
+    args = ["run", str(PILE), "--out", str(out), "--set", "time.end=2.0", "--checkpoint-every", "100"]
+    proc = subprocess.Popen(
+        command(*args, "--quiet", ranks=2),
+        cwd=ROOT,
+        env=clean_env(),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        deadline = time.monotonic() + 120
+        while not list((out / "checkpoints").glob("step_*")):
+            assert proc.poll() is None, proc.communicate()[1][-3000:]
+            assert time.monotonic() < deadline, "no checkpoint within 120 s"
+            time.sleep(0.05)
+        proc.send_signal(signal.SIGUSR1)
+        _, err = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 128 + signal.SIGUSR1, (proc.returncode, err[-3000:])
+    mine = [line for line in err.splitlines() if line.startswith("gipsy run: ")]
+    assert len(mine) == 1 and "Traceback" not in err, err[-3000:]
+    m = re.search(r"stopped by SIGUSR1 after step (\d+) .*a checkpoint to restart from", mine[0])
+    assert m, mine[0]
+    manifest = json.loads((out / "checkpoints" / f"step_{int(m.group(1)):08d}" / "manifest.json").read_text())
+    assert manifest["ranks"] == 2
+    with h5py.File(out / "results.h5", "r") as f:
+        assert "timings" in f.attrs
