@@ -90,7 +90,12 @@ def check_target(out: Path, key: str = "--out") -> Path:
 
 # ============================================================================ the lock
 def _lock(out: Path) -> str | None:
-    """Take the folder's lock (rank 0); None, or why the folder cannot be used."""
+    """Take the folder's lock (rank 0); None, or why the folder cannot be used.
+
+    A process that holds it already (an earlier run in the same Python process) keeps it.
+    """
+    if str(out.resolve()) in _held and (out / LOCK).exists():
+        return None
     try:
         out.mkdir(parents=True, exist_ok=True)
         fd = os.open(out / LOCK, os.O_RDWR | os.O_CREAT | _NOFOLLOW, 0o644)
@@ -269,6 +274,8 @@ def claim(out: Path, comm: Any, *, restart: bool, overwrite: bool, allow_nonempt
             try:
                 why = _prepare(out, overwrite, restart, allow_nonempty)
                 if why is None:
+                    if _registry is not None:
+                        _registry.fh.close()
                     _registry = _Registry(out)
             except OSError as exc:
                 why = f"given {_show(out)}, expected a folder this user can write ({exc.strerror})"
