@@ -95,6 +95,10 @@ def test_a_second_run_into_the_same_folder_is_refused_and_named(tmp_path):
                 gipsy("run", str(PILE), "--out", str(out), *extra, *SHORT), "another gipsy run is writing"
             )
             assert f"pid {first.pid} on {os.uname().nodename!r}, started 20" in msg, msg
+        # under mpirun: rank 0 holds the lock's answer for all ranks; it is said once
+        r = gipsy("run", str(PILE), "--out", str(out), *SHORT, ranks=2)
+        mine = [line for line in r.stderr.splitlines() if line.startswith("gipsy run")]
+        assert r.returncode == 2 and len(mine) == 1 and "another gipsy run is writing" in mine[0], r.stderr
         assert (out / "results.h5").stat().st_ino == inode  # neither replaced nor removed
         first.send_signal(signal.SIGTERM)
         first.communicate(timeout=120)
