@@ -55,7 +55,7 @@ import yaml
 
 from gipsy_cosim import statefile
 from gipsy_cosim.errors import ConfigError
-from gipsy_cosim.outdir import check_target, register
+from gipsy_cosim.outdir import check_target, fresh_dir, register
 
 __all__ = [
     "CHECKPOINT_DIR",
@@ -145,7 +145,8 @@ def write_checkpoint(sim: Any, keep: int = 2) -> Path:
     if rank == 0:
         try:
             shutil.rmtree(tmp, ignore_errors=True)
-            tmp.mkdir(parents=True)
+            fresh_dir(root)  # a real folder, not a planted link
+            tmp.mkdir()
         except OSError as exc:
             err = f"{type(exc).__name__}: {exc}"
     err = comm.bcast(err, root=0)

@@ -34,7 +34,7 @@ from typing import IO, Any
 
 from gipsy_cosim.errors import ConfigError
 
-__all__ = ["LOCK", "FILES", "check_target", "claim", "fresh", "open_fresh", "register"]
+__all__ = ["LOCK", "FILES", "check_target", "claim", "fresh", "fresh_dir", "open_fresh", "register"]
 
 LOCK = ".gipsy-lock"
 FILES = ".gipsy-files"
@@ -183,6 +183,20 @@ def fresh(path: Path) -> Path:
             raise IsADirectoryError(errno.EISDIR, "a folder has the name of a file the run writes", str(path))
         os.unlink(path)
     register(path)
+    return path
+
+
+def fresh_dir(path: Path) -> Path:
+    """A real folder at ``path``: a link (or file) of that name is removed first, never followed."""
+    path = Path(path)
+    try:
+        st = os.lstat(path)
+    except FileNotFoundError:
+        pass
+    else:
+        if not stat.S_ISDIR(st.st_mode):
+            os.unlink(path)
+    path.mkdir(exist_ok=True)
     return path
 
 

@@ -39,7 +39,7 @@ from typing import Any
 import numpy as np
 
 from gipsy_cosim.errors import OutputError
-from gipsy_cosim.outdir import fresh, open_fresh
+from gipsy_cosim.outdir import fresh, fresh_dir, open_fresh
 
 __all__ = ["ResultsWriter", "ENERGY_TERMS", "write_vtu"]
 
@@ -233,7 +233,7 @@ class ResultsWriter:
             eg.create_dataset(term, shape=(0,), maxshape=(None,), dtype="f8", chunks=(256,))
         f.flush()
         if self.paraview:
-            (self.dir / "paraview").mkdir(exist_ok=True)
+            fresh_dir(self.dir / "paraview")  # a real folder, not a planted link
             if particles is not None:
                 self._pvd["particles"] = _Pvd(self.dir / "paraview" / "particles.pvd")
             for name in structures:
@@ -272,7 +272,7 @@ class ResultsWriter:
         f.flush()
         self.n = frames
         if self.paraview:
-            (self.dir / "paraview").mkdir(exist_ok=True)
+            fresh_dir(self.dir / "paraview")  # a real folder, not a planted link
             names = ["particles"] if "particles" in f else []
             names += list(f["structures"])
             for name in names:

@@ -145,6 +145,16 @@ def test_planted_links_are_never_followed(tmp_path):
     _ok("--out", str(out), "--overwrite")
     assert all(v.read_text() == "precious" for v in victims.values())
     assert not (out / "screen.txt").is_symlink()
+    # planted folder links: paraview/ and checkpoints/ are made real folders, the targets untouched
+    out2, elsewhere = tmp_path / "o2", tmp_path / "elsewhere"
+    out2.mkdir()
+    elsewhere.mkdir()
+    (out2 / "paraview").symlink_to(elsewhere)
+    (out2 / "checkpoints").symlink_to(elsewhere)
+    _ok("--out", str(out2), "--allow-nonempty", "--checkpoint-every", "20")
+    assert list(elsewhere.iterdir()) == []
+    for name in ("paraview", "checkpoints"):
+        assert (out2 / name).is_dir() and not (out2 / name).is_symlink() and any((out2 / name).iterdir())
 
 
 @pytest.mark.engine
