@@ -441,8 +441,10 @@ def output_folder(args: Any, default: Path) -> Path:
             raise ConfigError(
                 f"given --out {args.out} and --restart {out}, expected the same folder", "--out"
             )
-        if not (out / "results.h5").is_file():
-            raise ConfigError(f"given {out}, expected an output folder holding results.h5", "--restart")
+        if not (out / "results.h5").is_file() or (out / "results.h5").is_symlink():
+            raise ConfigError(
+                f"given {out}, expected an output folder holding results.h5 (a file, not a link)", "--restart"
+            )
         return out
     return check_target(Path(args.out) if args.out else default, "--out")
 
