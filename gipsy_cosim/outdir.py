@@ -236,8 +236,8 @@ def _prepare(out: Path, overwrite: bool, restart: bool, allow_nonempty: bool) ->
     earlier = [n for n in ("results.h5", "checkpoints") if (out / n).exists() and not (out / n).is_symlink()]
     if restart:
         return None
-    entries = _entries(out)
     if not overwrite:
+        entries = sorted(n for n in os.listdir(out) if n not in (LOCK, FILES))  # the top level suffices
         if earlier:
             return (
                 f"given output folder {_show(out)}, which holds {' and '.join(earlier)} of an earlier run; "
@@ -246,12 +246,13 @@ def _prepare(out: Path, overwrite: bool, restart: bool, allow_nonempty: bool) ->
             )
         if entries and not allow_nonempty:
             return (
-                f"given output folder {_show(out)}, which holds {len(entries)} file(s) "
+                f"given output folder {_show(out)}, which holds {len(entries)} entries "
                 f"({_examples(entries)}) and no earlier run; expected an empty or new folder, or "
                 "--allow-nonempty to write the run's files beside them"
             )
         return None
     names = _read_names(out / FILES)
+    entries = _entries(out)
     foreign = [e for e in entries if not (e in names or _by_rule(e))]
     if foreign:
         written = "no gipsy run wrote" if listed else "no list of a run's files (.gipsy-files) names"

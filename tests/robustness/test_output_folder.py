@@ -131,7 +131,7 @@ def test_planted_links_are_never_followed(tmp_path):
     (out / "paraview").mkdir()
     (out / "paraview" / "particles_000000.vtu").symlink_to(victims["screen.txt"])
     # a folder holding files but no earlier run is refused unless told
-    _refused(gipsy("run", str(PILE), "--out", str(out), *SHORT), "holds 6 file(s)", "--allow-nonempty")
+    _refused(gipsy("run", str(PILE), "--out", str(out), *SHORT), "holds 6 entries", "--allow-nonempty")
     _ok("--out", str(out), "--allow-nonempty", "--set", "dem.walls.0.velocity=[0,0,1e-4]")  # a mesh: STL
     for name, victim in victims.items():
         assert victim.read_text() == "precious", name
