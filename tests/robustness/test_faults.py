@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import re
 import subprocess
+import sys
 
 import h5py
 import numpy as np
@@ -12,7 +13,7 @@ import pytest
 
 from gipsy_cosim.errors import DivergenceError, EngineError
 from gipsy_liggghts.binding import engine_failure
-from tests.robustness._cli import CASE, SCENES, gipsy
+from tests.robustness._cli import CASE, ROOT, SCENES, clean_env, gipsy
 
 ROD = ["--set", "time.end=2e-4", "--set", "output.every=2e-5", "--quiet"]  # frames every 10 steps
 
@@ -97,3 +98,20 @@ def test_a_full_disk_stops_the_run_with_every_frame_readable(tmp_path):
         assert pvd.count("<DataSet") == n and pvd.endswith("</VTKFile>\n")
     finally:
         subprocess.run(["umount", str(disk)], check=True)
+
+
+@pytest.mark.engine
+@pytest.mark.parametrize("ranks", [1, 2])
+def test_an_error_one_rank_finds_alone_exits_with_the_engine_code(tmp_path, ranks):
+    # LIGGGHTS' Error::one (here "Too many atom sorting bins" for a 20 m box of 2 mm grains, which
+    # gipsy validate refuses; the binding is driven directly) ends in MPI_Abort(world, 1); the
+    # helper's screen tee aborts first with EngineError's code and says the message on stderr
+    cmd = [sys.executable, "-m", "tests.liggghts.too_many_bins_case", str(tmp_path)]
+    if ranks > 1:
+        cmd = ["mpirun", "-n", str(ranks), "--oversubscribe", *cmd]
+    r = subprocess.run(
+        cmd, cwd=ROOT, env=clean_env(), capture_output=True, text=True, errors="replace", timeout=300
+    )
+    assert r.returncode == EngineError.exit_code, (r.returncode, r.stderr[-3000:])
+    assert "gipsy-cosim: engine error: " in r.stderr, r.stderr[-3000:]
+    assert re.search(r"ERROR on proc \d: Too many atom sorting bins", r.stderr), r.stderr[-3000:]

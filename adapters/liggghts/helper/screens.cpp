@@ -51,7 +51,8 @@ void gh_exit_report(const char *screen, int armed) {
 // and aborts without flushing, and ranks other than 0 have no screen at all. So every rank's screen
 // becomes a line-buffered "tee": lines go to the file at once (rank 0: its screen file; other
 // ranks: `rank_screen`, which only warnings and errors reach), and Error::one's "ERROR on proc"
-// lines also to stderr. (Error::all's message is reported at exit by exit_report.)
+// lines also to stderr, followed by an MPI_Abort with exit code 3. (Error::all's message is
+// reported at exit by exit_report, which also exits with 3.)
 struct ScreenTee {
   FILE *file;
   bool owns;  // close the file with the tee (the rank file), or leave it open (LIGGGHTS' own)
@@ -65,6 +66,9 @@ ssize_t tee_write(void *cookie, const char *buf, size_t n) {
     std::fputs("gipsy-cosim: engine error: ", stderr);
     std::fwrite(buf, 1, n, stderr);
     std::fflush(stderr);
+    // Error::one calls MPI_Abort(world, 1) next, and 1 is any GipsyError's exit code: abort first
+    // with EngineError's, 3, the code of every other LIGGGHTS fatal error (see exit_report)
+    MPI_Abort(MPI_COMM_WORLD, 3);
   }
   return ssize_t(n);
 }
