@@ -65,10 +65,10 @@ def check_target(out: Path, key: str = "--out") -> Path:
     if "\0" in text:
         raise ConfigError(f"given {_show(out)}, expected a path without NUL characters", key)
     real = os.path.realpath(out)
-    if any(real == s or real.startswith(s + "/") for s in _SYSTEM):
+    system = [s for s in _SYSTEM if real == s or real.startswith(s + "/")]
+    if system:
         raise ConfigError(
-            f"given {_show(out)} (in {real.split('/')[1] and '/' + real.split('/')[1]}), expected a folder "
-            "for data, not in /proc, /sys or /dev",
+            f"given {_show(out)} (in {system[0]}), expected a folder for data, not in /proc, /sys or /dev",
             key,
         )
     p = Path(out)
