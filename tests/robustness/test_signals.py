@@ -3,7 +3,9 @@
 
 from __future__ import annotations
 
+import fcntl
 import json
+import os
 import re
 import signal
 import subprocess
@@ -66,6 +68,22 @@ def test_a_signalled_run_keeps_its_results_and_restarts(tmp_path, sig):
     assert len(t2) == n and np.allclose(t2, np.arange(n) * EVERY * DT, rtol=0, atol=1e-15), t2
 
 
+def _wait_for_the_run_to_end(out, timeout: float = 120.0) -> None:
+    """Until no process holds the output folder's lock (rank 0 of the run holds it while alive)."""
+    fd = os.open(out / ".gipsy-lock", os.O_RDWR)
+    try:
+        deadline = time.monotonic() + timeout
+        while True:
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                return
+            except BlockingIOError:
+                assert time.monotonic() < deadline, "the run still holds its folder"
+                time.sleep(0.05)
+    finally:
+        os.close(fd)
+
+
 @pytest.mark.engine
 def test_sigterm_to_mpirun_stops_both_ranks_cleanly(tmp_path):
     # mpirun passes SIGTERM to its ranks; they agree on the stop after the same step (an
@@ -93,6 +111,7 @@ def test_sigterm_to_mpirun_stops_both_ranks_cleanly(tmp_path):
         if proc.poll() is None:
             proc.kill()
     assert proc.returncode != 0
+    _wait_for_the_run_to_end(out)  # mpirun may return before its ranks have gone
     newest = sorted((out / "checkpoints").glob("step_*"))[-1]
     manifest = json.loads((newest / "manifest.json").read_text())
     step = manifest["step"]
