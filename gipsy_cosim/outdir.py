@@ -15,8 +15,9 @@ Rules (also in ``docs/scenes_and_results.md``, "The output folder"):
   included, is removed first, and the new file is opened with ``O_EXCL | O_NOFOLLOW``; LIGGGHTS'
   screen and log files are cleared the same way before LIGGGHTS opens them), and its path is
   appended to ``DIR/.gipsy-files``, the list of files the runs in the folder wrote.
-  ``--overwrite`` removes exactly the files of that list (and the checkpoints), and refuses when
-  the folder holds any other file; a folder that holds files but no earlier run is refused unless
+  ``--overwrite`` removes exactly the files of that list (and the checkpoints; in a folder of an
+  earlier version, without the list, the files of the names those wrote), and refuses when the
+  folder holds any other file; a folder that holds files but no earlier run is refused unless
   ``--allow-nonempty`` (the run then writes beside them, replacing entries of its own names).
 """
 
@@ -26,6 +27,7 @@ import errno
 import fcntl
 import json
 import os
+import re
 import socket
 import stat
 import time
@@ -214,6 +216,13 @@ def _by_rule(rel: str) -> bool:
     return len(parts) == 3 and parts[0] == "checkpoints" and parts[1].startswith(("step_", ".tmp_step_"))
 
 
+# what earlier versions (before DIR/.gipsy-files) wrote: taken as theirs in a folder without the list
+_LEGACY = re.compile(
+    r"results\.h5|screen\.txt|screen\.rank\d+\.txt|log\.liggghts|input\.liggghts|mesh_w\d+\.stl"
+    r"|(structures|particles|snapshots|energy)\.png|paraview/\w+\.pvd|paraview/\w+_\d{6}\.vtu"
+)
+
+
 def _entries(out: Path) -> list[str]:
     """Every file (links included) below ``out`` as relative paths, without the lock and the list."""
     found = []
@@ -253,9 +262,9 @@ def _prepare(out: Path, overwrite: bool, restart: bool, allow_nonempty: bool) ->
         return None
     names = _read_names(out / FILES)
     entries = _entries(out)
-    foreign = [e for e in entries if not (e in names or _by_rule(e))]
+    foreign = [e for e in entries if not (e in names or _by_rule(e) or (not listed and _LEGACY.fullmatch(e)))]
     if foreign:
-        written = "no gipsy run wrote" if listed else "no list of a run's files (.gipsy-files) names"
+        written = "no gipsy run wrote"
         return (
             f"--overwrite given output folder {_show(out)}, which holds {len(foreign)} file(s) {written} "
             f"({_examples(foreign)}); expected only an earlier run's files: move them away, or choose "
