@@ -76,26 +76,48 @@ _NAME = re.compile(r"(dem|run|structures_global|structures_rank_[0-9]{4})\.npz")
 _NOFOLLOW = getattr(os, "O_NOFOLLOW", 0)
 
 
-def _read_regular(path: Path, size: int | None = None, limit: int = MANIFEST_LIMIT) -> bytes:
-    """The bytes of a regular file (no link), of exactly ``size`` bytes if given, else at most ``limit``."""
+def _open_regular(path: Path, size: int | None, limit: int) -> tuple[Any, int]:
+    """An open regular file (no link, no special file) and its size: exactly ``size``, else <= ``limit``."""
     fd = os.open(path, os.O_RDONLY | _NOFOLLOW | getattr(os, "O_NONBLOCK", 0))
-    with os.fdopen(fd, "rb") as f:
-        st = os.fstat(fd)
-        if not stat.S_ISREG(st.st_mode):
-            raise ValueError(f"{path.name} is not a regular file")
-        if size is None and st.st_size > limit:
-            raise ValueError(f"{path.name} holds {st.st_size} bytes, expected at most {limit}")
-        want = st.st_size if size is None else size
-        if st.st_size != want:
-            raise ValueError(f"{path.name} holds {st.st_size} bytes, expected {want}")
-        data = f.read(want + 1)
-    if len(data) != want:
+    f = os.fdopen(fd, "rb")
+    st = os.fstat(fd)
+    why = None
+    if not stat.S_ISREG(st.st_mode):
+        why = f"{path.name} is not a regular file"
+    elif size is None and st.st_size > limit:
+        why = f"{path.name} holds {st.st_size} bytes, expected at most {limit}"
+    elif size is not None and st.st_size != size:
+        why = f"{path.name} holds {st.st_size} bytes, expected {size}"
+    if why:
+        f.close()
+        raise ValueError(why)
+    return f, st.st_size
+
+
+def _read_regular(path: Path, limit: int = MANIFEST_LIMIT) -> bytes:
+    """The bytes of a regular file (no link) of at most ``limit`` bytes."""
+    f, size = _open_regular(path, None, limit)
+    with f:
+        data = f.read(size + 1)
+    if len(data) != size:
         raise ValueError(f"{path.name} changed size while read")
     return data
 
 
 def _digest(path: Path, size: int) -> str:
-    return hashlib.sha256(_read_regular(path, size)).hexdigest()
+    """The SHA-256 of a regular file (no link) of exactly ``size`` bytes, read in blocks."""
+    f, _ = _open_regular(path, size, size)
+    h, left = hashlib.sha256(), size
+    with f:
+        while left > 0:
+            block = f.read(min(left, 1 << 20))
+            if not block:
+                raise ValueError(f"{path.name} changed size while read")
+            h.update(block)
+            left -= len(block)
+        if f.read(1):
+            raise ValueError(f"{path.name} changed size while read")
+    return h.hexdigest()
 
 
 def _dump(obj: Any, path: Path) -> dict[str, Any]:
