@@ -8,6 +8,7 @@ control characters (newlines, ANSI escapes, bidirectional overrides) and cuts it
 length, so that a key or value taken from a scene can neither forge a second line (an "ok") nor
 move or clear the terminal. :func:`quote` is how a message quotes one user string.
 """
+
 from __future__ import annotations
 
 import reprlib
@@ -23,6 +24,7 @@ __all__ = [
     "EngineError",
     "DivergenceError",
     "EnvironmentProblem",
+    "OutputError",
     "at_path",
     "quote",
     "safe_text",
@@ -152,3 +154,12 @@ class EnvironmentProblem(GipsyError):
     """The installation is inconsistent (e.g. LIGGGHTS and mpi4py use different MPI libraries)."""
 
     exit_code = 5
+
+
+class OutputError(GipsyError):
+    """The run cannot write its output (the disk is full, the folder went away); it stops there.
+
+    ``results.h5`` keeps every frame written before (it is flushed at every frame and closed).
+    """
+
+    exit_code = 6

@@ -10,6 +10,7 @@ import numpy as np
 
 from gipsy_cosim.errors import ConfigError
 from gipsy_cosim.files import MAX_MESH_BYTES, read_input_file
+from gipsy_cosim.outdir import open_fresh
 
 __all__ = ["read_stl", "write_stl"]
 
@@ -86,4 +87,5 @@ def write_stl(path: Path, tris: np.ndarray) -> None:
         lines.append("endloop")
         lines.append("endfacet")
     lines.append("endsolid gipsy")
-    Path(path).write_text("\n".join(lines) + "\n")
+    with open_fresh(Path(path)) as fh:  # never through a link planted in the output folder
+        fh.write("\n".join(lines) + "\n")

@@ -3,7 +3,9 @@
 
 from __future__ import annotations
 
+import fcntl
 import json
+import os
 import re
 import signal
 import subprocess
@@ -13,7 +15,7 @@ import h5py
 import numpy as np
 import pytest
 
-from tests.robustness._cli import ROOT, SCENES, clean_env, command, gipsy
+from tests.robustness._cli import CASE, ROOT, SCENES, clean_env, command, gipsy
 
 PILE = SCENES / "pile.yaml"
 DT, EVERY = 2.0e-6, 40  # the pile's step [s] and its output interval [steps]
@@ -66,6 +68,22 @@ def test_a_signalled_run_keeps_its_results_and_restarts(tmp_path, sig):
     assert len(t2) == n and np.allclose(t2, np.arange(n) * EVERY * DT, rtol=0, atol=1e-15), t2
 
 
+def _wait_for_the_run_to_end(out, timeout: float = 120.0) -> None:
+    """Until no process holds the output folder's lock (rank 0 of the run holds it while alive)."""
+    fd = os.open(out / ".gipsy-lock", os.O_RDWR)
+    try:
+        deadline = time.monotonic() + timeout
+        while True:
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                return
+            except BlockingIOError:
+                assert time.monotonic() < deadline, "the run still holds its folder"
+                time.sleep(0.05)
+    finally:
+        os.close(fd)
+
+
 @pytest.mark.engine
 def test_sigterm_to_mpirun_stops_both_ranks_cleanly(tmp_path):
     # mpirun passes SIGTERM to its ranks; they agree on the stop after the same step (an
@@ -93,6 +111,7 @@ def test_sigterm_to_mpirun_stops_both_ranks_cleanly(tmp_path):
         if proc.poll() is None:
             proc.kill()
     assert proc.returncode != 0
+    _wait_for_the_run_to_end(out)  # mpirun may return before its ranks have gone
     newest = sorted((out / "checkpoints").glob("step_*"))[-1]
     manifest = json.loads((newest / "manifest.json").read_text())
     step = manifest["step"]
@@ -107,3 +126,81 @@ def test_sigterm_to_mpirun_stops_both_ranks_cleanly(tmp_path):
     with h5py.File(out / "results.h5", "r") as f:
         t2 = f["time"][:]
     assert np.allclose(t2, np.arange(last // EVERY + 1) * EVERY * DT, rtol=0, atol=1e-15), t2
+
+
+@pytest.mark.engine
+def test_sighup_to_a_run_with_petsc_is_a_clean_stop(tmp_path):
+    # a beam (dolfinx, so PETSc is started): SIGHUP is handled like SIGTERM, not by PETSc's own
+    # handler (which ended the process with exit code 59 and a PETSc error trace)
+    out = tmp_path / "o"
+    args = [
+        "run",
+        str(CASE),
+        "--out",
+        str(out),
+        "--set",
+        "time.end=0.01",
+        "--checkpoint-every",
+        "50",
+        "--quiet",
+    ]
+    proc = subprocess.Popen(
+        command(*args), cwd=ROOT, env=clean_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
+    try:
+        deadline = time.monotonic() + 300
+        while not list((out / "checkpoints").glob("step_*")):
+            assert proc.poll() is None, proc.communicate()[1][-3000:]
+            assert time.monotonic() < deadline, "no checkpoint within 300 s"
+            time.sleep(0.05)
+        proc.send_signal(signal.SIGHUP)
+        _, err = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 128 + signal.SIGHUP, (proc.returncode, err[-3000:])
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and "PETSC" not in err.upper(), err[-3000:]
+    m = re.search(r"stopped by SIGHUP after step (\d+) .*a checkpoint to restart from", lines[0])
+    assert m, lines[0]
+    step = int(m.group(1))
+    assert (out / "checkpoints" / f"step_{step:08d}" / "manifest.json").is_file()
+    with h5py.File(out / "results.h5", "r") as f:
+        assert "timings" in f.attrs  # closed by the run
+
+
+@pytest.mark.engine
+def test_sigusr1_to_mpirun_gives_the_exit_code_and_the_message(tmp_path):
+    # SIGINT/SIGTERM to mpirun: Open MPI ends the ranks itself a second later and exits 1, dropping
+    # their output (above). SIGUSR1 it forwards and waits: both ranks stop after the same step,
+    # checkpoint, close results.h5, and mpirun exits with their code, 128 + SIGUSR1, and message.
+    out = tmp_path / "o"
+    args = ["run", str(PILE), "--out", str(out), "--set", "time.end=2.0", "--checkpoint-every", "100"]
+    proc = subprocess.Popen(
+        command(*args, "--quiet", ranks=2),
+        cwd=ROOT,
+        env=clean_env(),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        deadline = time.monotonic() + 120
+        while not list((out / "checkpoints").glob("step_*")):
+            assert proc.poll() is None, proc.communicate()[1][-3000:]
+            assert time.monotonic() < deadline, "no checkpoint within 120 s"
+            time.sleep(0.05)
+        proc.send_signal(signal.SIGUSR1)
+        _, err = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 128 + signal.SIGUSR1, (proc.returncode, err[-3000:])
+    mine = [line for line in err.splitlines() if line.startswith("gipsy run: ")]
+    assert len(mine) == 1 and "Traceback" not in err, err[-3000:]
+    m = re.search(r"stopped by SIGUSR1 after step (\d+) .*a checkpoint to restart from", mine[0])
+    assert m, mine[0]
+    manifest = json.loads((out / "checkpoints" / f"step_{int(m.group(1)):08d}" / "manifest.json").read_text())
+    assert manifest["ranks"] == 2
+    with h5py.File(out / "results.h5", "r") as f:
+        assert "timings" in f.attrs
