@@ -12,8 +12,9 @@ Scenes (each over a window of its own run, the same for every method):
 
 Methods: ``iqn-ils`` and ``aitken`` with 50 iterations to 1e-8, and ``explicit`` (one pass per step
 with the scene's own relaxation; the baseline cost of a step). Prints, per scene and method, the
-mean iterations per step, the unconverged steps, the loop time and the structure-stage time, and
-the ratio of the loop time to the explicit run's.
+mean iterations per step, the unconverged steps, the steps run, the loop and structure-stage
+times, the loop time per step, and its ratio to the explicit run's (per step: an explicit run that
+blows up stops early).
 
     docker/env.sh python3 benchmarks/bench_iqn.py [--scenes cantilever plate case62] [--end-scale 1]
 """
@@ -76,6 +77,7 @@ def run(d: dict, base: Path, out: Path) -> dict:
             "iterations": float(f.attrs.get("iterations_total", 0)) / max(sim.coupling.step_index, 1),
             "unconverged": int(f.attrs.get("unconverged_steps", 0)),
             "frames": steps,
+            "steps": max(sim.coupling.step_index, 1),
         }
 
 
@@ -85,8 +87,8 @@ def main() -> None:
     ap.add_argument("--scenes", nargs="+", default=list(SCENES), choices=list(SCENES))
     ap.add_argument("--end-scale", type=float, default=1.0, help="factor on each scene's window")
     args = ap.parse_args()
-    print(f"{'scene':12s} {'method':9s} {'it/step':>8s} {'unconv':>7s} {'loop [s]':>9s} "
-          f"{'struct [s]':>10s} {'x explicit':>10s}  ended")
+    print(f"{'scene':12s} {'method':9s} {'it/step':>8s} {'unconv':>7s} {'steps':>6s} {'loop [s]':>9s} "
+          f"{'struct [s]':>10s} {'ms/step':>8s} {'x explicit':>10s}  ended")
     with tempfile.TemporaryDirectory() as tmp:
         for name in args.scenes:
             path, end = SCENES[name]
@@ -94,9 +96,11 @@ def main() -> None:
             base = None
             for m in METHODS:
                 r = run(scene(path, end, m), path.parent, Path(tmp) / f"{name}-{m}")
-                base = base or r["loop"]
-                print(f"{name:12s} {m:9s} {r['iterations']:8.2f} {r['unconverged']:7d} {r['loop']:9.2f} "
-                      f"{r['structure']:10.2f} {r['loop'] / base:10.2f}  {r['ended']}", flush=True)
+                per_step = r["loop"] / r["steps"]
+                base = base or per_step  # the explicit step's cost (it may stop early: per step)
+                print(f"{name:12s} {m:9s} {r['iterations']:8.2f} {r['unconverged']:7d} {r['steps']:6d} "
+                      f"{r['loop']:9.2f} {r['structure']:10.2f} {1e3 * per_step:8.2f} {per_step / base:10.2f}  "
+                      f"{r['ended']}", flush=True)
 
 
 if __name__ == "__main__":
