@@ -99,8 +99,8 @@ def main() -> None:
                 per_step = r["loop"] / r["steps"]
                 base = base or per_step  # the explicit step's cost (it may stop early: per step)
                 print(f"{name:12s} {m:9s} {r['iterations']:8.2f} {r['unconverged']:7d} {r['steps']:6d} "
-                      f"{r['loop']:9.2f} {r['structure']:10.2f} {1e3 * per_step:8.2f} {per_step / base:10.2f}  "
-                      f"{r['ended']}", flush=True)
+                      f"{r['loop']:9.2f} {r['structure']:10.2f} {1e3 * per_step:8.2f} "
+                      f"{per_step / base:10.2f}  {r['ended']}", flush=True)
 
 
 if __name__ == "__main__":
