@@ -50,12 +50,16 @@ class ContactSurface:
     ``points`` (n, 3) are the coupling points [m]. A shell gives ``triangles`` (m, 3) of linear
     contact triangles over the points; a beam gives none and ``radius`` > 0, the radius of the
     contact spheres centred on the points. ``rotations``: the surface has spins and takes moments.
+    ``one_sided`` (m,): for each triangle, -1 if it pushes particles on both sides, else the number
+    of its face (0, 1, ...): it pushes only the particles that came to that face from the side its
+    normal points to (a shell's faces offset by half its thickness).
     """
 
     points: np.ndarray
     triangles: np.ndarray | None = None
     radius: float = 0.0
     rotations: bool = False
+    one_sided: np.ndarray | None = None
 
 
 @dataclass(frozen=True)

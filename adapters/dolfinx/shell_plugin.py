@@ -4,8 +4,10 @@
 Registered as the entry point ``shell`` of ``gipsy_cosim.structures`` (see
 :mod:`gipsy_cosim.registry`). :meth:`ShellKind.plan` builds the :class:`~.shell_spec.ShellSpec`
 once, reads (or generates) the surface mesh once, checks its groups against the scene's supports
-and loads, and gives the reference contact surface: the 4 linear sub-triangles of each 6-node
-triangle, as LIGGGHTS sees them. The engine is built from that same surface.
+and loads, and gives the reference contact surface as LIGGGHTS sees it: the 4 linear sub-triangles
+of each 6-node triangle of the shell's faces (``contact_side``: top, bottom or both, offset by half
+the thickness, :mod:`.shell_faces`) or of its mid-surface (``contact_side: mid``). The engine is
+built from that same surface.
 """
 
 from __future__ import annotations
@@ -19,9 +21,10 @@ from gipsy_cosim.errors import ConfigError, at_path
 from gipsy_cosim.plugin import BuildContext, ContactSurface
 from gipsy_cosim.scene import Scene, Shell
 from gipsy_dolfinx import shell_spec as ss
+from gipsy_dolfinx.shell_faces import ShellFaces
 from gipsy_dolfinx.shell_surface import sub_triangles
 
-__all__ = ["SHELL", "ShellKind", "ShellPlan", "shell_spec"]
+__all__ = ["SHELL", "ShellKind", "ShellPlan", "contact_surface", "shell_spec"]
 
 
 def shell_spec(scene: Scene, i: int, base_dir: Path) -> Any:
@@ -69,6 +72,7 @@ def shell_spec(scene: Scene, i: int, base_dir: Path) -> Any:
         supports=supports,
         loads=loads,
         gravity=gravity,
+        contact_side=st.contact_side,
     )
 
 
@@ -96,6 +100,17 @@ def _check_places(st: Shell, surface: Any, where: str) -> None:
                     )
 
 
+def contact_surface(mesh: Any, spec: Any, where: str) -> ContactSurface:
+    """The reference contact surface of a shell: its faces (one-sided triangles) or its mid-surface."""
+    points = np.asarray(mesh.points, dtype=float)
+    if spec.contact_side == "mid":
+        return ContactSurface(points, sub_triangles(np.asarray(mesh.cells)), 0.0, False)
+    with at_path(where):
+        faces = ShellFaces(points, mesh.cells, spec.thickness, spec.contact_side)
+    x = faces.positions(points, np.zeros_like(points))
+    return ContactSurface(x, faces.triangles, 0.0, False, one_sided=faces.groups)
+
+
 class ShellPlan:
     """A validated shell: spec, surface mesh and reference contact surface; :meth:`build` starts dolfinx."""
 
@@ -109,8 +124,7 @@ class ShellPlan:
             self.mesh = self.spec.surface_mesh()
         _check_places(st, self.mesh, where)
         self.name = st.name
-        tri = sub_triangles(np.asarray(self.mesh.cells))
-        self.surface = ContactSurface(np.asarray(self.mesh.points, dtype=float), tri, 0.0, False)
+        self.surface = contact_surface(self.mesh, self.spec, f"{where}.contact_side")
 
     def build(self, comm: Any, dt: float) -> Any:
         """The initialized shell participant (collective), on the plan's surface mesh."""

@@ -299,6 +299,9 @@ class ShellSpec:
     bubble: bool = False
     #: model auto: switch to nonlinear when the largest nodal rotation passes this [rad]
     switch_rotation: float = 0.1
+    #: the faces particles touch: top, bottom, both (offset by t/2, :mod:`.shell_faces`) or mid
+    #: (the mid-surface; the coupling points are then the nodes). Scenes default to both.
+    contact_side: str = "mid"
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name:
@@ -318,6 +321,10 @@ class ShellSpec:
             raise ConfigError(f"given switch_rotation={self.switch_rotation!r}, expected 0 < value <= pi")
         if not isinstance(self.material, ShellMaterial):
             raise ConfigError(f"given material={self.material!r}, expected a ShellMaterial")
+        if self.contact_side not in ("both", "top", "bottom", "mid"):
+            raise ConfigError(
+                f"given contact_side={self.contact_side!r}, expected top, bottom, both or mid"
+            )
         if self.gravity is not None:
             _vec3("gravity", self.gravity)
         for s in self.supports:

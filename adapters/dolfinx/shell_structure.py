@@ -5,7 +5,10 @@
 shell's name: ``surface_position``, ``surface_velocity`` and ``surface_angular_velocity`` are read at
 the nodes of the input mesh in input order, ``contact_force`` / ``contact_moment`` are written as
 nodal values (consistent nodal forces; use :meth:`ShellStructure.nodal_loads` for forces at points).
-The model underneath is :class:`~.shell_model.ShellModel`.
+With ``spec.contact_side`` top, bottom or both, the coupling points are instead the nodes of the
+shell's faces (:class:`~.shell_faces.ShellFaces`: face after face, each in input node order), moved
+with the nodes' rotations, and a ``contact_force`` written at them passes to the nodes as a force and
+a moment. The model underneath is :class:`~.shell_model.ShellModel`.
 
 Everything the time loop needs (forms, matrices, factorizations) is built once, at the first
 ``advance`` (the integrator needs ``dt``); later steps only assemble and solve.
@@ -23,6 +26,7 @@ from gipsy_cosim.errors import ConfigError
 from gipsy_cosim.protocol import StructureNodes
 from gipsy_dolfinx.integrators import GeneralizedAlpha, Newmark, QuasiStatic, Rayleigh
 from gipsy_dolfinx.newton import NewtonOptions
+from gipsy_dolfinx.shell_faces import ShellFaces
 from gipsy_dolfinx.shell_model import ShellModel
 from gipsy_dolfinx.shell_spec import ShellSpec
 from gipsy_dolfinx.shell_surface import CouplingSurface
@@ -46,6 +50,7 @@ class ShellStructure:
         self.integrator = None
         self._surface = surface  # the surface mesh, when the caller has read it already
         self._reference: np.ndarray | None = None
+        self.faces: ShellFaces | None = None
 
     # ------------------------------------------------------------------ lifecycle
     def initialize(self) -> None:
@@ -53,6 +58,9 @@ class ShellStructure:
         self.model = ShellModel(self.spec, self.comm, surface=self._surface)
         self.coupling = CouplingSurface(self.model.nodes.input_ids, self.model.surface, self.comm)
         self._reference = self.coupling.reference_points.copy()
+        if self.spec.contact_side != "mid":
+            c, spec = self.coupling, self.spec
+            self.faces = ShellFaces(c.reference_points, c.cells, spec.thickness, spec.contact_side)
 
     def _ensure(self) -> ShellModel:
         if self.model is None:
@@ -129,13 +137,37 @@ class ShellStructure:
         model.set_nodal(model.w, self.coupling.scatter(values))
         self._initial_velocity = None if velocities is None else np.asarray(velocities, float)
 
+    @property
+    def n_points(self) -> int:
+        """Number of coupling points: the nodes, or the face points (``contact_side`` not mid)."""
+        return self.coupling.n_nodes if self.faces is None else self.faces.n_points
+
+    def _linear(self) -> bool:
+        """Whether the model now has linear kinematics (the faces follow it)."""
+        model = self.spec.model
+        return model == "linear" or (model == "auto" and not getattr(self, "switched", True))
+
+    def mid_positions(self) -> np.ndarray:
+        """(n_nodes, 3) current positions of the mid-surface nodes [m] (collective)."""
+        return self.coupling.reference_points + self.node_values()[:, :3]
+
     def read(self, mesh: str, field: str) -> np.ndarray:
-        """``surface_position`` [m], ``surface_velocity`` [m/s], ``surface_angular_velocity`` [rad/s]."""
+        """A coupling field (collective).
+
+        ``surface_position`` [m] and ``surface_velocity`` [m/s] at the coupling points;
+        ``surface_angular_velocity`` [rad/s] (rotation rates), ``contact_force`` [N] and
+        ``contact_moment`` [N m] (the loads the model has) at the nodes.
+        """
         self._check_mesh(mesh)
         if field == "surface_position":
-            return self.coupling.reference_points + self.node_values()[:, :3]
+            q = self.node_values()
+            x = self.coupling.reference_points + q[:, :3]
+            return x if self.faces is None else self.faces.positions(x, q[:, 3:], self._linear())
         if field == "surface_velocity":
-            return self.node_velocities()[:, :3]
+            v = self.node_velocities()
+            if self.faces is None:
+                return v[:, :3]
+            return self.faces.velocities(v[:, :3], self.node_values()[:, 3:], v[:, 3:], self._linear())
         if field == "surface_angular_velocity":
             return self.node_velocities()[:, 3:]
         if field in ("contact_force", "contact_moment"):
@@ -147,15 +179,22 @@ class ShellStructure:
         )
 
     def write(self, mesh: str, field: str, values: np.ndarray) -> None:
-        """``contact_force`` [N] / ``contact_moment`` [N m]: (n_nodes, 3) nodal values on the shell."""
+        """Write a load: ``contact_force`` [N] or ``contact_moment`` [N m].
+
+        ``contact_force`` is (n_points, 3) at the coupling points (at the faces it sets the nodal
+        forces and moments); ``contact_moment`` is (n_nodes, 3), nodal moments on the shell.
+        """
         self._check_mesh(mesh)
         model = self._ensure()
         vals = np.asarray(values, dtype=np.float64)
-        if vals.shape != (self.coupling.n_nodes, 3) or not np.all(np.isfinite(vals)):
-            raise ConfigError(
-                f"given {field} of shape {vals.shape}, expected finite ({self.coupling.n_nodes}, 3)"
-            )
-        if field == "contact_force":
+        n = self.n_points if field == "contact_force" else self.coupling.n_nodes
+        if vals.shape != (n, 3) or not np.all(np.isfinite(vals)):
+            raise ConfigError(f"given {field} of shape {vals.shape}, expected finite ({n}, 3)")
+        if field == "contact_force" and self.faces is not None:
+            f, m = self.faces.loads(vals, self.node_values()[:, 3:], self._linear())
+            model.contact[:, :3] = self.coupling.scatter(f)
+            model.contact[:, 3:] = self.coupling.scatter(m)
+        elif field == "contact_force":
             model.contact[:, :3] = self.coupling.scatter(vals)
         elif field == "contact_moment":
             model.contact[:, 3:] = self.coupling.scatter(vals)
@@ -168,11 +207,11 @@ class ShellStructure:
 
     def nodal_loads(self, points: np.ndarray, forces: np.ndarray) -> np.ndarray:
         """Consistent P2 nodal forces (n_nodes, 3) of forces at points of the current surface."""
-        return self.coupling.nodal_loads(self.read(self.name, "surface_position"), points, forces)
+        return self.coupling.nodal_loads(self.mid_positions(), points, forces)
 
     @property
     def triangles(self) -> np.ndarray:
-        """(4 m, 3) linear sub-triangles of the coupling surface (global node indices)."""
+        """(4 m, 3) linear sub-triangles of the mid-surface (global node indices)."""
         return self.coupling.triangles
 
     # ------------------------------------------------------------------ energies and state
@@ -190,10 +229,10 @@ class ShellStructure:
         return {"kinetic": float(self.kinetic_energy()), "strain": float(self.strain_energy())}
 
     def nodes(self) -> StructureNodes:
-        """The coupling surface's nodes now (collective); the reference is the undeformed mesh."""
+        """The mid-surface nodes now (collective); the reference is the undeformed mesh."""
         self._ensure()
-        x = self.read(self.name, "surface_position")
-        v = self.read(self.name, "surface_velocity")
+        x = self.mid_positions()
+        v = self.node_velocities()[:, :3]
         assert self._reference is not None
         return StructureNodes(self._reference, x - self._reference, v, None, ("triangle", self.triangles))
 

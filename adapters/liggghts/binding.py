@@ -80,6 +80,7 @@ SIGNATURES: dict[str, dict[str, tuple[list, object]]] = {
         "gh_beam_loads": ([c_void_p, c_int, c_int, _dp, _dp, _dp], c_int),
         "gh_shell_loads": ([c_void_p, c_int, c_int, _dp, _dp], c_int),
         "gh_shell_nodes": ([c_void_p, c_int, _dp], None),
+        "gh_shell_sides": ([c_void_p, c_int, _ip], None),
         "gh_fix_timers": ([c_void_p, _dp], None),
         "gh_fix_exact_geometry": ([c_void_p, c_int], None),
         "gh_shell_geometry_check": ([c_void_p, c_int], c_double),
@@ -411,6 +412,11 @@ class Liggghts:
             self.fix, mesh_fix.encode(), len(x), len(t), _ptr(t, c_int), _ptr(x), ctypes.byref(idx)
         )
         return idx.value, float(dev)
+
+    def shell_sides(self, i: int, faces: np.ndarray) -> None:
+        """Make shell i's triangles one-sided: the face of each (>= 0), or -1 for a two-sided one."""
+        f = np.ascontiguousarray(faces, dtype=np.intc)
+        self.helper.gh_shell_sides(self.fix, i, _ptr(f, c_int))
 
     def begin(self, nsteps: int, interpolate: bool) -> None:
         """Start an advance of nsteps steps (zeroes the accumulators)."""

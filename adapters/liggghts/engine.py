@@ -240,6 +240,8 @@ class LiggghtsEngine:
                     f"(helper returned {dev:.6g}); expected a deviation of 0 m"
                 )
             s.index = idx
+            if sh.one_sided is not None:
+                lmp.shell_sides(idx, sh.one_sided)
             lmp.reset_shell(idx, s.x, s.v)
             s.force, s.moment = np.zeros((len(sh.nodes), 3)), np.zeros((len(sh.nodes), 3))
         if spec.shells:

@@ -139,7 +139,7 @@ def liggghts_spec(
         if cs.triangles is None:  # spheres on an axis (beams)
             beams.append(ls.BeamSurface(st.name, cs.radius, x.shape[0], surf, positions=x))
         else:
-            shells.append(ls.ShellSurface(st.name, x, cs.triangles, surf))
+            shells.append(ls.ShellSurface(st.name, x, cs.triangles, surf, one_sided=cs.one_sided))
     drag = None if d.drag is None else ls.Drag(ls.DragLaw(d.drag.law), d.drag.coefficient)
     return ls.LiggghtsSpec(
         domain=ls.Domain(d.domain[0], d.domain[1]),

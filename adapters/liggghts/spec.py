@@ -549,13 +549,16 @@ class ShellSurface:
 
     Coupling points are the nodes. Nodes are moved from numpy at each exchange; the triangles
     (0-based node indices) never change. See :func:`~gipsy_liggghts.shells.split_p2`
-    for 6-node triangles.
+    for 6-node triangles. ``one_sided`` (m,), optional: the face of each triangle (0, 1, ...), which
+    pushes only the particles that came to that face from the side of its normal (a shell's faces),
+    or -1 for a triangle that pushes on both sides (LIGGGHTS' own rule; the default for all).
     """
 
     name: str
     nodes: np.ndarray
     triangles: np.ndarray
     material: str
+    one_sided: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         nodes = _frozen_array("nodes", self.nodes, 3, float)
@@ -574,12 +577,22 @@ class ShellSurface:
                 f"triangles: given degenerate triangle(s) {bad[:5].tolist()} (zero area), "
                 "expected triangles of positive area"
             )
+        sides = None
+        if self.one_sided is not None:
+            sides = np.array(self.one_sided, dtype=np.int64).ravel()
+            if sides.shape != (len(tris),) or sides.min() < -1 or sides.max() > 7:
+                raise ConfigError(
+                    f"one_sided: given {sides.shape[0]} values in {sides.min()}..{sides.max()}, "
+                    f"expected one face number in -1..7 per triangle ({len(tris)})"
+                )
+            sides.setflags(write=False)
         _set(
             self,
             name=_name("name", self.name),
             nodes=nodes,
             triangles=tris,
             material=_name("material", self.material),
+            one_sided=sides,
         )
 
 

@@ -632,12 +632,18 @@ class ShellGeometry(Strict):
 
 
 class Shell(StructureBase):
-    """A shell on a 6-node triangle mesh, read from ``mesh`` or generated from ``geometry``."""
+    """A shell on a 6-node triangle mesh, read from ``mesh`` or generated from ``geometry``.
+
+    ``contact_side``: the faces particles touch, offset by half the thickness from the mid-surface:
+    ``top`` (the side the mesh normal points to), ``bottom``, ``both`` (default), or ``mid`` (the
+    mid-surface itself, as a surface of no thickness).
+    """
 
     kind: Literal["shell"]
     mesh: str | None = None
     geometry: ShellGeometry | None = None
     thickness: Length
+    contact_side: Literal["both", "top", "bottom", "mid"] = "both"
 
     @model_validator(mode="after")
     def _source(self) -> Shell:

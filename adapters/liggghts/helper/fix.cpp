@@ -94,6 +94,7 @@ void FixGipsyCoupling::initial_integrate(int) {
 }
 
 void FixGipsyCoupling::post_force(int) {
+  for (Shell &sh : shells) one_sided(sh);
   if (drag_law == 0 || drag_coeff == 0.0) return;
   double **v = atom->v, **f = atom->f;
   int *mask = atom->mask;
@@ -111,7 +112,10 @@ void FixGipsyCoupling::post_force(int) {
 // own), so atoms changing owner are counted once in the sum over ranks.
 void FixGipsyCoupling::setup(int) {
   for (Beam &b : beams) current_beam(b, b.f_prev, b.t_prev);
-  for (Shell &sh : shells) current_shell(sh, sh.f_prev);
+  for (Shell &sh : shells) {
+    one_sided(sh);
+    current_shell(sh, sh.f_prev);
+  }
 }
 
 void FixGipsyCoupling::end_of_step() {
@@ -170,7 +174,7 @@ void FixGipsyCoupling::current_shell(Shell &sh, std::vector<double> &out) {
     const int np = fc->n_partner(i);
     for (int j = 0; j < np; j++) {
       const int t = fc->partner(i, j);
-      if (t < 0 || t >= sh.ntri) continue;
+      if (t < 0 || t >= sh.ntri || behind(sh, i, t)) continue;
       const double *h = fc->contacthistory(i, j);
       const double F[3] = {-h[0], -h[1], -h[2]};  // stored: force on the particle
       const double c[3] = {x[i][0] - h[3], x[i][1] - h[4], x[i][2] - h[5]};

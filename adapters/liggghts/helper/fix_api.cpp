@@ -189,6 +189,7 @@ void gh_shell_reset(void *fixp, int is, const double *x, const double *v) {
   s.x = s.x_old;
   s.v.assign(v, v + 3 * s.nnodes);
   s.moving = false;
+  s.side.clear();  // a jump: contacts are judged again by the side they are on (one_sided.cpp)
   fix->apply_shell(s);
   fix->next_reneighbor = fix->update->ntimestep + 1;
 }

@@ -15,6 +15,7 @@
 //   gipsy_helper.h       this header: the LIGGGHTS headers, the beam/shell state, the fix class
 //   fix.cpp              the fix's step hooks: structure motion, drag, load accumulation
 //   shell_mesh.cpp       a shell's LIGGGHTS mesh: nodes written, geometry, edge/corner activity
+//   one_sided.cpp        one-sided faces: contacts from behind a face are taken out again
 //   contact_history.cpp  pair and wall contact histories: save, and restore at the next step
 //   fix_api.cpp          the C interface of the fix: create, register beams/shells, advance, loads
 //   atoms.cpp            the C interface of atoms by tag
@@ -40,6 +41,7 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <unordered_map>
 #include <utility>
 #include <vector>
 
@@ -100,6 +102,10 @@ struct Shell {
   double work = 0.0;
   bool moving = false;       // a new target was set for this advance
   double applied = -1.0;     // interpolation parameter of the shape now in LIGGGHTS
+  // one-sided faces (one_sided.cpp): face of each triangle (-1: two-sided; empty: all two-sided),
+  // and the side each particle in contact with a face came from, by (tag, face): 1 front, 0 behind
+  std::vector<int> face;
+  std::unordered_map<long long, char> side, side_next;
 };
 
 inline void sub3(const double *a, const double *b, double *c) {
@@ -146,6 +152,10 @@ class FixGipsyCoupling : public Fix {
   void apply_shell(Shell &sh);
   void fast_geometry(TriMesh *m);
   void refresh_activity(Shell &sh);
+
+  // one_sided.cpp
+  void one_sided(Shell &sh);
+  bool behind(const Shell &sh, int i, int t) const;
 
   // contact_history.cpp
   std::vector<FixContactHistoryMesh *> mesh_histories();
