@@ -11,6 +11,8 @@ near critical. Closed forms:
   to (t/2 e_z) x F: M_y = t/2 F_x;
 - a grain coming from below passes through a ``top`` face untouched (free flight, no spin), and
   bounces off a ``bottom`` face (and off ``both``).
+
+This file also runs under ``mpirun -n 2`` (LIGGGHTS and the shell split, the same closed forms).
 """
 
 from __future__ import annotations
@@ -20,7 +22,7 @@ import pytest
 
 import gipsy_cosim as gc
 
-pytestmark = pytest.mark.engine
+pytestmark = [pytest.mark.engine, pytest.mark.mpi]  # the same closed forms on 1 and 2 ranks
 
 R, T, RHO, K, G, MU = 1.0e-3, 1.0e-3, 2000.0, 298.0, 9.81, 0.3
 M = RHO * 4.0 / 3.0 * np.pi * R**3
@@ -82,8 +84,8 @@ def _scene(side: str, z0: float, velocity=(0.0, 0.0, 0.0), friction: float = 0.0
     )
 
 
-def _run(tmp_path, scene: gc.SceneFile):
-    with gc.simulate(scene, out_dir=tmp_path / scene.scene.name) as sim:
+def _run(tmp_out, scene: gc.SceneFile):
+    with gc.simulate(scene, out_dir=tmp_out / scene.scene.name) as sim:
         sim.run()
         p = sim.particles()
         plate = sim.structure("plate")
@@ -96,9 +98,9 @@ def _run(tmp_path, scene: gc.SceneFile):
         )
 
 
-def test_grain_rests_on_the_top_face(tmp_path):
-    x_face, v, _, f, m = _run(tmp_path, _scene("both", R + T / 2))
-    x_mid, *_ = _run(tmp_path, _scene("mid", R))
+def test_grain_rests_on_the_top_face(tmp_out):
+    x_face, v, _, f, m = _run(tmp_out, _scene("both", R + T / 2))
+    x_mid, *_ = _run(tmp_out, _scene("mid", R))
     # round-off of z ~ 1.5e-3 m after 1000 DEM steps (observed 2e-18 m); a contact on the wrong
     # surface would be off by t/2 = 5e-4 m, a wrong overlap by m g / k = 2.8e-7 m
     assert abs(x_face[2] - (R + T / 2 - M * G / K)) < 1e-15, x_face[2]
@@ -108,9 +110,9 @@ def test_grain_rests_on_the_top_face(tmp_path):
     np.testing.assert_array_equal(m, 0.0)  # a normal force has no lever about the director
 
 
-def test_friction_at_the_face_loads_the_mid_surface_with_its_moment(tmp_path):
+def test_friction_at_the_face_loads_the_mid_surface_with_its_moment(tmp_out):
     # dragged at 0.5 m/s: it slides for 2 v / (7 mu g) = 49 ms, longer than the run
-    _, v, _, f, m = _run(tmp_path, _scene("both", R + T / 2, (0.5, 0.0, 0.0), friction=MU))
+    _, v, _, f, m = _run(tmp_out, _scene("both", R + T / 2, (0.5, 0.0, 0.0), friction=MU))
     assert 0.3 < v[0] < 0.5  # still sliding
     # Coulomb: F_x = mu m g on the plate, in the drag direction (observed to 1 ulp)
     assert abs(f[0] / (MU * M * G) - 1.0) < 1e-12, f[0] / (MU * M * G)
@@ -120,9 +122,9 @@ def test_friction_at_the_face_loads_the_mid_surface_with_its_moment(tmp_path):
 
 
 @pytest.mark.parametrize("side", ["top", "bottom", "both"])
-def test_grain_from_below(tmp_path, side):
+def test_grain_from_below(tmp_out, side):
     z0, v0 = -R - T / 2 - 1e-4, np.array([0.1, 0.0, 0.6])
-    x, v, w, *_ = _run(tmp_path, _scene(side, z0, tuple(v0), friction=MU))
+    x, v, w, *_ = _run(tmp_out, _scene(side, z0, tuple(v0), friction=MU))
     free_v = v0 + [0.0, 0.0, -G * END]
     if side == "top":
         # the top face pushes only what comes from above: free flight (velocity Verlet is exact
