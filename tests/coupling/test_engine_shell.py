@@ -43,7 +43,7 @@ def test_sphere_on_plate_energy_and_rebound(tmp_path):
     # H = 1e-5 s, omega_contact H = 0.05; 0.31 % at H = 5e-6 s).
     assert 0 < e["injected"][-1] < 0.02 * E0, e["injected"][-1] / E0
     assert e["kinetic_structures"][-1] > 0.2 * E0  # the plate took a good part of the energy
-    # The plate sleeps until the sphere comes near (it starts 1.5 mm above it, at 1 m/s).
+    # The plate sleeps until the sphere comes near (it starts 0.5 mm above its top face, at 1 m/s).
     assert 100 < json.loads(solves)["plate"] < 300
 
 

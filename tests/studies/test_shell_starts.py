@@ -66,13 +66,14 @@ def _plate(position) -> dict:
 
 
 def test_validate_refuses_a_particle_inside_the_plate(tmp_path):
-    ok = _plate([0.1437, 0.0431, 0.0065])  # the scene as it is: 1.5 mm above its radius
+    # the plate (2 mm thick) is touched on its faces, 1 mm above and below its mid-surface z = 0
+    ok = _plate([0.1437, 0.0431, 0.0065])  # the scene as it is: 0.5 mm above its radius
     assert Assembly(parse_scene(ok), PLATE.parent, tmp_path).warnings is not None
-    bad = _plate([0.1437, 0.0431, 0.003])  # 3 mm from the plate, radius 5 mm
+    bad = _plate([0.1437, 0.0431, 0.003])  # 2 mm from the top face, radius 5 mm
     with pytest.raises(ConfigError) as exc:
         Assembly(parse_scene(bad), PLATE.parent, tmp_path)
     assert exc.value.path == "dem.particles[0].position"
-    assert "0.003 m from shell 'plate'" in str(exc.value) and "radius 0.005" in str(exc.value), str(exc.value)
+    assert "0.002 m from shell 'plate'" in str(exc.value) and "radius 0.005" in str(exc.value), str(exc.value)
 
 
 @pytest.mark.engine

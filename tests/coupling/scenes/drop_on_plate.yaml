@@ -1,4 +1,5 @@
-# A sphere dropped onto a small cantilever plate (linear shell, clamped along x = 0), penalty contact.
+# A sphere dropped onto a small cantilever plate (linear shell, clamped along x = 0), penalty contact
+# (on the plate's top face, 1 mm above its mid-surface: the sphere starts 0.5 mm above it).
 name: drop_on_plate
 time: {dt: 1.0e-5, end: 3.0e-3}
 output: {dir: out, every: 1.0e-4}
