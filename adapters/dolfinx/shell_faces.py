@@ -48,30 +48,38 @@ _NODES_ETA = np.array([0.0, 0.0, 1.0, 0.0, 0.5, 0.5])
 
 
 def nodal_directors(points: np.ndarray, cells: np.ndarray) -> np.ndarray:
-    """Unit normals (n, 3) at the nodes: the P2 map's normal of each cell at the node, averaged.
+    """The face offset directions (n, 3) at the nodes: the mesh normal, mitred at folds.
 
-    On a smooth surface this is the shell's reference director at the node; at a fold (cells
-    meeting at an angle) it is the bisector. A mesh whose cells are not consistently oriented, so
-    that the normals at a node cancel, is refused.
+    Each cell's normal at the node (of its P2 map) is weighted by the cell's angle there (its
+    corner angle at a corner node, pi at a mid-edge node), and the mean ``a`` is scaled to
+    ``a / |a|^2``. On a smooth surface this is the unit normal (the shell's reference director at
+    the node); at a fold between two flat parts it is the bisector lengthened by 1 / cos(phi / 2)
+    (phi the angle between their normals), so that the faces stay t/2 from each part's plane. A
+    mesh whose cells are not consistently oriented (normals at a node more than 120 degrees apart)
+    is refused.
     """
     X = np.asarray(points, np.float64)[cells]  # (m, 6, 3)
     _, dxi, deta = p2_shape(_NODES_XI, _NODES_ETA)  # (6, 6): node q, shape function k
-    t1 = np.einsum("qk,mkj->mqj", dxi, X)
-    t2 = np.einsum("qk,mkj->mqj", deta, X)
-    n = np.cross(t1, t2)
+    n = np.cross(np.einsum("qk,mkj->mqj", dxi, X), np.einsum("qk,mkj->mqj", deta, X))
     n /= np.linalg.norm(n, axis=-1, keepdims=True)
+    e1 = X[:, [1, 2, 0]] - X[:, :3]  # the corner angles (of the corner points' triangle)
+    e2 = X[:, [2, 0, 1]] - X[:, :3]
+    cos = np.einsum("mqj,mqj->mq", e1, e2) / (np.linalg.norm(e1, axis=-1) * np.linalg.norm(e2, axis=-1))
+    w = np.concatenate([np.arccos(np.clip(cos, -1.0, 1.0)), np.full((len(cells), 3), np.pi)], axis=1)
     acc = np.zeros((len(points), 3))
-    count = np.zeros(len(points))
-    np.add.at(acc, cells.ravel(), n.reshape(-1, 3))
-    np.add.at(count, cells.ravel(), 1.0)
-    norm = np.linalg.norm(acc, axis=1)
-    bad = np.flatnonzero(norm < 0.5 * np.maximum(count, 1.0))
+    total = np.zeros(len(points))
+    np.add.at(acc, cells.ravel(), (w[..., None] * n).reshape(-1, 3))
+    np.add.at(total, cells.ravel(), w.ravel())
+    mean = acc / np.maximum(total, 1e-300)[:, None]
+    norm2 = np.einsum("ij,ij->i", mean, mean)
+    bad = np.flatnonzero(norm2 < 0.25)
     if bad.size:
         raise ConfigError(
-            f"given a mesh whose cells at node(s) {bad[:5].tolist()} have opposite normals, expected "
-            "consistently oriented triangles (contact_side needs the shell's top and bottom)"
+            f"given a mesh whose cells at node(s) {bad[:5].tolist()} have opposite normals (more than "
+            "120 degrees apart), expected consistently oriented triangles: contact_side needs the "
+            "shell's top and bottom"
         )
-    return acc / norm[:, None]
+    return mean / norm2[:, None]
 
 
 def _rim(tri: np.ndarray, n: int) -> np.ndarray:

@@ -76,8 +76,9 @@ def test_grains_land_on_the_top_face(tmp_path):
         if side == "both":
             # every face point is t/2 from the mid-surface's triangles: along the node's normal,
             # which makes at most 5 degrees with the planes of the node's sub-triangles (10 degree
-            # chords of the trough), so t/2 (1 - cos 5 deg) = 1.9e-6 m nearer at most
+            # chords of the trough), so t/2 (1 - cos 5 deg) = 1.9e-6 m nearer at most; and the
+            # mitre of the cells' slight kinks at the nodes lengthens it by 9e-7 of t/2 at most
             d = point_triangle_distance(np.unique(tri.reshape(-1, 3), axis=0), mid).min(axis=1)
-            assert np.all((d > T / 2 - 2.5e-6) & (d < T / 2 + 1e-12)), (d.min(), d.max())
+            assert np.all((d > T / 2 - 2.5e-6) & (d < T / 2 * (1 + 1e-5))), (d.min(), d.max())
     # landing t/2 higher: 2.6 ms earlier (26 coupling steps), not a step-size effect
     assert times["mid"] - times["both"] > 2.0e-3, times

@@ -43,6 +43,23 @@ def test_both_faces_close_the_shell_volume():
     assert np.allclose(x[: len(pts), 2], T / 2) and np.allclose(x[len(pts) :, 2], -T / 2)
 
 
+def test_faces_of_a_folded_channel_are_mitred():
+    # the chute: flat floor and walls at 45 degrees. At a fold the faces stay t/2 from both parts'
+    # planes (the offset is the bisector lengthened by 1 / cos 22.5 deg), so the closed surface of
+    # both faces holds the volume A t exactly; unit bisectors would leave 0.8 % of it out here.
+    surf = sm.chute(0.1, 0.06, 0.02, 2, 2)
+    faces = ShellFaces(surf.points, surf.cells, T, "both")
+    pts = np.asarray(surf.points)
+    p = faces.positions(pts, np.zeros_like(pts))[faces.triangles]
+    volume = np.einsum("ij,ij->i", p[:, 0], np.cross(p[:, 1], p[:, 2])).sum() / 6.0
+    m = pts[faces.triangles[faces.groups == 0]]
+    area = 0.5 * np.linalg.norm(np.cross(m[:, 1] - m[:, 0], m[:, 2] - m[:, 0]), axis=1).sum()
+    assert volume == pytest.approx(area * T, rel=1e-12)
+    stretch = np.linalg.norm(faces.directors, axis=1)
+    assert stretch.max() == pytest.approx(1 / np.cos(np.pi / 8), rel=1e-12)
+    np.testing.assert_allclose(np.sort(stretch)[: len(stretch) // 2], 1.0, rtol=1e-12)
+
+
 @pytest.mark.parametrize("side, z", [("top", T / 2), ("bottom", -T / 2)])
 def test_one_face(side, z):
     faces, pts = _plate(side)
