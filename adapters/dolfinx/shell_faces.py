@@ -34,10 +34,9 @@ from __future__ import annotations
 import numpy as np
 
 from gipsy_cosim.errors import ConfigError
-from gipsy_dolfinx.rotations import np_expm, np_tangent
 from gipsy_dolfinx.shell_surface import p2_shape, sub_triangles
 
-__all__ = ["CONTACT_SIDES", "ShellFaces", "nodal_directors"]
+__all__ = ["CONTACT_SIDES", "ShellFaces", "nodal_directors", "rotate", "spin"]
 
 #: the values of ``contact_side``: the faces particles touch (``mid``: the mid-surface itself)
 CONTACT_SIDES = ("both", "top", "bottom", "mid")
@@ -93,6 +92,43 @@ def _rim(tri: np.ndarray, n: int) -> np.ndarray:
     return np.concatenate([np.stack([a + n, b + n, b], 1), np.stack([a + n, b, a], 1)])
 
 
+def _cross(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Row-wise u x v of (n, 3) arrays (np.cross is several times slower on such arrays)."""
+    out = np.empty(np.broadcast_shapes(u.shape, v.shape))
+    out[:, 0] = u[:, 1] * v[:, 2] - u[:, 2] * v[:, 1]
+    out[:, 1] = u[:, 2] * v[:, 0] - u[:, 0] * v[:, 2]
+    out[:, 2] = u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]
+    return out
+
+
+def _coefficients(theta: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """sin(x)/x, (1 - cos x)/x^2, (x - sin x)/x^3 at x = |theta| (n,), Taylor series near 0."""
+    x2 = np.einsum("ij,ij->i", theta, theta)
+    a = 1 - x2 / 6 + x2 * x2 / 120  # the series: truncation error below 1e-16 for x^2 < 1e-4
+    b = 0.5 - x2 / 24 + x2 * x2 / 720
+    c = 1.0 / 6 - x2 / 120 + x2 * x2 / 5040
+    big = np.flatnonzero(x2 >= 1e-4)
+    if big.size:
+        x = np.sqrt(x2[big])
+        sin, cos = np.sin(x), np.cos(x)
+        a[big], b[big], c[big] = sin / x, (1 - cos) / (x * x), (x - sin) / (x * x * x)
+    return a, b, c
+
+
+def rotate(theta: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """``expm(theta) v`` for rows (n, 3) (Rodrigues on vectors: v + a theta x v + b theta x (theta x v))."""
+    a, b, _ = _coefficients(theta)
+    tv = _cross(theta, v)
+    return v + a[:, None] * tv + b[:, None] * _cross(theta, tv)
+
+
+def spin(theta: np.ndarray, theta_dot: np.ndarray) -> np.ndarray:
+    """The spatial angular velocity ``tangent(theta) theta_dot`` (n, 3) of rotation vectors' rates."""
+    _, b, c = _coefficients(theta)
+    tw = _cross(theta, theta_dot)
+    return theta_dot + b[:, None] * tw + c[:, None] * _cross(theta, tw)
+
+
 class ShellFaces:
     """The contact faces of a shell (see the module docstring).
 
@@ -137,9 +173,9 @@ class ShellFaces:
         """(n, 3) the half-thickness vectors t/2 d at the nodes."""
         D = self.directors
         if linear:
-            d = D + np.cross(theta, D)
+            d = D + _cross(theta, D)
         else:
-            d = np.einsum("nij,nj->ni", np_expm(theta), D)
+            d = rotate(theta, D)
         return self.half * d
 
     def positions(self, x: np.ndarray, theta: np.ndarray, linear: bool = False) -> np.ndarray:
@@ -152,10 +188,10 @@ class ShellFaces:
     ) -> np.ndarray:
         """Face point velocities: ``v + s omega x (t/2 d)``, ``omega`` the spin of the director."""
         if linear:  # d = D + theta x D
-            w = self.half * np.cross(theta_dot, self.directors)
+            w = self.half * _cross(theta_dot, self.directors)
         else:  # d = expm(theta) D: d' = omega x d with the spatial spin omega = T(theta) theta'
-            omega = np.einsum("nij,nj->ni", np_tangent(theta), theta_dot)
-            w = np.cross(omega, self._offsets(theta, linear))
+            omega = spin(theta, theta_dot)
+            w = _cross(omega, self._offsets(theta, linear))
         k = len(self.signs)
         return np.tile(v, (k, 1)) + self._s * np.tile(w, (k, 1))
 
@@ -172,4 +208,4 @@ class ShellFaces:
         r = self.half * self.directors if linear else self._offsets(theta, linear)
         total = f.sum(axis=0)
         lever = sum(s * f[k] for k, s in enumerate(self.signs))  # sum_s s F^s
-        return total, np.cross(r, lever)
+        return total, _cross(r, lever)

@@ -10,8 +10,8 @@ import pytest
 
 from gipsy_cosim.errors import ConfigError
 from gipsy_dolfinx import shell_mesh as sm
-from gipsy_dolfinx.rotations import np_expm
-from gipsy_dolfinx.shell_faces import ShellFaces
+from gipsy_dolfinx.rotations import np_expm, np_tangent
+from gipsy_dolfinx.shell_faces import ShellFaces, rotate, spin
 from gipsy_dolfinx.shell_spec import ShellLoad
 from gipsy_dolfinx.shell_structure import ShellStructure
 
@@ -23,6 +23,20 @@ T = 0.01
 def _plate(side: str) -> tuple[ShellFaces, np.ndarray]:
     surf = sm.plate(0.3, 0.2, 3, 2)
     return ShellFaces(surf.points, surf.cells, T, side), np.asarray(surf.points)
+
+
+def test_rotate_and_spin_are_the_matrix_forms():
+    # the vector forms the faces use against the matrices of gipsy_dolfinx.rotations, from tiny
+    # angles (series) to beyond pi
+    rng = np.random.default_rng(5)
+    theta = rng.normal(size=(200, 3)) * np.logspace(-9, 0.7, 200)[:, None]
+    v, w = rng.normal(size=(200, 3)), rng.normal(size=(200, 3))
+    np.testing.assert_allclose(
+        rotate(theta, v), np.einsum("nij,nj->ni", np_expm(theta), v), rtol=0, atol=1e-14
+    )
+    np.testing.assert_allclose(
+        spin(theta, w), np.einsum("nij,nj->ni", np_tangent(theta), w), rtol=0, atol=1e-14
+    )
 
 
 def test_both_faces_close_the_shell_volume():
