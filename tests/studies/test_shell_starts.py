@@ -66,18 +66,19 @@ def _plate(position) -> dict:
 
 
 def test_validate_refuses_a_particle_inside_the_plate(tmp_path):
-    # The plate is the rectangle z = 0 (its mid-surface); the ball's radius is 5 mm. The limit is
-    # the closed form: centre distance = z >= radius (1e-6 relative on each side of it).
-    for z in (0.0065, 0.005 * (1 + 1e-6)):  # the scene as it is (1.5 mm above its radius); touching
+    # The plate (2 mm thick) is touched on its faces, 1 mm above and below its mid-surface z = 0;
+    # the ball's radius is 5 mm. The limit is the closed form: centre height z >= radius + t/2
+    # (1e-6 relative on each side of it).
+    for z in (0.0065, 0.006 * (1 + 1e-6)):  # the scene as it is (0.5 mm above its radius); touching
         Assembly(parse_scene(_plate([0.1437, 0.0431, z])), PLATE.parent, tmp_path)  # accepted
     with pytest.raises(ConfigError) as exc:
-        Assembly(parse_scene(_plate([0.1437, 0.0431, 0.005 * (1 - 1e-6)])), PLATE.parent, tmp_path)
+        Assembly(parse_scene(_plate([0.1437, 0.0431, 0.006 * (1 - 1e-6)])), PLATE.parent, tmp_path)
     assert "0.005 m from shell 'plate'" in str(exc.value), str(exc.value)
-    bad = _plate([0.1437, 0.0431, 0.003])  # 3 mm from the plate, radius 5 mm
+    bad = _plate([0.1437, 0.0431, 0.003])  # 2 mm from the top face, radius 5 mm
     with pytest.raises(ConfigError) as exc:
         Assembly(parse_scene(bad), PLATE.parent, tmp_path)
     assert exc.value.path == "dem.particles[0].position"
-    assert "0.003 m from shell 'plate'" in str(exc.value) and "radius 0.005" in str(exc.value), str(exc.value)
+    assert "0.002 m from shell 'plate'" in str(exc.value) and "radius 0.005" in str(exc.value), str(exc.value)
 
 
 @pytest.mark.engine
