@@ -68,7 +68,8 @@ def test_a_step_that_cannot_converge_reports_and_keeps_the_last_state(cantilever
     err = info.value
     assert err.step == 3, f"step {err.step}"
     assert len(err.history) >= 1 and {"it", "du", "energy"} <= set(err.history[0])
-    assert "step 3" in str(err) and "it 0" in str(err)
+    # one line: the step, the load parameter and the last three residuals; the history is kept whole
+    assert "step 3" in str(err) and "last residuals" in str(err) and "\n" not in str(err)
     after = beam.integrator.save_state()
     for key in ("w", "w_n"):
         assert np.array_equal(before[key], after[key]), key

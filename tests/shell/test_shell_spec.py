@@ -77,5 +77,5 @@ def test_good_settings_and_ramp():
     assert spec.loads[0].factor(1.0) == 0.5 and spec.loads[0].factor(5.0) == 1.0
     surf = spec.surface_mesh()
     assert (surf.n_cells, surf.n_nodes) == (16, 45)
-    with pytest.raises(ConfigError, match="expected an existing file"):
+    with pytest.raises(ConfigError, match="expected an existing mesh file"):
         ShellSpec(name="s", thickness=1e-3, material=MAT, mesh="/nonexistent.msh").surface_mesh()
