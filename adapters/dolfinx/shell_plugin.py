@@ -78,6 +78,7 @@ def shell_spec(scene: Scene, i: int, base_dir: Path) -> Any:
         gravity=gravity,
         drilling=st.drilling,
         bubble=st.bubble,
+        locking=st.locking,
         contact_side=st.contact_side,
     )
 

@@ -770,6 +770,9 @@ class Shell(StructureBase):
     drilling: Annotated[float, NoBool, Field(gt=0.0, le=1e6, allow_inf_nan=False)] = 1.0
     #: enrich the displacement with the cubic bubble (P2 + B3)
     bubble: bool = False
+    #: how the membrane, shear and drilling energies are integrated: psri (partial selective
+    #: reduced integration), reduced (three points) or full (six points); tests/shell/README.md
+    locking: Literal["psri", "reduced", "full"] = "psri"
     contact_side: Literal["both", "top", "bottom", "mid"] = "both"
 
     @model_validator(mode="after")

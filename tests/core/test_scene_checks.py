@@ -198,3 +198,12 @@ def test_a_particle_inside_a_polyline_beam_is_refused_with_its_distance():
         parse_scene(d)
     assert exc.value.path == "dem.particles[0].position", str(exc.value)
     assert f"{dist:.4g} m from the axis of structure 'rod'" in str(exc.value), str(exc.value)
+
+
+# ----------------------------------------------------------------------------- the run monitor's levels
+def test_monitor_levels_are_checked_with_their_path():
+    err = _refused(ROD, ["coupling.monitor.warn_growth=0.5", "coupling.monitor.max_growth=0.2"])
+    assert err.path.startswith("coupling.monitor"), err.path
+    assert "warn_growth <= max_growth" in str(err), str(err)
+    err = _refused(ROD, ["coupling.monitor.max_growth=0"])
+    assert err.path == "coupling.monitor.max_growth", err.path

@@ -250,3 +250,18 @@ def test_places_are_checked_at_validate_time(tmp_path, monkeypatch):
     both = _beam(1, loads=[{"at": "end", "line_load": [0, 0, 1]}])
     with pytest.raises(ConfigError, match=r"structures\[0\]\.loads\[0\]: .*expected line_load alone"):
         gc.load(both)
+
+
+def test_the_locking_setting_reaches_the_element(tmp_path):
+    # The coarsest strip (2 cells), thin (L/t = 1000): more integration points of the membrane and
+    # shear energies make the element stiffer, never softer. Against q L^4 / (8 D): psri 0.9215,
+    # full 0.9167 (0.5 % stiffer: on a flat strip the P2 triangle locks little), reduced 0.9215
+    # (+5e-5); asserted: full stiffer than psri by more than 0.1 %, reduced not stiffer than psri.
+    load = [{"traction": [0.0, 0.0, -0.01]}]
+    exact = 0.01 * LP**4 / (8 * ES * 1e-3**3 / 12)
+    u = {}
+    for k in ("psri", "full", "reduced"):
+        w = _run(_strip(2, loads=load, locking=k, thickness=1e-3), tmp_path / k, "strip")[:, 2]
+        u[k] = -w.min() / exact
+    assert u["full"] < (1 - 1e-3) * u["psri"], u
+    assert u["reduced"] >= u["psri"] * (1 - 1e-9), u

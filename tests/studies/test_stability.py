@@ -284,25 +284,34 @@ def test_penetration_stops_the_run(tmp_path):
 
 
 @pytest.mark.engine
-def test_real_light_rod_blow_up_is_stopped(tmp_path):
+@pytest.mark.parametrize("limits", [None, (0.1, 0.4)], ids=["default", "scene_limits"])
+def test_real_light_rod_blow_up_is_stopped(tmp_path, capsys, limits):
     # The paper's rod with density 1 kg/m^3 (0.98 g, against the 5.4 g particle): the explicit
     # staggering's added-mass instability, with the real engines. No pre-run check catches it.
+    # The scene's coupling.monitor sets where the run monitor warns and stops (default 3 %, 25 %).
     from gipsy_cosim.study import run_one
 
+    warn, stop = limits or (0.03, 0.25)
+    extra = [] if limits is None else [
+        f"coupling.monitor.warn_growth={warn}", f"coupling.monitor.max_growth={stop}"
+    ]
     with pytest.raises(DivergenceError, match="energy growth") as exc:
         run_one(
             CASE,
-            ["structures.rod.model=linear", "structures.rod.material.density=1", "time.end=4e-4"],
+            ["structures.rod.model=linear", "structures.rod.material.density=1", "time.end=4e-4", *extra],
             tmp_path,
         )
     step = exc.value.step
     assert 40 < step < 200, step  # after the contact starts (step 42), before the end
+    assert "at the interface of structure 'rod'" in str(exc.value)  # the interface is named
     with h5py.File(tmp_path / "results.h5", "r") as f:  # closed cleanly, readable
         t, inj = f["time"][()], f["energy/injected"][()]
         u = f["structures/rod/displacement"][()]
     assert len(t) == step + 1 and np.all(np.isfinite(u))  # one frame per step, up to the stop
     e0 = 0.5 * M_P * 60.0**2
-    assert inj[-2] < 0.25 * e0 < inj[-1], inj[-3:] / e0  # stopped at the first frame past 25 %
+    assert inj[-2] < stop * e0 < inj[-1], inj[-3:] / e0  # stopped at the first frame past the limit
+    err = capsys.readouterr().err
+    assert f"warning from {100 * warn:g} %" in err, err  # said once, from the scene's level
 
 
 def test_interface_gap_stops_a_run_whose_energy_audit_is_incomplete():
