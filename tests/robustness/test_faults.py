@@ -27,9 +27,14 @@ def test_a_liggghts_fatal_error_is_an_engine_error_with_the_screen_text(tmp_path
     assert "Traceback" not in r.stderr
     assert r.stderr.startswith("gipsy-cosim: engine error: LIGGGHTS ended the process with a fatal error")
     assert 'ERROR: Invalid fix style: "no_such_style"' in r.stderr, r.stderr
-    # the text is LIGGGHTS' own, from its screen file (as a launcher would read it)
+    # the text is LIGGGHTS' own, from its screen file (as a launcher would read it). Compare its
+    # first ERROR line only: after it LIGGGHTS 3.8 sometimes prints the message a second time from
+    # freed memory (seen once: a line of garbage bytes ending in the same "(./src/modify.cpp:850)"),
+    # and error text is escaped (newlines as \x0a), so a pattern on the whole text runs on into it.
     screen = engine_failure(out, r.returncode)
-    line = re.search(r"ERROR: .*", str(screen)).group(0)
+    assert 'Invalid fix style: "no_such_style"' in str(screen), str(screen)
+    raw = (out / "screen.txt").read_text(errors="replace")
+    line = re.search(r"ERROR: .*", raw).group(0)
     assert line in r.stderr
     # results.h5 keeps the frames written before the fault (steps 0, 10, 20)
     with h5py.File(out / "results.h5", "r") as f:
