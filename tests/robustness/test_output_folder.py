@@ -9,12 +9,11 @@ import json
 import os
 import signal
 import subprocess
-import time
 
 import h5py
 import pytest
 
-from tests.robustness._cli import ROOT, SCENES, clean_env, command, gipsy
+from tests.robustness._cli import SCENES, gipsy, start, wait_until
 
 PILE = SCENES / "pile.yaml"
 SHORT = ["--set", "time.end=8e-5", "--quiet"]  # 40 steps, 2 frames
@@ -75,20 +74,9 @@ def test_bad_targets_are_one_line_and_exit_2(tmp_path):
 @pytest.mark.engine
 def test_a_second_run_into_the_same_folder_is_refused_and_named(tmp_path):
     out = tmp_path / "o"
-    first = subprocess.Popen(
-        command("run", str(PILE), "--out", str(out), "--set", "time.end=2.0", "--quiet"),  # stopped below
-        cwd=ROOT,
-        env=clean_env(),
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
+    first = start("run", str(PILE), "--out", str(out), "--set", "time.end=2.0", "--quiet")  # stopped below
     try:
-        deadline = time.monotonic() + 120
-        while not (out / "results.h5").exists():  # the first run is writing
-            assert first.poll() is None, first.communicate()[1][-3000:]
-            assert time.monotonic() < deadline
-            time.sleep(0.05)
+        wait_until(first, (out / "results.h5").exists, "the first run writing")
         inode = (out / "results.h5").stat().st_ino
         for extra in ([], ["--overwrite"], ["--allow-nonempty"]):
             msg = _refused(

@@ -8,14 +8,13 @@ import json
 import os
 import re
 import signal
-import subprocess
 import time
 
 import h5py
 import numpy as np
 import pytest
 
-from tests.robustness._cli import CASE, ROOT, SCENES, clean_env, command, gipsy
+from tests.robustness._cli import CASE, SCENES, gipsy, signalled
 
 PILE = SCENES / "pile.yaml"
 DT, EVERY = 2.0e-6, 40  # the pile's step [s] and its output interval [steps]
@@ -27,21 +26,8 @@ def test_a_signalled_run_keeps_its_results_and_restarts(tmp_path, sig):
     out = tmp_path / "o"
     args = ["run", str(PILE), "--out", str(out), "--set", "time.end=0.02", "--checkpoint-every", "100"]
     args.append("--quiet")
-    proc = subprocess.Popen(
-        command(*args), cwd=ROOT, env=clean_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
-    )
-    try:
-        deadline = time.monotonic() + 120
-        while not list((out / "checkpoints").glob("step_*")):  # running, past its first checkpoint
-            assert proc.poll() is None, proc.communicate()[1][-3000:]
-            assert time.monotonic() < deadline, "no checkpoint within 120 s"
-            time.sleep(0.05)
-        proc.send_signal(sig)
-        _, err = proc.communicate(timeout=120)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-    assert proc.returncode == 128 + sig, (proc.returncode, err[-3000:])
+    code, err = signalled(out, sig, *args)
+    assert code == 128 + sig, (code, err[-3000:])
     lines = err.strip().splitlines()
     assert len(lines) == 1 and "Traceback" not in err, err[-3000:]
     m = re.search(rf"stopped by {sig.name} after step (\d+) .*a checkpoint to restart from", lines[0])
@@ -91,26 +77,8 @@ def test_sigterm_to_mpirun_stops_both_ranks_cleanly(tmp_path):
     # with its own code and may drop the ranks' last stderr line.)
     out = tmp_path / "o"
     args = ["run", str(PILE), "--out", str(out), "--set", "time.end=0.02", "--checkpoint-every", "100"]
-    proc = subprocess.Popen(
-        command(*args, "--quiet", ranks=2),
-        cwd=ROOT,
-        env=clean_env(),
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    try:
-        deadline = time.monotonic() + 120
-        while not list((out / "checkpoints").glob("step_*")):
-            assert proc.poll() is None, proc.communicate()[1][-3000:]
-            assert time.monotonic() < deadline, "no checkpoint within 120 s"
-            time.sleep(0.05)
-        proc.send_signal(signal.SIGTERM)
-        proc.communicate(timeout=120)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-    assert proc.returncode != 0
+    code, err = signalled(out, signal.SIGTERM, *args, "--quiet", ranks=2)
+    assert code != 0
     _wait_for_the_run_to_end(out)  # mpirun may return before its ranks have gone
     newest = sorted((out / "checkpoints").glob("step_*"))[-1]
     manifest = json.loads((newest / "manifest.json").read_text())
@@ -144,21 +112,8 @@ def test_sighup_to_a_run_with_petsc_is_a_clean_stop(tmp_path):
         "50",
         "--quiet",
     ]
-    proc = subprocess.Popen(
-        command(*args), cwd=ROOT, env=clean_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
-    )
-    try:
-        deadline = time.monotonic() + 300
-        while not list((out / "checkpoints").glob("step_*")):
-            assert proc.poll() is None, proc.communicate()[1][-3000:]
-            assert time.monotonic() < deadline, "no checkpoint within 300 s"
-            time.sleep(0.05)
-        proc.send_signal(signal.SIGHUP)
-        _, err = proc.communicate(timeout=120)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-    assert proc.returncode == 128 + signal.SIGHUP, (proc.returncode, err[-3000:])
+    code, err = signalled(out, signal.SIGHUP, *args, timeout=300.0)
+    assert code == 128 + signal.SIGHUP, (code, err[-3000:])
     lines = err.strip().splitlines()
     assert len(lines) == 1 and "PETSC" not in err.upper(), err[-3000:]
     m = re.search(r"stopped by SIGHUP after step (\d+) .*a checkpoint to restart from", lines[0])
@@ -176,26 +131,8 @@ def test_sigusr1_to_mpirun_gives_the_exit_code_and_the_message(tmp_path):
     # checkpoint, close results.h5, and mpirun exits with their code, 128 + SIGUSR1, and message.
     out = tmp_path / "o"
     args = ["run", str(PILE), "--out", str(out), "--set", "time.end=2.0", "--checkpoint-every", "100"]
-    proc = subprocess.Popen(
-        command(*args, "--quiet", ranks=2),
-        cwd=ROOT,
-        env=clean_env(),
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    try:
-        deadline = time.monotonic() + 120
-        while not list((out / "checkpoints").glob("step_*")):
-            assert proc.poll() is None, proc.communicate()[1][-3000:]
-            assert time.monotonic() < deadline, "no checkpoint within 120 s"
-            time.sleep(0.05)
-        proc.send_signal(signal.SIGUSR1)
-        _, err = proc.communicate(timeout=120)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-    assert proc.returncode == 128 + signal.SIGUSR1, (proc.returncode, err[-3000:])
+    code, err = signalled(out, signal.SIGUSR1, *args, "--quiet", ranks=2)
+    assert code == 128 + signal.SIGUSR1, (code, err[-3000:])
     mine = [line for line in err.splitlines() if line.startswith("gipsy run: ")]
     assert len(mine) == 1 and "Traceback" not in err, err[-3000:]
     m = re.search(r"stopped by SIGUSR1 after step (\d+) .*a checkpoint to restart from", mine[0])
