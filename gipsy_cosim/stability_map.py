@@ -33,6 +33,7 @@ __all__ = ["CLASSES", "classify", "map_points", "main_map", "main_map_cli", "lim
 
 CLASSES = ("stable", "refused", "stopped", "wrong", "failed")
 _LIMIT = re.compile(r"use dt <= ([0-9.eE+-]+) s")
+_GIVEN = re.compile(r"\bdt = ([0-9.eE+-]+) s")
 
 
 def classify(status: str, errors: dict[str, float] | None, wrong_above: float) -> str:
@@ -49,10 +50,21 @@ def classify(status: str, errors: dict[str, float] | None, wrong_above: float) -
     return "stable"
 
 
-def limit_of(message: str) -> float | None:
-    """The time-step limit a refusal names (``use dt <= X s``), if it names one."""
+def limit_of(message: str, axis_dt: float | None = None) -> float | None:
+    """The time-step limit a refusal names (``use dt <= X s``), if it names one.
+
+    The limit is the DEM step's; with ``axis_dt`` (the ``time.dt`` of the refused point) it is
+    scaled to the axis by the ratio of ``axis_dt`` to the DEM step the message gives
+    (``dt = Y s``), which differ by ``coupling.substeps``.
+    """
     m = _LIMIT.search(message)
-    return float(m.group(1)) if m else None
+    if not m:
+        return None
+    limit = float(m.group(1))
+    given = _GIVEN.search(message)
+    if axis_dt is not None and given and float(given.group(1)) > 0:
+        limit *= axis_dt / float(given.group(1))
+    return limit
 
 
 def map_points(vary: dict[str, list[Any]], axes: list[str], common: list[str]) -> list[Point]:
@@ -121,7 +133,9 @@ def _plot(rows: list[dict[str, Any]], vary: dict[str, list[Any]], axes: list[str
     lim = [(py[r["iy"]], r["limit"]) for r in rows if r.get("limit") is not None]
     if lim and x == "time.dt":
         lim.sort()
-        ax.plot([v for _, v in lim], [u for u, _ in lim], "k--", lw=1.2, label="validation: dt limit")
+        # a marker too, so that a single refused point still shows its limit
+        ax.plot([v for _, v in lim], [u for u, _ in lim], "k--", marker="|", ms=14, mew=1.5, lw=1.2,
+                label="validation: dt limit")
     else:
         (rx, ex), (ry, ey) = _edges(px, logx), _edges(py, logy)
         refused = {(rx[r["ix"]], ry[r["iy"]]): r["class"] == "refused" for r in rows}
@@ -223,7 +237,8 @@ def main_map(case: Path, vary: dict[str, list[Any]], axes: list[str], common: li
             continue
         r["ix"], r["iy"] = vary[x].index(r["values"][x]), vary[y].index(r["values"][y])
         r["class"] = classify(r["status"], r.get("errors"), wrong_above)
-        r["limit"] = limit_of(r["message"]) if r["class"] == "refused" else None
+        axis_dt = float(r["values"][x]) if x == "time.dt" else None
+        r["limit"] = limit_of(r["message"], axis_dt) if r["class"] == "refused" else None
     grid = [r for r in rows if r["kind"] != "reference"]
     paths = write_map(grid, vary, axes, out_dir, wrong_above)
     if log:

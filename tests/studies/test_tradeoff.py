@@ -160,6 +160,10 @@ def test_classes_of_points():
     assert classify("stopped", None, 0.05) == "stopped"
     assert classify("engine error", None, 0.05) == "failed"
     assert limit_of("time.dt: ... by a factor 3.26 (...): use dt <= 3.07e-05 s (better ...)") == 3.07e-5
+    # the message gives the DEM step (time.dt / coupling.substeps); on a time.dt axis the limit is
+    # scaled by the same ratio (10 substeps here: 4e-4 s on the axis, 4e-5 s in the message)
+    msg = "time.dt: dt = 4e-05 s exceeds the contact limit 2.65e-05 s ...: use dt <= 2.65e-05 s (better"
+    assert limit_of(msg, 4e-4) == pytest.approx(2.65e-4, rel=1e-12)
 
 
 @pytest.mark.engine
