@@ -145,7 +145,7 @@ def main() -> None:
     axes[0].set_ylabel("z [m]")
     fig.suptitle(f"grains on the drum (side view; drum section y = 0, deflection x {mag:g})", fontsize=10)
     fig.tight_layout()
-    fig.savefig(out / "snapshots.png", dpi=120)
+    fig.savefig(out / "snapshots.png", dpi=120, bbox_inches="tight")  # keep the axis labels
     plt.close(fig)
 
 

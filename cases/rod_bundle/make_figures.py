@@ -54,9 +54,9 @@ def main(out: Path, figs: Path) -> None:
         ax.set_title(f"t = {1e3 * t[k]:.1f} ms")
         ax.set_xlabel("x [m]")
     axes[0].set_ylabel("z [m]")
-    fig.suptitle("rod bundle: two balls strike r1, r1 swings into r2, r2 into r3 (contact spheres shaded)")
+    fig.suptitle("rod bundle: two balls strike r1, r1 swings into r2, r2 into r3 (contact spheres shaded)", y=1.03)
     fig.tight_layout()
-    fig.savefig(figs / "snapshots.png", dpi=110)
+    fig.savefig(figs / "snapshots.png", dpi=110, bbox_inches="tight")  # keep the axis labels
     plt.close(fig)
 
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(8, 6.5), sharex=True)
