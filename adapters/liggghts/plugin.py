@@ -137,6 +137,7 @@ def liggghts_spec(
                         damping=c.damping if c.model == "penalty" else None,
                         restitution=c.restitution,
                         friction=c.friction,
+                        cohesion=c.cohesion_energy_density,
                     ),
                 )
             )

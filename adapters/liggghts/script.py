@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from gipsy_cosim.geometry import sphere_mass
+from gipsy_liggghts.cohesion import cohesion_property
 from gipsy_liggghts.packing import pack_positions
 from gipsy_liggghts.restitution import penalty_damping
 from gipsy_liggghts.spec import (
@@ -248,7 +249,15 @@ def setup_commands(spec: LiggghtsSpec, layout: Layout, nprocs: int) -> list[str]
         cmds.append("fix m7 all property/global kt peratomtypepair " + _matrix(layout, table, kt))
         cmds.append("fix m8 all property/global gamman_abs peratomtypepair " + _matrix(layout, table, gn))
         cmds.append("fix m9 all property/global gammat_abs peratomtypepair " + _matrix(layout, table, gn))
-    cmds.append("pair_style gran " + " ".join(model_args(pair_model(spec), rolling)))
+    cohesive = any(t[0].cohesion > 0.0 for t in table.values())
+    if cohesive:
+        cmds.append(cohesion_property(_matrix(layout, table, lambda t: t[0].cohesion)))
+    pair_coh = cohesive and any(
+        spec.contact_for(a, b).cohesion > 0.0
+        for a in spec.particle_materials
+        for b in (*spec.particle_materials, *(beam.name for beam in spec.beams))
+    )
+    cmds.append("pair_style gran " + " ".join(model_args(pair_model(spec), rolling, pair_coh)))
     cmds.append("pair_coeff * *")
     cmds.append(f"timestep {_g(spec.dt)}")
     for k in range(layout.nparticles):
@@ -260,16 +269,20 @@ def setup_commands(spec: LiggghtsSpec, layout: Layout, nprocs: int) -> list[str]
     return cmds
 
 
-def model_args(model: ContactModel, rolling: bool) -> tuple[str, str]:
+def model_args(model: ContactModel, rolling: bool, cohesion: bool = False) -> tuple[str, str]:
     """The ``model ...`` arguments of pair gran / fix wall/gran, and the model settings.
 
     pair gran takes the settings right after the model; fix wall/gran at the end of its line.
+    ``cohesion``: add ``cohesion sjkr`` (its energy densities: :func:`setup_commands`; LIGGGHTS
+    reads the sub-models in the order model, tangential, cohesion, rolling_friction).
     """
     s = (
         "model hertz tangential history"
         if model is ContactModel.HERTZ
         else "model hooke/stiffness tangential history"
     )
+    if cohesion:
+        s += " cohesion sjkr"
     if rolling:
         s += " rolling_friction cdt"
     return s, ("absolute_damping on" if model is ContactModel.PENALTY else "")
@@ -323,6 +336,11 @@ def _wall_model(spec: LiggghtsSpec, name: str) -> ContactModel:
     return spec.contact_for(pm[0], name).model if pm else ContactModel.HERTZ
 
 
+def _wall_cohesion(spec: LiggghtsSpec, names: list[str]) -> bool:
+    """Whether any particle material has cohesion with any of the surfaces ``names``."""
+    return any(spec.contact_for(p, n).cohesion > 0.0 for p in spec.particle_materials for n in names)
+
+
 def mesh_commands(
     spec: LiggghtsSpec, layout: Layout, rolling: bool
 ) -> tuple[list[str], list[tuple[Path, np.ndarray]]]:
@@ -333,7 +351,7 @@ def mesh_commands(
     out = spec.output_dir
     for k, w in enumerate(spec.walls):
         if is_primitive(w):
-            margs, settings = model_args(_wall_model(spec, w.name), rolling)
+            margs, settings = model_args(_wall_model(spec, w.name), rolling, _wall_cohesion(spec, [w.name]))
             plane = ("xplane", "yplane", "zplane")[w.axis.value]
             cmds.append(
                 f"fix gp{k} particles wall/gran {margs} primitive type {layout.stype[w.name]} {plane} "
@@ -373,7 +391,8 @@ def mesh_commands(
             )
         files.append((path, tris))
     if meshes:
-        margs, settings = model_args(_wall_model(spec, meshes[0].name), rolling)
+        cohesive = _wall_cohesion(spec, [s.name for s in meshes])
+        margs, settings = model_args(_wall_model(spec, meshes[0].name), rolling, cohesive)
         ids = " ".join(layout.mesh_ids[s.name] for s in meshes)
         # every contact's force, lever and wall velocity: the shells' loads and the energy books
         extra = " store_force_contact_stress yes"

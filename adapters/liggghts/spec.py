@@ -232,7 +232,11 @@ class Material:
 
 @dataclass(frozen=True)
 class Contact:
-    """A contact law. ``restitution``/``friction`` override the materials' values when given."""
+    """A contact law. ``restitution``/``friction`` override the materials' values when given.
+
+    ``cohesion`` [J/m^3]: the cohesion energy density k_c of LIGGGHTS' ``cohesion sjkr`` (Hertz
+    only; :mod:`~gipsy_liggghts.cohesion`), 0 for none.
+    """
 
     model: ContactModel = ContactModel.HERTZ
     stiffness: float | None = None
@@ -240,8 +244,10 @@ class Contact:
     restitution: float | None = None
     friction: float | None = None
     tangential_stiffness: float | None = None
+    cohesion: float = 0.0
 
     def __post_init__(self) -> None:
+        _set(self, cohesion=_nonneg("cohesion", self.cohesion))
         if isinstance(self.model, str):
             try:
                 _set(self, model=ContactModel(self.model))
@@ -256,6 +262,11 @@ class Contact:
         if self.model is ContactModel.HERTZ and self.restitution is not None:
             # LIGGGHTS' Hertz damping law requires 0.05 < e <= 1
             _interval("restitution", self.restitution, 0.05, 1.0, lo_open=True)
+        if self.model is not ContactModel.HERTZ and self.cohesion > 0.0:
+            raise ConfigError(
+                f"cohesion: given {self.cohesion!r} for a {self.model.value} contact, expected 0 (cohesion "
+                "sjkr is verified with the Hertz law only)"
+            )
         if self.model is ContactModel.HERTZ:
             for key in ("stiffness", "damping", "tangential_stiffness"):
                 if getattr(self, key) is not None:

@@ -15,6 +15,11 @@ exist; a particle and each surface):
   omega dt < 2, about 6 steps per contact duration pi / omega); fewer than 10 steps per contact
   duration is a warning.
 
+* Cohesion (``cohesion sjkr``, Hertz pairs): the attraction softens a contact at a given overlap,
+  so the limits above stand; it makes contacts rest at a deeper overlap, whose Hertz stiffness k_0
+  gives omega_0 = sqrt(k_0 / m): omega_0 dt > 0.5 is an error, fewer than 10 steps per pi / omega_0
+  a warning (derivation: :mod:`~gipsy_liggghts.cohesion`).
+
 Effective masses: m / 2 between two particles of one material, m1 m2 / (m1 + m2) between two
 materials, m against a surface (walls and structures are far heavier).
 
@@ -35,6 +40,7 @@ import numpy as np
 
 from gipsy_cosim.errors import ConfigError
 from gipsy_cosim.geometry import sphere_mass
+from gipsy_liggghts.cohesion import EQUAL_SPHERES, WALL, cohesion_limit_values
 from gipsy_liggghts.spec import ContactModel, LiggghtsSpec
 
 __all__ = [
@@ -42,6 +48,7 @@ __all__ = [
     "timestep_limits",
     "check_timestep",
     "rayleigh_time",
+    "cohesion_limits",
     "hertz_duration",
     "STEPS_PER_CONTACT",
     "PENALTY_OMEGA_DT",
@@ -156,6 +163,32 @@ def _penalty(pair: tuple[str, str], k: float, m_eff: float) -> list[TimestepLimi
     ]
 
 
+def cohesion_limits(
+    pair: tuple[str, str], k_c: float, m_eff: float, r_eff: float, y_eff: float, wall: bool
+) -> list[TimestepLimit]:
+    """The limits of a cohesive Hertz pair at its resting overlap (:mod:`~gipsy_liggghts.cohesion`)."""
+    hard, soft = cohesion_limit_values(m_eff, r_eff, y_eff, k_c, WALL if wall else EQUAL_SPHERES)
+    law = (
+        f"cohesion {k_c:.3g} J/m^3, the Hertz stiffness at the resting overlap, effective mass "
+        f"{m_eff:.3g} kg"
+    )
+    return [
+        TimestepLimit(
+            pair,
+            hard,
+            True,
+            f"the cohesive contact limit {hard:.3g} s for {law} (omega_0 dt <= {PENALTY_OMEGA_DT:g})",
+            f"better <= {soft:.2g} s, {STEPS_PER_CONTACT} steps per pi / omega_0",
+        ),
+        TimestepLimit(
+            pair,
+            soft,
+            False,
+            f"the limit {soft:.3g} s = pi / omega_0 over {STEPS_PER_CONTACT} steps for {law}",
+        ),
+    ]
+
+
 def timestep_limits(spec: LiggghtsSpec) -> list[TimestepLimit]:
     """All limits of the contacts the spec's particles can make."""
     out = []
@@ -182,6 +215,8 @@ def timestep_limits(spec: LiggghtsSpec) -> list[TimestepLimit]:
             o = spec.material_of(other)
             y_eff = 1.0 / ((1 - m.poisson**2) / m.young + (1 - o.poisson**2) / o.young)
             r_eff = 1.0 / (1.0 / r + (0.0 if math.isinf(r_other) else 1.0 / r_other))
+            if c.cohesion > 0.0:  # the overlap cohesive contacts rest at (gipsy_liggghts.cohesion)
+                out += cohesion_limits((mat, other), c.cohesion, m_eff, r_eff, y_eff, math.isinf(r_other))
             t_h = hertz_duration(m_eff, r_eff, y_eff, speed)
             if math.isfinite(t_h) and t_h > 0.0:  # not for speeds beyond floating point
                 out.append(

@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from gipsy_cosim.geometry import segment_distance
+from gipsy_cosim.scene.cohesion import check_cohesion
 from gipsy_cosim.scene.errors import SceneError
 from gipsy_cosim.scene.schema import Beam, BoxRegion, Dem, PlaneWall, SingleParticle
 from gipsy_cosim.scene.structure_pairs import check_structure_pair
@@ -99,6 +100,7 @@ def check_scene(s: Any) -> None:
         _check_beam_starts(s)
         _check_sphere_chains(s)
     _check_contacts(s, materials, set(names))
+    check_cohesion(s)
     if s.coupling.dem_loads == "end_of_step" and s.coupling.substeps != 1:
         raise SceneError(
             "coupling.dem_loads",

@@ -840,6 +840,9 @@ class Contact(Strict):
     restitution: Annotated[float, NoBool, Field(gt=0.0, le=1.0)] | None = None
     friction: NonNegative = 0.0
     exclude: Length | None = None
+    #: LIGGGHTS' simplified JKR cohesion ``cohesion sjkr`` [J/m^3 = Pa]: an attraction k_c A of the
+    #: contact area A (:mod:`gipsy_cosim.scene.cohesion`); 0: none
+    cohesion_energy_density: NonNegative = 0.0
 
     @model_validator(mode="after")
     def _stiffness(self) -> Contact:
