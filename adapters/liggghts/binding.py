@@ -83,6 +83,7 @@ SIGNATURES: dict[str, dict[str, tuple[list, object]]] = {
         "gh_shell_loads": ([c_void_p, c_int, c_int, _dp, _dp], c_int),
         "gh_shell_nodes": ([c_void_p, c_int, _dp], None),
         "gh_shell_sides": ([c_void_p, c_int, _ip], None),
+        "gh_shell_belt": ([c_void_p, c_int, _dp], None),
         "gh_fix_timers": ([c_void_p, _dp], None),
         "gh_fix_exact_geometry": ([c_void_p, c_int], None),
         "gh_shell_geometry_check": ([c_void_p, c_int], c_double),
@@ -430,6 +431,11 @@ class Liggghts:
         """Make shell i's triangles one-sided: the face of each (>= 0), or -1 for a two-sided one."""
         f = np.ascontiguousarray(faces, dtype=np.intc)
         self.helper.gh_shell_sides(self.fix, i, _ptr(f, c_int))
+
+    def shell_belt(self, i: int, velocity: tuple[float, float, float]) -> None:
+        """Give shell i a belt: ``velocity`` [m/s] added to its nodal velocities (gipsy_liggghts.belts)."""
+        v = np.ascontiguousarray(velocity, dtype=float)
+        self.helper.gh_shell_belt(self.fix, i, _ptr(v))
 
     def begin(self, nsteps: int, interpolate: bool) -> None:
         """Start an advance of nsteps steps (zeroes the accumulators)."""

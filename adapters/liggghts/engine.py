@@ -263,6 +263,8 @@ class LiggghtsEngine:
             s.index = idx
             if sh.one_sided is not None:
                 lmp.shell_sides(idx, sh.one_sided)
+            if any(sh.belt_velocity):
+                lmp.shell_belt(idx, sh.belt_velocity)
             lmp.reset_shell(idx, s.x, s.v)
             s.force, s.moment = np.zeros((len(sh.nodes), 3)), np.zeros((len(sh.nodes), 3))
         if spec.shells:

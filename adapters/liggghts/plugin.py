@@ -25,6 +25,7 @@ from gipsy_cosim.errors import ConfigError, at_path
 from gipsy_cosim.plugin import BuildContext, ContactSurface, ParticleStart
 from gipsy_cosim.scene import BoxRegion, MeshWall, Pack, Scene, SingleParticle
 from gipsy_liggghts import spec as ls
+from gipsy_liggghts.belts import check_tangential
 from gipsy_liggghts.bins import check_bins
 from gipsy_liggghts.packing import pack_positions
 from gipsy_liggghts.restitution import restitution_warnings
@@ -106,7 +107,8 @@ def liggghts_spec(
     for j, w in enumerate(d.walls):
         mat = w.material or next(iter(d.materials))
         if isinstance(w, MeshWall):
-            walls.append(ls.StlWall(f"wall{j}", base_dir / w.mesh, mat, w.velocity, w.scale))
+            belt = w.surface_velocity or (0.0, 0.0, 0.0)
+            walls.append(ls.StlWall(f"wall{j}", base_dir / w.mesh, mat, w.velocity, w.scale, belt))
         else:
             k, _ = _axis_plane(w.normal, f"dem.walls[{j}].normal")
             walls.append(ls.PlaneWall(f"wall{j}", ls.Axis(k), w.point[k], mat, w.velocity))
@@ -153,7 +155,10 @@ def liggghts_spec(
         if cs.triangles is None:  # spheres on an axis (beams)
             beams.append(ls.BeamSurface(st.name, cs.radius, x.shape[0], surf, positions=x))
         else:
-            shells.append(ls.ShellSurface(st.name, x, cs.triangles, surf, one_sided=cs.one_sided))
+            belt = getattr(st, "surface_velocity", None) or (0.0, 0.0, 0.0)
+            shells.append(
+                ls.ShellSurface(st.name, x, cs.triangles, surf, one_sided=cs.one_sided, belt_velocity=belt)
+            )
     drag = None if d.drag is None else ls.Drag(ls.DragLaw(d.drag.law), d.drag.coefficient)
     return ls.LiggghtsSpec(
         domain=ls.Domain(d.domain[0], d.domain[1]),
@@ -258,7 +263,14 @@ class LiggghtsPlan:
         assert d is not None
         for k, w in enumerate(d.walls):
             if isinstance(w, MeshWall):
-                read_stl(ctx.base_dir / w.mesh, f"dem.walls[{k}].mesh")
+                tris = read_stl(ctx.base_dir / w.mesh, f"dem.walls[{k}].mesh")
+                if w.surface_velocity is not None:
+                    check_tangential(w.surface_velocity, tris * w.scale, f"dem.walls[{k}].surface_velocity")
+        for k, st in enumerate(scene.structures):
+            belt = getattr(st, "surface_velocity", None)
+            if belt is not None and st.name in surfaces and surfaces[st.name].triangles is not None:
+                cs = surfaces[st.name]
+                check_tangential(belt, cs.points[cs.triangles], f"structures[{k}].surface_velocity")
         _check_in_domain(ls.Domain(d.domain[0], d.domain[1]), surfaces)
         with at_path("dem"):
             self.spec = liggghts_spec(scene, surfaces, ctx.out_dir, ctx.base_dir)

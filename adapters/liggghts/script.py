@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from gipsy_cosim.geometry import sphere_mass
+from gipsy_liggghts.belts import check_tangential
 from gipsy_liggghts.cohesion import cohesion_property
 from gipsy_liggghts.packing import pack_positions
 from gipsy_liggghts.restitution import penalty_damping
@@ -383,7 +384,11 @@ def mesh_commands(
             )
         layout.mesh_ids[s.name] = mid
         layout.mesh_files[s.name] = path
-        cmds.append(f"fix {mid} all mesh/surface file {path} type {layout.stype[s.name]}")
+        belt = ""
+        if isinstance(s, StlWall) and any(s.belt_velocity):  # shells: the helper (gipsy_liggghts.belts)
+            check_tangential(s.belt_velocity, tris, f"walls.{s.name}.belt_velocity")
+            belt = " surface_vel {} {} {}".format(*(_g(x) for x in s.belt_velocity))
+        cmds.append(f"fix {mid} all mesh/surface file {path} type {layout.stype[s.name]}{belt}")
         vel = getattr(s, "velocity", (0.0, 0.0, 0.0))
         if any(vel):
             cmds.append(

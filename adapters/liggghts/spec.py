@@ -34,6 +34,7 @@ from pathlib import Path
 import numpy as np
 
 from gipsy_cosim.errors import ConfigError
+from gipsy_liggghts.belts import check_tangential
 
 _MAX_BINS = 2**31 - 1  # LIGGGHTS' MAXSMALLINT: the most neighbour bins Neighbor::setup_bins accepts
 
@@ -534,6 +535,8 @@ class StlWall:
     material: str
     velocity: tuple[float, float, float] = (0.0, 0.0, 0.0)
     scale: float = 1.0
+    #: a belt (:mod:`~gipsy_liggghts.belts`): tangential, on a wall at rest
+    belt_velocity: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
     def __post_init__(self) -> None:
         p = Path(self.path)
@@ -546,7 +549,13 @@ class StlWall:
             material=_name("material", self.material),
             velocity=_vec3("velocity", self.velocity),
             scale=_positive("scale", self.scale),
+            belt_velocity=_vec3("belt_velocity", self.belt_velocity),
         )
+        if any(self.belt_velocity) and any(self.velocity):
+            raise ConfigError(
+                f"belt_velocity: given {list(self.belt_velocity)} on a wall moving at "
+                f"{list(self.velocity)}, expected a wall at rest (LIGGGHTS' move/mesh resets it)"
+            )
 
 
 @dataclass(frozen=True, eq=False)
@@ -596,6 +605,8 @@ class ShellSurface:
     triangles: np.ndarray
     material: str
     one_sided: np.ndarray | None = None
+    #: a belt (:mod:`~gipsy_liggghts.belts`): tangential to every triangle at ``nodes``
+    belt_velocity: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
     def __post_init__(self) -> None:
         nodes = _frozen_array("nodes", self.nodes, 3, float)
@@ -630,7 +641,9 @@ class ShellSurface:
             triangles=tris,
             material=_name("material", self.material),
             one_sided=sides,
+            belt_velocity=_vec3("belt_velocity", self.belt_velocity),
         )
+        check_tangential(self.belt_velocity, nodes[tris], "belt_velocity")
 
 
 # ---------------------------------------------------------------------------------------- the run

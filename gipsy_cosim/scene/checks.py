@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from gipsy_cosim.geometry import segment_distance
+from gipsy_cosim.scene.belts import check_belts
 from gipsy_cosim.scene.cohesion import check_cohesion
 from gipsy_cosim.scene.errors import SceneError
 from gipsy_cosim.scene.schema import Beam, BoxRegion, Dem, PlaneWall, SingleParticle
@@ -101,6 +102,7 @@ def check_scene(s: Any) -> None:
         _check_sphere_chains(s)
     _check_contacts(s, materials, set(names))
     check_cohesion(s)
+    check_belts(s)
     if s.coupling.dem_loads == "end_of_step" and s.coupling.substeps != 1:
         raise SceneError(
             "coupling.dem_loads",

@@ -269,6 +269,8 @@ class PlaneWall(Strict):
     normal: Vec3
     material: Name | None = None
     velocity: Vec3 = (0.0, 0.0, 0.0)
+    #: refused (:mod:`gipsy_cosim.scene.belts`): a belt is a mesh wall or a shell
+    surface_velocity: Vec3 | None = None
 
     @field_validator("normal")
     @classmethod
@@ -286,6 +288,8 @@ class MeshWall(Strict):
     material: Name | None = None
     velocity: Vec3 = (0.0, 0.0, 0.0)
     scale: Positive = 1.0
+    #: a belt: the tangential velocity [m/s] of its surface (:mod:`gipsy_cosim.scene.belts`)
+    surface_velocity: Vec3 | None = None
 
 
 def _wall_kind(v: Any) -> str:
@@ -585,6 +589,9 @@ class StructureBase(Strict):
     #: true: the DEM section's gravity (none without a DEM section); false: none; [gx, gy, gz]
     #: [m/s^2]: this acceleration of gravity on the structure's mass, with or without a DEM section
     gravity: bool | Vec3 = True
+    #: a shell as a belt: the tangential velocity [m/s] of its contact surface, on top of its own
+    #: motion (:mod:`gipsy_cosim.scene.belts`); refused on a beam
+    surface_velocity: Vec3 | None = None
 
     @model_validator(mode="after")
     def _arc_length_loads(self) -> StructureBase:

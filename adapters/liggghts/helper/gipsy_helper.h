@@ -107,6 +107,9 @@ struct Shell {
   // and the side each particle in contact with a face came from, by (tag, face): 1 front, 0 behind
   std::vector<int> face;
   std::unordered_map<long long, char> side, side_next;
+  // a belt (belts.cpp): the surface velocity added to the nodal velocities at every update
+  double belt[3] = {0.0, 0.0, 0.0};
+  bool has_belt = false;
 };
 
 inline void sub3(const double *a, const double *b, double *c) {
@@ -153,6 +156,9 @@ class FixGipsyCoupling : public Fix {
   void apply_shell(Shell &sh);
   void fast_geometry(TriMesh *m);
   void refresh_activity(Shell &sh);
+
+  // belts.cpp
+  void add_belt(Shell &sh);
 
   // one_sided.cpp
   void one_sided(Shell &sh);

@@ -33,6 +33,7 @@ void FixGipsyCoupling::apply_shell(Shell &sh) {
   } else {
     fast_geometry(m);
   }
+  if (sh.has_belt) add_belt(sh);  // on top of the nodal velocities, at the new normals
   const double t1 = now();
   timers[0] += t1 - t0;
   refresh_activity(sh);

@@ -1,0 +1,45 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+//
+// Belts on shells (gipsy_liggghts/belts.py). The helper writes a shell's nodal velocities into the
+// mesh property "v" at every update (shell_mesh.cpp), which replaces what LIGGGHTS' surface_vel
+// would have set; so the belt is added here, after the update, by LIGGGHTS' own rule
+// (FixMeshSurface::setVel): each triangle's nodes get v_s minus its part along the triangle's
+// current normal, rescaled to |v_s|, on top of the nodal velocity of the shell's motion.
+#include "gipsy_helper.h"
+
+namespace gipsy {
+
+void FixGipsyCoupling::add_belt(Shell &sh) {
+  TriMesh *m = sh.mesh;
+  MultiVectorContainer<double, 3, 3> *vc = m->prop().getElementProperty<MultiVectorContainer<double, 3, 3>>("v");
+  if (!vc) return;
+  double ***vel = vc->begin();
+  const int nall = m->sizeLocal() + m->sizeGhost();
+  const double speed = std::sqrt(dot3(sh.belt, sh.belt));
+  for (int e = 0; e < nall; e++) {
+    const double *n = m->surfaceNorm_(e);
+    const double vn = dot3(sh.belt, n);
+    double t[3] = {sh.belt[0] - vn * n[0], sh.belt[1] - vn * n[1], sh.belt[2] - vn * n[2]};
+    const double mag = std::sqrt(dot3(t, t));
+    if (mag <= 0.0) continue;
+    for (int k = 0; k < 3; k++) t[k] *= speed / mag;
+    for (int j = 0; j < 3; j++)
+      for (int k = 0; k < 3; k++) vel[e][j][k] += t[k];
+  }
+}
+
+}  // namespace gipsy
+
+using namespace gipsy;
+
+extern "C" {
+
+// Give shell is a belt of surface velocity v[3] [m/s] (before its first update).
+void gh_shell_belt(void *fixp, int is, const double *v) {
+  FixGipsyCoupling *fix = as_fix(fixp);
+  Shell &s = fix->shells[is];
+  for (int k = 0; k < 3; k++) s.belt[k] = v[k];
+  s.has_belt = v[0] != 0.0 || v[1] != 0.0 || v[2] != 0.0;
+}
+
+}  // extern "C"
