@@ -82,7 +82,11 @@ class EnergyBooks:
                 lmp.energy_wall(f"gp{k}", False, _LAW[_wall_model(spec, w.name)], layout.stype[w.name], False)
         meshes = mesh_surfaces(spec)
         for s in meshes:  # one wall/gran fix for all meshes: one law
-            moving = not isinstance(s, ShellSurface) and any(getattr(s, "velocity", (0.0, 0.0, 0.0)))
+            # a belt's surface moves too (gipsy_liggghts.belts); a shell's belt: the helper books it
+            zero = (0.0, 0.0, 0.0)
+            moving = not isinstance(s, ShellSurface) and (
+                any(getattr(s, "velocity", zero)) or any(getattr(s, "belt_velocity", zero))
+            )
             law = _LAW[_wall_model(spec, meshes[0].name)]
             lmp.energy_wall(layout.mesh_ids[s.name], True, law, layout.stype[s.name], moving)
 

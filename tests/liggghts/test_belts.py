@@ -32,8 +32,8 @@ R, V, U, MU, G = 0.005, 0.5, 0.3, 0.3, 9.81
 H, N = 2e-4, 400  # advance and their number: 0.08 s, beyond 1.2 t_roll (0.068 s with U)
 
 
-def _run(comm, out, kind: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Times, slip vectors (n, 2) and centre velocities (n, 2) of the sphere on belt ``kind``."""
+def _run(comm, out, kind: str) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict, float]:
+    """Times, slip vectors (n, 2), centre velocities (n, 2), energy books at the end and the mass."""
     mats = {"ball": steel(e=0.3, mu=MU), "belt": steel(e=0.3, mu=MU)}
     nodes, tris = plate_mesh(6, 0.04, 0.0)
     walls, shells = [], []
@@ -71,15 +71,17 @@ def _run(comm, out, kind: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         t.append(eng.time)
         slip.append([v[0] - R * om[1] - w[0], v[1] + R * om[0] - w[1]])
         vel.append(v[:2])
+    books = eng.energy()
+    mass = float(eng.particles().mass[0])
     eng.finalize()
-    return np.array(t), np.array(slip), np.array(vel)
+    return np.array(t), np.array(slip), np.array(vel), books, mass
 
 
 @pytest.mark.engine
 @pytest.mark.mpi
 @pytest.mark.parametrize("kind", ["wall", "shell", "moving_shell"])
 def test_a_sphere_on_a_belt_slips_for_2W_over_7_mu_g_then_rolls_at_2W_over_7(kind, tmp_out, comm):
-    t, slip, vel = _run(comm, tmp_out, kind)
+    t, slip, vel, books, m = _run(comm, tmp_out, kind)
     w = np.array([V, U if kind == "moving_shell" else 0.0])
     speed = float(np.linalg.norm(w))
     t_ref, v_ref = 2 * speed / (7 * MU * G), 2 * w / 7
@@ -101,3 +103,15 @@ def test_a_sphere_on_a_belt_slips_for_2W_over_7_mu_g_then_rolls_at_2W_over_7(kin
     off = np.degrees(np.arccos(min(cos.min(), 1.0)))
     assert cos.min() > 1 - 1e-6, f"slip off the belt's direction by up to {off:.3g} deg"
     assert np.all(s[after] < 1e-3 * speed), f"slip after rolling up to {s[after].max():.3g} m/s"
+    # the energy books: the belt's work on the sphere, F . V t_roll = 2 m (W . V) / 7, is external
+    # work (moving_wall_work); a moving shell's own motion takes -F . u t_roll = -2 m u^2 / 7 as the
+    # shell's work; friction dissipates the rest, m |W|^2 / 7 (belt work less the kinetic energy
+    # m |W|^2 / 7 of a sphere rolling at 2 W / 7). 1e-3: as the speed above (the work is F V t_roll)
+    belt = 2 * m * V * V / 7
+    diss = m * speed**2 / 7
+    print(f"{kind}: belt work {books['moving_wall_work']:.6g} J ({belt:.6g}), dissipated "
+          f"{books['dissipated']:.6g} J ({diss:.6g}), shell work {books.get('work_belt', 0.0):.6g} J")
+    assert abs(books["moving_wall_work"] / belt - 1) < 1e-3, books
+    assert abs(books["dissipated"] / diss - 1) < 2e-3, books  # measured 8e-4
+    if kind == "moving_shell":
+        assert abs(books["work_belt"] / (-2 * m * U * U / 7) - 1) < 1e-3, books

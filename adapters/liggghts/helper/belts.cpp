@@ -28,6 +28,35 @@ void FixGipsyCoupling::add_belt(Shell &sh) {
   }
 }
 
+// The power the shells' belts put into this rank's particles [W]: F . t over their contacts (F on
+// the particle, t the belt velocity of the contact's triangle at its current normal), for the
+// energy books' moving-wall work. The shell's own motion is booked as the shell's interface work
+// (energy.cpp), so only the belt's part is added here; contacts from behind a face are left out
+// as in the shell's loads.
+double FixGipsyCoupling::belt_power() {
+  double p = 0.0;
+  for (Shell &sh : shells) {
+    if (!sh.has_belt) continue;
+    FixContactPropertyAtomWall *fc = sh.fix_mesh->meshforceContactStress();
+    if (!fc) continue;
+    const double speed = std::sqrt(dot3(sh.belt, sh.belt));
+    for (int i = 0; i < atom->nlocal; i++) {
+      const int np = fc->n_partner(i);
+      for (int j = 0; j < np; j++) {
+        const int t = fc->partner(i, j);
+        if (t < 0 || t >= sh.ntri || behind(sh, i, t)) continue;
+        const double *n = &sh.normal[3 * t];
+        const double vn = dot3(sh.belt, n);
+        double v[3] = {sh.belt[0] - vn * n[0], sh.belt[1] - vn * n[1], sh.belt[2] - vn * n[2]};
+        const double mag = std::sqrt(dot3(v, v));
+        if (mag <= 0.0) continue;
+        p += dot3(fc->contacthistory(i, j), v) * speed / mag;
+      }
+    }
+  }
+  return p;
+}
+
 }  // namespace gipsy
 
 using namespace gipsy;

@@ -61,6 +61,7 @@ void FixGipsyCoupling::energy_powers(double *p) {
       }
     }
   }
+  p[2] += belt_power();  // the shells' belts (belts.cpp); STL belts are moving walls above
 }
 
 const Shell *FixGipsyCoupling::shell_of(const FixMeshSurface *m) const {

@@ -159,6 +159,7 @@ class FixGipsyCoupling : public Fix {
 
   // belts.cpp
   void add_belt(Shell &sh);
+  double belt_power();
 
   // one_sided.cpp
   void one_sided(Shell &sh);
