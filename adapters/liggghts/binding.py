@@ -89,6 +89,7 @@ SIGNATURES: dict[str, dict[str, tuple[list, object]]] = {
         "gh_shell_geometry_check": ([c_void_p, c_int], c_double),
         "gh_energy_setup": ([c_void_p, c_char_p, _dp, c_int, c_int, _dp, _dp], None),
         "gh_energy_wall": ([c_void_p, c_char_p, c_int, c_int, c_int, c_int], c_int),
+        "gh_energy_cohesion": ([c_void_p, c_int, _dp], None),
         "gh_energy": ([c_void_p, _dp], None),
         "gh_energy_books": ([c_void_p, c_int, _dp], None),
     },
@@ -515,6 +516,11 @@ class Liggghts:
         g, h, p = _arrays(gravity, hertz, penalty)
         n = h.shape[0] - 1
         self.helper.gh_energy_setup(self.fix, group.encode(), _ptr(g), pair_law, n, _ptr(h), _ptr(p))
+
+    def energy_cohesion(self, table: np.ndarray) -> None:
+        """Book the cohesion energy of the contacts: k_c by type pair, (ntypes+1)^2 (after energy_setup)."""
+        (k,) = _arrays(table)
+        self.helper.gh_energy_cohesion(self.fix, k.shape[0] - 1, _ptr(k))
 
     def energy_wall(self, fix_id: str, mesh: bool, law: int, wall_type: int, moving: bool) -> None:
         """Book a wall's contacts: a primitive wall/gran fix (storing its contacts) or a mesh fix."""

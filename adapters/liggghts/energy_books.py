@@ -6,7 +6,9 @@ The helper (``helper/energy.cpp``) keeps, from LIGGGHTS' own contact lists and s
 * the elastic energy stored in the contacts now [J]: Hertz ``U = 2/5 F delta = 8/15 Y* sqrt(R*)
   delta^(5/2)`` (F = 4/3 Y* sqrt(R*) delta^(3/2), LIGGGHTS' ``model hertz``; R* = R for a wall),
   penalty ``U = 1/2 k_n delta^2`` (``model hooke/stiffness``), for particle-particle,
-  particle-beam sphere and particle-wall contacts (planes, STL walls, shells);
+  particle-beam sphere and particle-wall contacts (planes, STL walls, shells); with cohesion
+  (``cohesion sjkr``) also its negative energy ``-k_c * integral of A``
+  (``helper/cohesion_energy.cpp``);
 * the work of the contact forces on the particles, of the drag, and of the moving walls (F . v_wall
   over their contacts), each summed step by step with the trapezoidal rule.
 
@@ -64,6 +66,15 @@ def law_tables(spec: LiggghtsSpec, layout: Layout) -> tuple[np.ndarray, np.ndarr
     return hertz, penalty
 
 
+def cohesion_table(spec: LiggghtsSpec, layout: Layout) -> np.ndarray:
+    """The cohesion energy densities k_c by type pair, (ntypes + 1)^2 (row and column 0 unused)."""
+    n = layout.ntypes
+    out = np.zeros((n + 1, n + 1))
+    for (i, j), (c, _, _, _) in _pair_table(spec, layout).items():
+        out[i, j] = out[j, i] = c.cohesion
+    return out
+
+
 @dataclass
 class EnergyBooks:
     """The engine side of the books: the initial contact energy and the particles' initial heights."""
@@ -77,6 +88,9 @@ class EnergyBooks:
         hertz, penalty = law_tables(spec, layout)
         g = np.array(spec.gravity, dtype=float)
         lmp.energy_setup("particles", g, _LAW[pair_model(spec)], hertz, penalty)
+        cohesion = cohesion_table(spec, layout)
+        if cohesion.any():
+            lmp.energy_cohesion(cohesion)
         for k, w in enumerate(spec.walls):
             if is_primitive(w):
                 lmp.energy_wall(f"gp{k}", False, _LAW[_wall_model(spec, w.name)], layout.stype[w.name], False)

@@ -109,3 +109,22 @@ def test_a_tangential_belt_reaches_liggghts(tmp_path):
     n = np.array([[0.0, np.sin(0.1), np.cos(0.1)]])
     v = face_belt_velocity((0.0, 0.3, 0.0), n)[0]
     assert abs(v @ n[0]) < 1e-15 and abs(np.linalg.norm(v) - 0.3) < 1e-15
+
+
+def test_a_scene_s_belts_and_cohesion_reach_the_plan(tmp_path):
+    """The plumbing from the scene's keys to the engine's spec and commands (no engine started)."""
+    path = _mesh_scene(tmp_path, ", surface_velocity: [0.1, -0.2, 0.0]")
+    text = path.read_text() + (
+        "contact:\n  - {between: [glass, glass], model: hertz, cohesion_energy_density: 5.0e4}\n"
+    )
+    path.write_text(text)
+    scene, _ = load_scene(path)
+    spec = Assembly(scene, path.parent, tmp_path / "out").dem.spec
+    assert spec.walls[0].belt_velocity == (0.1, -0.2, 0.0)
+    assert spec.contact_for("glass", "glass").cohesion == 5.0e4
+    layout = build_layout(spec)
+    cmds, _ = mesh_commands(spec, layout, False)
+    assert any(c.endswith("surface_vel 0.1 -0.2 0.0") for c in cmds), cmds
+    scene, _ = load_scene(PLATE, ["structures.plate.surface_velocity=[0.05, 0.0, 0.0]"])
+    spec = Assembly(scene, PLATE.parent, tmp_path / "plate").dem.spec
+    assert spec.shells[0].belt_velocity == (0.05, 0.0, 0.0)

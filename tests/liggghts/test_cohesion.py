@@ -127,3 +127,63 @@ def test_pull_off_closed_form_is_the_maximum_of_the_net_attraction():
         assert abs(f.max() / f_off - 1) < 1e-6  # grid of 4 d* / 4000: max off by O(h^2) ~ 1e-7
         assert abs(d[::100][f.argmax()] / d_star - 1) < 2e-3  # one grid step 1e-3 d*
         assert math.isclose(net_attraction(d_star, R, 5e6, K_C, c), f_off)
+
+
+def _cohesion_energy(k_c: float, r_eff: float, c: float, delta: np.ndarray) -> np.ndarray:
+    """-k_c * integral of A = pi (2 R* d - c d^2) from 0 to delta [J] (0 without overlap)."""
+    d = np.maximum(delta, 0.0)
+    return -k_c * math.pi * (r_eff * d * d - c * d**3 / 3.0)
+
+
+@pytest.mark.engine
+@pytest.mark.mpi
+@pytest.mark.parametrize("surface", ["plane", "pair"])
+def test_the_energy_books_hold_the_cohesion_energy(surface, tmp_out, comm):
+    """An elastic bounce through the cohesive well: the books' contact energy is Hertz plus cohesion.
+
+    Restitution 1 and no friction: nothing dissipates, so ``dissipated`` must stay at the step's
+    energy error while the contact holds cohesion energy of up to -k_c pi R* delta^2; without the
+    cohesion term it would swing by that much.
+    """
+    mat = glass(e=1.0, mu=0.0)
+    y_eff = _e_eff(mat.young, mat.poisson)
+    v = 0.5  # it leaves again at the speed it came (a conservative law without damping)
+    if surface == "plane":
+        parts = [Particle("ball", R, (X0, 0.0, R + 1e-5), (0.0, 0.0, -v))]
+        walls, r_eff, c = [PlaneWall("floor", "z", 0.0, "top")], R, WALL
+    else:
+        parts = [Particle("ball", R, (X0 - R - 5e-6, 0.0, 0.0), (v, 0, 0)),
+                 Particle("ball", R, (X0 + R + 5e-6, 0.0, 0.0), (-v, 0, 0))]
+        walls, r_eff, c = [], R / 2, EQUAL_SPHERES
+    rules = [ContactRule(("ball", "floor" if walls else "ball"), Contact("hertz", cohesion=K_C))]
+    spec = LiggghtsSpec(
+        domain=box(0.05), dt=DT, output_dir=tmp_out, materials={"ball": mat, "top": mat},
+        gravity=(0.0, 0.0, 0.0), particles=parts, walls=walls, contacts=rules,
+    )
+    eng = LiggghtsEngine(spec, comm)
+    eng.initialize()
+    deltas, contact, diss = [], [], []
+    for _ in range(400):
+        eng.advance(50 * DT)
+        p = eng.particles()
+        e = eng.energy(p)
+        x = p.position
+        d = R - x[0, 2] if surface == "plane" else 2 * R - float(np.linalg.norm(x[1] - x[0]))
+        deltas.append(d)
+        contact.append(e["contact"])
+        diss.append(e["dissipated"])
+    eng.finalize()
+    d, contact, diss = np.array(deltas), np.array(contact), np.array(diss)
+    assert d.max() > 0 and d[-1] < 0, "the spheres must touch and leave again"
+    hertz = 8.0 / 15.0 * y_eff * math.sqrt(r_eff) * np.maximum(d, 0.0) ** 2.5
+    u_coh = _cohesion_energy(K_C, r_eff, c, d)
+    # the books at each sample against the closed forms; the pair's area is pi (R d - d^2/4) only
+    # for equal spheres (here): 1e-9 of the largest cohesion energy (round-off of the overlap;
+    # measured 1e-13)
+    scale = np.abs(u_coh).max()
+    err = np.abs(contact - (hertz + u_coh)).max() / scale
+    print(f"{surface}: max overlap {d.max():.4g} m, cohesion energy down to {-scale:.4g} J, books off by "
+          f"{err:.3g}, |dissipated| up to {np.abs(diss).max() / scale:.3g} of it")
+    assert err < 1e-9, f"contact energy off the closed form by {err:.3g} of the cohesion energy"
+    # 1e-4: velocity Verlet's energy error with ~1000 steps per contact (measured 3e-6)
+    assert np.abs(diss).max() < 1e-4 * scale, f"dissipated up to {np.abs(diss).max():.3g} J"

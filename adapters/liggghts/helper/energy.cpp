@@ -109,7 +109,9 @@ void FixGipsyCoupling::contact_energy(double *out) {
         if (r >= rsum) continue;
         const int k = type[i] * nt + type[j];
         const double reff = radius[i] * radius[j] / rsum;
-        out[0] += (j < nlocal ? 1.0 : 0.5) * stored_energy(pair_law, hertz_coef[k], penalty_coef[k], reff, rsum - r);
+        double u = stored_energy(pair_law, hertz_coef[k], penalty_coef[k], reff, rsum - r);
+        if (!cohesion_coef.empty()) u += cohesion_pair(cohesion_coef[k], r, radius[i], radius[j]);
+        out[0] += (j < nlocal ? 1.0 : 0.5) * u;
       }
     }
   }
@@ -125,9 +127,11 @@ void FixGipsyCoupling::contact_energy(double *out) {
           if (t < 0 || t >= sh->ntri || behind(*sh, i, t)) continue;  // taken out by one_sided
         }
         const double *h = fc->contacthistory(i, j);
-        const double delta = radius[i] - std::sqrt(h[3] * h[3] + h[4] * h[4] + h[5] * h[5]);
+        const double dist = std::sqrt(h[3] * h[3] + h[4] * h[4] + h[5] * h[5]);
+        const double delta = radius[i] - dist;
         const int k = type[i] * nt + w.type;
         out[1] += stored_energy(w.law, hertz_coef[k], penalty_coef[k], radius[i], delta);
+        if (!cohesion_coef.empty() && delta > 0.0) out[1] += cohesion_wall(cohesion_coef[k], dist, radius[i]);
       }
     }
   }

@@ -161,6 +161,11 @@ class FixGipsyCoupling : public Fix {
   void add_belt(Shell &sh);
   double belt_power();
 
+  // cohesion_energy.cpp: the (negative) energy of LIGGGHTS' cohesion sjkr in a contact [J], of a
+  // pair of spheres at centre distance r, or of a sphere whose centre is r from a wall
+  static double cohesion_pair(double kc, double r, double ri, double rj);
+  static double cohesion_wall(double kc, double r, double ri);
+
   // one_sided.cpp
   void one_sided(Shell &sh);
   bool behind(const Shell &sh, int i, int t) const;
@@ -197,6 +202,7 @@ class FixGipsyCoupling : public Fix {
   int energy_groupbit = 0, pair_law = 0, energy_ntypes = 0;
   double gravity[3] = {0, 0, 0};
   std::vector<double> hertz_coef, penalty_coef;  // (ntypes + 1)^2 by type pair
+  std::vector<double> cohesion_coef;             // k_c by type pair, (ntypes + 1)^2, or empty
   std::vector<EnergyWall> energy_walls;
   std::vector<double> drag_force;  // the drag this step, 3 per local atom (post_force)
   double works[3] = {0, 0, 0};     // this rank's sums: contact on particles, drag, moving walls [J]
