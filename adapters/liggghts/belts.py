@@ -24,7 +24,7 @@ import numpy as np
 
 from gipsy_cosim.errors import ConfigError
 
-__all__ = ["TANGENT_TOLERANCE", "check_tangential", "face_belt_velocity"]
+__all__ = ["TANGENT_TOLERANCE", "belt_faces", "check_tangential", "face_belt_velocity"]
 
 #: Largest |v . n| / |v| accepted on any triangle: a tilted STL in single precision has normals
 #: good to about 1e-7; a surface velocity out of the surface by more is refused.
@@ -36,13 +36,32 @@ def _normals(tris: np.ndarray) -> np.ndarray:
     return n / np.linalg.norm(n, axis=1)[:, None]
 
 
-def check_tangential(v: tuple[float, float, float], tris: np.ndarray, path: str) -> None:
-    """Refuse ``v`` (at ``path``) if it has a normal component on any triangle of ``tris`` (m, 3, 3)."""
+def belt_faces(one_sided: np.ndarray | None, count: int) -> np.ndarray:
+    """Which of ``count`` triangles a belt's velocity must lie in: all but a shell's rim.
+
+    A shell with ``contact_side: both`` closes its free edges by a rim (face 2 of ``one_sided``,
+    :mod:`gipsy_dolfinx.shell_faces`), across the belt's direction where an edge is: the rim takes
+    LIGGGHTS' projection (no belt velocity where the rim's normal is along the belt).
+    """
+    if one_sided is None:
+        return np.ones(count, dtype=bool)
+    return np.asarray(one_sided) < 2
+
+
+def check_tangential(
+    v: tuple[float, float, float], tris: np.ndarray, path: str, faces: np.ndarray | None = None
+) -> None:
+    """Refuse ``v`` (at ``path``) if it has a normal component on a triangle of ``tris`` (m, 3, 3).
+
+    ``faces`` (m,) bool: the triangles checked (default all; see :func:`belt_faces`).
+    """
     a = np.asarray(v, dtype=float)
     speed = float(np.linalg.norm(a))
     if speed == 0.0:
         return
     off = np.abs(_normals(np.asarray(tris, dtype=float)) @ a) / speed
+    if faces is not None:
+        off = np.where(faces, off, 0.0)
     k = int(np.argmax(off))
     if off[k] > TANGENT_TOLERANCE:
         n = _normals(np.asarray(tris, dtype=float)[k : k + 1])[0]

@@ -25,7 +25,7 @@ from gipsy_cosim.errors import ConfigError, at_path
 from gipsy_cosim.plugin import BuildContext, ContactSurface, ParticleStart
 from gipsy_cosim.scene import BoxRegion, MeshWall, Pack, Scene, SingleParticle
 from gipsy_liggghts import spec as ls
-from gipsy_liggghts.belts import check_tangential
+from gipsy_liggghts.belts import belt_faces, check_tangential
 from gipsy_liggghts.bins import check_bins
 from gipsy_liggghts.packing import pack_positions
 from gipsy_liggghts.restitution import restitution_warnings
@@ -270,7 +270,8 @@ class LiggghtsPlan:
             belt = getattr(st, "surface_velocity", None)
             if belt is not None and st.name in surfaces and surfaces[st.name].triangles is not None:
                 cs = surfaces[st.name]
-                check_tangential(belt, cs.points[cs.triangles], f"structures[{k}].surface_velocity")
+                faces = belt_faces(cs.one_sided, len(cs.triangles))
+                check_tangential(belt, cs.points[cs.triangles], f"structures[{k}].surface_velocity", faces)
         _check_in_domain(ls.Domain(d.domain[0], d.domain[1]), surfaces)
         with at_path("dem"):
             self.spec = liggghts_spec(scene, surfaces, ctx.out_dir, ctx.base_dir)

@@ -34,7 +34,7 @@ from pathlib import Path
 import numpy as np
 
 from gipsy_cosim.errors import ConfigError
-from gipsy_liggghts.belts import check_tangential
+from gipsy_liggghts.belts import belt_faces, check_tangential
 
 _MAX_BINS = 2**31 - 1  # LIGGGHTS' MAXSMALLINT: the most neighbour bins Neighbor::setup_bins accepts
 
@@ -643,7 +643,7 @@ class ShellSurface:
             one_sided=sides,
             belt_velocity=_vec3("belt_velocity", self.belt_velocity),
         )
-        check_tangential(self.belt_velocity, nodes[tris], "belt_velocity")
+        check_tangential(self.belt_velocity, nodes[tris], "belt_velocity", belt_faces(sides, len(tris)))
 
 
 # ---------------------------------------------------------------------------------------- the run
