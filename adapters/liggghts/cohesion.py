@@ -39,15 +39,12 @@ from __future__ import annotations
 
 import math
 
-from gipsy_liggghts.spec import LiggghtsSpec
-
 __all__ = [
     "WALL",
     "EQUAL_SPHERES",
     "pull_off",
     "rest_overlap",
     "net_attraction",
-    "uses_cohesion",
     "cohesion_property",
     "cohesion_limit_values",
 ]
@@ -85,11 +82,6 @@ def cohesion_limit_values(
     k0 = 2.0 * y_eff * math.sqrt(r_eff * rest_overlap(r_eff, y_eff, k_c, c))
     omega = math.sqrt(k0 / m_eff)
     return 0.5 / omega, math.pi / omega / 10.0
-
-
-def uses_cohesion(spec: LiggghtsSpec, a: str, b: str) -> bool:
-    """Whether the contact between particle material ``a`` and ``b`` has cohesion."""
-    return spec.contact_for(a, b).cohesion > 0.0
 
 
 def cohesion_property(matrix: str) -> str:
