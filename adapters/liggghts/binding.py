@@ -84,6 +84,7 @@ SIGNATURES: dict[str, dict[str, tuple[list, object]]] = {
         "gh_shell_nodes": ([c_void_p, c_int, _dp], None),
         "gh_shell_sides": ([c_void_p, c_int, _ip], None),
         "gh_shell_belt": ([c_void_p, c_int, _dp], None),
+        "gh_shell_mesh_velocity": ([c_void_p, c_int, _dp], None),
         "gh_fix_timers": ([c_void_p, _dp], None),
         "gh_fix_exact_geometry": ([c_void_p, c_int], None),
         "gh_shell_geometry_check": ([c_void_p, c_int], c_double),
@@ -437,6 +438,12 @@ class Liggghts:
         """Give shell i a belt: ``velocity`` [m/s] added to its nodal velocities (gipsy_liggghts.belts)."""
         v = np.ascontiguousarray(velocity, dtype=float)
         self.helper.gh_shell_belt(self.fix, i, _ptr(v))
+
+    def shell_mesh_velocity(self, i: int, ntri: int) -> np.ndarray:
+        """The nodal velocities of shell i's triangles as LIGGGHTS holds them, (ntri, 3, 3) (collective)."""
+        out = np.zeros(9 * ntri)
+        self.helper.gh_shell_mesh_velocity(self.fix, i, _ptr(out))
+        return out.reshape(ntri, 3, 3)
 
     def begin(self, nsteps: int, interpolate: bool) -> None:
         """Start an advance of nsteps steps (zeroes the accumulators)."""

@@ -23,6 +23,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from gipsy_liggghts.belts import face_belt_velocity
 from gipsy_liggghts.engine import LiggghtsEngine
 from gipsy_liggghts.spec import LiggghtsSpec, Particle, ShellSurface, StlWall
 from gipsy_liggghts.stl import write_stl
@@ -115,3 +116,45 @@ def test_a_sphere_on_a_belt_slips_for_2W_over_7_mu_g_then_rolls_at_2W_over_7(kin
     assert abs(books["dissipated"] / diss - 1) < 2e-3, books  # measured 8e-4
     if kind == "moving_shell":
         assert abs(books["work_belt"] / (-2 * m * U * U / 7) - 1) < 1e-3, books
+
+
+@pytest.mark.engine
+@pytest.mark.mpi
+def test_the_belt_follows_a_bending_shell(tmp_out, comm):
+    """While the shell bends, each triangle carries its nodes' velocity plus the belt at its new normal.
+
+    The plate is bent into the arc z = k x^2 / 2 (nodes and nodal velocities written as the coupling
+    writes them); after the advance, LIGGGHTS' element velocities "v" are compared with the nodal
+    velocity plus LIGGGHTS' rule for the belt (v_s less its part along the triangle's current
+    normal, rescaled to |v_s|) at the bent shape: to 1e-12 m/s (round-off of the normals).
+    """
+    nodes, tris = plate_mesh(6, 0.04, 0.0)
+    belt = (V, 0.1, 0.0)
+    spec = LiggghtsSpec(
+        domain=box(0.1),
+        dt=2e-6,
+        output_dir=tmp_out,
+        materials={"ball": steel(), "belt": steel()},
+        particles=[Particle("ball", R, (0.0, 0.0, 0.05))],
+        shells=[ShellSurface("belt", nodes, tris, "belt", belt_velocity=belt)],
+    )
+    eng = LiggghtsEngine(spec, comm)
+    eng.initialize()
+    k, rate = 20.0, 5.0  # curvature [1/m] and its rate [1/(m s)]
+    bent = nodes.copy()
+    bent[:, 2] = 0.5 * k * nodes[:, 0] ** 2
+    v_nodes = np.zeros_like(nodes)
+    v_nodes[:, 2] = 0.5 * rate * nodes[:, 0] ** 2
+    eng.write("belt", "surface_position", bent)
+    eng.write("belt", "surface_velocity", v_nodes)
+    eng.advance(H)
+    got = eng.lmp.shell_mesh_velocity(eng.surfaces["belt"].index, len(tris))
+    eng.finalize()
+    x = bent[tris]
+    n = np.cross(x[:, 1] - x[:, 0], x[:, 2] - x[:, 0])
+    n /= np.linalg.norm(n, axis=1)[:, None]
+    want = v_nodes[tris] + face_belt_velocity(belt, n)[:, None, :]
+    assert np.abs(n[:, 0]).max() > 0.3  # the bend tilts the triangles: the projection matters
+    err = np.abs(got - want).max()
+    print(f"bending belt: element velocities off by {err:.3g} m/s")
+    assert err < 1e-12, f"element velocities off by {err:.3g} m/s"

@@ -71,4 +71,23 @@ void gh_shell_belt(void *fixp, int is, const double *v) {
   s.has_belt = v[0] != 0.0 || v[1] != 0.0 || v[2] != 0.0;
 }
 
+// Per-element nodal velocities "v" as LIGGGHTS holds them (motion and belt), gathered by element
+// id into out[9 * ntri] (collective; a test of the belt's rule at the current shape).
+void gh_shell_mesh_velocity(void *fixp, int is, double *out) {
+  FixGipsyCoupling *fix = as_fix(fixp);
+  Shell &s = fix->shells[is];
+  TriMesh *m = s.mesh;
+  std::vector<double> buf(9 * s.ntri, 0.0);
+  MultiVectorContainer<double, 3, 3> *vc = m->prop().getElementProperty<MultiVectorContainer<double, 3, 3>>("v");
+  if (vc) {
+    double ***vel = vc->begin();
+    for (int e = 0; e < m->sizeLocal(); e++) {
+      const int t = m->id(e);
+      for (int j = 0; j < 3; j++)
+        for (int k = 0; k < 3; k++) buf[9 * t + 3 * j + k] = vel[e][j][k];
+    }
+  }
+  MPI_Allreduce(buf.data(), out, 9 * s.ntri, MPI_DOUBLE, MPI_SUM, fix->world);
+}
+
 }  // extern "C"
