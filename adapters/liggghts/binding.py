@@ -83,11 +83,14 @@ SIGNATURES: dict[str, dict[str, tuple[list, object]]] = {
         "gh_shell_loads": ([c_void_p, c_int, c_int, _dp, _dp], c_int),
         "gh_shell_nodes": ([c_void_p, c_int, _dp], None),
         "gh_shell_sides": ([c_void_p, c_int, _ip], None),
+        "gh_shell_belt": ([c_void_p, c_int, _dp], None),
+        "gh_shell_mesh_velocity": ([c_void_p, c_int, _dp], None),
         "gh_fix_timers": ([c_void_p, _dp], None),
         "gh_fix_exact_geometry": ([c_void_p, c_int], None),
         "gh_shell_geometry_check": ([c_void_p, c_int], c_double),
         "gh_energy_setup": ([c_void_p, c_char_p, _dp, c_int, c_int, _dp, _dp], None),
         "gh_energy_wall": ([c_void_p, c_char_p, c_int, c_int, c_int, c_int], c_int),
+        "gh_energy_cohesion": ([c_void_p, c_int, _dp], None),
         "gh_energy": ([c_void_p, _dp], None),
         "gh_energy_books": ([c_void_p, c_int, _dp], None),
     },
@@ -431,6 +434,17 @@ class Liggghts:
         f = np.ascontiguousarray(faces, dtype=np.intc)
         self.helper.gh_shell_sides(self.fix, i, _ptr(f, c_int))
 
+    def shell_belt(self, i: int, velocity: tuple[float, float, float]) -> None:
+        """Give shell i a belt: ``velocity`` [m/s] added to its nodal velocities (gipsy_liggghts.belts)."""
+        v = np.ascontiguousarray(velocity, dtype=float)
+        self.helper.gh_shell_belt(self.fix, i, _ptr(v))
+
+    def shell_mesh_velocity(self, i: int, ntri: int) -> np.ndarray:
+        """The nodal velocities of shell i's triangles as LIGGGHTS holds them, (ntri, 3, 3) (collective)."""
+        out = np.zeros(9 * ntri)
+        self.helper.gh_shell_mesh_velocity(self.fix, i, _ptr(out))
+        return out.reshape(ntri, 3, 3)
+
     def begin(self, nsteps: int, interpolate: bool) -> None:
         """Start an advance of nsteps steps (zeroes the accumulators)."""
         self.helper.gh_fix_begin(self.fix, nsteps, int(interpolate))
@@ -509,6 +523,11 @@ class Liggghts:
         g, h, p = _arrays(gravity, hertz, penalty)
         n = h.shape[0] - 1
         self.helper.gh_energy_setup(self.fix, group.encode(), _ptr(g), pair_law, n, _ptr(h), _ptr(p))
+
+    def energy_cohesion(self, table: np.ndarray) -> None:
+        """Book the cohesion energy of the contacts: k_c by type pair, (ntypes+1)^2 (after energy_setup)."""
+        (k,) = _arrays(table)
+        self.helper.gh_energy_cohesion(self.fix, k.shape[0] - 1, _ptr(k))
 
     def energy_wall(self, fix_id: str, mesh: bool, law: int, wall_type: int, moving: bool) -> None:
         """Book a wall's contacts: a primitive wall/gran fix (storing its contacts) or a mesh fix."""

@@ -34,6 +34,7 @@ from pathlib import Path
 import numpy as np
 
 from gipsy_cosim.errors import ConfigError
+from gipsy_liggghts.belts import belt_faces, check_tangential
 
 _MAX_BINS = 2**31 - 1  # LIGGGHTS' MAXSMALLINT: the most neighbour bins Neighbor::setup_bins accepts
 
@@ -232,7 +233,11 @@ class Material:
 
 @dataclass(frozen=True)
 class Contact:
-    """A contact law. ``restitution``/``friction`` override the materials' values when given."""
+    """A contact law. ``restitution``/``friction`` override the materials' values when given.
+
+    ``cohesion`` [J/m^3]: the cohesion energy density k_c of LIGGGHTS' ``cohesion sjkr`` (Hertz
+    only; :mod:`~gipsy_liggghts.cohesion`), 0 for none.
+    """
 
     model: ContactModel = ContactModel.HERTZ
     stiffness: float | None = None
@@ -240,8 +245,10 @@ class Contact:
     restitution: float | None = None
     friction: float | None = None
     tangential_stiffness: float | None = None
+    cohesion: float = 0.0
 
     def __post_init__(self) -> None:
+        _set(self, cohesion=_nonneg("cohesion", self.cohesion))
         if isinstance(self.model, str):
             try:
                 _set(self, model=ContactModel(self.model))
@@ -256,6 +263,11 @@ class Contact:
         if self.model is ContactModel.HERTZ and self.restitution is not None:
             # LIGGGHTS' Hertz damping law requires 0.05 < e <= 1
             _interval("restitution", self.restitution, 0.05, 1.0, lo_open=True)
+        if self.model is not ContactModel.HERTZ and self.cohesion > 0.0:
+            raise ConfigError(
+                f"cohesion: given {self.cohesion!r} for a {self.model.value} contact, expected 0 (cohesion "
+                "sjkr is verified with the Hertz law only)"
+            )
         if self.model is ContactModel.HERTZ:
             for key in ("stiffness", "damping", "tangential_stiffness"):
                 if getattr(self, key) is not None:
@@ -523,6 +535,8 @@ class StlWall:
     material: str
     velocity: tuple[float, float, float] = (0.0, 0.0, 0.0)
     scale: float = 1.0
+    #: a belt (:mod:`~gipsy_liggghts.belts`): tangential, on a wall at rest
+    belt_velocity: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
     def __post_init__(self) -> None:
         p = Path(self.path)
@@ -535,7 +549,13 @@ class StlWall:
             material=_name("material", self.material),
             velocity=_vec3("velocity", self.velocity),
             scale=_positive("scale", self.scale),
+            belt_velocity=_vec3("belt_velocity", self.belt_velocity),
         )
+        if any(self.belt_velocity) and any(self.velocity):
+            raise ConfigError(
+                f"belt_velocity: given {list(self.belt_velocity)} on a wall moving at "
+                f"{list(self.velocity)}, expected a wall at rest (LIGGGHTS' move/mesh resets it)"
+            )
 
 
 @dataclass(frozen=True, eq=False)
@@ -585,6 +605,8 @@ class ShellSurface:
     triangles: np.ndarray
     material: str
     one_sided: np.ndarray | None = None
+    #: a belt (:mod:`~gipsy_liggghts.belts`): tangential to every triangle at ``nodes``
+    belt_velocity: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
     def __post_init__(self) -> None:
         nodes = _frozen_array("nodes", self.nodes, 3, float)
@@ -619,7 +641,9 @@ class ShellSurface:
             triangles=tris,
             material=_name("material", self.material),
             one_sided=sides,
+            belt_velocity=_vec3("belt_velocity", self.belt_velocity),
         )
+        check_tangential(self.belt_velocity, nodes[tris], "belt_velocity", belt_faces(sides, len(tris)))
 
 
 # ---------------------------------------------------------------------------------------- the run
