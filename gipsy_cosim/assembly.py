@@ -27,6 +27,7 @@ from typing import Any
 from gipsy_cosim import registry, stability
 from gipsy_cosim.coupling import StructureLink
 from gipsy_cosim.errors import ConfigError, at_path
+from gipsy_cosim.partition import structure_comm
 from gipsy_cosim.plugin import BuildContext, ContactSurface, DemPlan, StructurePlan
 from gipsy_cosim.protocol import DemEngine, Structure
 from gipsy_cosim.scene import Scene
@@ -74,7 +75,10 @@ class Assembly:
     def build(self, comm: Any) -> Engines:
         """Start every engine from its plan (collective; each once) and make the coupling links."""
         scene = self.scene
-        structures = [p.build(comm, scene.time.dt) for p in self.structures]
+        structures = [
+            p.build(structure_comm(scene.structure(p.name).partition, len(p.surface.points), comm), scene.time.dt)
+            for p in self.structures
+        ]
         links = [self._link(p, s) for p, s in zip(self.structures, structures, strict=True)]
         dem = None
         if self.dem is not None:

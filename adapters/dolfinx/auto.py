@@ -91,7 +91,8 @@ class AutoSwitch:
         if self.switch_time is None:
             self.switch_time, self.switch_step = float(li.t), int(li.step_index)
             self.switch_indicator = indicator
-            if self.report and self.comm.rank == 0:
+            # once per job: a replicated structure (gipsy_cosim.partition) is on COMM_SELF on every rank
+            if self.report and MPI.COMM_WORLD.rank == 0:
                 sys.stderr.write(
                     f"\ngipsy: {self.kind} {self.name!r}: model auto switched from linear to nonlinear at "
                     f"t = {self.switch_time:.6g} s (step {self.switch_step}): max rotation "

@@ -585,6 +585,9 @@ class StructureBase(Strict):
     #: true: the DEM section's gravity (none without a DEM section); false: none; [gx, gy, gz]
     #: [m/s^2]: this acceleration of gravity on the structure's mass, with or without a DEM section
     gravity: bool | Vec3 = True
+    #: under MPI: auto (replicated up to gipsy_cosim.partition.AUTO_POINTS coupling points),
+    #: replicated (the whole structure on every rank), distributed (partitioned over the ranks)
+    partition: Literal["auto", "replicated", "distributed"] = "auto"
 
     @model_validator(mode="after")
     def _arc_length_loads(self) -> StructureBase:
