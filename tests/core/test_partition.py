@@ -10,8 +10,8 @@ from types import SimpleNamespace
 import pytest
 from mpi4py import MPI
 
-from gipsy_cosim.partition import AUTO_POINTS, structure_comm
 from gipsy_cosim.errors import ConfigError
+from gipsy_cosim.partition import AUTO_POINTS, structure_comm
 from gipsy_cosim.scene import load_scene
 
 ROD = Path(__file__).parents[2] / "cases" / "rod_impact" / "case.yaml"
