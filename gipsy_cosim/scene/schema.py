@@ -592,6 +592,9 @@ class StructureBase(Strict):
     #: a shell as a belt: the tangential velocity [m/s] of its contact surface, on top of its own
     #: motion (:mod:`gipsy_cosim.scene.belts`); refused on a beam
     surface_velocity: Vec3 | None = None
+    #: under MPI: auto (replicated up to gipsy_cosim.partition.AUTO_POINTS coupling points),
+    #: replicated (the whole structure on every rank), distributed (partitioned over the ranks)
+    partition: Literal["auto", "replicated", "distributed"] = "auto"
 
     @model_validator(mode="after")
     def _arc_length_loads(self) -> StructureBase:
