@@ -289,7 +289,11 @@ class ShellStructure:
         x = self.coupling.reference_points + q[:, :3]  # the mid-surface (mid_positions, one gather)
         v = self.node_velocities()[:, :3]
         assert self._reference is not None
-        lam = None if self.integrator is None else self.integrator.load_factor
+        if self.integrator is not None:
+            lam = self.integrator.load_factor
+        else:  # path following reports lambda = 0 before its first step (the output's datasets)
+            control = self.spec.integrator.control
+            lam = 0.0 if getattr(control, "method", None) == "arc_length" else None
         return StructureNodes(self._reference, x - self._reference, v, None, ("triangle", self.triangles),
                               rotation_vector=principal_rotation(q[:, 3:]), load_factor=lam)
 

@@ -1,0 +1,52 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Geometrically nonlinear shell paths against Sze, Liu & Lo (2004) (real dolfinx, scene files).
+
+The scenes are benchmarks/sze2004/*.yaml, run as ``gipsy run`` runs them (``gc.simulate``);
+the reference paths and their sources are in tests/shell/_sze2004.py. The paper's meshes are
+N x N four-node S4R quadrilaterals; the shell here has six-node triangles (P2 + cubic bubble,
+PSRI), so "the paper's mesh" is taken as the same grid of nodes: N/2 x N/2 squares, each two
+six-node triangles, have the (N+1) x (N+1) nodes of the paper's N x N quadrilaterals.
+
+The tolerance is the issue's 2 %: the reference is itself a discrete S4R solution (Sze et al.
+give it to 3-4 digits, a mesh whose own discretisation error is of the order of a per cent) and
+no closer agreement can be claimed against it; the measured errors are stated at each assertion.
+The roof's loads are compared at the reference's deflections, as a fraction of the reference's
+limit load (the table's loads pass through zero for the thinner roof, so a per-point relative
+error would be meaningless there); the limit points relative to themselves.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from . import _sze2004 as ref
+
+pytestmark = pytest.mark.engine
+
+def roof_limits(w: np.ndarray, p: np.ndarray) -> tuple[float, float]:
+    """The upper (W < 15) and lower (15 < W < 25) limit loads of the 12.7 roof's path."""
+    return ref.local_extreme(w, p, 0.0, 15.0, True)[0], ref.local_extreme(w, p, 15.0, 25.0, False)[0]
+
+
+def test_hinged_roof_snap_through_follows_table_9a(tmp_path: Path):
+    # t 12.7, 8 x 8 (the nodes of the paper's 16 x 16 S4R), 36 arc-length steps (about 10 s)
+    w, p = ref.roof_path(tmp_path)
+    errors = ref.load_errors(w, p, ref.ROOF_12_7, ref.ROOF_12_7[:, 0].max())
+    top, bottom = roof_limits(w, p)
+    top_ref, bottom_ref = roof_limits(ref.ROOF_12_7[:, 1], ref.ROOF_12_7[:, 0])
+    print(f"roof 12.7: loads off by at most {100 * abs(errors).max():.2f} % of the limit load; "
+          f"limits {top:.4f} ({top_ref:.4f}), {bottom:.4f} ({bottom_ref:.4f})")
+    # the whole table is passed: the snap-through and the rise after it, W_C to 29.37
+    assert len(errors) == len(ref.ROOF_12_7)
+    # every tabulated point: measured at most 0.43 % of the limit load (the path lies a little
+    # below the S4R one before the limit point, on it after); 2 % (module docstring)
+    assert np.all(np.abs(errors) <= 0.02), np.round(100 * errors, 2)
+    # the limit loads (each a parabola through the extreme path point and its neighbours, for
+    # both paths alike): upper measured -0.46 % (-0.24 % against the table's largest point,
+    # 0.7421 P_max = 2226.3, the value quoted for this roof); lower -1.6 %, the same on 16 x 16
+    # (-1.8 %): the difference of the converged models, not of the mesh
+    assert top == pytest.approx(top_ref, rel=0.02)
+    assert bottom == pytest.approx(bottom_ref, rel=0.02)
