@@ -95,6 +95,18 @@ def local_extreme(w: np.ndarray, p: np.ndarray, lo: float, hi: float, largest: b
     return limit_point(w[sel], p[sel], largest)
 
 
+def roof_limits(w: np.ndarray, p: np.ndarray) -> tuple[float, float]:
+    """The upper (W < 15) and lower (15 < W < 25) limit loads of the 12.7 roof's path."""
+    return local_extreme(w, p, 0.0, 15.0, True)[0], local_extreme(w, p, 15.0, 25.0, False)[0]
+
+
+def stepped_errors(p: np.ndarray, w: np.ndarray, ref: np.ndarray) -> np.ndarray:
+    """``W / W_ref - 1`` at the tabulated loads the run stepped on (no interpolation)."""
+    hit = np.isin(np.round(ref[:, 0], 9), np.round(p, 9))
+    at = np.searchsorted(np.round(p, 9), np.round(ref[hit, 0], 9))
+    return w[at] / ref[hit, 1] - 1
+
+
 def load_errors(w: np.ndarray, p: np.ndarray, ref: np.ndarray, scale: float) -> np.ndarray:
     """At each reference point (P_ref, W_ref) inside the computed range of W (W rising along
     both paths): ``(P(W_ref) - P_ref) / scale``, the computed P linearly interpolated in W."""
@@ -109,6 +121,26 @@ def deflection_errors(p: np.ndarray, w: np.ndarray, ref: np.ndarray) -> np.ndarr
     ``W(P_ref) / W_ref - 1``, the computed W linearly interpolated in P."""
     inside = (ref[:, 0] >= p[0]) & (ref[:, 0] <= p[-1])
     return np.interp(ref[inside, 0], p, w) / ref[inside, 1] - 1
+
+
+def _turn(x: np.ndarray, y: np.ndarray, k: int) -> float:
+    """The extreme of the parabola y(x) through the path points k - 1, k, k + 1."""
+    a, b, c = np.polyfit(x[k - 1:k + 2], y[k - 1:k + 2], 2)
+    return float(np.polyval([a, b, c], -b / (2 * a)))
+
+
+def roof_thin_points(w: np.ndarray, p: np.ndarray) -> dict[str, float]:
+    """The four turning points of the snap-back path of the 6.35 roof, in the order of the path:
+    the upper limit load, the largest W of the snap-back (W turns back), the smallest W (W turns
+    forward again) and the lower limit load; each the extreme of a parabola through the path's
+    extreme point and its neighbours (P(W) at the load limits, W(P) at the turns)."""
+    dw = np.diff(w)
+    i1 = int(np.flatnonzero(dw < 0)[0])  # the first point after which W falls
+    i2 = i1 + int(np.flatnonzero(dw[i1:] > 0)[0])  # then the first after which it rises again
+    top = int(np.argmax(p[:i1 + 1]))
+    low = i2 + int(np.argmin(p[i2:]))
+    return {"upper limit P/P_max": _turn(w, p, top), "W_C where W turns back": _turn(p, w, i1),
+            "W_C where W turns forward": _turn(p, w, i2), "lower limit P/P_max": _turn(w, p, low)}
 
 
 def path_distances(w: np.ndarray, p: np.ndarray, ref: np.ndarray, w_scale: float,

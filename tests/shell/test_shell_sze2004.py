@@ -19,6 +19,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import h5py
 import numpy as np
 import pytest
 
@@ -26,17 +27,14 @@ from . import _sze2004 as ref
 
 pytestmark = pytest.mark.engine
 
-def roof_limits(w: np.ndarray, p: np.ndarray) -> tuple[float, float]:
-    """The upper (W < 15) and lower (15 < W < 25) limit loads of the 12.7 roof's path."""
-    return ref.local_extreme(w, p, 0.0, 15.0, True)[0], ref.local_extreme(w, p, 15.0, 25.0, False)[0]
-
-
 def test_hinged_roof_snap_through_follows_table_9a(tmp_path: Path):
     # t 12.7, 8 x 8 (the nodes of the paper's 16 x 16 S4R), 36 arc-length steps (about 10 s)
     w, p = ref.roof_path(tmp_path)
+    with h5py.File(tmp_path / "results.h5", "r") as f:  # the path is in the results, lambda = 0 first
+        np.testing.assert_array_equal(f["structures/roof/load_factor"][:], p)
     errors = ref.load_errors(w, p, ref.ROOF_12_7, ref.ROOF_12_7[:, 0].max())
-    top, bottom = roof_limits(w, p)
-    top_ref, bottom_ref = roof_limits(ref.ROOF_12_7[:, 1], ref.ROOF_12_7[:, 0])
+    top, bottom = ref.roof_limits(w, p)
+    top_ref, bottom_ref = ref.roof_limits(ref.ROOF_12_7[:, 1], ref.ROOF_12_7[:, 0])
     print(f"roof 12.7: loads off by at most {100 * abs(errors).max():.2f} % of the limit load; "
           f"limits {top:.4f} ({top_ref:.4f}), {bottom:.4f} ({bottom_ref:.4f})")
     # the whole table is passed: the snap-through and the rise after it, W_C to 29.37
@@ -50,3 +48,29 @@ def test_hinged_roof_snap_through_follows_table_9a(tmp_path: Path):
     # (-1.8 %): the difference of the converged models, not of the mesh
     assert top == pytest.approx(top_ref, rel=0.02)
     assert bottom == pytest.approx(bottom_ref, rel=0.02)
+
+
+#: the thinner roof through the same scene: t 6.35 on 12 x 12 (the nodes of the paper's 24 x 24
+#: S4R), arc steps growing to twice the first only (the snap-back's turns need short chords)
+THIN = {"structures.roof.thickness": 6.35, "structures.roof.geometry.divisions": [12, 12],
+        "structures.roof.integrator.control.max_ratio": 2.0, "time.end": 400.0}
+
+
+@pytest.mark.slow
+def test_thinner_hinged_roof_snaps_back_as_table_9d(tmp_path: Path):
+    w, p = ref.roof_path(tmp_path, THIN, stop_w=38.5)
+    tab = ref.ROOF_6_35
+    got, want = ref.roof_thin_points(w, p), ref.roof_thin_points(tab[:, 1], tab[:, 0])
+    # every tabulated point's distance from the path, W in the table's largest (38.45), P in the
+    # upper limit load (0.1956): the path turns in W and P, so neither is interpolated in the other
+    dist = ref.path_distances(w, p, tab, tab[:, 1].max(), want["upper limit P/P_max"])
+    print(f"roof 6.35, {len(w) - 1} arc steps: path within {100 * dist.max():.2f} %; "
+          + ", ".join(f"{k} {got[k]:.4f} ({want[k]:.4f})" for k in want))
+    # the snap-through, the snap-back and the rise after it: all of Table 9d is passed
+    assert w[-1] > tab[-1, 1]
+    # 2 % (module docstring); measured with steps growing to 1.5 x the first: at most 0.61 %
+    assert np.all(dist <= 0.02), np.round(100 * dist, 2)
+    # the four turning points, each within 2 %; measured (1.5 x steps) -0.43 % (upper limit load),
+    # +0.03 % and +0.21 % (W at the two turns of W), -0.53 % (lower limit load)
+    for k in want:
+        assert got[k] == pytest.approx(want[k], rel=0.02), k
