@@ -50,8 +50,7 @@ def roof12(n: int, options: dict, secs: list[float]) -> list[str]:
 def roof6(n: int, options: dict, secs: list[float]) -> list[str]:
     """The 6.35 roof (snap-back): the turning points, the path's distance from the table."""
     t0 = time.perf_counter()
-    over = {"structures.roof.geometry.divisions": [n, n], "structures.roof.thickness": 6.35,
-            "structures.roof.integrator.control.max_ratio": 2.0, "time.end": 400.0, **options}
+    over = {**ref.THIN_ROOF, "structures.roof.geometry.divisions": [n, n], **options}
     with tempfile.TemporaryDirectory() as d:
         w, p = ref.roof_path(Path(d), over, stop_w=38.5)
     secs.append(time.perf_counter() - t0)

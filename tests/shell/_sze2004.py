@@ -62,6 +62,15 @@ ROOF_6_35 = np.array([
     [0.0626, 26.565], [0.1427, 28.302], [0.2403, 30.023], [0.3559, 31.720],
     [0.4898, 33.388], [0.6417, 35.024], [0.8114, 36.626], [1.0313, 38.450]])
 
+#: the thinner roof through the same scene (overrides): t 6.35 on 12 x 12 (the nodes of the
+#: paper's 24 x 24 S4R), arc steps of one length (the first step's predictor raises P by
+#: 0.06 P_max). The turns of the snap-back are located by parabolas through three path points,
+#: whose error grows with the square of the step (measured: steps growing from 0.05 to twice
+#: that put the lower limit load 3.3 % off, steps from 0.03 to 1.5 x that 0.5 %).
+THIN_ROOF = {"structures.roof.thickness": 6.35, "structures.roof.geometry.divisions": [12, 12],
+             "structures.roof.integrator.control.initial": 0.06,
+             "structures.roof.integrator.control.max_ratio": 1.0, "time.end": 400.0}
+
 # --------------------------------------------------------------------- pinched semi-cylinder
 #: Sze et al. section 3.6: R 1.016, L 3.048, t 0.03, E 2.0685e7, nu 0.3; one end clamped, the
 #: straight edges on the symmetry plane of the whole cylinder, a point load P at the middle of

@@ -28,9 +28,9 @@ from . import _sze2004 as ref
 pytestmark = pytest.mark.engine
 
 def test_hinged_roof_snap_through_follows_table_9a(tmp_path: Path):
-    # t 12.7, 8 x 8 (the nodes of the paper's 16 x 16 S4R), 36 arc-length steps (about 10 s)
-    w, p = ref.roof_path(tmp_path)
-    with h5py.File(tmp_path / "results.h5", "r") as f:  # the path is in the results, lambda = 0 first
+    # t 12.7, 8 x 8 (the nodes of the paper's 16 x 16 S4R), 36 arc-length steps (about 10 s alone)
+    w, p = ref.roof_path(tmp_path / "n8")
+    with h5py.File(tmp_path / "n8" / "results.h5", "r") as f:  # the path is in the results, lambda = 0 first
         np.testing.assert_array_equal(f["structures/roof/load_factor"][:], p)
     errors = ref.load_errors(w, p, ref.ROOF_12_7, ref.ROOF_12_7[:, 0].max())
     top, bottom = ref.roof_limits(w, p)
@@ -48,17 +48,21 @@ def test_hinged_roof_snap_through_follows_table_9a(tmp_path: Path):
     # (-1.8 %): the difference of the converged models, not of the mesh
     assert top == pytest.approx(top_ref, rel=0.02)
     assert bottom == pytest.approx(bottom_ref, rel=0.02)
-
-
-#: the thinner roof through the same scene: t 6.35 on 12 x 12 (the nodes of the paper's 24 x 24
-#: S4R), arc steps growing to twice the first only (the snap-back's turns need short chords)
-THIN = {"structures.roof.thickness": 6.35, "structures.roof.geometry.divisions": [12, 12],
-        "structures.roof.integrator.control.max_ratio": 2.0, "time.end": 400.0}
+    # refinement (the error at the limit points on two meshes): on 4 x 4 the limit loads are
+    # -0.49 % and -1.02 % off, so the mesh changes them by 0.03 % and 0.6 % from 4 to 8 (and by
+    # 0.03 % and 0.12 % from 8 to 16, benchmarks/sze2004_paths.py): at the paper's mesh the path
+    # is converged, and what remains is the difference between this shell and S4R 16 x 16.
+    # Asserted: 4 x 4 within the same 2 %, and within 0.2 % / 1 % of the 8 x 8 limit loads.
+    w4, p4 = ref.roof_path(tmp_path / "n4", {"structures.roof.geometry.divisions": [4, 4]})
+    top4, bottom4 = ref.roof_limits(w4, p4)
+    print(f"roof 12.7, 4 x 4: limits {top4:.4f}, {bottom4:.4f}")
+    assert top4 == pytest.approx(top_ref, rel=0.02) and bottom4 == pytest.approx(bottom_ref, rel=0.02)
+    assert top4 == pytest.approx(top, rel=2e-3) and bottom4 == pytest.approx(bottom, rel=1e-2)
 
 
 @pytest.mark.slow
 def test_thinner_hinged_roof_snaps_back_as_table_9d(tmp_path: Path):
-    w, p = ref.roof_path(tmp_path, THIN, stop_w=38.5)
+    w, p = ref.roof_path(tmp_path, ref.THIN_ROOF, stop_w=38.5)
     tab = ref.ROOF_6_35
     got, want = ref.roof_thin_points(w, p), ref.roof_thin_points(tab[:, 1], tab[:, 0])
     # every tabulated point's distance from the path, W in the table's largest (38.45), P in the
@@ -68,9 +72,9 @@ def test_thinner_hinged_roof_snaps_back_as_table_9d(tmp_path: Path):
           + ", ".join(f"{k} {got[k]:.4f} ({want[k]:.4f})" for k in want))
     # the snap-through, the snap-back and the rise after it: all of Table 9d is passed
     assert w[-1] > tab[-1, 1]
-    # 2 % (module docstring); measured with steps growing to 1.5 x the first: at most 0.61 %
+    # 2 % (module docstring); measured (46 arc steps): at most 0.61 %
     assert np.all(dist <= 0.02), np.round(100 * dist, 2)
-    # the four turning points, each within 2 %; measured (1.5 x steps) -0.43 % (upper limit load),
-    # +0.03 % and +0.21 % (W at the two turns of W), -0.53 % (lower limit load)
+    # the four turning points, each within 2 %; measured -0.36 % (upper limit load), +0.03 % and
+    # +0.33 % (W where W turns back and forward), -0.70 % (lower limit load)
     for k in want:
         assert got[k] == pytest.approx(want[k], rel=0.02), k
