@@ -75,9 +75,12 @@ def semi(n: int, options: dict, secs: list[float], dt: float) -> list[str]:
     e = ref.stepped_errors(p, w, tab)
     k = int(np.argmax(np.abs(e)))
     c = "semi-cylinder"
+    hit = np.isin(np.round(tab[:, 0], 9), np.round(p, 9))
+    each = ", ".join(f"{q:g}: {100 * x:+.2f}" for q, x in zip(tab[hit, 0], e, strict=True))
     return [_row(c, n, "W at P_max", float(w[-1]), float(tab[-1, 1]), 100 * (w[-1] / tab[-1, 1] - 1)),
             _row(c, n, f"largest W error at the {len(e)} tabulated loads stepped on", float(e[k]), 0.0,
-                 100 * float(e[k]))]
+                 100 * float(e[k])),
+            f"| {c} | {n} x {n} | W / W_ref - 1 [%] at P / P_max = | {each} | | |"]
 
 
 def main() -> None:

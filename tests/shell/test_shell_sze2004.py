@@ -78,3 +78,25 @@ def test_thinner_hinged_roof_snaps_back_as_table_9d(tmp_path: Path):
     # +0.33 % (W where W turns back and forward), -0.70 % (lower limit load)
     for k in want:
         assert got[k] == pytest.approx(want[k], rel=0.02), k
+
+
+#: the semi-cylinder in CI: the scene's 20 x 20 (the nodes of the paper's 40 x 40 S4R) in four
+#: load steps of P_max / 4 (each cut into sub-steps where Newton needs it), checked at the four
+#: tabulated loads they end on (the scene's comment says why its run monitor does not watch the
+#: energy)
+SEMI_CI = {"time.dt": 0.25}
+
+
+@pytest.mark.slow
+def test_pinched_semicylinder_follows_the_reference_path(tmp_path: Path):
+    p, w = ref.semi_path(tmp_path, SEMI_CI)
+    errors = ref.stepped_errors(p, w, ref.SEMI_PATH)
+    print("semi-cylinder: W / W_ref - 1 at P / P_max = 0.25, 0.5, 0.75, 1: "
+          + ", ".join(f"{100 * e:+.2f} %" for e in errors))
+    assert len(errors) == 4
+    # 2 % (module docstring). Measured in steps of 0.05 P_max (benchmarks/sze2004_paths.py):
+    # +1.35, +0.42, +0.30, +0.30 % at these four loads; at most +1.82 % over all 20 tabulated
+    # loads stepped on (at 0.3 P_max, where W grows fastest: a shift of the curve by 0.3 % of
+    # P_max). The shell is a little softer than S4R under the point load (as on the linear
+    # pinched cylinder, tests/shell/README.md).
+    assert np.all(np.abs(errors) <= 0.02), np.round(100 * errors, 2)
