@@ -80,23 +80,24 @@ def test_thinner_hinged_roof_snaps_back_as_table_9d(tmp_path: Path):
         assert got[k] == pytest.approx(want[k], rel=0.02), k
 
 
-#: the semi-cylinder in CI: the scene's 20 x 20 (the nodes of the paper's 40 x 40 S4R) in four
-#: load steps of P_max / 4 (each cut into sub-steps where Newton needs it), checked at the four
-#: tabulated loads they end on (the scene's comment says why its run monitor does not watch the
-#: energy)
-SEMI_CI = {"time.dt": 0.25}
+#: the semi-cylinder: the scene's 20 x 20 (the nodes of the paper's 40 x 40 S4R) in ten load
+#: steps of 0.1 P_max (cut into sub-steps where Newton needs it), checked at the ten tabulated
+#: loads they end on. Fewer steps cost more, not less (four steps of P_max / 4 had done one after
+#: 7 minutes: each failed Newton attempt takes its 30 iterations before the cut); 10 x 10, four
+#: times cheaper, is 7.1 % off in the steep part of the path (benchmarks/sze2004_paths.py).
+SEMI_STEPS = {"time.dt": 0.1}
 
 
 @pytest.mark.slow
 def test_pinched_semicylinder_follows_the_reference_path(tmp_path: Path):
-    p, w = ref.semi_path(tmp_path, SEMI_CI)
+    p, w = ref.semi_path(tmp_path, SEMI_STEPS)
     errors = ref.stepped_errors(p, w, ref.SEMI_PATH)
-    print("semi-cylinder: W / W_ref - 1 at P / P_max = 0.25, 0.5, 0.75, 1: "
+    print("semi-cylinder: W / W_ref - 1 at P / P_max = 0.1 ... 1: "
           + ", ".join(f"{100 * e:+.2f} %" for e in errors))
-    assert len(errors) == 4
-    # 2 % (module docstring). Measured in steps of 0.05 P_max (benchmarks/sze2004_paths.py):
-    # +1.35, +0.42, +0.30, +0.30 % at these four loads; at most +1.82 % over all 20 tabulated
-    # loads stepped on (at 0.3 P_max, where W grows fastest: a shift of the curve by 0.3 % of
-    # P_max). The shell is a little softer than S4R under the point load (as on the linear
-    # pinched cylinder, tests/shell/README.md).
+    assert len(errors) == 10
+    # 2 % (module docstring). Measured: -0.65, +0.40, +1.81, +0.71, +0.42, +0.35, +0.35, +0.35,
+    # +0.34, +0.30 % (W at P_max 1.7202 against 1.7151); the largest at 0.3 P_max, where W grows
+    # fastest (4.6 W per P_max: 1.8 % of W there is a shift of the path by 0.3 % of P_max). The
+    # shell is a little softer than S4R under the point load (as on the linear pinched cylinder,
+    # tests/shell/README.md).
     assert np.all(np.abs(errors) <= 0.02), np.round(100 * errors, 2)
