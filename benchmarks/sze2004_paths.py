@@ -44,7 +44,7 @@ def roof12(n: int, options: dict, secs: list[float]) -> list[str]:
     return [_row(c, n, "upper limit P/P_max", top, rt, 100 * (top / rt - 1)),
             _row(c, n, "lower limit P/P_max", bottom, rb, 100 * (bottom / rb - 1)),
             _row(c, n, f"largest load error at the {len(e)} W of Table 9a", float(e[np.argmax(abs(e))]), 0.0,
-                 100 * float(abs(e).max()), "% of the limit load")]
+                 100 * float(e[np.argmax(abs(e))]), "% of the limit load")]
 
 
 def roof6(n: int, options: dict, secs: list[float]) -> list[str]:
