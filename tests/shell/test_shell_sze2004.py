@@ -84,7 +84,8 @@ def test_thinner_hinged_roof_snaps_back_as_table_9d(tmp_path: Path):
 #: steps of 0.1 P_max (cut into sub-steps where Newton needs it), checked at the ten tabulated
 #: loads they end on. Fewer steps cost more, not less (four steps of P_max / 4 had done one after
 #: 7 minutes: each failed Newton attempt takes its 30 iterations before the cut); 10 x 10, four
-#: times cheaper, is 7.1 % off in the steep part of the path (benchmarks/sze2004_paths.py).
+#: times cheaper, is 7.1 % and 3.8 % off at 0.05 and 0.1 P_max (the small-deflection start, where
+#: W is the local bending under the point load; 16 x 16: -2.5 %, -1.3 %; benchmarks/sze2004_paths.py).
 SEMI_STEPS = {"time.dt": 0.1}
 
 
