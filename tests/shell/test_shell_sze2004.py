@@ -27,8 +27,10 @@ from . import _sze2004 as ref
 
 pytestmark = pytest.mark.engine
 
+
 def test_hinged_roof_snap_through_follows_table_9a(tmp_path: Path):
-    # t 12.7, 8 x 8 (the nodes of the paper's 16 x 16 S4R), 36 arc-length steps (about 10 s alone)
+    # t 12.7, 8 x 8 (the nodes of the paper's 16 x 16 S4R), 36 arc-length steps (with the 4 x 4 run below
+    # about 15 s of CPU)
     w, p = ref.roof_path(tmp_path / "n8")
     with h5py.File(tmp_path / "n8" / "results.h5", "r") as f:  # the path is in the results, lambda = 0 first
         np.testing.assert_array_equal(f["structures/roof/load_factor"][:], p)
@@ -50,7 +52,7 @@ def test_hinged_roof_snap_through_follows_table_9a(tmp_path: Path):
     assert bottom == pytest.approx(bottom_ref, rel=0.02)
     # refinement (the error at the limit points on two meshes): on 4 x 4 the limit loads are
     # -0.49 % and -1.02 % off, so the mesh changes them by 0.03 % and 0.6 % from 4 to 8 (and by
-    # 0.03 % and 0.12 % from 8 to 16, benchmarks/sze2004_paths.py): at the paper's mesh the path
+    # 0.02 % and 0.14 % from 8 to 16, benchmarks/sze2004_paths.py): at the paper's mesh the path
     # is converged, and what remains is the difference between this shell and S4R 16 x 16.
     # Asserted: 4 x 4 within the same 2 %, and within 0.2 % / 1 % of the 8 x 8 limit loads.
     w4, p4 = ref.roof_path(tmp_path / "n4", {"structures.roof.geometry.divisions": [4, 4]})
@@ -75,7 +77,7 @@ def test_thinner_hinged_roof_snaps_back_as_table_9d(tmp_path: Path):
     # 2 % (module docstring); measured (46 arc steps): at most 0.61 %
     assert np.all(dist <= 0.02), np.round(100 * dist, 2)
     # the four turning points, each within 2 %; measured -0.36 % (upper limit load), +0.03 % and
-    # +0.33 % (W where W turns back and forward), -0.70 % (lower limit load)
+    # +0.33 % (W where W turns back and forward), -0.7 % (lower limit load)
     for k in want:
         assert got[k] == pytest.approx(want[k], rel=0.02), k
 
