@@ -72,9 +72,11 @@ THIN_ROOF = {"structures.roof.thickness": 6.35, "structures.roof.geometry.divisi
              "structures.roof.integrator.control.max_ratio": 1.0, "time.end": 400.0}
 
 # --------------------------------------------------------------------- pinched semi-cylinder
-#: Sze et al. section 3.6: R 1.016, L 3.048, t 0.03, E 2.0685e7, nu 0.3; one end clamped, the
-#: straight edges on the symmetry plane of the whole cylinder, a point load P at the middle of
-#: the free end's arc, P_max = 2000; half of the semi-cylinder modelled with 40 x 40 S4R.
+#: Sze et al., the pinched semi-cylinder: R 1.016, L 3.048, t 0.03, E 2.0685e7, nu 0.3; one end
+#: clamped, the straight edges on the symmetry plane of the whole cylinder, a point load P at
+#: the middle of the free end's arc, P_max = 2000; 40 x 40 S4R (the demo's words; that these
+#: cover one half of the semi-cylinder, by symmetry, as here, is this project's reading of the
+#: paper, not checked against its text).
 SEMI = {"radius": 1.016, "length": 3.048, "thickness": 0.03, "young": 2.0685e7, "poisson": 0.3,
         "p_max": 2000.0}
 
