@@ -98,7 +98,7 @@ def test_pinched_semicylinder_follows_the_reference_path(tmp_path: Path):
     print("semi-cylinder: W / W_ref - 1 at P / P_max = 0.1 ... 1: "
           + ", ".join(f"{100 * e:+.2f} %" for e in errors))
     assert len(errors) == 10
-    # 2 % (module docstring). Measured: -0.65, +0.40, +1.81, +0.71, +0.42, +0.35, +0.35, +0.35,
+    # 2 % (module docstring). Measured: -0.65, +0.40, +1.82, +0.71, +0.42, +0.35, +0.35, +0.35,
     # +0.34, +0.30 % (W at P_max 1.7202 against 1.7151); the largest at 0.3 P_max, where W grows
     # fastest (4.6 W per P_max: 1.8 % of W there is a shift of the path by 0.3 % of P_max). The
     # shell is a little softer than S4R under the point load (as on the linear pinched cylinder,
