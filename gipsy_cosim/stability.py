@@ -160,6 +160,12 @@ def check_scene(scene: Any, limits: Limits | None = None) -> None:
             )
 
 
+def _all_static(sim: Any) -> bool:
+    """Whether the scene has structures and all of them step in load, not in time."""
+    sts = getattr(getattr(sim, "scene", None), "structures", None) or []
+    return bool(sts) and all(st.integrator.scheme == "static" for st in sts)
+
+
 class RunMonitor:
     """Blow-up detection while a run goes: call ``monitor(sim, step, frame)`` after each step."""
 
@@ -219,7 +225,7 @@ class RunMonitor:
             if msg:
                 return msg
         if frame:
-            growth = self._energy(sim.last_energy)
+            growth = self._energy(sim.last_energy, static=_all_static(sim))
             return None if growth is None else f"{growth}{_where(sim)}; {_advice(sim)}"
         return None
 
@@ -239,10 +245,19 @@ class RunMonitor:
                 )
         return None
 
-    def _energy(self, e: dict[str, float] | None) -> str | None:
-        """Energy growth, from the audit of the last frame (see :mod:`gipsy_cosim.energy`)."""
+    def _energy(self, e: dict[str, float] | None, static: bool = False) -> str | None:
+        """Energy growth, from the audit of the last frame (see :mod:`gipsy_cosim.energy`).
+
+        ``static``: every structure steps in load (``integrator.scheme: static``). Its books sum
+        the load's work by the trapezoidal rule over each load step, so on a nonlinear path their
+        ``injected`` is that rule's error (21 % of the work after one 0.1 P_max step of the pinched
+        semi-cylinder, tests/shell/test_shell_sze2004.py), not energy from the coupling: only the
+        interface books are judged.
+        """
         if not e:
             return None
+        if static:
+            return self._interface(e)
         terms = ("kinetic_particles", "kinetic_structures", "strain", "contact", "dissipated")
         mech = sum(e.get(k, math.nan) for k in terms)
         ext, inj = e.get("external_work", math.nan), e.get("injected", math.nan)

@@ -8,11 +8,10 @@
 name: sze2004_pinched_semicylinder
 time: {dt: 0.05, end: 1.0}
 output: {paraview: false}
-# No coupling here: the run monitor's energy check would read the error of the static scheme's
-# trapezoidal booking of the load's work over each step (the path is strongly nonlinear: W
-# triples while P doubles from 0.05 to 0.1 P_max; 21 % after one step of 0.1 P_max) as energy
-# injected by the coupling, and stop the run past 25 %.
-coupling: {monitor: {warn_growth: 10.0, max_growth: 10.0}}
+# The static scheme's trapezoidal booking of the load's work errs by 21 % after one step of
+# 0.1 P_max here (W triples while P doubles from 0.05 to 0.1 P_max); the run monitor does not read
+# that as energy from the coupling (gipsy_cosim/stability.py judges static structures by their
+# interface books only), so the scene keeps the default monitor.
 structures:
   - name: semi
     kind: shell

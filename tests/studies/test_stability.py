@@ -338,6 +338,13 @@ def test_interface_gap_stops_a_run_whose_energy_audit_is_incomplete():
     # a complete audit (injected finite) is judged by 'injected', not by the interface books
     complete = frame(1.0, 0.0, 10.0, injected=0.0) | {"contact": 0.0, "dissipated": 0.0, "external_work": 0.0}
     assert stability.RunMonitor()._energy(complete) is None
+    # static structures: 'injected' is the trapezoidal rule's error on the load work, not judged;
+    # the interface books still are
+    quadrature = complete | {"kinetic_particles": 0.0, "interface_work": 0.0, "interface_work_dem": 0.0,
+                             "strain": 1.8, "external_work": 1.3, "injected": 0.5}  # 0.5 J of 1.3 J
+    assert stability.RunMonitor()._energy(quadrature) is not None
+    assert stability.RunMonitor()._energy(quadrature, static=True) is None
+    assert stability.RunMonitor()._energy(frame(0.0, 2.0, 2.0 * (1 - above)), static=True)
 
 
 def test_growth_is_said_early_and_the_advice_names_what_the_scene_lacks(tmp_path, capsys):
