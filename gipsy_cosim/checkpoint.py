@@ -426,7 +426,8 @@ def restore_checkpoint(sim: Any, folder: Path, manifest: dict[str, Any]) -> None
         s.restore_state(st_states[s.name])
     if sim.dem is not None:
         n_fresh = len(sim.particle_frame().raw.ids)
-        if len(dem_state.particles.ids) != n_fresh:
+        # an engine with id_universe (LIGGGHTS) makes the particle set the checkpoint's itself
+        if len(dem_state.particles.ids) != n_fresh and not hasattr(sim.dem, "id_universe"):
             from gipsy_cosim.errors import EngineError
 
             raise EngineError(

@@ -37,6 +37,7 @@ from gipsy_cosim.provenance import run_attrs, structure_attrs
 from gipsy_cosim.results import ResultsWriter, timing_attrs
 from gipsy_cosim.scene import Scene
 from gipsy_cosim.snapshot import ParticleFrame, ParticleSnapshots
+from gipsy_cosim.flow_books import write_flows
 from gipsy_cosim.stopflag import StopFlag
 from gipsy_cosim.timing import StageTimers
 
@@ -200,6 +201,8 @@ class Simulation:
         energy = self.audit(f)
         self.last_energy = energy  # for the run monitor
         self.writer.frame(self.coupling.time, None if f is None else f.arrays, structs, energy)
+        if f is not None:  # the inlets' and outlets' books (gipsy_cosim.flow_books)
+            write_flows(self.writer, self.dem, len(f.raw.ids))
         self.paraview.frame(self, structs)
 
     def _with_history(self, exc: DivergenceError) -> DivergenceError:

@@ -63,6 +63,9 @@ class ParticleSnapshots:
         self.gathers += 1
         d = {k: np.asarray(getattr(p, k)) for k in ("radius", "position", "velocity", "spin", "mass")}
         d["id"] = np.asarray(p.ids)
+        if self._ids is None and hasattr(self.dem, "id_universe"):  # ids that appear later too (inlets)
+            ids, radius = self.dem.id_universe()
+            self._ids, self._radius = np.asarray(ids).copy(), np.asarray(radius, dtype=float).copy()
         if self._ids is None:
             self._ids = d["id"].copy()
             self._radius = np.asarray(d["radius"], dtype=float).copy()

@@ -20,6 +20,7 @@ from gipsy_cosim.errors import ConfigError, EngineError
 from gipsy_cosim.protocol import Particles
 from gipsy_liggghts.binding import Liggghts
 from gipsy_liggghts.energy_books import EnergyBooks, potential
+from gipsy_liggghts.inlets import Flows, create_atoms, remove_tags, template_commands
 from gipsy_liggghts.script import (
     BEAM_MASS_FACTOR,
     Layout,
@@ -84,6 +85,7 @@ class EngineState:
     history: tuple[np.ndarray, np.ndarray] | None = None  # pair contact history (helper format)
     wall_history: tuple[np.ndarray, np.ndarray] | None = None  # wall/shell contact histories
     energy_books: np.ndarray | None = None  # the helper's work sums and last powers (6)
+    flows: dict[str, np.ndarray] | None = None  # the inlets' and outlets' books (gipsy_liggghts.inlets)
 
 
 def _copy_warnings(screen: Path, start: int, log: Path) -> None:
@@ -150,6 +152,7 @@ class LiggghtsEngine:
         self._screen_at = 0  # screen.txt's size when the log was closed
         self.timestep_limits = timestep_limits
         self.books = EnergyBooks()
+        self.flows = Flows((), (), 1, {}, np.zeros(3), 0.0)  # made at initialize()
 
     @property
     def interpolates(self) -> bool:
@@ -224,6 +227,10 @@ class LiggghtsEngine:
             )
         ptypes = " ".join(str(t) for t in layout.ptype.values())
         lmp.command(f"group particles type {ptypes}" if ptypes else "group particles empty")
+        first_free = layout.nparticles + sum(b.count for b in spec.beams) + 1
+        self.flows = Flows(spec.inlets, spec.outlets, first_free, layout.ptype, np.array(spec.gravity),
+                           spec.radius_max)
+        lmp.commands(template_commands(spec.inlets, layout.ptype))
         if spec.particle_materials:
             lmp.command("fix gipsy_nve particles nve/sphere")
         g = np.array(spec.gravity)
@@ -295,10 +302,15 @@ class LiggghtsEngine:
                 else:
                     lmp.set_shell(s.index, s.x, s.v)
                 s.dirty = False
+        flows = self.flows.active
+        if flows and self.flows.before(lmp, self.time, n * self.spec.dt):
+            lmp.force_reneighbor()  # atoms were created or removed: new ghosts and lists at once
         self._log_run(lmp, n)
         lmp.begin(n, self.spec.interpolate)
         lmp.command(f"run {n} pre no post no", log=False)
         lmp.end()
+        if flows:
+            self.flows.after(lmp)
         self.time += n * self.spec.dt
         self.steps += n
         for s in self.surfaces.values():
@@ -370,8 +382,7 @@ class LiggghtsEngine:
     def particles(self) -> ParticleState:
         """Return the particles' state in id order (collective; copies on every rank)."""
         lmp = self._require()
-        n = self.layout.nparticles  # type: ignore[union-attr]
-        tags = np.arange(1, n + 1)
+        tags = self._tags()
         d = lmp.gather(tags)
         ok = d["found"] > 0
         return ParticleState(
@@ -404,8 +415,7 @@ class LiggghtsEngine:
         every atom: for output frames, not for every step.
         """
         lmp = self._require()
-        n = self.layout.nparticles  # type: ignore[union-attr]
-        tags = np.arange(1, n + 1)
+        tags = self._tags()
         d = lmp.gather(tags, forces=True)
         ok = d["found"] > 0
         return tags[ok], d["f"][ok]
@@ -445,10 +455,15 @@ class LiggghtsEngine:
             out[f"work_{name}"] = float(s.work)
         works = sum(float(s.work) for s in self.surfaces.values())
         out.update(self.books.terms(lmp, self._potential(p), works))
+        if self.flows.active:  # the kinetic energy the inlets brought in and the outlets took out
+            out["flow_work"] = self.flows.energy_in - self.flows.energy_out
+            out["external_work"] += out["flow_work"]
         return out
 
     def _potential(self, p: Particles) -> float:
-        return potential(np.array(self.spec.gravity, dtype=float), p.mass, p.position)
+        # what the inlets brought in and the outlets took out is not gravity's work
+        v = potential(np.array(self.spec.gravity, dtype=float), p.mass, p.position)
+        return v - self.flows.potential_net
 
     # ------------------------------------------------------------------ state
     def save_state(self) -> EngineState:
@@ -469,10 +484,10 @@ class LiggghtsEngine:
         a run to round-off (tests: with and without friction, pair, mesh and plane contacts).
         """
         lmp = self._require()
-        n = self.layout.nparticles  # type: ignore[union-attr]
-        d = lmp.gather(np.arange(1, n + 1), forces=True)
+        all_tags = self._tags()
+        d = lmp.gather(all_tags, forces=True)
         ok = d["found"] > 0
-        tags = np.arange(1, n + 1)[ok]
+        tags = all_tags[ok]
         particles = ParticleState(
             ids=tags,
             position=d["x"][ok],
@@ -486,6 +501,7 @@ class LiggghtsEngine:
         st.history = lmp.save_history()
         st.wall_history = lmp.save_wall_history()
         st.energy_books = np.append(lmp.energy_books(), [self.books.u0, self.books.v0])
+        st.flows = self.flows.save() if self.flows.active else None
         for name, s in self.surfaces.items():
             st.surfaces[name] = {
                 k: None if getattr(s, k) is None else np.array(getattr(s, k))
@@ -503,6 +519,7 @@ class LiggghtsEngine:
         lmp = self._require()
         p = state.particles
         f, torque = state.forces
+        self._restore_particle_set(lmp, p, getattr(state, "flows", None))
         lmp.scatter(p.ids, x=p.position, v=p.velocity, omega=p.spin, f=f, torque=torque)
         for name, d in state.surfaces.items():
             s = self.surfaces[name]
@@ -555,6 +572,47 @@ class LiggghtsEngine:
                 self._screen_at = lmp.screen.stat().st_size  # rank 0's screen is line-buffered
         lmp.command(f"log {lmp.log} append" if want else "log none", log=False)
         self._logging = want
+
+    def _tags(self) -> np.ndarray:
+        """Every particle tag that may be in the domain: the scene's, then those inserted so far."""
+        t = np.arange(1, self.layout.nparticles + 1)  # type: ignore[union-attr]
+        return np.concatenate([t, self.flows.tags()]) if self.flows.inlets else t
+
+    def id_universe(self) -> tuple[np.ndarray, np.ndarray]:
+        """(ids, radii) of every particle the run can have: the scene's and every inlet's reserved ones."""
+        lay = self.layout  # type: ignore[union-attr]
+        tags, radii = self.flows.reserved()
+        return np.concatenate([np.arange(1, lay.nparticles + 1), tags]), np.concatenate([lay.radii, radii])
+
+    def _restore_particle_set(self, lmp: Liggghts, p: Particles, flows: Any) -> None:
+        """Make the atoms present those of the snapshot ``p``: remove the others, create the missing."""
+        before = self._tags()  # also the tags inserted after the snapshot (an iteration undone)
+        if flows is not None:
+            self.flows.restore(flows)
+        tags = np.union1d(before, self._tags())
+        d = lmp.gather(tags)
+        here = tags[d["found"] > 0]
+        ids = np.asarray(p.ids, dtype=np.int64)
+        extra = np.setdiff1d(here, ids)
+        missing = np.isin(ids, here, invert=True)
+        changed = False
+        if extra.size:
+            remove_tags(lmp, extra)
+            changed = True
+        if missing.any():
+            lay = self.layout  # type: ignore[union-attr]
+            mt = ids[missing]
+            types = np.empty(len(mt), dtype=np.int64)
+            first = lay.nparticles
+            types[mt <= first] = lay.types[mt[mt <= first] - 1]
+            for inlet, t0 in zip(self.flows.inlets, self.flows.first, strict=True):
+                sel = (mt >= t0) & (mt < t0 + inlet.count)
+                types[sel] = lay.ptype[inlet.material]
+            create_atoms(lmp, mt, types, p.position[missing], p.velocity[missing], p.radius[missing],
+                         p.mass[missing])
+            changed = True
+        if changed:
+            lmp.force_reneighbor()
 
     def _require(self) -> Liggghts:
         if self.lmp is None:

@@ -26,6 +26,7 @@ from gipsy_cosim.plugin import BuildContext, ContactSurface, ParticleStart
 from gipsy_cosim.scene import BoxRegion, MeshWall, Pack, Scene, SingleParticle
 from gipsy_liggghts import spec as ls
 from gipsy_liggghts.bins import check_bins
+from gipsy_liggghts.flow_plan import plan_flows
 from gipsy_liggghts.packing import pack_positions
 from gipsy_liggghts.restitution import restitution_warnings
 from gipsy_liggghts.script import Layout, build_layout, mean_masses, plane_triangles
@@ -114,7 +115,7 @@ def liggghts_spec(
     contacts = []
     known = set(d.materials) | set(surfaces)
     # A contact with a material that only walls use applies to each of those walls (by name).
-    pmats = {p.material for p in d.particles}
+    pmats = {p.material for p in (*d.particles, *d.inlets)}
     wall_names: dict[str, list[str]] = {}
     for w, spec_w in zip(d.walls, walls, strict=True):
         wall_names.setdefault(w.material or next(iter(d.materials)), []).append(spec_w.name)
@@ -154,6 +155,7 @@ def liggghts_spec(
         else:
             shells.append(ls.ShellSurface(st.name, x, cs.triangles, surf, one_sided=cs.one_sided))
     drag = None if d.drag is None else ls.Drag(ls.DragLaw(d.drag.law), d.drag.coefficient)
+    inlets, outlets = plan_flows(scene, surfaces, base_dir)
     return ls.LiggghtsSpec(
         domain=ls.Domain(d.domain[0], d.domain[1]),
         dt=scene.dem_dt,
@@ -168,6 +170,8 @@ def liggghts_spec(
         shells=shells,
         contacts=contacts,
         load_average=ls.LoadAverage(scene.coupling.dem_loads),
+        inlets=inlets,
+        outlets=outlets,
         log_every=scene.output_every * scene.coupling.substeps,  # DEM steps per output frame
         **({"skin": d.skin} if d.skin is not None else {}),
     )

@@ -116,7 +116,10 @@ def build_layout(spec: LiggghtsSpec, places: list[tuple[np.ndarray, np.ndarray]]
 def _nominal_mass(spec: LiggghtsSpec, layout: Layout, material: str) -> float:
     """The mean mass of a particle material's particles [kg] (1 without any)."""
     sel = layout.types == layout.ptype[material]
-    return float(np.mean(layout.masses[sel])) if sel.any() else 1.0
+    if sel.any():
+        return float(np.mean(layout.masses[sel]))
+    inlets = [i for i in spec.inlets if i.material == material]  # inserted later only
+    return inlets[0].mean_mass if inlets else 1.0
 
 
 def mean_masses(spec: LiggghtsSpec, layout: Layout) -> dict[str, float]:

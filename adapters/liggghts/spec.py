@@ -677,6 +677,8 @@ class LiggghtsSpec:
     timestep_check: bool = True
     load_average: LoadAverage = LoadAverage.IMPULSE
     log_every: int = 0
+    inlets: Sequence = ()  # gipsy_liggghts.inlets.InletSpec
+    outlets: Sequence = ()  # gipsy_liggghts.inlets.OutletSpec
     _surfaces: dict = field(default_factory=dict, init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -693,6 +695,8 @@ class LiggghtsSpec:
             beams=tuple(self.beams),
             shells=tuple(self.shells),
             contacts=tuple(self.contacts),
+            inlets=tuple(self.inlets),
+            outlets=tuple(self.outlets),
             interpolate=bool(self.interpolate),
             log_every=_int("log_every", self.log_every, 0),
         )
@@ -714,7 +718,7 @@ class LiggghtsSpec:
             _set(self, processors=tuple(_int("processors", p, 1) for p in self.processors))
             if len(self.processors) != 3:
                 raise ConfigError(f"processors: given {self.processors!r}, expected 3 integers")
-        if not self.particles and not self.packs:
+        if not self.particles and not self.packs and not self.inlets:
             raise ConfigError(
                 "particles: given no particles and no packs, expected at least one (a scene "
                 "without particles needs no DEM engine)"
@@ -768,6 +772,8 @@ class LiggghtsSpec:
             if not isinstance(p, Pack):
                 raise ConfigError(f"packs[{i}]: given {p!r}, expected a Pack")
             known(f"packs[{i}].material", p.material)
+        for i, p in enumerate(self.inlets):
+            known(f"inlets[{i}].material", p.material)
         surfaces: dict[str, object] = {}
         for kind, items, cls in (
             ("walls", self.walls, (PlaneWall, StlWall)),
@@ -809,7 +815,7 @@ class LiggghtsSpec:
             seen.add(key)
         # LIGGGHTS 3.8 has one pair style: particle-particle and particle-beam laws must agree.
         models = {}
-        n_particles = len(self.particles) + sum(p.count for p in self.packs)
+        n_particles = len(self.particles) + sum(p.count for p in (*self.packs, *self.inlets))
         for i in pmats:
             for j in pmats:
                 if n_particles > 1:
@@ -913,6 +919,7 @@ class LiggghtsSpec:
         """The materials used by particles, in first-use order (each becomes one atom type)."""
         seen = dict.fromkeys(p.material for p in self.particles)
         seen.update(dict.fromkeys(p.material for p in self.packs))
+        seen.update(dict.fromkeys(p.material for p in self.inlets))
         return tuple(seen)
 
     @property
@@ -923,7 +930,7 @@ class LiggghtsSpec:
     @property
     def radius_max(self) -> float:
         """The largest particle radius [m] (0 without particles)."""
-        radii = [pk.radius_max for pk in self.packs]
+        radii = [pk.radius_max for pk in (*self.packs, *self.inlets)]
         if self.particles:
             radii.append(float(self.singles["radius"].max()))
         return max(radii, default=0.0)

@@ -117,7 +117,7 @@ def _population(spec: LiggghtsSpec) -> tuple[dict[str, float], dict[str, int]]:
             if sel.any():
                 radii[m] = float(one["radius"][sel].min())
                 counts[m] = int(np.count_nonzero(sel))
-    for pk in spec.packs:
+    for pk in (*spec.packs, *spec.inlets):
         radii[pk.material] = min(radii.get(pk.material, math.inf), min(pk.radii or ()))
         counts[pk.material] = counts.get(pk.material, 0) + pk.count
     return radii, counts
@@ -128,7 +128,7 @@ def _max_speed(spec: LiggghtsSpec) -> float:
     if spec.particles:
         with np.errstate(over="ignore"):  # |v| beyond floating point is inf (refused later, said once)
             v.append(float(np.linalg.norm(spec.singles["velocity"], axis=1).max()))
-    v += [float(np.linalg.norm(pk.velocity)) for pk in spec.packs]
+    v += [float(np.linalg.norm(pk.velocity)) for pk in (*spec.packs, *spec.inlets)]
     g = float(np.linalg.norm(spec.gravity))
     return max(v + [0.0]) + math.sqrt(2.0 * g * max(spec.extent))
 

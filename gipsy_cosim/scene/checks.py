@@ -134,7 +134,7 @@ def _check_structures_in_domain(s: Any) -> None:
 
 def _check_sphere_chains(s: Any) -> None:
     """No particle of the scene fits through a gap of a beam's chain of contact spheres."""
-    radii = [p.radius if p.radius is not None else p.distribution.min for p in s.dem.particles]
+    radii = [p.radius if p.radius is not None else p.distribution.min for p in (*s.dem.particles, *s.dem.inlets)]
     if not radii:
         return
     r = min(radii)
@@ -190,7 +190,7 @@ def _check_beam_starts(s: Any) -> None:
 def _check_contacts(s: Any, materials: set[str], names: set[str]) -> None:
     """Each contact names known things, applies to particles, is given once; each pair has one."""
     d = s.dem
-    particle_mats = {p.material for p in d.particles} if d is not None else set()
+    particle_mats = {p.material for p in (*d.particles, *d.inlets)} if d is not None else set()
     wall_mats = {w.material or next(iter(d.materials)) for w in d.walls} if d is not None else set()
     for i, c in enumerate(s.contact):
         a, b = c.between
@@ -233,7 +233,7 @@ def _check_contacts(s: Any, materials: set[str], names: set[str]) -> None:
                     f"given {m!r}, a material no particle and no wall uses, expected a material of "
                     "dem.particles or dem.walls, or a structure",
                 )
-    if d is not None and d.particles:
+    if d is not None and (d.particles or d.inlets):
         for st in s.structures:
             for m in sorted(particle_mats):
                 if s.contact_for(m, st.name) is None:
@@ -271,10 +271,11 @@ def _check_walls(d: Dem, end: float) -> None:
 
 def check_dem(d: Dem) -> None:
     """Particles: known materials, inside ``domain``, single particles not overlapping; wall materials."""
-    if not d.particles:
+    if not d.particles and not d.inlets:
         raise SceneError(
             "dem.particles",
-            "given no particles, expected at least one entry (a scene without particles has no dem section)",
+            "given no particles and no inlets, expected at least one entry (a scene without particles "
+            "has no dem section)",
         )
     # the single particles inside the domain: all at once (a scene may hold 10^5 to 10^6 of them)
     singles = [(i, p) for i, p in enumerate(d.particles) if isinstance(p, SingleParticle)]

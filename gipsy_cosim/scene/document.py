@@ -6,6 +6,7 @@ from __future__ import annotations
 from pydantic import Field, model_validator
 
 from gipsy_cosim.scene.checks import check_scene
+from gipsy_cosim.scene.flows import check_flows
 from gipsy_cosim.scene.probes import Probe, check_probes
 from gipsy_cosim.scene.schema import (
     Beam,
@@ -41,6 +42,7 @@ class Scene(Strict):
     def _cross(self) -> Scene:
         check_scene(self)
         check_probes(self)
+        check_flows(self)
         return self
 
     # Convenience ---------------------------------------------------------------------

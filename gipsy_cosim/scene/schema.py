@@ -318,6 +318,8 @@ class Dem(Strict):
     walls: list[WallEntry] = Field(default_factory=list)
     drag: Drag | None = None
     skin: Length | None = None
+    inlets: list[Inlet] = Field(default_factory=list)  # noqa: F821 (gipsy_cosim.scene.flows)
+    outlets: list[Outlet] = Field(default_factory=list)  # noqa: F821
 
     @field_validator("domain")
     @classmethod
@@ -1014,3 +1016,9 @@ class Study(Strict):
     structure: Name | None = None  # whose tip and contact force are compared (default: the first)
 
 
+
+
+# the particle flows (their own file) use the models above; Dem refers to them
+from gipsy_cosim.scene.flows import Inlet, Outlet  # noqa: E402
+
+Dem.model_rebuild()
