@@ -11,7 +11,8 @@ One row per output frame (n frames, I inlets, O outlets)::
     /flows/boundary/count_total, mass_total (n,)
     /flows/particles                       (n,)    particles in the domain at the frame
 
-Masses in kg, counts as numbers (float64). The first frame's interval is empty (zeros). The rows
+Masses in kg, counts as numbers (float64); a scene without inlets (outlets) has no
+``/flows/inlets`` (``/flows/outlets``). The first frame's interval is empty (zeros). The rows
 are cut with the other frames on a restart (their first axis is the frames' axis).
 """
 
@@ -55,6 +56,8 @@ def write_flows(writer: Any, dem: Any, present: int) -> None:
         ("outlets", n_out, fig["out_count"][:-1], fig["out_mass"][:-1]),
         ("boundary", None, fig["out_count"][-1], fig["out_mass"][-1]),
     ):
+        if width == 0:  # no inlet, or no outlet: no group
+            continue
         g = root.require_group(group)
         for key, value, unit in (("count", count, "1"), ("mass", mass, "kg")):
             total = _series(g, f"{key}_total", width, unit)
