@@ -28,6 +28,7 @@ from gipsy_cosim.assembly import Assembly, Engines
 from gipsy_cosim.coupling import StaggeredCoupling, StepReport
 from gipsy_cosim.energy import EnergyAudit
 from gipsy_cosim.errors import ConfigError, DivergenceError, GipsyError
+from gipsy_cosim.flow_books import write_flows
 from gipsy_cosim.options import coupling_options
 from gipsy_cosim.paraview import ParaviewOutput
 from gipsy_cosim.probes import ProbeSet
@@ -37,7 +38,6 @@ from gipsy_cosim.provenance import run_attrs, structure_attrs
 from gipsy_cosim.results import ResultsWriter, timing_attrs
 from gipsy_cosim.scene import Scene
 from gipsy_cosim.snapshot import ParticleFrame, ParticleSnapshots
-from gipsy_cosim.flow_books import write_flows
 from gipsy_cosim.stopflag import StopFlag
 from gipsy_cosim.timing import StageTimers
 

@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""From a scene's ``dem.inlets`` and ``dem.outlets`` to :class:`~.inlets.InletSpec` / :class:`~.inlets.OutletSpec`.
+"""From a scene's ``dem.inlets`` and ``dem.outlets`` to :class:`~.inlets.InletSpec`s and outlet specs.
 
 Checked here, before any engine starts, each error under the inlet's YAML path: the insertion
 volume lies in the domain and clear (by the largest radius) of every wall and structure surface
@@ -113,7 +113,9 @@ def _clear(scene: Any, surfaces: dict, walls: list, base_dir: Any, lo: np.ndarra
             )
 
 
-def plan_flows(scene: Any, surfaces: dict, base_dir: Any) -> tuple[tuple[InletSpec, ...], tuple[OutletSpec, ...]]:
+def plan_flows(
+    scene: Any, surfaces: dict, base_dir: Any
+) -> tuple[tuple[InletSpec, ...], tuple[OutletSpec, ...]]:
     """The validated inlets and outlets of ``scene.dem``."""
     d = scene.dem
     outlets = tuple(OutletSpec(tuple(o.box[0]), tuple(o.box[1])) for o in d.outlets)

@@ -247,7 +247,8 @@ class Flows:
         sites = inlet.sites
         order = rng.permutation(len(sites))
         s = inlet_cell(inlet.radius_max)
-        near = atoms_in_box(lmp, sites.min(axis=0) - s / 2 - self.reach, sites.max(axis=0) + s / 2 + self.reach)
+        pad = s / 2 + self.reach
+        near = atoms_in_box(lmp, sites.min(axis=0) - pad, sites.max(axis=0) + pad)
         free = np.ones(len(sites), dtype=bool)
         if len(near):  # a cell is blocked when a particle reaches into it (distance to the cube < r)
             d = np.abs(sites[:, None, :] - near[None, :, :3]) - s / 2
@@ -279,7 +280,7 @@ class Flows:
 
     # ------------------------------------------------------------------ books and state
     def figures(self) -> dict[str, np.ndarray]:
-        """Cumulative books: ``in_count``, ``in_mass`` per inlet; ``out_count``, ``out_mass`` per outlet + boundary."""
+        """The books: ``in_count``, ``in_mass`` per inlet; ``out_count``, ``out_mass`` (outlets, boundary)."""
         return {
             "in_count": np.array([b.inserted for b in self.books], dtype=float),
             "in_mass": np.array([b.mass for b in self.books], dtype=float),
@@ -320,8 +321,9 @@ def _c(a: np.ndarray, dtype: type) -> np.ndarray:
 def create_atoms(lmp: Any, tags: np.ndarray, types: np.ndarray, x: np.ndarray, v: np.ndarray,
                  radius: np.ndarray, mass: np.ndarray) -> int:
     """Create spheres with these tags in group ``particles`` (collective); the number created."""
-    arrs = [_c(tags, np.intc), _c(types, np.intc), _c(x, float), _c(v, float), _c(radius, float), _c(mass, float)]
-    return int(lmp.helper.gh_create_atoms(lmp.handle, len(tags), *(a.ctypes.data for a in arrs), b"particles"))
+    arrs = [_c(tags, np.intc), _c(types, np.intc), *(_c(a, float) for a in (x, v, radius, mass))]
+    ptrs = [a.ctypes.data for a in arrs]
+    return int(lmp.helper.gh_create_atoms(lmp.handle, len(tags), *ptrs, b"particles"))
 
 
 def remove_in_box(lmp: Any, lo: Any, hi: Any) -> tuple[int, float, float, np.ndarray]:
@@ -367,9 +369,9 @@ def _primes_from(start: int, n: int) -> list[int]:
 
 
 def template_commands(inlets: tuple, ptype: dict[str, int]) -> list[str]:
-    """LIGGGHTS' own declaration of the inlets' spheres: one ``particletemplate/sphere`` per inlet
-    radius and a ``particledistribution/discrete`` over them.
+    """LIGGGHTS' own declaration of the inlets' spheres (types, radii, densities).
 
+    One ``particletemplate/sphere`` per inlet radius and a ``particledistribution/discrete`` over them.
     Nothing is inserted through them (no ``fix insert``); they tell LIGGGHTS which atom types the
     run will hold, which it checks at set-up (``Properties::max_type``: the types must start from
     1, counted over the atoms and the fixes that declare types), so a scene whose particles all

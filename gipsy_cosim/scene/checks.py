@@ -134,7 +134,8 @@ def _check_structures_in_domain(s: Any) -> None:
 
 def _check_sphere_chains(s: Any) -> None:
     """No particle of the scene fits through a gap of a beam's chain of contact spheres."""
-    radii = [p.radius if p.radius is not None else p.distribution.min for p in (*s.dem.particles, *s.dem.inlets)]
+    entries = (*s.dem.particles, *s.dem.inlets)
+    radii = [p.radius if p.radius is not None else p.distribution.min for p in entries]
     if not radii:
         return
     r = min(radii)

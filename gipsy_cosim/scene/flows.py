@@ -50,7 +50,7 @@ class Disc(Strict):
 
 
 class Rectangle(Strict):
-    """A rectangle about ``center`` normal to ``normal``; ``size``: its edges along the other two axes in order."""
+    """A rectangle about ``center`` normal to ``normal``; ``size``: its edges along the other two axes."""
 
     center: Vec3
     size: tuple[Length, Length]
@@ -103,7 +103,9 @@ class Inlet(Strict):
                 "given both or neither of rate (particles/s) and mass_rate (kg/s), expected exactly one"
             )
         if self.stop is not None and self.stop <= self.start:
-            raise SceneError("stop", f"given stop {self.stop:g} s <= start {self.start:g} s, expected stop > start")
+            raise SceneError(
+                "stop", f"given stop {self.stop:g} s <= start {self.start:g} s, expected stop > start"
+            )
         return self
 
     @property
@@ -142,9 +144,13 @@ def check_flows(scene: Any) -> None:
                 f"given {inlet.material!r}, expected one of the materials {sorted(d.materials)}",
             )
         if inlet.start >= end:
-            raise SceneError(f"{where}.start", f"given {inlet.start:g} s, expected a time before time.end = {end:g} s")
+            raise SceneError(
+                f"{where}.start", f"given {inlet.start:g} s, expected a time before time.end = {end:g} s"
+            )
         if inlet.stop is not None and inlet.stop > end * (1 + 1e-12):
-            raise SceneError(f"{where}.stop", f"given {inlet.stop:g} s, expected at most time.end = {end:g} s")
+            raise SceneError(
+                f"{where}.stop", f"given {inlet.stop:g} s, expected at most time.end = {end:g} s"
+            )
         if scene.coupling.multirate is not None:
             raise SceneError(
                 "coupling.multirate",

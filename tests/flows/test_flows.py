@@ -92,7 +92,8 @@ def test_mass_balance_with_outlet_and_boundary(tmp_out, comm):
 def test_inserted_spheres_overlap_nothing(tmp_out, comm):
     # every step a frame; a side wall at x = -0.025 (normal +x), 5 mm from the insertion volume
     wall = {"plane": True, "point": [-0.025, 0.0, 0.0], "normal": [1.0, 0.0, 0.0], "material": "glass"}
-    r = _run(tmp_out / "overlap", comm, {"time.end": 0.012, "output.every": DT, "output.paraview": "none", "dem.walls": [wall]})
+    sets = {"time.end": 0.012, "output.every": DT, "output.paraview": "none", "dem.walls": [wall]}
+    r = _run(tmp_out / "overlap", comm, sets)
     x, present, rad = r["particles/position"], _present(r), r["particles/radius"]
     first = np.argmax(present, axis=0)  # the frame each id appears in (one step after its insertion)
     seen = present.any(axis=0)

@@ -68,4 +68,4 @@ def test_restart_with_inflow_repeats_the_continuous_run(tmp_path):
     fa, fb = _h5(whole), _h5(split)
     for name, val in fa.items():
         if name.startswith(("flows", "particles", "time")):
-            assert np.array_equal(val, fb[name], equal_nan=True), f"results.h5 {name} differs after the restart"
+            assert np.array_equal(val, fb[name], equal_nan=True), f"results.h5 {name} differs"

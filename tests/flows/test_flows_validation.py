@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""Bad inlets and outlets are refused in Python, before any engine starts, naming path, value and expectation."""
+"""Bad inlets and outlets are refused before any engine starts: YAML path, value given, what was expected."""
 
 from __future__ import annotations
 
@@ -97,7 +97,8 @@ def test_region_against_a_wall(tmp_path):
 
 
 def test_outlet_meeting_the_inlet(tmp_path):
-    msg = _error(tmp_path, lambda s: s["dem"]["outlets"].append({"box": [[-0.01, -0.01, 0.08], [0.01, 0.01, 0.1]]}))
+    box = {"box": [[-0.01, -0.01, 0.08], [0.01, 0.01, 0.1]]}
+    msg = _error(tmp_path, lambda s: s["dem"]["outlets"].append(box))
     assert "dem.inlets[0].region" in msg and "dem.outlets[1]" in msg
 
 
