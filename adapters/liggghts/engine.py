@@ -519,7 +519,10 @@ class LiggghtsEngine:
         lmp = self._require()
         p = state.particles
         f, torque = state.forces
-        self._restore_particle_set(lmp, p, getattr(state, "flows", None))
+        flows = getattr(state, "flows", None)
+        beams = sum(b.count for b in self.spec.beams)
+        if flows is not None or lmp.atom_counts()[0] - beams != len(p.ids):  # particles came or went
+            self._restore_particle_set(lmp, p, flows)
         lmp.scatter(p.ids, x=p.position, v=p.velocity, omega=p.spin, f=f, torque=torque)
         for name, d in state.surfaces.items():
             s = self.surfaces[name]

@@ -20,6 +20,8 @@ void gh_gather_atoms(void *handle, int n, const int *tags, double *x, double *v,
   std::fill(radius, radius + n, 0.0); std::fill(rmass, rmass + n, 0.0);
   std::fill(type, type + n, 0); std::fill(found, found + n, 0);
   for (int s = 0; s < n; s++) {
+    // a tag above the map's range (not created yet, or the largest ones removed) is not there
+    if (tags[s] < 1 || tags[s] > atom->map_tag_max) continue;
     const int i = atom->map(tags[s]);
     if (i < 0 || i >= nlocal) continue;
     for (int q = 0; q < 5; q++)
@@ -47,6 +49,7 @@ void gh_scatter_atoms(void *handle, int n, const int *tags, const double *x, con
   const double *vec3[5] = {x, v, omega, f, torque};
   double **dst[5] = {atom->x, atom->v, atom->omega, atom->f, atom->torque};
   for (int s = 0; s < n; s++) {
+    if (tags[s] < 1 || tags[s] > atom->map_tag_max) continue;  // not there (see gh_gather_atoms)
     const int i = atom->map(tags[s]);
     if (i < 0 || i >= nlocal) continue;
     for (int q = 0; q < 5; q++)
