@@ -294,6 +294,7 @@ class Flows:
             [[b.inserted, b.batch, b.next_time, b.mass, b.blocked] for b in self.books], dtype=float
         ).reshape(-1, 5)
         return {
+            "reserved": np.array([self.end_tag]),
             "inlets": ib,
             "out_count": self.out_count.copy(),
             "out_mass": self.out_mass.copy(),
@@ -301,7 +302,15 @@ class Flows:
         }
 
     def restore(self, st: dict[str, np.ndarray]) -> None:
-        """Take the books of :meth:`save`."""
+        """Take the books of :meth:`save` (a snapshot of the same inlets: the same reserved tags)."""
+        if "reserved" in st and int(np.asarray(st["reserved"])[0]) != self.end_tag:
+            raise ConfigError(
+                f"given a snapshot whose inlets reserved ids up to {int(np.asarray(st['reserved'])[0]) - 1}, "
+                f"expected the same inlets as this run's (ids up to {self.end_tag - 1}): an inlet's count "
+                "follows from its rate, start and stop, and stop defaults to time.end; give "
+                "dem.inlets[i].stop explicitly to continue a run with a later time.end",
+                "dem.inlets",
+            )
         for b, row in zip(self.books, np.asarray(st["inlets"]), strict=True):
             b.inserted, b.batch, b.next_time, b.mass, b.blocked = (
                 int(row[0]), int(row[1]), float(row[2]), float(row[3]), int(row[4])

@@ -147,10 +147,6 @@ def check_flows(scene: Any) -> None:
             raise SceneError(
                 f"{where}.start", f"given {inlet.start:g} s, expected a time before time.end = {end:g} s"
             )
-        if inlet.stop is not None and inlet.stop > end * (1 + 1e-12):
-            raise SceneError(
-                f"{where}.stop", f"given {inlet.stop:g} s, expected at most time.end = {end:g} s"
-            )
         if scene.coupling.multirate is not None:
             raise SceneError(
                 "coupling.multirate",

@@ -22,6 +22,7 @@ import numpy as np
 import pytest
 
 from gipsy_cosim import api
+from tests.paraview.vtkhdf_read import check_layout, steps
 
 SCENE = Path(__file__).parent / "scenes" / "inflow.yaml"
 RATE, RADIUS, DENSITY, SPEED, DT = 2000.0, 0.002, 2500.0, 2.0, 2.0e-5
@@ -63,6 +64,14 @@ def test_inserted_count_is_rate_times_time(tmp_out, comm):
     # results.h5 holds the 60 reserved ids; a frame shows those inserted by then
     assert r["particles/id"].shape == (60,) and np.array_equal(_present(r).sum(axis=1), n)
     assert np.array_equal(r["flows/particles"], n)
+    # the ParaView series holds the same varying set per frame, by id (rank 0 wrote it)
+    if comm.rank == 0:
+        series = tmp_out / "count" / "paraview" / "particles.vtkhdf"
+        assert check_layout(series) == len(t)
+        for k, st in enumerate(steps(series)):
+            ids = r["particles/id"][_present(r)[k]]
+            assert np.array_equal(np.sort(st.point_data["id"]), ids), k
+            assert np.array_equal(st.points, r["particles/position"][k][_present(r)[k]]) or len(ids) == 0
 
 
 @pytest.mark.engine

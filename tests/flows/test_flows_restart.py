@@ -23,7 +23,8 @@ from gipsy_cosim import statefile
 from tests.support.processes import gipsy
 
 SCENE = Path(__file__).parent / "scenes" / "inflow.yaml"
-ARGS = ["--set", "output.paraview=none", "--quiet"]
+# stop given: its default, time.end, would differ between the runs (and with it the inlet's count)
+ARGS = ["--set", "output.paraview=none", "--set", "dem.inlets[0].stop=0.05", "--quiet"]
 
 
 def _run(*args: str) -> None:
@@ -63,7 +64,7 @@ def test_restart_with_inflow_repeats_the_continuous_run(tmp_path):
         worst = max(worst, float(np.abs(x - y).max()) / max(float(np.abs(x).max()), 1e-300))
     print(f"restart with inflow: particles differ by {worst:.3g} relative")
     assert worst <= 1e-12
-    for key in ("inlets", "out_count", "out_mass", "energy"):
+    for key in ("reserved", "inlets", "out_count", "out_mass", "energy"):
         assert np.array_equal(np.asarray(a.flows[key]), np.asarray(b.flows[key])), key
     fa, fb = _h5(whole), _h5(split)
     for name, val in fa.items():
