@@ -125,10 +125,10 @@ def test_inserted_spheres_overlap_nothing(tmp_out, comm):
 @pytest.mark.engine
 @pytest.mark.mpi
 def test_free_fall_into_outlet_at_closed_form_time(tmp_out, comm):
-    z0, top, g = 0.05, 0.04, 9.81
+    z0, top, g = 0.042, 0.04, 9.81  # t* = 20.19 ms: step 1010 of 20 us (t* / dt = 1009.6)
     scene = {
         "name": "drop",
-        "time": {"dt": DT, "end": 0.05},
+        "time": {"dt": DT, "end": 0.0206},
         "output": {"every": DT, "paraview": "none"},
         "dem": {
             "domain": [[-0.03, -0.03, 0.0], [0.03, 0.03, 0.1]],
@@ -152,9 +152,9 @@ def test_free_fall_into_outlet_at_closed_form_time(tmp_out, comm):
     assert np.isnan(z[ik + 1]) and abs(r["flows/outlets/mass_total"][-1, 0] - MASS) <= 1e-15
     assert r["flows/boundary/count_total"][-1] == 0
     # without the outlet, the domain's floor removes it (LIGGGHTS' lost atoms), counted too
-    scene["dem"].pop("outlets")
-    scene["dem"]["particles"][0]["position"] = [0.0, 0.0, 0.005]
-    scene["dem"]["outlets"] = [{"box": [[0.02, 0.02, 0.09], [0.03, 0.03, 0.1]]}]  # far away
+    scene["dem"]["particles"][0]["position"] = [0.0, 0.0, 0.0025]  # leaves z = 0 after 22.6 ms
+    scene["dem"]["outlets"] = [{"box": [[0.02, 0.02, 0.09], [0.03, 0.03, 0.1]]}]  # out of its way
+    scene["time"]["end"], scene["output"]["every"] = 0.03, 0.01
     r = _run(tmp_out / "floor", comm, source=scene)
     assert r["flows/boundary/count_total"][-1] == 1
     assert abs(r["flows/boundary/mass_total"][-1] - MASS) <= 1e-15

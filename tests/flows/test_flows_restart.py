@@ -24,7 +24,7 @@ from tests.support.processes import gipsy
 
 SCENE = Path(__file__).parent / "scenes" / "inflow.yaml"
 # stop given: its default, time.end, would differ between the runs (and with it the inlet's count)
-ARGS = ["--set", "output.paraview=none", "--set", "dem.inlets[0].stop=0.05", "--quiet"]
+ARGS = ["--set", "output.paraview=none", "--set", "dem.inlets.0.stop=0.05", "--quiet"]
 
 
 def _run(*args: str) -> None:
