@@ -110,3 +110,21 @@ def test_outlet_outside_the_domain(tmp_path):
 def test_unknown_key_with_a_hint(tmp_path):
     msg = _error(tmp_path, lambda s: _inlet(s).update(velocty=[0.0, 0.0, -1.0]))
     assert "velocty" in msg and "did you mean 'velocity'" in msg
+
+
+def test_region_inside_a_structure(tmp_path):
+    # paper case 6.1's rod (z from 0 to 0.5 m, contact spheres of 25 mm) with an inlet box around
+    # its middle: refused at planning, with the structure named
+    from tests.robustness._cli import CASE
+
+    inlet = {
+        "region": {"box": [[-0.05, -0.05, 0.2], [0.05, 0.05, 0.3]]},
+        "material": "particle",
+        "radius": 0.005,
+        "rate": 10,
+        "velocity": [0.0, 0.0, -1.0],
+    }
+    with pytest.raises(ConfigError) as info:
+        api.validate(api.load(CASE, {"dem.inlets": [inlet]}), tmp_path / "out")
+    msg = str(info.value)
+    assert "dem.inlets[0].region" in msg and "structure 'rod'" in msg, msg
