@@ -159,3 +159,26 @@ def test_free_fall_into_outlet_at_closed_form_time(tmp_out, comm):
     assert r["flows/boundary/count_total"][-1] == 1
     assert abs(r["flows/boundary/mass_total"][-1] - MASS) <= 1e-15
     assert np.isnan(r["particles/position"][-1, 0, 2])
+
+
+@pytest.mark.engine
+@pytest.mark.mpi
+def test_mass_rate_inserts_mass_rate_times_time(tmp_out, comm):
+    import yaml
+
+    scene = yaml.safe_load(SCENE.read_text())
+    inlet = scene["dem"]["inlets"][0]
+    inlet.pop("rate")
+    inlet.pop("radius")
+    inlet.update(mass_rate=0.1, distribution={"min": 0.0015, "max": 0.002})
+    scene["time"]["end"], scene["dem"]["outlets"] = 0.03, []
+    r = _run(tmp_out / "mass", comm, source=scene)
+    m = r["flows/inlets/mass_total"][:, 0]
+    # the inlet's spheres (radii drawn beforehand) are taken while the mass stays at most
+    # mass_rate x (stop - start) = 3 g: at the end short of it by less than the heaviest sphere
+    assert 0.1 * 0.03 - MASS < m[-1] <= 0.1 * 0.03 * (1 + 1e-12)
+    # independent: the mass of the spheres present (radii from results.h5) is the mass in
+    present = _present(r)
+    here = (present * (DENSITY * 4.0 / 3.0 * math.pi * r["particles/radius"] ** 3)).sum(axis=1)
+    assert np.abs(here - m).max() <= 1e-12 * m[-1]
+    assert len(np.unique(r["particles/radius"])) > 1  # the distribution's five radii
