@@ -231,6 +231,8 @@ class LiggghtsEngine:
         self.flows = Flows(spec.inlets, spec.outlets, first_free, layout.ptype, np.array(spec.gravity),
                            spec.radius_max)
         lmp.commands(template_commands(spec.inlets, layout.ptype))
+        if spec.drag is not None:
+            self.flows.drag_law = (1 if spec.drag.law is DragLaw.LINEAR else 2, float(spec.drag.coefficient))
         if spec.particle_materials:
             lmp.command("fix gipsy_nve particles nve/sphere")
         g = np.array(spec.gravity)

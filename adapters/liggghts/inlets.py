@@ -189,6 +189,16 @@ class Flows:
         self.energy_out = 0.0  # kinetic energy taken out by outlets [J]
         self.potential_net = 0.0  # gravity potential brought in minus taken out [J]
         self._before = np.zeros(2)
+        self.drag_law: tuple[int, float] = (0, 0.0)  # 1 linear, 2 quadratic; coefficient
+
+    def drag(self, v: np.ndarray) -> np.ndarray:
+        """The drag force on spheres of velocity ``v`` (n, 3) [N] (:mod:`~gipsy_liggghts.spec`'s laws)."""
+        law, c = self.drag_law
+        if law == 1:
+            return -c * v
+        if law == 2:
+            return -c * np.linalg.norm(v, axis=1)[:, None] * v
+        return np.zeros_like(v)
 
     @property
     def active(self) -> bool:
@@ -265,7 +275,9 @@ class Flows:
         x = x0 + rng.uniform(-1.0, 1.0, size=x0.shape) * (s / 2 - r)[:, None]
         m = sphere_mass(inlet.density, r)
         v = np.tile(np.asarray(inlet.velocity), (n, 1))
-        made = create_atoms(lmp, tags, np.full(n, self.ptype[inlet.material]), x, v, r, m)
+        # the force of the step before for Verlet's first half-kick: gravity and drag (no contact)
+        f = m[:, None] * self.gravity[None, :] + self.drag(v)
+        made = create_atoms(lmp, tags, np.full(n, self.ptype[inlet.material]), x, v, r, m, f)
         if made != n:
             raise ConfigError(
                 f"given an insertion volume from which LIGGGHTS took {made} of {n} spheres, expected all "
@@ -328,9 +340,13 @@ def _c(a: np.ndarray, dtype: type) -> np.ndarray:
 
 
 def create_atoms(lmp: Any, tags: np.ndarray, types: np.ndarray, x: np.ndarray, v: np.ndarray,
-                 radius: np.ndarray, mass: np.ndarray) -> int:
-    """Create spheres with these tags in group ``particles`` (collective); the number created."""
-    arrs = [_c(tags, np.intc), _c(types, np.intc), *(_c(a, float) for a in (x, v, radius, mass))]
+                 radius: np.ndarray, mass: np.ndarray, f: np.ndarray | None = None) -> int:
+    """Create spheres with these tags in group ``particles`` (collective); the number created.
+
+    ``f``: each one's force of the step before (Verlet's first half-kick), default zero.
+    """
+    f = np.zeros((len(tags), 3)) if f is None else f
+    arrs = [_c(tags, np.intc), _c(types, np.intc), *(_c(a, float) for a in (x, v, radius, mass, f))]
     ptrs = [a.ctypes.data for a in arrs]
     return int(lmp.helper.gh_create_atoms(lmp.handle, len(tags), *ptrs, b"particles"))
 

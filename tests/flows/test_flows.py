@@ -64,6 +64,12 @@ def test_inserted_count_is_rate_times_time(tmp_out, comm):
     # results.h5 holds the 60 reserved ids; a frame shows those inserted by then
     assert r["particles/id"].shape == (60,) and np.array_equal(_present(r).sum(axis=1), n)
     assert np.array_equal(r["flows/particles"], n)
+    # the energy the stream brings in is booked as external work: a free stream (velocity Verlet
+    # exact under gravity, each new sphere starting with its weight as the last step's force)
+    # injects nothing but round-off; 1e-9 of the kinetic energy (observed ~1e-13)
+    inj, ke = r["energy/injected"], r["energy/kinetic_particles"]
+    print(f"free stream: injected {np.abs(inj).max():.3g} J of {ke.max():.3g} J kinetic")
+    assert np.abs(inj).max() <= 1e-9 * ke.max()
     # the ParaView series holds the same varying set per frame, by id (rank 0 wrote it)
     if comm.rank == 0:
         series = tmp_out / "count" / "paraview" / "particles.vtkhdf"

@@ -38,11 +38,12 @@ bool in_box(const double *x, const double *lo, const double *hi) {
 
 extern "C" {
 
-// Create n spheres (tags, types, centres x, velocities v, radii, masses), each on the rank whose
-// sub-domain holds its centre, in group `group` (and all), at rest in spin, with zero force.
+// Create n spheres (tags, types, centres x, velocities v, radii, masses, forces f), each on the rank
+// whose sub-domain holds its centre, in group `group` (and all), without spin. f is the force of
+// the step before (velocity Verlet's first half-kick uses it): gravity and drag for a new sphere.
 // Returns the number created over all ranks (n unless a centre lies outside the box).
 int gh_create_atoms(void *handle, int n, const int *tags, const int *types, const double *x, const double *v,
-                    const double *radius, const double *rmass, const char *group) {
+                    const double *radius, const double *rmass, const double *f, const char *group) {
   LAMMPS *lmp = as_lmp(handle);
   Atom *atom = lmp->atom;
   Domain *domain = lmp->domain;
@@ -64,7 +65,7 @@ int gh_create_atoms(void *handle, int n, const int *tags, const int *types, cons
     for (int k = 0; k < 3; k++) {
       atom->v[m][k] = v[3 * s + k];
       atom->omega[m][k] = 0.0;
-      atom->f[m][k] = 0.0;
+      atom->f[m][k] = f[3 * s + k];
       atom->torque[m][k] = 0.0;
     }
     atom->radius[m] = radius[s];
@@ -99,7 +100,11 @@ void gh_remove_in_box(void *handle, const char *group, const double *lo, const d
       const double *v = atom->v[i];
       sums[0] += 1.0;
       sums[1] += m;
-      sums[2] += 0.5 * m * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+      const double *w = atom->omega[i];
+      const double r = atom->radius[i];
+      // translation and spin (a solid sphere, I = 2/5 m r^2), as the energy audit counts them
+      sums[2] += 0.5 * m * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) +
+                 0.2 * m * r * r * (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
       for (int k = 0; k < 3; k++) sums[3 + k] += m * atom->x[i][k];
       atom->avec->copy(atom->nlocal - 1, i, 1);
       atom->nlocal--;
