@@ -4,8 +4,9 @@
 Scene: tests/flows/scenes/inflow.yaml with a stream of ``--rate`` spheres/s (radius 2 mm, 2 m/s
 down from a 4 cm square at z = 0.09 m) and its outlet below z = 0.04 m, for ``--end`` seconds.
 Baseline: the same scene without inlet and outlet, holding from the start as many spheres as the
-stream holds at its end (a pack in the stream's volume, falling at 2 m/s), so both steps touch the
-same number of particles at the end; the stream holds fewer before (it fills up in ~0.02 s).
+stream holds at its end (a pack in the stream's volume, falling at 2 m/s; the domain reaches down
+to z = -0.2 m so that none leaves), so both steps touch the same number of particles at the end;
+the stream holds fewer before (it fills up in ~0.02 s), so the ratio bounds the overhead from above.
 
     docker/env.sh python3 benchmarks/bench_inflow.py [--rate 10000] [--end 0.05] [--repeat 3]
 
@@ -37,6 +38,7 @@ def _scene(rate: float, end: float, count: int | None) -> dict:
     if count is not None:  # the baseline: a pack in the stream's volume, no inlet, no outlet
         d["dem"].pop("inlets")
         d["dem"].pop("outlets")
+        d["dem"]["domain"][0][2] = -0.2  # they fall ~0.11 m in 0.05 s: all stay in the domain
         d["dem"]["particles"] = [{
             "material": "glass", "radius": 0.002, "count": count, "velocity": [0.0, 0.0, -2.0],
             "region": {"box": [[-0.02, -0.02, 0.042], [0.02, 0.02, 0.09]]}, "seed": 3,

@@ -92,7 +92,7 @@ SIGNATURES: dict[str, dict[str, tuple[list, object]]] = {
         "gh_energy_books": ([c_void_p, c_int, _dp], None),
         # particle inflow and outflow (helper/flows.cpp, gipsy_liggghts/inlets.py)
         "gh_create_atoms": ([c_void_p, c_int, _ip, _ip, _dp, _dp, _dp, _dp, _dp, c_char_p], c_int),
-        "gh_remove_in_box": ([c_void_p, c_char_p, _dp, _dp, _dp], None),
+        "gh_remove_in_boxes": ([c_void_p, c_char_p, c_int, _dp, _dp], None),
         "gh_remove_tags": ([c_void_p, c_int, _ip], c_int),
         "gh_group_sums": ([c_void_p, c_char_p, _dp], None),
         "gh_atoms_in_box": ([c_void_p, c_char_p, _dp, _dp, c_int, _dp], c_int),

@@ -189,6 +189,10 @@ class Flows:
         self.energy_out = 0.0  # kinetic energy taken out by outlets [J]
         self.potential_net = 0.0  # gravity potential brought in minus taken out [J]
         self._before = np.zeros(2)
+        # the outlets' boxes and the helper's answer, made once (one call per coupling step)
+        self._boxes = np.array([[*o.lo, *o.hi] for o in self.outlets], dtype=float).reshape(-1, 6)
+        self._out = np.zeros(6 * len(self.outlets) + 2)
+        self._sums = np.zeros(2)
         self.drag_law: tuple[int, float] = (0, 0.0)  # 1 linear, 2 quadratic; coefficient
 
     def drag(self, v: np.ndarray) -> np.ndarray:
@@ -220,23 +224,27 @@ class Flows:
     # ------------------------------------------------------------------ a coupling step
     def before(self, lmp: Any, t: float, dt: float) -> bool:
         """Remove what is in the outlets, insert the batches due at ``t``; whether atoms changed."""
-        changed = False
-        for k, o in enumerate(self.outlets):
-            c, m, ke, mx = remove_in_box(lmp, o.lo, o.hi)
-            if c:
-                changed = True
-                self.out_count[k] += c
-                self.out_mass[k] += m
-                self.energy_out += ke
-                self.potential_net -= float(-np.dot(self.gravity, mx))
+        out = self._out
+        lmp.helper.gh_remove_in_boxes(lmp.handle, b"particles", len(self.outlets), self._boxes.ctypes.data,
+                                      out.ctypes.data)
+        per = out[:-2].reshape(-1, 6)
+        changed = bool(per[:, 0].any())
+        if changed:
+            self.out_count[:-1] += per[:, 0]
+            self.out_mass[:-1] += per[:, 1]
+            self.energy_out += float(per[:, 2].sum())
+            self.potential_net += float(np.dot(self.gravity, per[:, 3:6].sum(axis=0)))
+        inserted = False
         for i, inlet in enumerate(self.inlets):
-            changed |= self._batch(lmp, i, inlet, t, dt)
-        self._before = group_sums(lmp)
-        return changed
+            inserted |= self._batch(lmp, i, inlet, t, dt)
+        # what is in the domain as the run starts (counted again after an insertion: exact sums)
+        self._before = group_sums(lmp) if inserted else out[-2:].copy()
+        return changed or inserted
 
     def after(self, lmp: Any) -> None:
         """Book what the domain boundary removed during the run."""
-        now = group_sums(lmp)
+        now = self._sums
+        lmp.helper.gh_group_sums(lmp.handle, b"particles", now.ctypes.data)
         self.out_count[-1] += self._before[0] - now[0]
         self.out_mass[-1] += self._before[1] - now[1]
 
@@ -349,13 +357,6 @@ def create_atoms(lmp: Any, tags: np.ndarray, types: np.ndarray, x: np.ndarray, v
     arrs = [_c(tags, np.intc), _c(types, np.intc), *(_c(a, float) for a in (x, v, radius, mass, f))]
     ptrs = [a.ctypes.data for a in arrs]
     return int(lmp.helper.gh_create_atoms(lmp.handle, len(tags), *ptrs, b"particles"))
-
-
-def remove_in_box(lmp: Any, lo: Any, hi: Any) -> tuple[int, float, float, np.ndarray]:
-    """Remove the particles with centre in [lo, hi] (collective): count, mass, kinetic energy, sum m x."""
-    lo_a, hi_a, out = _c(lo, float), _c(hi, float), np.zeros(6)
-    lmp.helper.gh_remove_in_box(lmp.handle, b"particles", lo_a.ctypes.data, hi_a.ctypes.data, out.ctypes.data)
-    return int(round(out[0])), float(out[1]), float(out[2]), out[3:6].copy()
 
 
 def remove_tags(lmp: Any, tags: np.ndarray) -> int:

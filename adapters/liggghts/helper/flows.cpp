@@ -86,34 +86,45 @@ int gh_create_atoms(void *handle, int n, const int *tags, const int *types, cons
   return made;
 }
 
-// Remove the atoms of `group` whose centre lies in [lo, hi]; out = {count, mass, kinetic energy,
-// sum of m x (3)} of those removed (all ranks).
-void gh_remove_in_box(void *handle, const char *group, const double *lo, const double *hi, double *out) {
+// Every outlet of a coupling step in one call: remove the atoms of `group` in each of the n boxes
+// (boxes: lo, hi per box, 6 numbers each): those whose centre lies in the box. out: per box {count,
+// mass, kinetic energy (translation and spin, I = 2/5 m r^2, as the energy audit counts them),
+// sum of m x (3)}, then the count and mass of `group` left (all ranks). One reduction for all.
+void gh_remove_in_boxes(void *handle, const char *group, int n, const double *boxes, double *out) {
   LAMMPS *lmp = as_lmp(handle);
   Atom *atom = lmp->atom;
   const int bit = group_bit(lmp, group);
-  double sums[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+  std::vector<double> sums(6 * size_t(n) + 2, 0.0);
   int i = 0;
   while (i < atom->nlocal) {
-    if ((atom->mask[i] & bit) && in_box(atom->x[i], lo, hi)) {
-      const double m = atom->rmass[i];
-      const double *v = atom->v[i];
-      sums[0] += 1.0;
-      sums[1] += m;
-      const double *w = atom->omega[i];
-      const double r = atom->radius[i];
-      // translation and spin (a solid sphere, I = 2/5 m r^2), as the energy audit counts them
-      sums[2] += 0.5 * m * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) +
-                 0.2 * m * r * r * (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
-      for (int k = 0; k < 3; k++) sums[3 + k] += m * atom->x[i][k];
-      atom->avec->copy(atom->nlocal - 1, i, 1);
-      atom->nlocal--;
-    } else {
+    int hit = -1;
+    if (atom->mask[i] & bit)
+      for (int b = 0; b < n && hit < 0; b++)
+        if (in_box(atom->x[i], boxes + 6 * b, boxes + 6 * b + 3)) hit = b;
+    if (hit < 0) {
+      if (atom->mask[i] & bit) {
+        sums[6 * n] += 1.0;
+        sums[6 * n + 1] += atom->rmass[i];
+      }
       i++;
+      continue;
     }
+    double *s = sums.data() + 6 * hit;
+    const double m = atom->rmass[i];
+    const double *v = atom->v[i];
+    const double *w = atom->omega[i];
+    const double r = atom->radius[i];
+    s[0] += 1.0;
+    s[1] += m;
+    s[2] += 0.5 * m * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) + 0.2 * m * r * r * (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+    for (int k = 0; k < 3; k++) s[3 + k] += m * atom->x[i][k];
+    atom->avec->copy(atom->nlocal - 1, i, 1);
+    atom->nlocal--;
   }
-  MPI_Allreduce(sums, out, 6, MPI_DOUBLE, MPI_SUM, lmp->world);
-  if (out[0] > 0.0) remap(lmp);  // untouched, the ghosts stay valid for a run without re-neighbour
+  MPI_Allreduce(sums.data(), out, 6 * n + 2, MPI_DOUBLE, MPI_SUM, lmp->world);
+  double removed = 0.0;
+  for (int b = 0; b < n; b++) removed += out[6 * b];
+  if (removed > 0.0) remap(lmp);
 }
 
 // Remove the atoms whose tags are given (those present); returns how many were removed.
