@@ -6,7 +6,7 @@ down from a 4 cm square at z = 0.09 m) and its outlet below z = 0.04 m, for ``--
 Baseline: the same scene without inlet and outlet, holding from the start as many spheres as the
 stream holds at its end (a pack in the stream's volume, falling at 2 m/s; the domain reaches down
 to z = -0.2 m so that none leaves), so both steps touch the same number of particles at the end;
-the stream holds fewer before (it fills up in ~0.02 s), so the ratio bounds the overhead from above.
+the stream holds fewer before (it fills up in ~0.02 s), so the ratio understates the overhead.
 
     docker/env.sh python3 benchmarks/bench_inflow.py [--rate 10000] [--end 0.05] [--repeat 3]
 
