@@ -28,6 +28,7 @@ from gipsy_cosim.assembly import Assembly, Engines
 from gipsy_cosim.coupling import StaggeredCoupling, StepReport
 from gipsy_cosim.energy import EnergyAudit
 from gipsy_cosim.errors import ConfigError, DivergenceError, GipsyError
+from gipsy_cosim.flow_books import write_flows
 from gipsy_cosim.options import coupling_options
 from gipsy_cosim.paraview import ParaviewOutput
 from gipsy_cosim.probes import ProbeSet
@@ -200,6 +201,8 @@ class Simulation:
         energy = self.audit(f)
         self.last_energy = energy  # for the run monitor
         self.writer.frame(self.coupling.time, None if f is None else f.arrays, structs, energy)
+        if f is not None:  # the inlets' and outlets' books (gipsy_cosim.flow_books)
+            write_flows(self.writer, self.dem, len(f.raw.ids))
         self.paraview.frame(self, structs)
 
     def _with_history(self, exc: DivergenceError) -> DivergenceError:
