@@ -43,7 +43,7 @@ from gipsy_cosim.errors import ConfigError
 from gipsy_dolfinx import rotations as rot
 from gipsy_dolfinx.beam_forms import BeamForms, quadrature_degrees
 from gipsy_dolfinx.beam_points import AxisPoints, axis_mesh
-from gipsy_dolfinx.beam_spec import BeamSpec, ramp_factor
+from gipsy_dolfinx.beam_spec import DOF_NAMES, BeamSpec, ramp_factor
 from gipsy_dolfinx.integrators import (
     GeneralizedAlpha,
     Newmark,
@@ -51,6 +51,7 @@ from gipsy_dolfinx.integrators import (
 )
 from gipsy_dolfinx.load_control import make_static
 from gipsy_dolfinx.newton import NewtonOptions
+from gipsy_dolfinx.prescribed import MovingDof, PrescribedMotion
 
 __all__ = ["BeamModel"]
 
@@ -148,6 +149,7 @@ class BeamModel:
         are set once, not every step).
         """
         self.t_target, self.load_time = float(t), float(load_time)
+        self._motion.set(t, self.t_prev)  # prescribed support motion (:mod:`.prescribed`)
         for i, (spec, comp, const) in enumerate(self._bc_values):
             r = ramp_factor(spec.ramp, t)
             if comp < 3:
@@ -339,6 +341,8 @@ class BeamModel:
             )
         if self.comm.size == 1:
             self.integrator.solver.use_factor_solver(self.serial_factor_solver)
+        if self._motion and hasattr(self.integrator, "v_n"):
+            self._motion.start(self.integrator.v_n, self.integrator.a_n, self.integrator.t)
 
     _dt_hint = 1.0
 
@@ -486,19 +490,26 @@ class BeamModel:
         scale = self.axis.length
         self.bcs: list = []
         self._bc_values: list = []
+        motion: list[MovingDof] = []
         msh.topology.create_connectivity(0, 1)
         for sp in self.spec.supports:
             p = ends[sp.at]
             verts = mesh.locate_entities(
                 msh, 0, lambda x, p=p: np.linalg.norm(x.T - p, axis=1) < 1e-9 * scale
             )
+            moving = dict(sp.motion)
             for comp in sp.dof_indices:
                 Vi = self.V.sub(comp)
                 dofs = fem.locate_dofs_topological(Vi, 0, verts)
                 c = fem.Constant(msh, 0.0)
                 self.bcs.append(fem.dirichletbc(c, dofs, Vi))
-                self._bc_values.append((sp, comp, c))
+                f = moving.get(DOF_NAMES[comp])
+                if f is None:
+                    self._bc_values.append((sp, comp, c))
+                else:
+                    motion.append(MovingDof(c, np.asarray(dofs, dtype=np.int64), f, comp >= 3))
         self._bc_set = [0.0] * len(self._bc_values)  # the values the constants hold
+        self._motion = PrescribedMotion(motion, incremental=self.nonlinear)
 
     def _make_point_loads(self) -> None:
         L = self.axis.length

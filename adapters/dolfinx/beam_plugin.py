@@ -19,6 +19,7 @@ from gipsy_cosim.plugin import BuildContext, ContactSurface
 from gipsy_cosim.scene import Beam, Scene
 from gipsy_dolfinx import beam_spec as bs
 from gipsy_dolfinx.load_control import control_spec
+from gipsy_dolfinx.prescribed import refuse_auto_motion
 from gipsy_dolfinx.mean_loads import interface_loads
 
 __all__ = ["BEAM", "BeamKind", "BeamPlan", "beam_spec"]
@@ -48,7 +49,9 @@ def beam_spec(scene: Scene, i: int) -> Any:
                 f"given {'box' if s.box else 'group'} for a beam support, expected at: start|end",
                 f"{where}.supports[{j}]",
             )
-        supports.append(bs.SupportSpec(at=s.at, fix=s.fix if isinstance(s.fix, str) else tuple(s.fix)))
+        refuse_auto_motion(st, s, f"{where}.supports[{j}]")
+        supports.append(bs.SupportSpec(at=s.at, fix=s.fix if isinstance(s.fix, str) else tuple(s.fix),
+                                       motion=tuple((s.motion or {}).items())))
     loads = []
     for j, ld in enumerate(st.loads):
         if ld.pressure is not None:

@@ -85,6 +85,9 @@ class Membrane(StructureBase):
                         f"{key}[{j}].at", f"given at: {s.at} on a membrane, expected box or group"
                     )
         for j, s in enumerate(self.supports):
+            if s.motion:
+                raise SceneError(f"supports[{j}].motion", "given a prescribed motion on a membrane, expected "
+                                 "none (supported on beams and shells)")
             rot = [d for d in s.dofs() if d.startswith("r")] if s.fix != "all" else []
             if rot:
                 raise SceneError(

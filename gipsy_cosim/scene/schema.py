@@ -26,6 +26,7 @@ from pydantic_core import PydanticCustomError
 
 from gipsy_cosim.errors import quote
 from gipsy_cosim.scene.errors import SceneError
+from gipsy_cosim.scene.motion import DofMotion, MotionDof, motion_problem
 from gipsy_cosim.scene.types import (
     Box,
     Density,
@@ -451,6 +452,17 @@ class Support(Place):
     fix: Annotated[Literal["all", "translations", "rotations"] | list[Dof], BeforeValidator(_check_fix)] = (
         "all"
     )
+    #: prescribed motion of fixed dofs (:mod:`.motion`); None: the fixed dofs stay at zero
+    motion: dict[MotionDof, DofMotion] | None = None
+
+    @model_validator(mode="after")
+    def _motion_rules(self) -> Support:
+        if self.motion:
+            fix = self.fix if isinstance(self.fix, str) else "[" + ", ".join(self.fix) + "]"
+            bad = motion_problem(tuple(self.motion), self.dofs(), fix)
+            if bad is not None:
+                raise SceneError(*bad)
+        return self
 
     def dofs(self) -> tuple[str, ...]:
         """The fixed dofs as names."""
