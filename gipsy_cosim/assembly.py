@@ -30,6 +30,7 @@ from gipsy_cosim.errors import ConfigError, at_path
 from gipsy_cosim.plugin import BuildContext, ContactSurface, DemPlan, StructurePlan
 from gipsy_cosim.protocol import DemEngine, Structure
 from gipsy_cosim.scene import Scene
+from gipsy_cosim.scene.motion import moving_until
 from gipsy_cosim.starts import check_starts
 
 __all__ = ["Assembly", "Engines"]
@@ -86,10 +87,12 @@ class Assembly:
         """How the coupling manager sees a structure: spins, contact radius, when loads change."""
         st = self.scene.structure(plan.name)
         ramps = [ld.ramp.until for ld in st.loads if ld.ramp is not None]
+        moving = moving_until(st.supports)  # prescribed support motion (scene.motion)
+        ramps.append(moving)
         if st.integrator.scheme == "static" and st.integrator.control.method == "arc_length":
             ramps.append(math.inf)  # path following: the load factor changes at every step
         d = self.scene.dem
-        loaded = bool(st.loads) or st.gravity_vector(d) is not None
+        loaded = bool(st.loads) or st.gravity_vector(d) is not None or moving > 0
         return StructureLink(
             structure,
             plan.name,

@@ -19,8 +19,8 @@ from gipsy_cosim.plugin import BuildContext, ContactSurface
 from gipsy_cosim.scene import Beam, Scene
 from gipsy_dolfinx import beam_spec as bs
 from gipsy_dolfinx.load_control import control_spec
-from gipsy_dolfinx.prescribed import refuse_auto_motion
 from gipsy_dolfinx.mean_loads import interface_loads
+from gipsy_dolfinx.prescribed import refuse_auto_motion
 
 __all__ = ["BEAM", "BeamKind", "BeamPlan", "beam_spec"]
 

@@ -28,6 +28,7 @@ from typing import Any, Literal
 import numpy as np
 
 from gipsy_cosim.errors import ConfigError
+from gipsy_dolfinx.prescribed import check_motion
 
 __all__ = [
     "GeometrySpec",
@@ -339,7 +340,8 @@ class SupportSpec:
         object.__setattr__(self, "displacement", _vec3(self.displacement, f"{p}.displacement"))
         object.__setattr__(self, "rotation", _vec3(self.rotation, f"{p}.rotation"))
         object.__setattr__(self, "ramp", _ramp(self.ramp, f"{p}.ramp"))
-        object.__setattr__(self, "motion", check_motion(self.motion, self.fix, self.displacement + self.rotation, p))
+        moving = check_motion(self.motion, self.fix, self.displacement + self.rotation, p)
+        object.__setattr__(self, "motion", moving)
 
     @property
     def dof_indices(self) -> tuple[int, ...]:
@@ -379,23 +381,6 @@ class LoadSpec:
             if self.moment is not None:
                 object.__setattr__(self, "moment", _vec3(self.moment, f"{p}.moment"))
         object.__setattr__(self, "ramp", _ramp(self.ramp, f"{p}.ramp"))
-
-
-def check_motion(motion: Any, fix: tuple[str, ...], values: tuple[float, ...], p: str) -> tuple[tuple[str, Any], ...]:
-    """A support's ``motion`` pairs, checked: known dofs, fixed, one rotation axis, no other value."""
-    from gipsy_cosim.scene.motion import motion_problem
-
-    pairs = tuple((str(d), f) for d, f in (motion.items() if isinstance(motion, dict) else motion))
-    for d, f in pairs:
-        if d not in DOF_NAMES or not all(callable(getattr(f, k, None)) for k in ("value", "rate", "acceleration")):
-            raise ConfigError(f"given motion {d!r}: {f!r}, expected a dof name and a time function", f"{p}.motion")
-        if values[DOF_NAMES.index(d)] != 0.0:
-            raise ConfigError(f"given a motion and a displacement/rotation of {d}, expected one of them",
-                              f"{p}.motion.{d}")
-    bad = motion_problem(tuple(d for d, _ in pairs), tuple(fix), "[" + ", ".join(fix) + "]")
-    if bad is not None:
-        raise ConfigError(bad[1], f"{p}.{bad[0]}")
-    return pairs
 
 
 def ramp_factor(ramp: float | None, t: float) -> float:

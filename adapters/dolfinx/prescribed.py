@@ -28,11 +28,16 @@ from typing import Any, Protocol
 
 import numpy as np
 
-__all__ = ["TimeFunction", "MovingDof", "PrescribedMotion", "refuse_auto_motion"]
+from gipsy_cosim.errors import ConfigError
+from gipsy_cosim.scene.motion import motion_problem
+
+__all__ = ["TimeFunction", "MovingDof", "PrescribedMotion", "check_motion", "refuse_auto_motion"]
+
+_DOFS = ("ux", "uy", "uz", "rx", "ry", "rz")
 
 
 class TimeFunction(Protocol):
-    """A scalar function of time with its first two derivatives (:class:`~gipsy_cosim.scene.motion.DofMotion`)."""
+    """A scalar function of time and its first two derivatives (a scene's ``DofMotion``)."""
 
     def value(self, t: float) -> float:
         """The value at ``t``."""
@@ -79,18 +84,37 @@ class PrescribedMotion:
             m.constant.value = value
 
     def start(self, v: Any, a: Any, t0: float) -> None:
-        """The exact velocity and acceleration at ``t0`` into the constrained entries of ``v``, ``a`` (Functions)."""
+        """The exact velocity and acceleration at ``t0`` into the moving entries of ``v``, ``a``."""
         for m in self.moving:
             v.x.array[m.dofs] = m.function.rate(t0)
             a.x.array[m.dofs] = m.function.acceleration(t0)
 
 
 def refuse_auto_motion(structure: Any, support: Any, where: str) -> None:
-    """Refuse a support motion on a ``model: auto`` structure (its linear-to-nonlinear switch
-    would restart the rotation increments; not supported)."""
-    from gipsy_cosim.errors import ConfigError
+    """Refuse a support motion on a ``model: auto`` structure.
 
+    Its switch from the linear to the nonlinear model does not carry a motion's rotation increments.
+    """
     if support.motion and structure.model == "auto":
         raise ConfigError("given a prescribed motion with model: auto, expected model: nonlinear or linear "
                           "(the switch between the models does not carry a prescribed motion)",
                           f"{where}.motion")
+
+
+def check_motion(
+    motion: Any, fix: tuple[str, ...], values: tuple[float, ...], p: str
+) -> tuple[tuple[str, Any], ...]:
+    """A support's ``motion`` pairs, checked: known dofs, fixed, one rotation axis, no other value."""
+    pairs = tuple((str(d), f) for d, f in (motion.items() if isinstance(motion, dict) else motion))
+    for d, f in pairs:
+        methods = ("value", "rate", "acceleration")
+        if d not in _DOFS or not all(callable(getattr(f, k, None)) for k in methods):
+            raise ConfigError(f"given motion {d!r}: {f!r}, expected a dof name and a time function",
+                              f"{p}.motion")
+        if values[_DOFS.index(d)] != 0.0:
+            raise ConfigError(f"given a motion and a displacement/rotation of {d}, expected one of them",
+                              f"{p}.motion.{d}")
+    bad = motion_problem(tuple(d for d, _ in pairs), tuple(fix), "[" + ", ".join(fix) + "]")
+    if bad is not None:
+        raise ConfigError(bad[1], f"{p}.{bad[0]}")
+    return pairs

@@ -29,10 +29,11 @@ from dolfinx import fem
 from gipsy_cosim.errors import ConfigError
 from gipsy_dolfinx import rotations as rot
 from gipsy_dolfinx import shell_mesh as sm
+from gipsy_dolfinx.prescribed import MovingDof, PrescribedMotion
 from gipsy_dolfinx.shell_forms import local_frame, shell_forms
 from gipsy_dolfinx.shell_places import Place
 from gipsy_dolfinx.shell_rotations import NodalRotations
-from gipsy_dolfinx.shell_spec import ShellLoad, ShellSpec
+from gipsy_dolfinx.shell_spec import DOF_NAMES, ShellLoad, ShellSpec
 
 __all__ = ["ShellModel", "NodeDofs", "cell_size", "reference_director"]
 
@@ -190,14 +191,21 @@ class ShellModel:
     def _supports(self) -> list:
         V, nodes = self.V, self.nodes
         bcs = []
+        motion: list[MovingDof] = []
         for i, sup in enumerate(self.spec.supports):
             picked = Place(self.surface, self.mesh, sup, self.tol).nodes()
             if self.comm.allreduce(len(picked), op=MPI.SUM) == 0:
                 where = sup.group if sup.group is not None else f"box {sup.box}"
                 raise ConfigError(f"support {i}: given {where}, expected a place holding at least one node")
+            moving = dict(sup.motion)
             for k in sup.dofs():
                 dofs = np.sort(nodes.table[picked, k]).astype(np.int32)
-                bcs.append(fem.dirichletbc(PETSc.ScalarType(0.0), dofs, V.sub(k // 3).sub(k % 3)))
+                f = moving.get(DOF_NAMES[k])
+                value = PETSc.ScalarType(0.0) if f is None else fem.Constant(self.mesh, 0.0)
+                bcs.append(fem.dirichletbc(value, dofs, V.sub(k // 3).sub(k % 3)))
+                if f is not None:
+                    motion.append(MovingDof(value, dofs.astype(np.int64), f, k >= 3))
+        self.motion = PrescribedMotion(motion, incremental=self.rotations is not None)
         return bcs
 
     def _loads(self) -> None:
@@ -397,21 +405,30 @@ class ShellModel:
             A.setValuesLocal(rows, rows, block, addv=PETSc.InsertMode.ADD_VALUES)
 
     def set_time(self, t: float, load_time: float) -> None:
-        """Ramps to ``load_time`` (supports are fixed), times the load scale."""
+        """Support motion at ``t`` (:mod:`.prescribed`); ramps to ``load_time``, times the load scale."""
         self._load_time = load_time
+        if self.motion:
+            self._motion_t = t
+            t_n = None if self.clock is None else self.clock()
+            self.motion.set(t, self._motion_t_n if t_n is None else t_n)
         for ld, ramp in self._ramps:
             ramp.value = ld.factor(load_time) * self.load_scale
 
     #: the factor on every load and gravity (the load factor of arc-length path following)
     load_scale: float = 1.0
     _load_time: float = 0.0
+    #: the time of the last set_time and of the last accepted step (the motion's t_n)
+    _motion_t: float = 0.0
+    _motion_t_n: float = 0.0
+    #: the integrator's time t_n, or None before it exists (set by the structure; restored with it)
+    clock: Any = None
 
     def set_load_scale(self, scale: float) -> None:
         """Scale every load and gravity by ``scale`` (contact loads excepted), at the same load time."""
         self.load_scale = float(scale)
         if self._gravity is not None:
             self._gravity.value = np.asarray(self.spec.gravity, float) * self.load_scale
-        self.set_time(0.0, self._load_time)
+        self.set_time(self._motion_t, self._load_time)
 
     def transport_rates(self, v: fem.Function, a: fem.Function) -> None:
         """After a converged step: the rates of ``psi`` become spatial angular rates (nonlinear).
@@ -423,6 +440,7 @@ class ShellModel:
 
     def accept_step(self) -> None:
         """Nonlinear: ``R_n <- expm(psi) R_n`` at the nodes and ``psi = 0``; linear: nothing."""
+        self._motion_t_n = self._motion_t
         if self.rotations is not None:
             self.rotations.accept(self.w.x.array)
 

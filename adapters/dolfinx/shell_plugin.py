@@ -23,6 +23,7 @@ from gipsy_cosim.scene import Scene, Shell
 from gipsy_dolfinx import shell_spec as ss
 from gipsy_dolfinx.load_control import control_spec
 from gipsy_dolfinx.mean_loads import interface_loads
+from gipsy_dolfinx.prescribed import refuse_auto_motion
 from gipsy_dolfinx.shell_faces import ShellFaces
 from gipsy_dolfinx.shell_surface import sub_triangles
 
@@ -39,8 +40,11 @@ def shell_spec(scene: Scene, i: int, base_dir: Path) -> Any:
         if isinstance(params["divisions"], tuple):
             params["divisions"] = tuple(params["divisions"])
         geometry = ss.ShellGeometry(kind=st.geometry.kind, params=params)
+    for j, s in enumerate(st.supports):
+        refuse_auto_motion(st, s, f"structures[{i}].supports[{j}]")
     supports = tuple(
-        ss.ShellSupport(box=s.box, group=s.group, fix=s.fix if isinstance(s.fix, str) else tuple(s.fix))
+        ss.ShellSupport(box=s.box, group=s.group, fix=s.fix if isinstance(s.fix, str) else tuple(s.fix),
+                        motion=tuple((s.motion or {}).items()))
         for s in st.supports
     )
     loads = tuple(

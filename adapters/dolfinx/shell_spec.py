@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from gipsy_cosim.errors import ConfigError
+from gipsy_dolfinx.prescribed import check_motion
 
 __all__ = [
     "ShellMaterial",
@@ -160,15 +161,21 @@ def _check_place(kind: str, box, group) -> None:
 
 @dataclass(frozen=True)
 class ShellSupport:
-    """Fix ``all``, ``translations``, ``rotations`` or a list of dofs (ux uy uz rx ry rz) at a place."""
+    """Fix ``all``, ``translations``, ``rotations`` or a list of dofs (ux uy uz rx ry rz) at a place.
+
+    ``motion``: ``(dof name, time function)`` pairs of fixed dofs that follow the function instead
+    of staying at zero (:mod:`.prescribed`).
+    """
 
     box: tuple | None = None
     group: str | None = None
     fix: str | tuple[str, ...] = "all"
+    motion: tuple[tuple[str, Any], ...] = ()
 
     def __post_init__(self) -> None:
         _check_place("support", self.box, self.group)
-        self.dofs()
+        names = tuple(DOF_NAMES[k] for k in self.dofs())
+        object.__setattr__(self, "motion", check_motion(self.motion, names, (0.0,) * 6, "support"))
 
     def dofs(self) -> tuple[int, ...]:
         """Indices (0..5) of the fixed components of (u, theta)."""

@@ -106,6 +106,7 @@ class ShellStructure:
         options = NewtonOptions(rtol=n.tolerance, etol=n.tolerance, max_it=n.max_iterations)
         kind = "linear" if spec.model != "nonlinear" else ("modified" if n.modified else "newton")
         integ = spec.integrator
+        model.clock = lambda: None if self.integrator is None else self.integrator.t  # a motion's t_n
         if integ.scheme == "quasi_static":
             return make_static(model, dt, kind, options, integ.control)
         ray = Rayleigh(spec.damping.mass, spec.damping.stiffness)
@@ -124,6 +125,8 @@ class ShellStructure:
             v0 = getattr(self, "_initial_velocity", None)
             if v0 is not None and hasattr(self.integrator, "v_n"):
                 self._ensure().set_nodal(self.integrator.v_n, self.coupling.scatter(v0))
+            if self._ensure().motion and hasattr(self.integrator, "v_n"):  # support motion: rates at t0
+                self._ensure().motion.start(self.integrator.v_n, self.integrator.a_n, self.integrator.t)
         elif dt != self.integrator.dt:
             self.integrator.set_dt(dt)
         if self._mean is not None:

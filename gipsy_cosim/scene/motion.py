@@ -39,7 +39,7 @@ from gipsy_cosim.errors import quote
 from gipsy_cosim.scene.errors import SceneError
 from gipsy_cosim.scene.types import Positive, Real
 
-__all__ = ["Sine", "DofMotion", "MotionDof", "motion_problem", "ROTATIONS"]
+__all__ = ["Sine", "DofMotion", "MotionDof", "motion_problem", "moving_until", "ROTATIONS"]
 
 MotionDof = Literal["ux", "uy", "uz", "rx", "ry", "rz"]
 ROTATIONS = ("rx", "ry", "rz")
@@ -61,12 +61,14 @@ class _Strict(BaseModel):
                 close = difflib.get_close_matches(str(key), sorted(known), n=1, cutoff=0.6)
                 hint = f"; did you mean {close[0]!r}?" if close else ""
                 text = f"given unknown key {quote(key)}{hint} (expected one of: {', '.join(sorted(known))})"
-                raise PydanticCustomError("unknown_key", text.replace("{", "(").replace("}", ")"))
+                raise PydanticCustomError(
+                    "unknown_key", text.replace("{", "(").replace("}", ")"), {"key": str(key)}
+                )
         return data
 
 
 class Sine(_Strict):
-    """``offset + amplitude sin(2 pi frequency t + phase)``; amplitude [m or rad], frequency [Hz], phase [rad]."""
+    """``offset + amplitude sin(2 pi frequency t + phase)``: [m or rad], frequency [Hz], phase [rad]."""
 
     amplitude: Real
     frequency: Positive
@@ -88,7 +90,7 @@ class Sine(_Strict):
 
 def _table_points(v: Any) -> list[tuple[float, float]]:
     if not isinstance(v, list | tuple) or len(v) < 2:
-        raise SceneError("table", f"given {quote(v)}, expected a list of at least two points [[t0, v0], [t1, v1], ...]")
+        raise SceneError("table", f"given {quote(v)}, expected at least two points [[t0, v0], [t1, v1], ...]")
     out = []
     for k, p in enumerate(v):
         if not isinstance(p, list | tuple) or len(p) != 2:
@@ -185,7 +187,8 @@ def motion_problem(moving: tuple[str, ...], fixed: tuple[str, ...], fix_text: st
     """
     for d in moving:
         if d not in fixed:
-            return (f"motion.{d}", f"given a motion of {d}, which the support does not fix (fix: {fix_text}), "
+            return (f"motion.{d}", f"given a motion of {d}, which the support does not fix "
+                    f"(fix: {fix_text}), "
                     f"expected a dof among {', '.join(fixed)} (add {d} to fix)")
     rot = [d for d in moving if d in ROTATIONS]
     if len(rot) > 1:
@@ -196,6 +199,16 @@ def motion_problem(moving: tuple[str, ...], fixed: tuple[str, ...], fix_text: st
         others = [d for d in ROTATIONS if d != rot[0] and d not in fixed]
         if others:
             return (f"motion.{rot[0]}", f"given a motion of {rot[0]} with {', '.join(others)} free (fix: "
-                    f"{fix_text}), expected the support to fix the other rotations too (a prescribed rotation "
+                    f"{fix_text}), expected the support to fix the other rotations too (a prescribed "
+                    "rotation "
                     "is about a fixed axis)")
     return None
+
+
+def moving_until(supports: Any) -> float:
+    """Until when [s] the motions of ``supports`` change (0: none; a sine: inf; a table: its last time)."""
+    end = 0.0
+    for s in supports:
+        for m in (getattr(s, "motion", None) or {}).values():
+            end = max(end, math.inf if m.sine is not None else m.table[-1][0])
+    return end

@@ -95,7 +95,7 @@ def _modal_tip(A: float, w: float, t: np.ndarray, modes: int = 4) -> np.ndarray:
 @pytest.mark.engine
 @pytest.mark.mpi
 def test_a_root_shaken_near_the_first_frequency_follows_the_modal_solution(cantilever, comm):
-    """Root ``uy = A (1 - cos w t)``, ``w = 0.8 omega_1``, ``A = 1e-4 L`` (linear range), for 2 forcing periods.
+    """Root ``uy = A (1 - cos w t)``, ``w = 0.8 omega_1``, ``A = 1e-4 L`` (linear), for 2 forcing periods.
 
     Reference: :func:`_modal_tip` (4 modes; the 5th would change it by < 1e-4 of its peak).
     Tolerance 1.5 % of the peak: Newmark's period error ``(omega_1 dt)^2 / 12`` = 3.3e-4 at 100 steps
@@ -147,8 +147,9 @@ def test_a_root_rotated_by_a_table_turns_the_beam_rigidly(cantilever, model):
         theta = table.value(beam.integrator.t)
         x = beam.node_positions()
         if model == "nonlinear":
-            assert np.abs(x[-1] - LENGTH * np.array([math.cos(theta), math.sin(theta), 0])).max() < 1e-9 * LENGTH
-            Rz = np.array([[math.cos(theta), -math.sin(theta), 0], [math.sin(theta), math.cos(theta), 0], [0, 0, 1]])
+            c, s = math.cos(theta), math.sin(theta)
+            assert np.abs(x[-1] - LENGTH * np.array([c, s, 0])).max() < 1e-9 * LENGTH
+            Rz = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
             assert np.abs(beam.node_rotations() - Rz).max() < 1e-9
             assert beam.energies()[1] < 1e-12 * EI / LENGTH
         else:
