@@ -35,6 +35,7 @@ from gipsy_liggghts.script import (
     pair_model,
 )
 from gipsy_liggghts.spec import ContactModel, LiggghtsSpec, ShellSurface
+from gipsy_liggghts.wall_motion import moves
 
 __all__ = ["EnergyBooks", "law_tables"]
 
@@ -82,7 +83,7 @@ class EnergyBooks:
                 lmp.energy_wall(f"gp{k}", False, _LAW[_wall_model(spec, w.name)], layout.stype[w.name], False)
         meshes = mesh_surfaces(spec)
         for s in meshes:  # one wall/gran fix for all meshes: one law
-            moving = not isinstance(s, ShellSurface) and any(getattr(s, "velocity", (0.0, 0.0, 0.0)))
+            moving = not isinstance(s, ShellSurface) and moves(s)
             law = _LAW[_wall_model(spec, meshes[0].name)]
             lmp.energy_wall(layout.mesh_ids[s.name], True, law, layout.stype[s.name], moving)
 

@@ -31,6 +31,7 @@ from gipsy_liggghts.restitution import restitution_warnings
 from gipsy_liggghts.script import Layout, build_layout, mean_masses, plane_triangles
 from gipsy_liggghts.stl import read_stl
 from gipsy_liggghts.timestep import TimestepLimit, check_timestep
+from gipsy_liggghts.wall_motion import wall_motion_specs
 
 __all__ = ["LIGGGHTS", "LiggghtsKind", "LiggghtsPlan", "liggghts_spec"]
 
@@ -106,10 +107,12 @@ def liggghts_spec(
     for j, w in enumerate(d.walls):
         mat = w.material or next(iter(d.materials))
         if isinstance(w, MeshWall):
-            walls.append(ls.StlWall(f"wall{j}", base_dir / w.mesh, mat, w.velocity, w.scale))
+            motion = wall_motion_specs(w)
+            walls.append(ls.StlWall(f"wall{j}", base_dir / w.mesh, mat, w.velocity, w.scale, **motion))
         else:
             k, _ = _axis_plane(w.normal, f"dem.walls[{j}].normal")
-            walls.append(ls.PlaneWall(f"wall{j}", ls.Axis(k), w.point[k], mat, w.velocity))
+            motion = wall_motion_specs(w)
+            walls.append(ls.PlaneWall(f"wall{j}", ls.Axis(k), w.point[k], mat, w.velocity, **motion))
     beams, shells = [], []
     contacts = []
     known = set(d.materials) | set(surfaces)

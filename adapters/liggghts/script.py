@@ -27,6 +27,7 @@ from gipsy_liggghts.spec import (
     StlWall,
 )
 from gipsy_liggghts.stl import read_stl, write_stl
+from gipsy_liggghts.wall_motion import check_swept, move_command, moves
 
 __all__ = [
     "Layout",
@@ -307,7 +308,7 @@ def plane_triangles(spec: LiggghtsSpec, w: PlaneWall) -> np.ndarray:
 
 def is_primitive(w: object) -> bool:
     """A fixed plane becomes a LIGGGHTS primitive wall (its own wall/gran fix, its own law)."""
-    return isinstance(w, PlaneWall) and not any(w.velocity)
+    return isinstance(w, PlaneWall) and not moves(w)
 
 
 def mesh_surfaces(spec: LiggghtsSpec) -> list:
@@ -354,6 +355,7 @@ def mesh_commands(
                     f"walls.{s.name}: given a vertex at {bad.tolist()}, expected every vertex inside "
                     f"the domain {list(spec.domain.lo)}..{list(spec.domain.hi)}"
                 )
+            check_swept(spec, s, tris)
         else:
             assert isinstance(s, ShellSurface)
             tris = s.nodes[s.triangles]
@@ -366,11 +368,9 @@ def mesh_commands(
         layout.mesh_ids[s.name] = mid
         layout.mesh_files[s.name] = path
         cmds.append(f"fix {mid} all mesh/surface file {path} type {layout.stype[s.name]}")
-        vel = getattr(s, "velocity", (0.0, 0.0, 0.0))
-        if any(vel):
-            cmds.append(
-                "fix v{} all move/mesh mesh {} linear {} {} {}".format(mid, mid, *(_g(x) for x in vel))
-            )
+        move = move_command(f"v{mid}", mid, s)
+        if move is not None:
+            cmds.append(move)
         files.append((path, tris))
     if meshes:
         margs, settings = model_args(_wall_model(spec, meshes[0].name), rolling)

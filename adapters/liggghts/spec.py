@@ -34,6 +34,7 @@ from pathlib import Path
 import numpy as np
 
 from gipsy_cosim.errors import ConfigError
+from gipsy_liggghts.wall_motion import RotateSpec, WiggleSpec, moves
 
 _MAX_BINS = 2**31 - 1  # LIGGGHTS' MAXSMALLINT: the most neighbour bins Neighbor::setup_bins accepts
 
@@ -480,6 +481,24 @@ class Drag:
 # ---------------------------------------------------------------------------------------- surfaces
 
 
+def _motion_specs(w: object, rotate_allowed: bool) -> None:
+    """A wall's ``rotate``/``wiggle``: their types, one motion at most, a plane's wiggle along its axis."""
+    rot, wig = getattr(w, "rotate", None), getattr(w, "wiggle", None)
+    if rot is not None and not isinstance(rot, RotateSpec):
+        raise ConfigError(f"rotate: given {rot!r}, expected a RotateSpec")
+    if wig is not None and not isinstance(wig, WiggleSpec):
+        raise ConfigError(f"wiggle: given {wig!r}, expected a WiggleSpec")
+    n = int(any(w.velocity)) + int(rot is not None) + int(wig is not None)
+    if n > 1:
+        raise ConfigError("given more than one of velocity, rotate, wiggle, expected one motion per wall")
+    if rot is not None and not rotate_allowed:
+        raise ConfigError("rotate: given a rotating plane, expected an STL wall (a plane spans the domain)")
+    if wig is not None and isinstance(getattr(w, "axis", None), Axis):
+        a = np.array(wig.amplitude)
+        if np.count_nonzero(np.delete(a, w.axis.value)):
+            raise ConfigError(f"wiggle: given amplitude {list(a)}, expected one along the plane's axis")
+
+
 @dataclass(frozen=True)
 class PlaneWall:
     """A rigid plane normal to ``axis`` at coordinate ``position``, spanning the domain's cross-section.
@@ -493,6 +512,8 @@ class PlaneWall:
     position: float
     material: str
     velocity: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    #: a wiggle along the axis (:mod:`.wall_motion`); a plane does not rotate
+    wiggle: WiggleSpec | None = None
 
     def __post_init__(self) -> None:
         if isinstance(self.axis, str):
@@ -509,6 +530,7 @@ class PlaneWall:
             material=_name("material", self.material),
             velocity=_vec3("velocity", self.velocity),
         )
+        _motion_specs(self, rotate_allowed=False)
 
 
 @dataclass(frozen=True)
@@ -523,8 +545,12 @@ class StlWall:
     material: str
     velocity: tuple[float, float, float] = (0.0, 0.0, 0.0)
     scale: float = 1.0
+    #: a rotation or a wiggle instead of ``velocity`` (:mod:`.wall_motion`)
+    rotate: RotateSpec | None = None
+    wiggle: WiggleSpec | None = None
 
     def __post_init__(self) -> None:
+        _motion_specs(self, rotate_allowed=True)
         p = Path(self.path)
         if not p.is_file():
             raise ConfigError(f"path: given {str(self.path)!r}, expected an existing STL file")
@@ -828,7 +854,7 @@ class LiggghtsSpec:
             )
         pmats = self.particle_materials
         meshes = [
-            s for s in (*self.walls, *self.shells) if not (isinstance(s, PlaneWall) and not any(s.velocity))
+            s for s in (*self.walls, *self.shells) if not (isinstance(s, PlaneWall) and not moves(s))
         ]
         mesh_models = {f"{p}-{s.name}": self.contact_for(p, s.name).model for p in pmats for s in meshes}
         if len(set(mesh_models.values())) > 1:
@@ -839,7 +865,7 @@ class LiggghtsSpec:
                 "differ"
             )
         for w in self.walls:
-            if isinstance(w, PlaneWall) and not any(w.velocity):
+            if isinstance(w, PlaneWall) and not moves(w):
                 wm = {self.contact_for(p, w.name).model for p in pmats}
                 if len(wm) > 1:
                     raise ConfigError(

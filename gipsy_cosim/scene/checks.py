@@ -267,6 +267,16 @@ def _check_walls(d: Dem, end: float) -> None:
                     f"given {list(w.velocity)} m/s: at time.end = {end:g} s the plane would pass through "
                     f"{q.tolist()}, outside dem.domain; expected a wall that stays in the domain",
                 )
+        if w.wiggle is not None:  # its extremes, point +- amplitude (along the normal)
+            for sign in (1.0, -1.0):
+                q = np.array(w.point) + sign * np.array(w.wiggle.amplitude)
+                side = (corners - q) @ n
+                if not side.min() < 0.0 < side.max():
+                    raise SceneError(
+                        f"dem.walls[{i}].wiggle.amplitude",
+                        f"given {list(w.wiggle.amplitude)} m: the plane would reach {q.tolist()}, outside "
+                        "dem.domain; expected a wall that stays in the domain",
+                    )
 
 
 def check_dem(d: Dem) -> None:

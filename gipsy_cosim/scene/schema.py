@@ -41,6 +41,7 @@ from gipsy_cosim.scene.types import (
     Stiffness,
     Vec3,
 )
+from gipsy_cosim.scene.wall_motion import Rotate, Wiggle, check_one_motion, check_plane_motion
 
 __all__ = [
     "MAX_BEAM_ELEMENTS",
@@ -270,6 +271,9 @@ class PlaneWall(Strict):
     normal: Vec3
     material: Name | None = None
     velocity: Vec3 = (0.0, 0.0, 0.0)
+    #: refused (a plane spans the domain): :mod:`.wall_motion`
+    rotate: Rotate | None = None
+    wiggle: Wiggle | None = None
 
     @field_validator("normal")
     @classmethod
@@ -279,6 +283,11 @@ class PlaneWall(Strict):
             raise ValueError("given normal [0, 0, 0], expected a non-zero vector")
         return tuple(c / n for c in v)
 
+    @model_validator(mode="after")
+    def _motion(self) -> PlaneWall:
+        check_plane_motion(self)
+        return self
+
 
 class MeshWall(Strict):
     """A rigid triangle mesh read from a file (STL)."""
@@ -287,6 +296,13 @@ class MeshWall(Strict):
     material: Name | None = None
     velocity: Vec3 = (0.0, 0.0, 0.0)
     scale: Positive = 1.0
+    rotate: Rotate | None = None  # :mod:`.wall_motion`
+    wiggle: Wiggle | None = None
+
+    @model_validator(mode="after")
+    def _motion(self) -> MeshWall:
+        check_one_motion(self)
+        return self
 
 
 def _wall_kind(v: Any) -> str:
