@@ -407,13 +407,6 @@ def restore_checkpoint(sim: Any, folder: Path, manifest: dict[str, Any]) -> None
             f"{manifest['time']:g} s",
             "--restart",
         )
-    moving = [w.name for w in (sim.scene.dem.walls if sim.scene.dem is not None else []) if any(w.velocity)]
-    if moving:
-        raise ConfigError(
-            f"given moving walls {moving}, expected none: LIGGGHTS moves walls from its own clock, "
-            "which a restart does not carry over",
-            "--restart",
-        )
     has_dem = sim.dem is not None
     run, dem_state, st_states, st_global = _read_states(folder, manifest, comm, has_dem, repartition)
     # the fresh engines' own t = 0 state first: buffers sized, reference positions and ids cached

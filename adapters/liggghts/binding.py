@@ -72,6 +72,7 @@ SIGNATURES: dict[str, dict[str, tuple[list, object]]] = {
         "gh_beam_add": ([c_void_p, c_int, c_int, _dp], c_int),
         "gh_shell_add": ([c_void_p, c_char_p, c_int, c_int, _ip, _dp, _ip], c_double),
         "gh_mesh_prepare": ([c_void_p, c_char_p], c_int),
+        "gh_mesh_set_nodes": ([c_void_p, c_char_p, c_int, _dp], c_int),
         "gh_fix_begin": ([c_void_p, c_int, c_int], None),
         "gh_fix_end": ([c_void_p], None),
         "gh_beam_set": ([c_void_p, c_int, _dp, _dp, _dp], None),
@@ -415,6 +416,12 @@ class Liggghts:
         """Make a fix mesh/surface deformable (before the first run)."""
         if self.helper.gh_mesh_prepare(self.handle, mesh_fix.encode()) != 0:
             raise EngineError(f"mesh {mesh_fix} is not a fix mesh/surface")
+
+    def set_mesh_nodes(self, mesh_fix: str, tris: np.ndarray) -> None:
+        """Put a rigid wall's mesh at the pose ``tris`` (m, 3, 3), by element id (every rank the same)."""
+        t = np.ascontiguousarray(tris, dtype=float)
+        if self.helper.gh_mesh_set_nodes(self.handle, mesh_fix.encode(), len(t), _ptr(t)) != 0:
+            raise EngineError(f"mesh {mesh_fix}: not a fix mesh/surface of {len(t)} triangles")
 
     def add_shell(self, mesh_fix: str, nodes: np.ndarray, triangles: np.ndarray) -> tuple[int, float]:
         """Register a shell on a fix mesh/surface; returns (index, node-order deviation [m])."""

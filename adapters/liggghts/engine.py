@@ -41,6 +41,7 @@ from gipsy_liggghts.spec import (
 )
 from gipsy_liggghts.stl import read_stl
 from gipsy_liggghts.timestep import check_timestep
+from gipsy_liggghts.wall_motion import engine_pose, move_command, moves, pose
 
 __all__ = ["LiggghtsEngine", "ParticleState", "EngineState"]
 
@@ -423,6 +424,20 @@ class LiggghtsEngine:
             out.append((w.name, np.asarray(tris, dtype=float), np.array(w.velocity, dtype=float)))
         return out
 
+    def wall_poses(self, t: float) -> list[tuple[np.ndarray, np.ndarray]]:
+        """(points (3 m, 3), velocities (3 m, 3)) of every wall's triangles at ``t``, in scene order.
+
+        The closed form of each wall's motion (:func:`.wall_motion.pose`): a rotation and a
+        translation exactly, a wiggle to LIGGGHTS' O(dt) integration of its velocity.
+        """
+        if getattr(self, "_wall_tris", None) is None:  # read once (an STL wall's file)
+            self._wall_tris = [tris.reshape(-1, 3) for _, tris, _ in self.wall_surfaces()]
+        out = []
+        for tris, w in zip(self._wall_tris, self.spec.walls, strict=True):
+            p, v = pose(tris, w, t)
+            out.append((p, np.array(v)))
+        return out
+
     def energy(self, particles: Particles | None = None) -> dict[str, float]:
         """Kinetic energies of the particles and the cumulative work of contact forces on each structure [J].
 
@@ -499,8 +514,13 @@ class LiggghtsEngine:
         return st
 
     def restore_state(self, state: EngineState) -> None:
-        """Return to a snapshot taken by :meth:`save_state` (collective)."""
+        """Return to a snapshot taken by :meth:`save_state` (collective).
+
+        Moving walls go back to where the engine had moved them at the snapshot's step and continue
+        their motion from its time (:meth:`_walls_to`), also in a fresh engine (a restart).
+        """
         lmp = self._require()
+        self._walls_to(state.steps)
         p = state.particles
         f, torque = state.forces
         lmp.scatter(p.ids, x=p.position, v=p.velocity, omega=p.spin, f=f, torque=torque)
@@ -535,6 +555,34 @@ class LiggghtsEngine:
             self.lmp = None
 
     # ------------------------------------------------------------------ internals
+    def _walls_to(self, steps: int) -> None:
+        """Put every moving wall where its move fix had it after ``steps`` DEM steps (collective).
+
+        Its mesh nodes are set to :func:`.wall_motion.engine_pose`; a wiggle's move fix is made again
+        with the phase at that time (LIGGGHTS' clock of a fix starts when it is made) and set up by a
+        ``run 0`` (the particle state is restored after it). Translations and rotations advance by
+        equal increments: their fixes go on as they are.
+        """
+        lmp = self._require()
+        layout = self.layout
+        assert layout is not None
+        dt = self.spec.dt
+        remade = False
+        for w in self.spec.walls:
+            if not moves(w):
+                continue
+            if getattr(self, "_wall_tris", None) is None:
+                self._wall_tris = [tris.reshape(-1, 3) for _, tris, _ in self.wall_surfaces()]
+            mid = layout.mesh_ids[w.name]
+            k = [x.name for x in self.spec.walls].index(w.name)
+            lmp.set_mesh_nodes(mid, engine_pose(self._wall_tris[k], w, steps, dt).reshape(-1, 3, 3))
+            if getattr(w, "wiggle", None) is not None:
+                lmp.command(f"unfix v{mid}")
+                lmp.command(move_command(f"v{mid}", mid, w, t0=steps * dt))
+                remade = True
+        if remade:
+            lmp.command("run 0")
+
     def _log_run(self, lmp: Liggghts, n: int) -> None:
         """Keep ``log.liggghts`` open for a run of ``n`` steps only if it reaches an output frame.
 

@@ -29,6 +29,7 @@ __all__ = [
     "WiggleSpec",
     "moves",
     "move_command",
+    "engine_pose",
     "pose",
     "swept_bounds",
     "wall_motion_specs",
@@ -195,3 +196,24 @@ def check_swept(spec: object, w: object, tris: np.ndarray) -> None:
             f"that stays in the domain {dlo.tolist()}..{dhi.tolist()} (LIGGGHTS would stop: lost mesh "
             "elements)"
         )
+
+
+def engine_pose(tris: np.ndarray, w: object, steps: int, dt: float) -> np.ndarray:
+    """Where LIGGGHTS' move fix has put the points ``tris`` (..., 3) of wall ``w`` after ``steps`` DEM steps.
+
+    The start pose of a restart at ``steps * dt``: a translation and a rotation in closed form (the
+    engine's ``steps`` equal increments, to round-off); a wiggle as the engine's own sum of its
+    velocity at the end of each step times ``dt`` (:func:`move_command`'s viblin), which differs from
+    ``A sin(w t)`` by O(w dt).
+    """
+    x = np.asarray(tris, dtype=float)
+    wig: WiggleSpec | None = getattr(w, "wiggle", None)
+    if wig is None or steps == 0:
+        return pose(x, w, steps * dt)[0] if steps else x.copy()
+    a = np.array(wig.amplitude)
+    amp = float(np.linalg.norm(a))
+    total, chunk = 0.0, 1 << 20
+    for k0 in range(1, steps + 1, chunk):
+        k = np.arange(k0, min(k0 + chunk, steps + 1), dtype=float)
+        total += float(np.sum(-amp * wig.omega * np.sin(wig.omega * (k * dt) - 0.5 * math.pi))) * dt
+    return x + (a / amp) * total

@@ -237,10 +237,15 @@ class ParaviewOutput:
 
     def _walls_at(self, t: float) -> None:
         pts, vel, wall = [], [], []
+        poses = getattr(self._dem, "wall_poses", None)  # rotating/wiggling walls (the engine's closed form)
+        posed = poses(t) if poses is not None else None
         for j, (_, tris, v) in enumerate(self._walls):
-            p = tris.reshape(-1, 3) + v * t
+            if posed is None:
+                p, pv = tris.reshape(-1, 3) + v * t, np.broadcast_to(v, (3 * len(tris), 3))
+            else:
+                p, pv = posed[j]
             pts.append(p)
-            vel.append(np.broadcast_to(v, p.shape))
+            vel.append(pv)
             wall.append(np.full(len(tris), j, dtype=I8))
         x = np.concatenate(pts)
         m = len(x) // 3
