@@ -24,7 +24,7 @@ import numpy as np
 __all__ = ["to_global", "from_global", "gather_dofs", "scatter_dofs"]
 
 # integrator arrays on the structure's space V (arc_prev: the arc-length step's last increment)
-_ON_V = ("w", "w_n", "v", "a", "dw", "arc_prev")
+_ON_V = ("w", "w_n", "v", "a", "dw", "arc_prev", "support_reactions")
 _ON_Q = ("Qn", "kn", "Qm")  # model arrays on the quadrature spaces
 
 

@@ -149,7 +149,7 @@ class BeamModel:
         are set once, not every step).
         """
         self.t_target, self.load_time = float(t), float(load_time)
-        self._motion.set(t, self.t_prev)  # prescribed support motion (:mod:`.prescribed`)
+        self.motion.set(t, self.t_prev)  # prescribed support motion (:mod:`.prescribed`)
         for i, (spec, comp, const) in enumerate(self._bc_values):
             r = ramp_factor(spec.ramp, t)
             if comp < 3:
@@ -341,8 +341,8 @@ class BeamModel:
             )
         if self.comm.size == 1:
             self.integrator.solver.use_factor_solver(self.serial_factor_solver)
-        if self._motion and hasattr(self.integrator, "v_n"):
-            self._motion.start(self.integrator.v_n, self.integrator.a_n, self.integrator.t)
+        if self.motion and hasattr(self.integrator, "v_n"):
+            self.motion.start(self.integrator.v_n, self.integrator.a_n, self.integrator.t)
 
     _dt_hint = 1.0
 
@@ -509,7 +509,7 @@ class BeamModel:
                 else:
                     motion.append(MovingDof(c, np.asarray(dofs, dtype=np.int64), f, comp >= 3))
         self._bc_set = [0.0] * len(self._bc_values)  # the values the constants hold
-        self._motion = PrescribedMotion(motion, incremental=self.nonlinear)
+        self.motion = PrescribedMotion(motion, incremental=self.nonlinear)
 
     def _make_point_loads(self) -> None:
         L = self.axis.length

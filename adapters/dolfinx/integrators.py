@@ -249,7 +249,7 @@ class _Dynamic(_Integrator):
         if self.rayleigh.beta > 0:
             stiff = self.rayleigh.beta * _stiffness_times(model, model.w, vn)
             damping = stiff if damping is None else damping + stiff
-        self.books = WorkBooks(model, damping, vn)
+        self.books = WorkBooks(model, damping, vn, acceleration=self.a_n, reactions=True)
         if initial_acceleration == "solve":
             self.solve_initial_acceleration()
         elif initial_acceleration != "zero":
@@ -422,7 +422,7 @@ class QuasiStatic(_Integrator):
             F = F - ext
         self.residual_form = F
         self.solver = make_solver(solver, F, model, options, prefix=f"gipsy_qs{id(self)}_")
-        self.books = WorkBooks(model)
+        self.books = WorkBooks(model, reactions=True)
 
     def set_dt(self, dt: float) -> None:
         """Change the load step (the Jacobian does not depend on it: no refactorization)."""

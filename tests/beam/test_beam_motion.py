@@ -123,6 +123,15 @@ def test_a_root_shaken_near_the_first_frequency_follows_the_modal_solution(canti
     # the root's velocity follows the Newmark update of the prescribed values: w A sin(w t), to O(dt^2)
     v_root = beam.node_velocities()[0, 1]
     assert abs(v_root - A * w * math.sin(w * ts[-1])) < 1e-3 * A * w
+    # the moving root's work (reactions times its increments, booked as external work) is the energy
+    # the beam holds: average-acceleration Newmark conserves energy (to round-off for a linear model;
+    # the nonlinear terms here are ~(u/L)^2 = 1e-7)
+    from gipsy_dolfinx.work_books import booked_work
+
+    kinetic, strain = beam.energies()
+    work = booked_work(beam.integrator)["external_work"]
+    print(f"energy {kinetic + strain:.6e} J, support work {work:.6e} J")
+    assert kinetic + strain > 0 and abs(kinetic + strain - work) < 1e-5 * (kinetic + strain)
 
 
 @pytest.mark.engine

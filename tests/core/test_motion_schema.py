@@ -112,3 +112,16 @@ def test_a_motion_on_a_membrane_is_refused():
     with pytest.raises(ConfigError) as exc:
         parse_scene(scene, base_dir=ROOT)
     assert exc.value.path == "structures[0].supports[0].motion", str(exc.value)
+
+
+@pytest.mark.engine
+def test_the_plugins_carry_a_motion_and_refuse_it_on_an_auto_model():
+    from gipsy_dolfinx.beam_plugin import beam_spec
+
+    motion = "structures.rod.supports.0.motion={uy: {sine: {amplitude: 0.01, frequency: 2}}}"
+    spec = beam_spec(_parse(STATIC, [motion]), 0)
+    (dof, f), = spec.supports[0].motion
+    assert dof == "uy" and f.value(0.125) == pytest.approx(0.01)
+    with pytest.raises(ConfigError) as exc:
+        beam_spec(_parse(STATIC, [motion, "structures.rod.model=auto"]), 0)
+    assert exc.value.path == "structures[0].supports[0].motion" and "model: auto" in exc.value.message
