@@ -38,6 +38,7 @@ import numpy as np
 from gipsy_cosim.coupling import StaggeredCoupling
 from gipsy_cosim.protocol import DemEngine, Structure
 from gipsy_cosim.scene import Beam, Scene
+from gipsy_cosim.scene.wall_motion import wall_motions
 from gipsy_cosim.snapshot import ParticleFrame
 
 __all__ = ["EnergyAudit", "TERMS"]
@@ -144,7 +145,7 @@ class EnergyAudit:
 
     def _dem_unloaded(self) -> bool:
         d = self.scene.dem
-        return d is not None and not any(d.gravity) and all(not any(w.velocity) for w in d.walls)
+        return d is not None and not any(d.gravity) and all(not wall_motions(w) for w in d.walls)
 
     def _contact_energy(self, parts: dict[str, np.ndarray] | None) -> float:
         """Energy stored in particle-structure contacts [J] (NaN where not computable here).
