@@ -65,6 +65,9 @@ def test_a_slowly_moving_root_carries_the_beam_rigidly(cantilever):
     assert d[0, 1] > 1.99 * A  # half a period: the root went 0 -> 2A, and the tip with it:
     ref = _modal_tip(A, w, ts)
     peak = np.abs(ref).max()
+    clamped = 1.5 * EI * (2 * A) ** 2 / LENGTH**3
+    print(f"slow root: peak {peak / A:.4f} A, error {np.abs(tip - ref).max() / peak:.3g} of it; "
+          f"strain energy {strain / clamped:.3g} of the clamped reference")
     assert 0.01 * A < peak < 0.04 * A  # the quasi-static deflection, 1x..2x
     assert np.abs(tip - ref).max() < 0.05 * peak, (np.abs(tip - ref).max() / peak)
     assert strain < 1e-3 * 1.5 * EI * (2 * A) ** 2 / LENGTH**3, strain / (1.5 * EI * (2 * A) ** 2 / LENGTH**3)
@@ -118,6 +121,7 @@ def test_a_root_shaken_near_the_first_frequency_follows_the_modal_solution(canti
     ref = _modal_tip(A, w, ts)
     peak = np.abs(ref).max()
     err = np.abs(tip - ref).max() / peak
+    print(f"root near resonance: peak {peak / A:.3f} A, error {err:.3g} of it")
     assert peak > 4 * A  # the resonance amplifies (about 5.6 A here)
     assert err < 0.015, err
     # the root's velocity follows the Newmark update of the prescribed values: w A sin(w t), to O(dt^2)
