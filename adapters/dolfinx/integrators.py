@@ -433,7 +433,10 @@ class QuasiStatic(_Integrator):
         h = t_new - self.t
         w = self.model.w.x.array
         self.books.begin(self.t)
-        if self.extrapolate and self._dw is not None and self._h_prev > 0:
+        motion = getattr(self.model, "motion", None)  # a support motion that turns: no extrapolation
+        if self.extrapolate and self._dw is not None and self._h_prev > 0 and (
+            not motion or motion.extrapolates(self.t, h, self._h_prev)
+        ):
             w[:] = self.w_n.x.array + self._dw * (h / self._h_prev)
         try:
             result = self._solve_step(t_new, t_new)

@@ -83,6 +83,21 @@ class PrescribedMotion:
                 value -= f.value(t_n)
             m.constant.value = value
 
+    def extrapolates(self, t: float, h: float, h_prev: float) -> bool:
+        """Whether every motion's step ``t -> t + h`` is within 25 % of the last one scaled by ``h/h_prev``.
+
+        A static integrator predicts a step by extrapolating the last one; where a motion stops or
+        turns sharply (a table's corner, its end) that prediction is wrong at the supports, and a
+        large prescribed rotation then fails Newton: it starts from the last state instead. A
+        smooth motion (a sine in steps well below its period) keeps the prediction.
+        """
+        for m in self.moving:
+            f = m.function
+            new, old = f.value(t + h) - f.value(t), (f.value(t) - f.value(t - h_prev)) * (h / h_prev)
+            if abs(new - old) > 0.25 * max(abs(new), abs(old)):
+                return False
+        return True
+
     def start(self, v: Any, a: Any, t0: float) -> None:
         """The exact velocity and acceleration at ``t0`` into the moving entries of ``v``, ``a``."""
         for m in self.moving:

@@ -141,7 +141,8 @@ def test_a_root_shaken_near_the_first_frequency_follows_the_modal_solution(canti
 @pytest.mark.engine
 @pytest.mark.parametrize("model", ["nonlinear", "linear"])
 def test_a_root_rotated_by_a_table_turns_the_beam_rigidly(cantilever, model):
-    """Root ``rz`` by a table 0 -> 4 rad over t in [0, 1]; quasi-static, 8 load steps of 0.5 rad.
+    """Root ``rz`` by a table 0 -> 4 rad over t in [0, 1], held after (its last value); quasi-static,
+    8 load steps of 0.5 rad, then 4 more at rest (the static predictor does not extrapolate there).
 
     The exact answer is the rigid rotation (tip at ``L (cos theta, sin theta, 0)``, every node's
     rotation ``Rz(theta)``, no strain): the multiplicative update reproduces it for any angle
@@ -155,7 +156,7 @@ def test_a_root_rotated_by_a_table_turns_the_beam_rigidly(cantilever, model):
     beam = BeamModel(cantilever(model=model, kind="static", supports=_support(rz=table)))
     beam.set_dt(0.125)
     beam.initialize()
-    for _ in range(8):
+    for _ in range(12):  # to t = 1.5: the table ends at 1
         beam.step()
         theta = table.value(beam.integrator.t)
         x = beam.node_positions()
