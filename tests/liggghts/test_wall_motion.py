@@ -7,7 +7,8 @@
   first ``sin(w t*) = g / (A w^2)``. The sphere starts with the floor's velocity ``A w`` at the
   overlap of its weight (Hertz, so no start-up impact).
 - A sphere on a square turntable (an STL mesh rotating about z at W): friction carries it round
-  on a circle at 2 W / 7 (it rolls without slip; the closed form of a ball on a turntable).
+  on a circle at 2 W / 7 (it rolls without slip; the closed form of a ball on a turntable). The
+  same numbers serially and on 2 ranks.
 """
 
 from __future__ import annotations
@@ -102,6 +103,7 @@ def _square(half: float, z: float) -> np.ndarray:
     return np.array([[c[0], c[1], c[2]], [c[0], c[2], c[3]]])
 
 
+@pytest.mark.mpi  # (the floor tests read the sphere at each of 4000 steps: serial only)
 def test_a_sphere_on_a_turntable_rolls_round_at_two_sevenths_of_its_angular_speed(tmp_out):
     """A square table (STL) turning about z through the origin at ``W = 2 pi`` rad/s; a sphere set
     down co-moving with it at ``r0 = (rho, 0)`` (velocity ``W x r0``, no slip at the contact).
@@ -148,6 +150,7 @@ def test_a_sphere_on_a_turntable_rolls_round_at_two_sevenths_of_its_angular_spee
     assert np.linalg.norm(x[:2] - ref) < 0.03 * 3.5 * rho, (x, ref)
 
 
+@pytest.mark.mpi
 def test_a_wall_motion_that_leaves_the_domain_is_refused(tmp_out):
     from gipsy_cosim.errors import ConfigError
     from gipsy_liggghts.stl import write_stl
