@@ -24,8 +24,8 @@ from tests.robustness._cli import SCENES, gipsy
 SCENE = SCENES / "wiggle_turn.yaml"
 
 
-def _run(*args: str) -> None:
-    r = gipsy("run", *args)
+def _run(*args: str, ranks: int = 1) -> None:
+    r = gipsy("run", *args, ranks=ranks, timeout=900)
     assert r.returncode == 0, r.stderr[-3000:]
     assert "Traceback" not in r.stderr
 
@@ -35,11 +35,13 @@ def _dem(path, step: int):
 
 
 @pytest.mark.engine
-def test_a_restart_amid_moving_walls_repeats_the_continuous_run(tmp_path):
+@pytest.mark.parametrize("ranks", [1, pytest.param(2, marks=pytest.mark.slow)])  # 2 ranks: 3.0e-13 measured
+def test_a_restart_amid_moving_walls_repeats_the_continuous_run(tmp_path, ranks):
     whole, split = tmp_path / "whole", tmp_path / "split"
-    _run(str(SCENE), "--out", str(whole), "--checkpoint-every", "500", "--quiet")
-    _run(str(SCENE), "--out", str(split), "--set", "time.end=0.05", "--checkpoint-every", "500", "--quiet")
-    _run(str(SCENE), "--restart", str(split), "--checkpoint-every", "500", "--quiet")
+    ck = ("--checkpoint-every", "500", "--quiet")
+    _run(str(SCENE), "--out", str(whole), *ck, ranks=ranks)
+    _run(str(SCENE), "--out", str(split), "--set", "time.end=0.05", *ck, ranks=ranks)
+    _run(str(SCENE), "--restart", str(split), *ck, ranks=ranks)
     a, b, mid = _dem(whole, 1000), _dem(split, 1000), _dem(whole, 500)
     assert np.array_equal(a.particles.ids, b.particles.ids)
     # every sphere touches its wall at the restart: floor spheres within their radius of the floor's
