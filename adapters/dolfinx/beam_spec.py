@@ -23,11 +23,12 @@ import math
 import numbers
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 
 from gipsy_cosim.errors import ConfigError
+from gipsy_dolfinx.prescribed import check_motion
 
 __all__ = [
     "GeometrySpec",
@@ -303,7 +304,9 @@ class SupportSpec:
     At ``at`` (start|end): ``fix`` all | translations | rotations | a list of dof names
     (ux uy uz rx ry rz). Fixed dofs follow ``displacement`` [m] / ``rotation`` [rad, a rotation
     vector about a fixed axis], times a ramp ``min(t/ramp, 1)`` if ``ramp`` is given (prescribed
-    motion); both default to zero (a clamp or a pin).
+    motion); both default to zero (a clamp or a pin). ``motion``: ``(dof name, time function)``
+    pairs (:class:`~.prescribed.TimeFunction`) of fixed dofs that follow the function instead
+    (:mod:`.prescribed`); their ``displacement``/``rotation`` entries must be zero.
     """
 
     at: Literal["start", "end"] = "start"
@@ -311,6 +314,7 @@ class SupportSpec:
     displacement: tuple[float, float, float] = (0.0, 0.0, 0.0)
     rotation: tuple[float, float, float] = (0.0, 0.0, 0.0)
     ramp: float | None = None
+    motion: tuple[tuple[str, Any], ...] = ()
 
     def __post_init__(self) -> None:
         p = "supports"
@@ -336,6 +340,8 @@ class SupportSpec:
         object.__setattr__(self, "displacement", _vec3(self.displacement, f"{p}.displacement"))
         object.__setattr__(self, "rotation", _vec3(self.rotation, f"{p}.rotation"))
         object.__setattr__(self, "ramp", _ramp(self.ramp, f"{p}.ramp"))
+        moving = check_motion(self.motion, self.fix, self.displacement + self.rotation, p)
+        object.__setattr__(self, "motion", moving)
 
     @property
     def dof_indices(self) -> tuple[int, ...]:

@@ -249,7 +249,7 @@ class _Dynamic(_Integrator):
         if self.rayleigh.beta > 0:
             stiff = self.rayleigh.beta * _stiffness_times(model, model.w, vn)
             damping = stiff if damping is None else damping + stiff
-        self.books = WorkBooks(model, damping, vn)
+        self.books = WorkBooks(model, damping, vn, acceleration=self.a_n, reactions=True)
         if initial_acceleration == "solve":
             self.solve_initial_acceleration()
         elif initial_acceleration != "zero":
@@ -422,7 +422,7 @@ class QuasiStatic(_Integrator):
             F = F - ext
         self.residual_form = F
         self.solver = make_solver(solver, F, model, options, prefix=f"gipsy_qs{id(self)}_")
-        self.books = WorkBooks(model)
+        self.books = WorkBooks(model, reactions=True)
 
     def set_dt(self, dt: float) -> None:
         """Change the load step (the Jacobian does not depend on it: no refactorization)."""
@@ -433,7 +433,10 @@ class QuasiStatic(_Integrator):
         h = t_new - self.t
         w = self.model.w.x.array
         self.books.begin(self.t)
-        if self.extrapolate and self._dw is not None and self._h_prev > 0:
+        motion = getattr(self.model, "motion", None)  # a support motion that turns: no extrapolation
+        if self.extrapolate and self._dw is not None and self._h_prev > 0 and (
+            not motion or motion.extrapolates(self.t, h, self._h_prev)
+        ):
             w[:] = self.w_n.x.array + self._dw * (h / self._h_prev)
         try:
             result = self._solve_step(t_new, t_new)

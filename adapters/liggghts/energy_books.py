@@ -37,6 +37,7 @@ from gipsy_liggghts.script import (
     pair_model,
 )
 from gipsy_liggghts.spec import ContactModel, LiggghtsSpec, ShellSurface
+from gipsy_liggghts.wall_motion import moves
 
 __all__ = ["EnergyBooks", "law_tables"]
 
@@ -98,9 +99,7 @@ class EnergyBooks:
         for s in meshes:  # one wall/gran fix for all meshes: one law
             # a belt's surface moves too (gipsy_liggghts.belts); a shell's belt: the helper books it
             zero = (0.0, 0.0, 0.0)
-            moving = not isinstance(s, ShellSurface) and (
-                any(getattr(s, "velocity", zero)) or any(getattr(s, "belt_velocity", zero))
-            )
+            moving = not isinstance(s, ShellSurface) and (moves(s) or any(getattr(s, "belt_velocity", zero)))
             law = _LAW[_wall_model(spec, meshes[0].name)]
             lmp.energy_wall(layout.mesh_ids[s.name], True, law, layout.stype[s.name], moving)
 

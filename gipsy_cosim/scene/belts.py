@@ -46,10 +46,11 @@ def check_belts(s: Any) -> None:
                 "the belt (LIGGGHTS 3.8's plane walls carry no surface velocity: their 'shear' option "
                 "takes one axis and indexes out of bounds for a plane)",
             )
-        if isinstance(w, MeshWall) and any(w.velocity):
+        if isinstance(w, MeshWall) and (any(w.velocity) or w.rotate is not None or w.wiggle is not None):
+            how = f"velocity {list(w.velocity)}" if any(w.velocity) else "rotate" if w.rotate else "wiggle"
             raise SceneError(
                 path,
-                f"given {list(v)} on a wall moving at velocity {list(w.velocity)}, expected a wall at rest "
+                f"given {list(v)} on a wall moving by {how}, expected a wall at rest "
                 "(LIGGGHTS' moving meshes reset the surface velocity at every step)",
             )
     for i, st in enumerate(s.structures):

@@ -26,6 +26,7 @@ from pydantic_core import PydanticCustomError
 
 from gipsy_cosim.errors import quote
 from gipsy_cosim.scene.errors import SceneError
+from gipsy_cosim.scene.motion import DofMotion, MotionDof, motion_problem
 from gipsy_cosim.scene.types import (
     Box,
     Density,
@@ -40,6 +41,7 @@ from gipsy_cosim.scene.types import (
     Stiffness,
     Vec3,
 )
+from gipsy_cosim.scene.wall_motion import Rotate, Wiggle, check_one_motion, check_plane_motion
 
 __all__ = [
     "MAX_BEAM_ELEMENTS",
@@ -271,6 +273,9 @@ class PlaneWall(Strict):
     velocity: Vec3 = (0.0, 0.0, 0.0)
     #: refused (:mod:`gipsy_cosim.scene.belts`): a belt is a mesh wall or a shell
     surface_velocity: Vec3 | None = None
+    #: refused (a plane spans the domain): :mod:`.wall_motion`
+    rotate: Rotate | None = None
+    wiggle: Wiggle | None = None
 
     @field_validator("normal")
     @classmethod
@@ -279,6 +284,11 @@ class PlaneWall(Strict):
         if n == 0.0:
             raise ValueError("given normal [0, 0, 0], expected a non-zero vector")
         return tuple(c / n for c in v)
+
+    @model_validator(mode="after")
+    def _motion(self) -> PlaneWall:
+        check_plane_motion(self)
+        return self
 
 
 class MeshWall(Strict):
@@ -290,6 +300,13 @@ class MeshWall(Strict):
     scale: Positive = 1.0
     #: a belt: the tangential velocity [m/s] of its surface (:mod:`gipsy_cosim.scene.belts`)
     surface_velocity: Vec3 | None = None
+    rotate: Rotate | None = None  # :mod:`.wall_motion`
+    wiggle: Wiggle | None = None
+
+    @model_validator(mode="after")
+    def _motion(self) -> MeshWall:
+        check_one_motion(self)
+        return self
 
 
 def _wall_kind(v: Any) -> str:
@@ -457,6 +474,17 @@ class Support(Place):
     fix: Annotated[Literal["all", "translations", "rotations"] | list[Dof], BeforeValidator(_check_fix)] = (
         "all"
     )
+    #: prescribed motion of fixed dofs (:mod:`.motion`); None: the fixed dofs stay at zero
+    motion: dict[MotionDof, DofMotion] | None = None
+
+    @model_validator(mode="after")
+    def _motion_rules(self) -> Support:
+        if self.motion:
+            fix = self.fix if isinstance(self.fix, str) else "[" + ", ".join(self.fix) + "]"
+            bad = motion_problem(tuple(self.motion), self.dofs(), fix)
+            if bad is not None:
+                raise SceneError(*bad)
+        return self
 
     def dofs(self) -> tuple[str, ...]:
         """The fixed dofs as names."""
