@@ -76,10 +76,9 @@ class Assembly:
     def build(self, comm: Any) -> Engines:
         """Start every engine from its plan (collective; each once) and make the coupling links."""
         scene = self.scene
-        structures = [
-            p.build(structure_comm(scene.structure(p.name).partition, len(p.surface.points), comm), scene.time.dt)
-            for p in self.structures
-        ]
+        comms = [structure_comm(scene.structure(p.name).partition, len(p.surface.points), comm)
+                 for p in self.structures]  # gipsy_cosim.partition: replicated or distributed
+        structures = [p.build(c, scene.time.dt) for p, c in zip(self.structures, comms, strict=True)]
         links = [self._link(p, s) for p, s in zip(self.structures, structures, strict=True)]
         dem = None
         if self.dem is not None:

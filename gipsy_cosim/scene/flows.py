@@ -17,8 +17,8 @@ from typing import Annotated, Any
 
 from pydantic import Field, field_validator, model_validator
 
+from gipsy_cosim.scene.base import SizeDistribution, Strict, _check_box
 from gipsy_cosim.scene.errors import SceneError
-from gipsy_cosim.scene.schema import SizeDistribution, Strict, _check_box
 from gipsy_cosim.scene.types import Box, Duration, Length, Name, NoBool, NonNegative, Positive, Vec3
 
 __all__ = ["Disc", "Rectangle", "InletRegion", "Inlet", "Outlet", "check_flows", "axis_of"]
