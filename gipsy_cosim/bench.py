@@ -72,6 +72,9 @@ class FileExchange(_Proxy):
     uses its own files (every rank holds the full arrays).
     """
 
+    bind = None  # no bound exchange: every field goes through write/read
+    advance_bound = None
+
     def __init__(self, inner: Any, folder: Path, rank: int) -> None:
         super().__init__(inner)
         self._folder = Path(folder)

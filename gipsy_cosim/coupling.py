@@ -63,6 +63,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from gipsy_cosim.acceleration import make_relaxation
+from gipsy_cosim.bound_exchange import BoundDem, can_bind
 from gipsy_cosim.errors import DivergenceError
 from gipsy_cosim.exchange import InterfaceBuffer
 from gipsy_cosim.protocol import Participant
@@ -186,6 +187,7 @@ class StaggeredCoupling:
         self._x_ref: dict[str, np.ndarray] = {}  # the initial surfaces
         self._qn_key: tuple | None = None  # (solved structures, contact set) of the last iterated step
         self._force_prev: dict[str, np.ndarray] = {}  # last step's DEM load, for the linear predictor
+        self._bound: BoundDem | bool | None = None  # the bound exchange (False: the DEM has none)
         self._initialized = False
 
     # ------------------------------------------------------------------ set-up
@@ -322,6 +324,12 @@ class StaggeredCoupling:
         t = self.timers
         m = 1 if self.opt.dem_interpolates else self.opt.substeps * k
         h = self.dt * k / m if k > 1 else self.dt / m
+        if m == 1 and self._bound is not False:  # one advance: through the bound arrays if it can
+            if self._bound is None or not self._bound.current(self):
+                self._bound = BoundDem(self) if can_bind(self.dem) else False
+            if self._bound:
+                self._bound.advance(self, active, h, k)
+                return
         for buf in self.buffers.values():
             buf.clear_accumulator()
         # The surfaces move linearly from x0 to x1 over the step, so that is their velocity for the

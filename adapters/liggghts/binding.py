@@ -90,6 +90,10 @@ SIGNATURES: dict[str, dict[str, tuple[list, object]]] = {
         "gh_energy_wall": ([c_void_p, c_char_p, c_int, c_int, c_int, c_int], c_int),
         "gh_energy": ([c_void_p, _dp], None),
         "gh_energy_books": ([c_void_p, c_int, _dp], None),
+        "gh_bind_clear": ([c_void_p], None),
+        "gh_bind": ([c_void_p, c_int, c_int, _dp, _dp, _dp, _dp, _dp], c_int),
+        "gh_coupled_advance": ([c_void_p, c_int, c_int, c_int, _ip, _dp, _ip, _dp], c_int),
+        "gh_coupled_timers": ([c_void_p, _dp], None),
     },
 }
 
@@ -500,6 +504,12 @@ class Liggghts:
                 strict=True,
             )
         )
+
+    def coupled_timers(self) -> np.ndarray:
+        """Seconds this rank spent in coupled advances: [surface update, LIGGGHTS' steps, load read]."""
+        out = np.zeros(3)
+        self.helper.gh_coupled_timers(self.fix, _ptr(out))
+        return out
 
     # ------------------------------------------------------------------ energy books
     def energy_setup(

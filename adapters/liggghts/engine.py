@@ -19,6 +19,7 @@ import numpy as np
 from gipsy_cosim.errors import ConfigError, EngineError
 from gipsy_cosim.protocol import Particles
 from gipsy_liggghts.binding import Liggghts
+from gipsy_liggghts.bound import BoundSurfaces
 from gipsy_liggghts.energy_books import EnergyBooks, potential
 from gipsy_liggghts.script import (
     BEAM_MASS_FACTOR,
@@ -150,6 +151,7 @@ class LiggghtsEngine:
         self._screen_at = 0  # screen.txt's size when the log was closed
         self.timestep_limits = timestep_limits
         self.books = EnergyBooks()
+        self._bound: BoundSurfaces | None = None  # surfaces bound to the manager's arrays
 
     @property
     def interpolates(self) -> bool:
@@ -273,21 +275,7 @@ class LiggghtsEngine:
     def advance(self, dt: float) -> None:
         """Run round(dt / spec.dt) DEM steps; dt must be a positive integer multiple of spec.dt."""
         lmp = self._require()
-        n = int(round(float(dt) / self.spec.dt))
-        if n < 1 or abs(n * self.spec.dt - float(dt)) > 1e-9 * float(dt):
-            raise ConfigError(
-                f"dt: given {dt!r} s, expected a positive integer multiple of the DEM step {self.spec.dt!r} s"
-            )
-        t_end = self.time + n * self.spec.dt
-        lo_d, hi_d = np.array(self.spec.domain.lo), np.array(self.spec.domain.hi)
-        for name, lo, hi, vel in self._moving:
-            lo_t, hi_t = lo + vel * t_end, hi + vel * t_end
-            if np.any(lo_t < lo_d) or np.any(hi_t > hi_d):
-                raise ConfigError(
-                    f"walls.{name}: given velocity {vel.tolist()}, expected the wall to stay in the domain; "
-                    f"at t = {t_end:.6g} s it would span {lo_t.tolist()}..{hi_t.tolist()} "
-                    f"(domain {lo_d.tolist()}..{hi_d.tolist()}, LIGGGHTS would stop with lost mesh elements)"
-                )
+        n = self._advance_steps(dt)
         for s in self.surfaces.values():
             if s.dirty:
                 if isinstance(s.spec, BeamSurface):
@@ -310,6 +298,88 @@ class LiggghtsEngine:
                 f, w, k = lmp.shell_loads(s.index, len(s.spec.nodes), end)
                 s.force, s.moment = f / max(k, 1), np.zeros_like(f)
             s.work += w
+
+    # ------------------------------------------------------------------ bound exchange (bound.py)
+    def bind(
+        self,
+        mesh: str,
+        x: np.ndarray,
+        v: np.ndarray,
+        w: np.ndarray | None,
+        force: np.ndarray,
+        moment: np.ndarray | None,
+    ) -> None:
+        """Bind a surface to the caller's arrays (:mod:`~gipsy_liggghts.bound`), kept alive by the caller.
+
+        Every surface is bound, or none: :meth:`advance_bound` needs them all.
+        """
+        if self._bound is None:
+            self._bound = BoundSurfaces(self)
+        self._bound.bind(mesh, x, v, w, force, moment)
+
+    def unbind(self) -> None:
+        """Drop every binding."""
+        if self._bound is not None:
+            self._bound.clear()
+            self._bound = None
+
+    def advance_bound(self, dt: float, write: np.ndarray) -> None:
+        """:meth:`advance` through the bound surfaces, in one helper call.
+
+        The targets of the slots with ``write[slot]`` != 0 are taken first; the loads go into the
+        bound arrays.
+        """
+        lmp = self._require()
+        b = self._bound
+        if b is None or len(b.names) != len(self.surfaces):
+            raise ConfigError(
+                f"bind: given {0 if b is None else len(b.names)} bound surfaces, expected all "
+                f"{len(self.surfaces)} before advance_bound()"
+            )
+        n = self._advance_steps(dt)
+        for s in self.surfaces.values():  # written through write() since (a restore, set-up)
+            if s.dirty:
+                if isinstance(s.spec, BeamSurface):
+                    lmp.set_beam(s.index, s.x, s.v, s.omega)
+                else:
+                    lmp.set_shell(s.index, s.x, s.v)
+                s.dirty = False
+        self._log_run(lmp, n)
+        b.advance(n, write)
+        self.time += n * self.spec.dt
+        self.steps += n
+
+    def coupling_timers(self) -> dict[str, float]:
+        """Seconds this rank spent on coupling work inside the DEM stage (helper steady_clock sums).
+
+        ``surface_update`` and ``load_read``: taking the bound targets and putting back the loads
+        (:meth:`advance_bound`); ``steps``: LIGGGHTS' steps of those advances, of which
+        ``fix_hooks``: the coupling fix's per-step work in every advance (shell nodes, geometry and
+        activity, rebuild checks, load accumulation; beam spheres are moved untimed).
+        """
+        lmp = self._require()
+        up, steps, rd = lmp.coupled_timers().tolist()
+        return {"surface_update": up, "steps": steps, "load_read": rd,
+                "fix_hooks": float(sum(lmp.timers().values()))}
+
+    def _advance_steps(self, dt: float) -> int:
+        """The DEM steps of an advance by ``dt``, checked (and the moving walls' reach)."""
+        n = int(round(float(dt) / self.spec.dt))
+        if n < 1 or abs(n * self.spec.dt - float(dt)) > 1e-9 * float(dt):
+            raise ConfigError(
+                f"dt: given {dt!r} s, expected a positive integer multiple of the DEM step {self.spec.dt!r} s"
+            )
+        t_end = self.time + n * self.spec.dt
+        lo_d, hi_d = np.array(self.spec.domain.lo), np.array(self.spec.domain.hi)
+        for name, lo, hi, vel in self._moving:
+            lo_t, hi_t = lo + vel * t_end, hi + vel * t_end
+            if np.any(lo_t < lo_d) or np.any(hi_t > hi_d):
+                raise ConfigError(
+                    f"walls.{name}: given velocity {vel.tolist()}, expected the wall to stay in the domain; "
+                    f"at t = {t_end:.6g} s it would span {lo_t.tolist()}..{hi_t.tolist()} "
+                    f"(domain {lo_d.tolist()}..{hi_d.tolist()}, LIGGGHTS would stop with lost mesh elements)"
+                )
+        return n
 
     def read(self, mesh: str, field: str) -> np.ndarray:
         """Return a copy of a coupling field (see the class docstring)."""
@@ -533,6 +603,7 @@ class LiggghtsEngine:
         if self.lmp is not None:
             self.lmp.close()
             self.lmp = None
+        self._bound = None
 
     # ------------------------------------------------------------------ internals
     def _log_run(self, lmp: Liggghts, n: int) -> None:

@@ -21,6 +21,7 @@
 //   atoms.cpp            the C interface of atoms by tag
 //   screens.cpp          the C interface of the screen files: line-buffered tees, exit report
 //   energy.cpp           the DEM's energy books: contact energy, work of contact forces and drag
+//   coupled_step.cpp     surfaces bound to caller-owned arrays; one call: write, run, read loads
 // Only the extern "C" gh_* functions are exported; everything else is hidden in namespace gipsy.
 //
 // LIGGGHTS keeps mesh nodes, surface properties and per-contact data in protected members with no
@@ -109,6 +110,15 @@ struct Shell {
   std::unordered_map<long long, char> side, side_next;
 };
 
+// A coupling surface bound to arrays its caller owns (coupled_step.cpp): the targets are read
+// from x, v, w and the mean loads written into force, moment at every coupled advance.
+struct Bound {
+  int kind = 0;   // 0 beam, 1 shell
+  int index = 0;  // into beams or shells
+  const double *x = nullptr, *v = nullptr, *w = nullptr;  // count*3 each (w: beams only, may be null)
+  double *force = nullptr, *moment = nullptr;             // count*3 (moment: beams only, may be null)
+};
+
 inline void sub3(const double *a, const double *b, double *c) {
   c[0] = a[0] - b[0]; c[1] = a[1] - b[1]; c[2] = a[2] - b[2];
 }
@@ -176,6 +186,11 @@ class FixGipsyCoupling : public Fix {
   std::vector<int> hist_i, pending_i;
   std::vector<double> hist_d, pending_d;
   bool history_pending = false;
+
+  // coupled_step.cpp: bound surfaces, and the seconds of the coupled advances by part
+  // [surface update, LIGGGHTS' steps, load read] (this rank)
+  std::vector<Bound> bound;
+  double step_timers[3] = {0, 0, 0};
 
   // energy.cpp: the energy books (switched on by gh_energy_setup)
   struct EnergyWall {

@@ -1,0 +1,92 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""The DEM stage of a coupling step through arrays the manager owns (no per-step Python copies).
+
+A DEM participant that can bind its coupling surfaces to caller-owned arrays (``bind``,
+``advance_bound``: LIGGGHTS' adapter, :mod:`gipsy_liggghts.bound`) gets, once, the addresses of
+each structure's end-of-step positions and spins (the exchange buffer's ``x1``, ``w1``), of a
+chord-velocity array and of two load arrays the manager keeps here. Each coupling step is then one
+engine call: the engine reads the targets from those arrays, runs its steps and writes the mean
+loads into them; the manager adds them into the buffers' accumulators as before. This replaces
+three ``write`` and two ``read`` calls per structure and step (each a validated copy) with one call
+for all structures, with the same arithmetic: results are bitwise those of the separate calls.
+
+It is used when the DEM step is one advance per coupling step (a DEM that interpolates surfaces
+itself, or one sub-step) and the participant offers it; otherwise the manager writes and reads.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from gipsy_cosim.coupling import StaggeredCoupling, StructureLink
+
+__all__ = ["BoundDem", "can_bind"]
+
+
+def can_bind(dem: Any) -> bool:
+    """Whether ``dem`` offers the bound exchange."""
+    return callable(getattr(dem, "bind", None)) and callable(getattr(dem, "advance_bound", None))
+
+
+class BoundDem:
+    """The manager's arrays bound to one DEM participant, in link order."""
+
+    def __init__(self, coupling: StaggeredCoupling) -> None:
+        dem = coupling.dem
+        self.dem = dem
+        self.buffers = dict(coupling.buffers)  # the buffers bound (a new set means a new binding)
+        self.vel: dict[str, np.ndarray] = {}
+        self.force: dict[str, np.ndarray] = {}
+        self.moment: dict[str, np.ndarray | None] = {}
+        self.write = np.zeros(len(coupling.links), dtype=np.intc)
+        self.slot = {link.name: i for i, link in enumerate(coupling.links)}
+        if callable(getattr(dem, "unbind", None)):
+            dem.unbind()  # an earlier binding (other buffers) is dropped first
+        for link in coupling.links:
+            buf = coupling.buffers[link.name]
+            n = buf.n
+            self.vel[link.name] = np.zeros((n, 3))
+            self.force[link.name] = np.zeros((n, 3))
+            self.moment[link.name] = np.zeros((n, 3)) if link.rotations else None
+            dem.bind(
+                link.name,
+                buf.x1,
+                self.vel[link.name],
+                buf.w1 if link.rotations else None,
+                self.force[link.name],
+                self.moment[link.name],
+            )
+
+    def current(self, coupling: StaggeredCoupling) -> bool:
+        """Whether the binding is of this coupling's DEM and buffers."""
+        return self.dem is coupling.dem and all(
+            coupling.buffers[name] is buf for name, buf in self.buffers.items()
+        ) and len(self.buffers) == len(coupling.buffers)
+
+    def advance(self, coupling: StaggeredCoupling, active: list[StructureLink], h: float, k: int) -> None:
+        """The DEM stage of one coupling step (or of a multirate macro-step of k steps)."""
+        t = coupling.timers
+        for buf in coupling.buffers.values():
+            buf.clear_accumulator()
+        self.write.fill(0)
+        span = coupling.dt * k
+        with t("coupling"):
+            for link in active:  # the chord velocity (x1 - x0) / (k H), as the separate writes give it
+                buf = coupling.buffers[link.name]
+                vel = self.vel[link.name]
+                np.subtract(buf.x1, buf.x0, out=vel)
+                np.divide(vel, span, out=vel)
+                self.write[self.slot[link.name]] = 1
+        with t("dem"):
+            self.dem.advance_bound(h, self.write)
+        sign = coupling.sign
+        with t("coupling"):
+            for link in coupling.links:  # 1.0 * f is f exactly: no product for the usual sign
+                f = self.force[link.name]
+                mo = self.moment[link.name] if link.rotations else None
+                if sign != 1.0:
+                    f, mo = sign * f, None if mo is None else sign * mo
+                coupling.buffers[link.name].accumulate(f, mo, 1.0)
