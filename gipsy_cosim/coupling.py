@@ -482,6 +482,23 @@ class StaggeredCoupling:
         self.last = report
         return report
 
+    def free_steps(self, k: int) -> StepReport:
+        """k coupling steps with nothing to couple (no structure, no structure contact): one DEM advance.
+
+        What k calls of :meth:`step` do then, in one engine call (:mod:`gipsy_cosim.free_run`).
+        """
+        if self.links or self.contact is not None or self.dem is None:
+            raise ValueError("internal: free_steps() with structures to couple")
+        if not self._initialized:
+            self.initialize()
+        with self.timers("dem"):
+            self.dem.advance(k * self.dt)
+        self.iterations_total += k
+        self.step_index += k
+        self.time = self.step_index * self.dt
+        self.last = StepReport(steps=k)
+        return self.last
+
     def _wake_or_freeze(self) -> list[StructureLink]:
         """Decide who sleeps this step; a sleeping structure's surface stays where it is, at rest.
 

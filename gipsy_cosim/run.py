@@ -28,6 +28,7 @@ from gipsy_cosim.assembly import Assembly, Engines
 from gipsy_cosim.coupling import StaggeredCoupling, StepReport
 from gipsy_cosim.energy import EnergyAudit
 from gipsy_cosim.errors import ConfigError, DivergenceError, GipsyError
+from gipsy_cosim.free_run import FreeRun
 from gipsy_cosim.options import coupling_options
 from gipsy_cosim.paraview import ParaviewOutput
 from gipsy_cosim.probes import ProbeSet
@@ -95,6 +96,7 @@ class Simulation:
         self._closed = False
         self._fault = faults.from_env()  # a test hook; None in every ordinary run
         self._stop_flag = StopFlag(self.comm)  # the ranks' agreed stop (gipsy_cosim.stopflag)
+        self._free = FreeRun(self)  # long DEM runs when there is nothing to couple
 
     # ------------------------------------------------------------------ reading the state
     @property
@@ -264,7 +266,12 @@ class Simulation:
             faults.inject(self, fault[0])
         ratio = self.coupling.opt.multirate
         try:
-            if ratio > 1 and not self.audit.load_work:
+            free = self._free.limit(i, n, every, checkpoint_every, fault) if self._free.possible() else 1
+            if free > 1:  # nothing to couple: one long DEM run (gipsy_cosim.free_run)
+                self._free.advance(free)
+                report = self.coupling.last
+                i += free - 1
+            elif ratio > 1 and not self.audit.load_work:
                 k = self._macro_limit(i, ratio, every, n, checkpoint_every, fault)
                 report = self.coupling.step(k)
                 i += report.steps - 1

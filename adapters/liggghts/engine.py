@@ -330,10 +330,12 @@ class LiggghtsEngine:
         bound arrays.
         """
         lmp = self._require()
+        if self._bound is None:
+            self._bound = BoundSurfaces(self)
         b = self._bound
-        if b is None or len(b.names) != len(self.surfaces):
+        if len(b.names) != len(self.surfaces):
             raise ConfigError(
-                f"bind: given {0 if b is None else len(b.names)} bound surfaces, expected all "
+                f"bind: given {len(b.names)} bound surfaces, expected all "
                 f"{len(self.surfaces)} before advance_bound()"
             )
         n = self._advance_steps(dt)
