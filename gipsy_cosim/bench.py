@@ -117,6 +117,8 @@ def _coupled(scene: Scene, raw: str, out: Path, base: Path, comm: Any, steps: in
             for link in links:
                 link.participant = FileExchange(link.participant, folder, sim.rank)
         c = sim.coupling
+        helper = getattr(sim.dem, "coupling_timers", None)  # the helper's own clocks (LIGGGHTS)
+        before = helper() if helper is not None else None
         comm.Barrier()
         t0 = time.perf_counter()
         c.initialize()
@@ -127,7 +129,12 @@ def _coupled(scene: Scene, raw: str, out: Path, base: Path, comm: Any, steps: in
             c.step()
         comm.Barrier()
         wall = time.perf_counter() - t0
+        split = None
+        if before is not None:
+            after = helper()
+            split = {k: after[k] - before[k] for k in after}
         result = {
+            "dem_split": split,
             "wall": wall,
             "stages": {k: v for k, v in sim.timers.as_dict().items() if k != "setup"},
             "setup": sim.timers.as_dict().get("setup", 0.0),
@@ -250,8 +257,12 @@ def run_bench(
         "dem_alone": None if dem is None else dem / n,
         "structures_alone": {k: v / n for k, v in st.items()},
     }
+    fig["dem_split"] = _dem_split(s.get("dem", 0.0), coupled.pop("dem_split"))
+    fig["beyond_engines"] = _beyond(coupled, dem, st)
     full = scene.n_steps
     fig["extrapolated_to_end"] = {"steps": full, "coupled": coupled["wall"] / n * full, "end": scene.time.end}
+    if not scene.structures:  # nothing to couple: gipsy run against a plain LIGGGHTS script
+        fig["dem_only"] = _dem_only(scene, raw, out, base, comm)
     if files:
         fx = _coupled(scene, raw, out / "files", base, comm, n, files=True)
         fx.pop("histories")
@@ -260,6 +271,62 @@ def run_bench(
         fig["file_over_memory"] = fx["wall"] / coupled["wall"]
         mem_x = s.get("exchange", 0.0)
         fig["file_over_memory_exchange"] = fx["stages"]["exchange"] / mem_x if mem_x > 0 else None
+    return fig
+
+
+def _dem_split(dem_stage: float, split: dict[str, float] | None) -> dict[str, float] | None:
+    """The coupled DEM stage by part, from the helper's steady_clock sums (rank 0's) [s].
+
+    ``liggghts_steps``: LIGGGHTS' own stepping (the ``run`` calls less the coupling fix's per-step
+    hooks); ``fix_hooks``: the fix's per-step coupling work inside them (shell nodes and geometry,
+    rebuild checks, load accumulation); ``surface_update`` / ``load_read``: taking the bound
+    targets and writing back the loads, once per coupling step; ``python``: the rest of the stage
+    (the adapter's Python around the helper call).
+    """
+    if split is None or split.get("steps", 0.0) <= 0.0:
+        return None
+    hooks = split["fix_hooks"]
+    parts = {
+        "liggghts_steps": split["steps"] - hooks,
+        "fix_hooks": hooks,
+        "surface_update": split["surface_update"],
+        "load_read": split["load_read"],
+    }
+    parts["python"] = dem_stage - sum(parts.values())
+    return parts
+
+
+def _beyond(coupled: dict[str, Any], dem: float | None, st: dict[str, float]) -> dict[str, float]:
+    """Where the coupled wall time beyond the engines alone goes [s]: stage less its engine alone."""
+    s = coupled["stages"]
+    out = {
+        "structure": s.get("structure", 0.0) - sum(st.values()),
+        "dem": s.get("dem", 0.0) - (dem or 0.0),
+        "exchange": s.get("exchange", 0.0),
+        "manager": s.get("coupling", 0.0),
+        "other": coupled["wall"] - sum(s.values()),
+    }
+    out["total"] = sum(out.values())
+    return out
+
+
+def _dem_only(scene: Scene, raw: str, out: Path, base: Path, comm: Any) -> dict[str, Any]:
+    """``gipsy run`` of the whole scene against ``liggghts -in`` of the same input (bench_plain)."""
+    from gipsy_cosim.bench_plain import gipsy_run, plain_liggghts
+
+    run, script = gipsy_run(scene, raw, out / "gipsy_run", base, comm)
+    fig: dict[str, Any] = {"steps": scene.n_steps, "gipsy_run": run}
+    plain: dict[str, Any] = {"skipped": "under MPI (serial only)"}
+    if comm.size == 1:
+        plain = (
+            {"skipped": "the initial velocities differ between particles (one velocity command)"}
+            if script is None
+            else plain_liggghts(script, out / "plain")
+        )
+    fig["plain"] = plain
+    if "loop" in plain:
+        fig["run_over_plain"] = run["stepping"] / plain["loop"]
+        fig["run_with_output_over_plain"] = run["wall"] / plain["loop"]
     return fig
 
 
@@ -276,9 +343,14 @@ def format_report(fig: dict[str, Any]) -> str:
         if sec is not None:
             lines.append(f"{name:<28}{sec:>12.4f}{1e3 * sec / fig['steps']:>16.3f}")
 
+    if fig["coupled_over_alone"] is not None:
+        lines.insert(1, f"headline: coupled wall / engines alone = {fig['coupled_over_alone']:.3f}")
     row("coupled (wall)", c["wall"])
     for k, v in c["stages"].items():
         row(f"  {k}", v)
+        if k == "dem" and fig.get("dem_split"):
+            for part, sec in fig["dem_split"].items():
+                row(f"    {part}", sec)
     row("DEM alone", fig["dem_alone"])
     for k, v in fig["structures_alone"].items():
         row(f"structure {k} alone", v)
@@ -289,10 +361,31 @@ def format_report(fig: dict[str, Any]) -> str:
         )
     if fig["coupled_over_alone"] is not None:
         lines.append(f"coupled wall / engines alone = {fig['coupled_over_alone']:.3f}")
+    b = fig.get("beyond_engines")
+    if b and fig["coupled_over_alone"] is not None:
+        parts = ", ".join(f"{k} {v:.3f}" for k, v in b.items() if k != "total")
+        share = 100 * b["total"] / c["wall"]
+        lines.append(f"beyond the engines alone: {b['total']:.3f} s ({share:.1f} % of coupled): {parts}")
     e = fig["extrapolated_to_end"]
     lines.append(
         f"extrapolated to time.end = {e['end']:g} s ({e['steps']} steps): {e['coupled']:.1f} s coupled"
     )
+    d = fig.get("dem_only")
+    if d:
+        r = d["gipsy_run"]
+        lines.append(f"nothing to couple: gipsy run of the whole scene ({d['steps']} steps, "
+                     f"{r['long_runs']} long runs)")
+        lines.append(f"{'  gipsy run (wall)':<28}{r['wall']:>12.4f}")
+        lines.append(f"{'  gipsy run (less output)':<28}{r['stepping']:>12.4f}")
+        p = d["plain"]
+        if "loop" in p:
+            lines.append(f"{'  plain liggghts -in (loop)':<28}{p['loop']:>12.4f}")
+            lines.append(
+                f"gipsy run / plain LIGGGHTS = {d['run_over_plain']:.3f} "
+                f"(with output frames {d['run_with_output_over_plain']:.3f})"
+            )
+        else:
+            lines.append(f"  plain LIGGGHTS not run: {p['skipped']}")
     if "file_exchange" in fig:
         f = fig["file_exchange"]
         row("coupled, text-file exchange", f["wall"])

@@ -483,7 +483,7 @@ class StaggeredCoupling:
         return report
 
     def free_steps(self, k: int) -> StepReport:
-        """k coupling steps with nothing to couple (no structure, no structure contact): one DEM advance.
+        """Take k coupling steps with nothing to couple (no structure, no structure contact): one DEM advance.
 
         What k calls of :meth:`step` do then, in one engine call (:mod:`gipsy_cosim.free_run`).
         """
