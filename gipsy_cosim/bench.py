@@ -318,11 +318,7 @@ def _dem_only(scene: Scene, raw: str, out: Path, base: Path, comm: Any) -> dict[
     fig: dict[str, Any] = {"steps": scene.n_steps, "gipsy_run": run}
     plain: dict[str, Any] = {"skipped": "under MPI (serial only)"}
     if comm.size == 1:
-        plain = (
-            {"skipped": "the initial velocities differ between particles (one velocity command)"}
-            if script is None
-            else plain_liggghts(script, out / "plain")
-        )
+        plain = plain_liggghts(script, out / "plain")
     fig["plain"] = plain
     if "loop" in plain:
         fig["run_over_plain"] = run["stepping"] / plain["loop"]
@@ -377,6 +373,7 @@ def format_report(fig: dict[str, Any]) -> str:
                      f"{r['long_runs']} long runs)")
         lines.append(f"{'  gipsy run (wall)':<28}{r['wall']:>12.4f}")
         lines.append(f"{'  gipsy run (less output)':<28}{r['stepping']:>12.4f}")
+        lines.append(f"{'    of which fix hooks':<28}{r['fix_hooks']:>12.4f}")
         p = d["plain"]
         if "loop" in p:
             lines.append(f"{'  plain liggghts -in (loop)':<28}{p['loop']:>12.4f}")

@@ -39,6 +39,7 @@ def gipsy_run(scene: Any, raw: str, out: Path, base: Path, comm: Any) -> tuple[d
 
     sim = build(scene, raw, out, base, comm=comm)
     try:
+        hooks0 = sim.dem.coupling_timers()["fix_hooks"]
         comm.Barrier()
         t0 = time.perf_counter()
         sim.start()
@@ -51,6 +52,8 @@ def gipsy_run(scene: Any, raw: str, out: Path, base: Path, comm: Any) -> tuple[d
             "wall": wall,
             "stepping": wall - stages.get("output", 0.0),
             "stages": stages,
+            # the coupling fix's per-step work inside the DEM stage (energy books, drag, shells)
+            "fix_hooks": sim.dem.coupling_timers()["fix_hooks"] - hooks0,
             "long_runs": sim._free.runs,
             "steps_in_long_runs": sim._free.steps,
         }
@@ -59,19 +62,13 @@ def gipsy_run(scene: Any, raw: str, out: Path, base: Path, comm: Any) -> tuple[d
         sim.close()
 
 
-def plain_script(sim: Any, coupling_steps: int) -> str | None:
-    """The generated input, the library-set particle values as commands, and one ``run`` (rank 0).
-
-    None when the particles' initial velocities or spins are not one value for all (the
-    ``velocity`` command sets one).
-    """
+def plain_script(sim: Any, coupling_steps: int) -> str:
+    """The generated input, the library-set particle values as commands, and one ``run`` (rank 0)."""
     eng = sim.dem
     lay = eng.layout
     lines = Path(eng.lmp.input).read_text().splitlines()
     if lay.nparticles:  # set where gipsy sets them: after the atoms, before the groups and fixes
-        v, w = np.asarray(lay.velocities), np.asarray(lay.spins)
-        if not (np.all(v == v[0]) and np.all(w == 0.0)):
-            return None
+        v, w = np.asarray(lay.velocities, dtype=float), np.asarray(lay.spins, dtype=float)
         r = np.asarray(lay.radii)
         d = [float(x) for x in 2.0 * r]
         rho = [float(x) for x in np.asarray(lay.masses) / (4.0 / 3.0 * math.pi * r**3)]
@@ -81,8 +78,16 @@ def plain_script(sim: Any, coupling_steps: int) -> str | None:
         else:
             sets = [f"set atom {k + 1} diameter {d[k]!r} density {rho[k]!r}" for k in range(n)]
         at = next(k for k, ln in enumerate(lines) if ln.startswith("group particles"))
-        vel = "velocity particles set {!r} {!r} {!r} units box".format(*(float(c) for c in v[0]))
-        lines = [*lines[:at], *sets, lines[at], vel, *lines[at + 1 :]]
+        if np.all(v == v[0]) and np.all(w == 0.0):
+            vel = ["velocity particles set {!r} {!r} {!r} units box".format(*(float(c) for c in v[0]))]
+        else:  # one line per particle (each `set` scans the atoms: for bench-sized scenes)
+            vel = [
+                "set atom {} vx {!r} vy {!r} vz {!r} omegax {!r} omegay {!r} omegaz {!r}".format(
+                    k + 1, *(float(c) for c in v[k]), *(float(c) for c in w[k])
+                )
+                for k in range(n)
+            ]
+        lines = [*lines[:at], *sets, lines[at], *vel, *lines[at + 1 :]]
     steps = int(round(coupling_steps * sim.scene.time.dt / eng.spec.dt))
     lines.append(f"run {steps}")
     return "\n".join(lines) + "\n"

@@ -44,3 +44,14 @@ def test_bench_stages_do_the_same_work(tmp_path):
     assert files == mem, (files, mem)
     for key in ("overhead_ratio", "coupled_over_alone", "file_over_memory", "dem_alone", "engines_alone"):
         assert fig[key] is not None and math.isfinite(fig[key]) and fig[key] > 0, (key, fig[key])
+    assert "headline: coupled wall / engines alone" in r.stdout.splitlines()[1], r.stdout[:500]
+    # the coupled DEM stage, split by the helper's clocks: its parts are times, and they add up
+    split = fig["dem_split"]
+    for part in ("liggghts_steps", "fix_hooks", "surface_update", "load_read"):
+        assert split[part] >= 0.0, split
+    assert split["surface_update"] > 0.0 and split["load_read"] > 0.0, split
+    assert math.isclose(sum(split.values()), fig["coupled"]["stages"]["dem"], rel_tol=1e-9), split
+    # where the time beyond the engines goes adds up to the coupled wall less the engines alone
+    # (sums of a few floats: 1e-9 relative)
+    beyond = fig["beyond_engines"]
+    assert math.isclose(beyond["total"], fig["coupled"]["wall"] - fig["engines_alone"], rel_tol=1e-9)
