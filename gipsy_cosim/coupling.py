@@ -487,10 +487,12 @@ class StaggeredCoupling:
 
         What k calls of :meth:`step` do then, in one engine call (:mod:`gipsy_cosim.free_run`).
         """
-        if self.links or self.contact is not None or self.dem is None:
+        if self.contact is not None or self.dem is None:
             raise ValueError("internal: free_steps() with structures to couple")
         if not self._initialized:
             self.initialize()
+        if self.links:  # every structure asleep, nothing in reach for k steps: a macro-step solves none
+            return self._macro_step(k)
         with self.timers("dem"):
             self.dem.advance(k * self.dt)
         self.iterations_total += k
@@ -498,6 +500,20 @@ class StaggeredCoupling:
         self.time = self.step_index * self.dt
         self.last = StepReport(steps=k)
         return self.last
+
+    def asleep_for(self, k: int) -> int:
+        """K if every structure sleeps now and nothing can reach one within k steps, else 1."""
+        if not self.links or self.contact is not None or self.particles is None:
+            return 1
+        if self._initialized and not all(link.asleep for link in self.links):
+            return 1  # one awake last step: step as usual (no reach test on the hot path)
+        if not self._initialized:
+            self.initialize()
+        with self.timers("coupling"):
+            self._update_sleep()
+            if not all(link.asleep for link in self.links):
+                return 1
+            return self._macro_ratio(k)
 
     def _wake_or_freeze(self) -> list[StructureLink]:
         """Decide who sleeps this step; a sleeping structure's surface stays where it is, at rest.

@@ -32,6 +32,8 @@ from __future__ import annotations
 import time
 from typing import Any
 
+import numpy as np
+
 __all__ = ["FreeRun", "WALL", "MAX_STEPS"]
 
 WALL = 1.0  # [s] wall time of one long run, about (the stop flag's answer time)
@@ -51,13 +53,7 @@ class FreeRun:
         """Nothing to couple and no per-step result that needs the engines (see the module docstring)."""
         sim = self.sim
         c = sim.coupling
-        return (
-            sim.dem is not None
-            and not c.links
-            and c.contact is None
-            and not sim.probes
-            and not sim.audit.load_work
-        )
+        return sim.dem is not None and c.contact is None and not sim.probes and not sim.audit.load_work
 
     def limit(self, i: int, n: int, every: int, checkpoint_every: int, fault: Any) -> int:
         """Most coupling steps a long run from step i may take (1: step as usual)."""
@@ -75,7 +71,10 @@ class FreeRun:
             last = i + cap - 1
             mon = int(getattr(self.sim.monitor, "every", 1) or 1)
             last = max(i, last - last % mon)
-        return last - i + 1
+        k = last - i + 1
+        if k > 1 and self.sim.coupling.links:  # every structure asleep and out of reach for k steps?
+            k = self.sim.coupling.asleep_for(k)
+        return k
 
     def advance(self, k: int) -> None:
         """One long run of k coupling steps, and the per-step history rows inside it."""
@@ -87,6 +86,7 @@ class FreeRun:
         self.per_step = (time.perf_counter() - t0) / k
         self.runs += 1
         self.steps += k
+        zero = {f"history/{lk.name}/contact_force": np.zeros(3) for lk in c.links}  # nothing touched them
         with sim.timers("output"):
             for j in range(first + 1, first + k):  # the rows of the steps inside (the last: _record_step)
-                sim.writer.step(j * c.dt, j, {})
+                sim.writer.step(j * c.dt, j, zero)

@@ -83,3 +83,32 @@ def test_probes_keep_per_step_stepping(tmp_path):
         assert sim._free.runs == 0 and sim.step_index == 100
     d = _datasets(tmp_path / "out" / "results.h5")
     assert d["probes/p1/position"].shape == (101, 3)  # a row at every step
+
+
+@pytest.mark.engine
+def test_asleep_structure_long_runs_repeat_per_step_stepping(tmp_path, monkeypatch):
+    """Case 6.1's first steps: the rod sleeps (at rest, the particle out of reach) until the
+    particle comes near; those steps go in long runs (the multirate reach test for their number,
+    safety 2), the rest step by step. Nothing touches the rod in a long run, so results.h5 is
+    bit for bit that of per-step stepping (tolerance 0)."""
+    case = Path(__file__).parents[2] / "cases" / "rod_impact" / "case.yaml"
+    over = ["time.end=1.0e-4", "output.every=2.0e-5"]  # 50 steps, the impact at about step 40
+
+    def run(out: Path, free: bool) -> tuple[dict, int]:
+        with monkeypatch.context() as m:
+            if not free:
+                m.setattr(FreeRun, "possible", lambda self: False)
+            sim = simulate(case, over, out_dir=out)
+            with sim:
+                sim.run()
+                runs = sim._free.runs
+                assert sim.coupling.macro_contacts == 0  # no long run ended with a contact load
+        return _datasets(out / "results.h5"), runs
+
+    a, runs_a = run(tmp_path / "per_step", False)
+    b, runs_b = run(tmp_path / "long", True)
+    assert runs_a == 0 and runs_b >= 1
+    assert float(np.abs(a["history/rod/contact_force"]).max()) > 0.0  # the impact is in the window
+    assert sorted(a) == sorted(b)
+    for name in a:
+        assert a[name].tobytes() == b[name].tobytes(), name
