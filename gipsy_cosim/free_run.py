@@ -3,9 +3,11 @@
 
 A scene without structures (and without structure contact) has nothing to exchange at a coupling
 step; stepping it one coupling step at a time only adds a ``run`` call and the manager's per-step
-work to every step (1.5x a plain LIGGGHTS script of the same input for 4000 grains). So
-:class:`~gipsy_cosim.run.Simulation` then advances the DEM by one ``run`` of many steps, ending at
-every event of the run:
+work to every step (1.5x a plain LIGGGHTS script of the same input for 4000 grains). Nor has a
+stretch in which every structure sleeps and no particle can reach one for k steps (the multirate
+reach test, :meth:`~gipsy_cosim.coupling.StaggeredCoupling.asleep_for`): it is one macro-step that
+solves no structure. So :class:`~gipsy_cosim.run.Simulation` then advances the DEM by one ``run``
+of many steps, ending at every event of the run:
 
 * output frames (and the last step), checkpoints, the step of an injected fault (a test hook);
 * the run monitor's particle checks: each long run ends on a multiple of the monitor's interval,
@@ -15,9 +17,9 @@ every event of the run:
   (its length is set from rank 0's wall time per step, broadcast), so a signal is answered within
   about that time.
 
-Per-step results: without structures the per-step history holds only ``/history/time`` and
-``/history/step``, which need no engine data; their rows for the steps inside a long run are
-written in bulk (the same values as step by step). Probes need the particles at every step, which
+Per-step results: the per-step history then holds ``/history/time``, ``/history/step`` and the
+sleeping structures' contact force, zero (nothing touched them), which need no engine data; their
+rows for the steps inside a long run are written in bulk (the values of step-by-step stepping). Probes need the particles at every step, which
 LIGGGHTS cannot give in bulk afterwards (no per-step record of the atoms short of a dump file per
 step), so a scene with probes keeps per-step stepping; so does a scene whose energy audit books
 a structure's load work per step.
