@@ -120,7 +120,7 @@ def _coupled(scene: Scene, raw: str, out: Path, base: Path, comm: Any, steps: in
         helper = getattr(sim.dem, "coupling_timers", None)  # the helper's own clocks (LIGGGHTS)
         before = helper() if helper is not None else None
         comm.Barrier()
-        t0 = time.perf_counter()
+        t0, cpu0 = time.perf_counter(), time.process_time()
         c.initialize()
         refs = {link.name: c.buffers[link.name].x0.copy() for link in links}
         for i in range(steps):
@@ -128,7 +128,7 @@ def _coupled(scene: Scene, raw: str, out: Path, base: Path, comm: Any, steps: in
                 r.step = i
             c.step()
         comm.Barrier()
-        wall = time.perf_counter() - t0
+        wall, cpu = time.perf_counter() - t0, time.process_time() - cpu0
         split = None
         if before is not None:
             after = helper()
@@ -136,6 +136,7 @@ def _coupled(scene: Scene, raw: str, out: Path, base: Path, comm: Any, steps: in
         result = {
             "dem_split": split,
             "wall": wall,
+            "cpu": cpu,
             "stages": {k: v for k, v in sim.timers.as_dict().items() if k != "setup"},
             "setup": sim.timers.as_dict().get("setup", 0.0),
             "solves": {link.name: link.solves for link in links},
@@ -165,50 +166,55 @@ def _impulse(history: list[tuple[int, dict[str, np.ndarray]]], dt: float) -> lis
     return total.tolist()
 
 
-def _dem_alone(assembly: Assembly, comm: Any, steps: int, refs: dict[str, np.ndarray]) -> float | None:
-    """N DEM advances with every structure frozen in its reference shape [s]."""
+def _dem_alone(
+    assembly: Assembly, comm: Any, steps: int, refs: dict[str, np.ndarray]
+) -> tuple[float, float] | tuple[None, None]:
+    """N DEM advances with every structure frozen in its reference shape: wall and CPU time [s]."""
     scene = assembly.scene
     if assembly.dem is None:
-        return None
+        return None, None
     dem = assembly.dem.build(comm, refs)
     try:
         comm.Barrier()
-        t0 = time.perf_counter()
+        t0, cpu0 = time.perf_counter(), time.process_time()
         for _ in range(steps):
             dem.advance(scene.time.dt)
         comm.Barrier()
-        return time.perf_counter() - t0
+        return time.perf_counter() - t0, time.process_time() - cpu0
     finally:
         dem.finalize()
 
 
 def _structures_alone(
     assembly: Assembly, comm: Any, histories: dict
-) -> tuple[dict[str, float], dict[str, float]]:
-    """Each structure alone under its recorded loads: times [s] and final displacement norms [m].
+) -> tuple[dict[str, float], dict[str, float], dict[str, float]]:
+    """Each structure alone under its recorded loads: wall and CPU times [s], final displacement norms [m].
 
     Only the advances are timed.
     """
     scene = assembly.scene
     out: dict[str, float] = {}
+    cpu: dict[str, float] = {}
     final: dict[str, float] = {}
     for plan, st in zip(assembly.structures, scene.structures, strict=True):
         p = plan.build(comm, scene.time.dt)
         try:
             x0 = np.array(p.read(st.name, "surface_position"), copy=True)
-            total = 0.0
+            total = total_cpu = 0.0
             for _, fields in histories[st.name]:
                 for field, values in fields.items():
                     p.write(st.name, field, values)
                 comm.Barrier()
-                t0 = time.perf_counter()
+                t0, cpu0 = time.perf_counter(), time.process_time()
                 p.advance(scene.time.dt)
                 total += time.perf_counter() - t0
+                total_cpu += time.process_time() - cpu0
             out[st.name] = total
+            cpu[st.name] = total_cpu
             final[st.name] = float(np.linalg.norm(p.read(st.name, "surface_position") - x0))
         finally:
             p.finalize()
-    return out, final
+    return out, cpu, final
 
 
 def run_bench(
@@ -231,8 +237,8 @@ def run_bench(
     out = Path(out)
     coupled = _coupled(scene, raw, out / "memory", base, comm, n, files=False)
     alone = Assembly(scene, base, out / "dem_alone")  # the same plans, a fresh set of engines
-    dem = _dem_alone(alone, comm, n, coupled.pop("references"))
-    st, st_final = _structures_alone(alone, comm, coupled.pop("histories"))
+    dem, dem_cpu = _dem_alone(alone, comm, n, coupled.pop("references"))
+    st, st_cpu, st_final = _structures_alone(alone, comm, coupled.pop("histories"))
     fig: dict[str, Any] = {
         "case": scene.name,
         "ranks": comm.size,
@@ -252,6 +258,10 @@ def run_bench(
     alone = (dem or 0.0) + sum(st.values())
     fig["engines_alone"] = alone
     fig["coupled_over_alone"] = coupled["wall"] / alone if alone > 0 else None
+    # the same in process CPU time: less sensitive to other processes on a shared machine (serial)
+    alone_cpu = (dem_cpu or 0.0) + sum(st_cpu.values())
+    fig["cpu"] = {"coupled": coupled["cpu"], "dem_alone": dem_cpu, "structures_alone": st_cpu}
+    fig["coupled_over_alone_cpu"] = coupled["cpu"] / alone_cpu if alone_cpu > 0 else None
     fig["per_step"] = {
         "coupled": coupled["wall"] / n,
         "dem_alone": None if dem is None else dem / n,
@@ -357,6 +367,8 @@ def format_report(fig: dict[str, Any]) -> str:
         )
     if fig["coupled_over_alone"] is not None:
         lines.append(f"coupled wall / engines alone = {fig['coupled_over_alone']:.3f}")
+    if fig.get("coupled_over_alone_cpu") is not None:
+        lines.append(f"coupled CPU / engines alone CPU = {fig['coupled_over_alone_cpu']:.3f}")
     b = fig.get("beyond_engines")
     if b and fig["coupled_over_alone"] is not None:
         parts = ", ".join(f"{k} {v:.3f}" for k, v in b.items() if k != "total")

@@ -19,14 +19,14 @@ of many steps, ending at every event of the run:
 
 Per-step results: the per-step history then holds ``/history/time``, ``/history/step`` and the
 sleeping structures' contact force, zero (nothing touched them), which need no engine data; their
-rows for the steps inside a long run are written in bulk (the values of step-by-step stepping). Probes need the particles at every step, which
-LIGGGHTS cannot give in bulk afterwards (no per-step record of the atoms short of a dump file per
-step), so a scene with probes keeps per-step stepping; so does a scene whose energy audit books
-a structure's load work per step.
+rows for the steps inside a long run are written in bulk (the values of step-by-step stepping).
+Probes need the particles at every step, which LIGGGHTS cannot give in bulk afterwards (no
+per-step record of the atoms short of a dump file per step), so a scene with probes keeps per-step
+stepping; so does a scene whose energy audit books a structure's load work per step.
 
-Results: the DEM takes the same steps; one ``run N pre no`` instead of N ``run 1 pre no``
-(LIGGGHTS recomputes the forces at the start of each ``run``, which the long run does N times
-less), so particle states agree with per-step stepping to round-off (tests/coupling/test_free_run.py).
+Results: the DEM takes the same steps; one ``run N pre no`` instead of N ``run 1 pre no``. In the
+tests (the pile with friction, case 6.1's first 50 steps) every dataset of results.h5 is bit for
+bit that of per-step stepping (tests/coupling/test_free_run.py).
 """
 
 from __future__ import annotations

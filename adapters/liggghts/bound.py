@@ -49,6 +49,8 @@ class BoundSurfaces:
         self.arrays: list[tuple[np.ndarray, ...]] = []  # kept alive while bound
         self.works = np.zeros(0)
         self.bad = np.zeros(1, dtype=np.intc)
+        self._flags: np.ndarray | None = None  # the last flag array (its address is in _args)
+        self._args: tuple = ()
         d = engine.spec.domain
         self.box = np.array([*d.lo, *d.hi], dtype=float)
 
@@ -57,6 +59,7 @@ class BoundSurfaces:
         lmp = self.engine._require()
         lmp.helper.gh_bind_clear(lmp.fix)
         self.names, self.arrays, self.works = [], [], np.zeros(0)
+        self._flags = None
 
     def bind(
         self,
@@ -83,22 +86,25 @@ class BoundSurfaces:
         self.names.append(mesh)
         self.arrays.append((x, v, w, force, moment))
         self.works = np.zeros(len(self.names))
+        self._flags = None
         return slot
 
     def advance(self, n: int, write: np.ndarray) -> None:
         """One coupled advance of ``n`` DEM steps; ``write[slot]`` != 0: take that slot's targets."""
         eng = self.engine
         lmp = eng._require()
-        flags = write if write.dtype == np.intc and write.flags.c_contiguous else np.ascontiguousarray(
-            write, dtype=np.intc
-        )
-        if flags.shape != (len(self.names),):
-            raise ConfigError(f"write: given shape {flags.shape}, expected ({len(self.names)},) flags")
-        end = eng.spec.load_average is LoadAverage.END_OF_STEP
-        k = lmp.helper.gh_coupled_advance(
-            lmp.fix, n, int(eng.spec.interpolate), int(end), flags.ctypes.data, self.box.ctypes.data,
-            self.bad.ctypes.data, self.works.ctypes.data,
-        )
+        if write is not self._flags:  # the caller's flag array, checked and its address kept once
+            flags = np.ascontiguousarray(write, dtype=np.intc)
+            if flags.shape != (len(self.names),):
+                raise ConfigError(f"write: given shape {flags.shape}, expected ({len(self.names)},) flags")
+            self._flags = write if flags is write else None
+            self._args = (
+                int(eng.spec.interpolate), int(eng.spec.load_average is LoadAverage.END_OF_STEP),
+                flags.ctypes.data, self.box.ctypes.data, self.bad.ctypes.data, self.works.ctypes.data,
+            )
+        else:
+            flags = write
+        k = lmp.helper.gh_coupled_advance(lmp.fix, n, *self._args)
         if k < 0:  # a bad target: the engine's own write says what and where (nothing was changed)
             slot = int(self.bad[0])
             name, (x, v, w, _, _) = self.names[slot], self.arrays[slot]

@@ -372,6 +372,8 @@ class LiggghtsEngine:
                 f"dt: given {dt!r} s, expected a positive integer multiple of the DEM step {self.spec.dt!r} s"
             )
         t_end = self.time + n * self.spec.dt
+        if not self._moving:
+            return n
         lo_d, hi_d = np.array(self.spec.domain.lo), np.array(self.spec.domain.hi)
         for name, lo, hi, vel in self._moving:
             lo_t, hi_t = lo + vel * t_end, hi + vel * t_end
