@@ -55,6 +55,8 @@ class FreeRun:
         """Nothing to couple and no per-step result that needs the engines (see the module docstring)."""
         sim = self.sim
         c = sim.coupling
+        if c.links and c.opt.multirate > 1:
+            return False  # multirate takes its own macro-steps (its counts stay its own)
         return sim.dem is not None and c.contact is None and not sim.probes and not sim.audit.load_work
 
     def limit(self, i: int, n: int, every: int, checkpoint_every: int, fault: Any) -> int:
