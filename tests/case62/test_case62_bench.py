@@ -44,7 +44,9 @@ def test_bench_stages_do_the_same_work(tmp_path):
     assert files == mem, (files, mem)
     for key in ("overhead_ratio", "coupled_over_alone", "file_over_memory", "dem_alone", "engines_alone"):
         assert fig[key] is not None and math.isfinite(fig[key]) and fig[key] > 0, (key, fig[key])
-    assert "headline: coupled wall / engines alone" in r.stdout.splitlines()[1], r.stdout[:500]
+    lines = [ln for ln in r.stdout.splitlines() if ln.strip()]
+    head = next(k for k, ln in enumerate(lines) if ln.startswith("headline: coupled wall / engines alone"))
+    assert head < next(k for k, ln in enumerate(lines) if ln.startswith("stage")), lines[:5]  # first
     # the coupled DEM stage, split by the helper's clocks: its parts are times, and they add up
     split = fig["dem_split"]
     for part in ("liggghts_steps", "fix_hooks", "surface_update", "load_read"):
