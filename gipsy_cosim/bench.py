@@ -333,6 +333,8 @@ def _dem_only(scene: Scene, raw: str, out: Path, base: Path, comm: Any) -> dict[
     if "loop" in plain:
         fig["run_over_plain"] = run["stepping"] / plain["loop"]
         fig["run_with_output_over_plain"] = run["wall"] / plain["loop"]
+        # in CPU time (less sensitive to other processes): gipsy run with its output / plain run
+        fig["run_over_plain_cpu"] = run["cpu"] / plain["loop_cpu"] if plain["loop_cpu"] > 0 else None
     return fig
 
 
@@ -393,6 +395,8 @@ def format_report(fig: dict[str, Any]) -> str:
                 f"gipsy run / plain LIGGGHTS = {d['run_over_plain']:.3f} "
                 f"(with output frames {d['run_with_output_over_plain']:.3f})"
             )
+            if d.get("run_over_plain_cpu") is not None:
+                lines.append(f"gipsy run / plain LIGGGHTS, CPU (output in) = {d['run_over_plain_cpu']:.3f}")
         else:
             lines.append(f"  plain LIGGGHTS not run: {p['skipped']}")
     if "file_exchange" in fig:

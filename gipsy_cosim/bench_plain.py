@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 import re
+import resource
 import shutil
 import subprocess
 import time
@@ -41,16 +42,17 @@ def gipsy_run(scene: Any, raw: str, out: Path, base: Path, comm: Any) -> tuple[d
     try:
         hooks0 = sim.dem.coupling_timers()["fix_hooks"]
         comm.Barrier()
-        t0 = time.perf_counter()
+        t0, cpu0 = time.perf_counter(), time.process_time()
         sim.start()
         sim.run()
         comm.Barrier()
-        wall = time.perf_counter() - t0
+        wall, cpu = time.perf_counter() - t0, time.process_time() - cpu0
         stages = {k: v for k, v in sim.timers.as_dict().items() if k != "setup"}
         script = plain_script(sim, scene.n_steps) if sim.rank == 0 else None
         fig = {
             "wall": wall,
             "stepping": wall - stages.get("output", 0.0),
+            "cpu": cpu,  # process CPU time of the run, output included [s]
             "stages": stages,
             # the coupling fix's per-step work inside the DEM stage (energy books, drag, shells)
             "fix_hooks": sim.dem.coupling_timers()["fix_hooks"] - hooks0,
@@ -93,23 +95,38 @@ def plain_script(sim: Any, coupling_steps: int) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _children_cpu() -> float:
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
 def plain_liggghts(script: str, folder: Path) -> dict[str, Any]:
-    """Run ``liggghts -in`` on ``script`` in ``folder``; its loop time and process wall [s]."""
+    """Run ``liggghts -in`` on ``script`` in ``folder``: its loop time, process wall and CPU [s].
+
+    The script is also run with ``run 0`` for its last line (the set-up alone): ``loop_cpu`` is
+    the CPU time of the whole script less that of its set-up.
+    """
     exe = shutil.which("liggghts")
     if exe is None:
         return {"skipped": "no liggghts executable on PATH"}
     folder.mkdir(parents=True, exist_ok=True)
-    path = folder / "plain.liggghts"
-    path.write_text(script)
-    t0 = time.perf_counter()
-    res = subprocess.run(
-        [exe, "-in", str(path), "-log", str(folder / "plain.log"), "-screen", "none"],
-        cwd=folder, capture_output=True, text=True,
-    )
-    wall = time.perf_counter() - t0
-    log = (folder / "plain.log").read_text() if (folder / "plain.log").exists() else ""
-    loops = _LOOP.findall(log)
-    if res.returncode != 0 or not loops:
-        return {"skipped": f"liggghts -in failed (exit {res.returncode}): {(log or res.stderr)[-500:]}"}
-    loop, _, steps = loops[-1]
-    return {"loop": float(loop), "steps": int(steps), "process_wall": wall, "script": str(path)}
+    out: dict[str, Any] = {}
+    for name, text in (("setup", script.rsplit("run ", 1)[0] + "run 0\n"), ("plain", script)):
+        path = folder / f"{name}.liggghts"
+        path.write_text(text)
+        log = folder / f"{name}.log"
+        t0, cpu0 = time.perf_counter(), _children_cpu()
+        cmd = [exe, "-in", str(path), "-log", str(log), "-screen", "none"]
+        res = subprocess.run(cmd, cwd=folder, capture_output=True, text=True)
+        wall, cpu = time.perf_counter() - t0, _children_cpu() - cpu0
+        text_log = log.read_text() if log.exists() else ""
+        loops = _LOOP.findall(text_log)
+        if res.returncode != 0 or not loops:
+            said = (text_log or res.stderr)[-500:]
+            return {"skipped": f"liggghts -in failed (exit {res.returncode}): {said}"}
+        out[name] = (float(loops[-1][0]), int(loops[-1][2]), wall, cpu, str(path))
+    loop, steps, wall, cpu, path = out["plain"]
+    return {
+        "loop": loop, "steps": steps, "process_wall": wall, "process_cpu": cpu,
+        "loop_cpu": cpu - out["setup"][3], "script": path,
+    }
