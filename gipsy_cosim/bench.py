@@ -6,7 +6,9 @@ In one process (all ranks), for ``N`` coupling steps of a scene:
 1. **coupled**: the staggered coupling with the in-memory exchange (no output frames), with the
    stage timers of :mod:`gipsy_cosim.timing`; the loads each structure receives are recorded.
 2. **DEM alone**: a fresh LIGGGHTS engine on the same scene with every structure frozen in its
-   reference shape (never written), ``N`` advances of the coupling step.
+   reference shape (never written), ``N`` advances of the coupling step, through the same one
+   helper call per step as the coupled run (``advance_bound``, no target taken) when the engine
+   has it.
 3. **structure alone**: a fresh copy of each structure, solved under the recorded load history
    (the same loads, the same steps it was solved in the coupled run).
 4. **file exchange**: the coupled run again, with every field passing through a text file on its
@@ -28,6 +30,7 @@ from typing import Any
 import numpy as np
 
 from gipsy_cosim.assembly import Assembly
+from gipsy_cosim.bound_exchange import can_bind
 from gipsy_cosim.errors import ConfigError
 from gipsy_cosim.scene import Scene
 
@@ -175,10 +178,22 @@ def _dem_alone(
         return None, None
     dem = assembly.dem.build(comm, refs)
     try:
+        step = dem.advance
+        if can_bind(dem):  # the coupled run's one helper call per step, with no target taken
+            keep = []
+            for name, x in refs.items():
+                arrays = [np.array(x, dtype=float), *(np.zeros((len(x), 3)) for _ in range(4))]
+                keep.append(arrays)
+                dem.bind(name, *arrays)
+            flags = np.zeros(len(refs), dtype=np.intc)
+
+            def step(dt: float) -> None:
+                dem.advance_bound(dt, flags)
+
         comm.Barrier()
         t0, cpu0 = time.perf_counter(), time.process_time()
         for _ in range(steps):
-            dem.advance(scene.time.dt)
+            step(scene.time.dt)
         comm.Barrier()
         return time.perf_counter() - t0, time.process_time() - cpu0
     finally:
