@@ -12,6 +12,12 @@ for all structures, with the same arithmetic: results are bitwise those of the s
 
 It is used when the DEM step is one advance per coupling step (a DEM that interpolates surfaces
 itself, or one sub-step) and the participant offers it; otherwise the manager writes and reads.
+
+Measured (``gipsy bench cases/rod_impact/case.yaml``, 5000 steps, medians of 3 alternating with the
+write/read code, load 3.4-6.7 on 2 cores): DEM stage 0.316 -> 0.194 ms per step, exchange stage
+0.326 -> 0.180 (what remains is the structure's own reads and writes), (exchange + manager) /
+engines 20.8 % -> 17.0 %; benchmarks/bench_bound_exchange.py: the DEM side of a coupling step
+costs 2.6-2.7x the DEM alone in CPU with write/read, 0.62x with the one bound call.
 """
 
 from __future__ import annotations
