@@ -6,7 +6,9 @@ In one process (all ranks), for ``N`` coupling steps of a scene:
 1. **coupled**: the staggered coupling with the in-memory exchange (no output frames), with the
    stage timers of :mod:`gipsy_cosim.timing`; the loads each structure receives are recorded.
 2. **DEM alone**: a fresh LIGGGHTS engine on the same scene with every structure frozen in its
-   reference shape (never written), ``N`` advances of the coupling step.
+   reference shape (never written), ``N`` advances of the coupling step, through the same one
+   helper call per step as the coupled run (``advance_bound``, no target taken) when the engine
+   has it.
 3. **structure alone**: a fresh copy of each structure, solved under the recorded load history
    (the same loads, the same steps it was solved in the coupled run).
 4. **file exchange**: the coupled run again, with every field passing through a text file on its
@@ -28,6 +30,7 @@ from typing import Any
 import numpy as np
 
 from gipsy_cosim.assembly import Assembly
+from gipsy_cosim.bound_exchange import can_bind
 from gipsy_cosim.errors import ConfigError
 from gipsy_cosim.scene import Scene
 
@@ -72,6 +75,9 @@ class FileExchange(_Proxy):
     uses its own files (every rank holds the full arrays).
     """
 
+    bind = None  # no bound exchange: every field goes through write/read
+    advance_bound = None
+
     def __init__(self, inner: Any, folder: Path, rank: int) -> None:
         super().__init__(inner)
         self._folder = Path(folder)
@@ -114,8 +120,10 @@ def _coupled(scene: Scene, raw: str, out: Path, base: Path, comm: Any, steps: in
             for link in links:
                 link.participant = FileExchange(link.participant, folder, sim.rank)
         c = sim.coupling
+        helper = getattr(sim.dem, "coupling_timers", None)  # the helper's own clocks (LIGGGHTS)
+        before = helper() if helper is not None else None
         comm.Barrier()
-        t0 = time.perf_counter()
+        t0, cpu0 = time.perf_counter(), time.process_time()
         c.initialize()
         refs = {link.name: c.buffers[link.name].x0.copy() for link in links}
         for i in range(steps):
@@ -123,9 +131,15 @@ def _coupled(scene: Scene, raw: str, out: Path, base: Path, comm: Any, steps: in
                 r.step = i
             c.step()
         comm.Barrier()
-        wall = time.perf_counter() - t0
+        wall, cpu = time.perf_counter() - t0, time.process_time() - cpu0
+        split = None
+        if before is not None:
+            after = helper()
+            split = {k: after[k] - before[k] for k in after}
         result = {
+            "dem_split": split,
             "wall": wall,
+            "cpu": cpu,
             "stages": {k: v for k, v in sim.timers.as_dict().items() if k != "setup"},
             "setup": sim.timers.as_dict().get("setup", 0.0),
             "solves": {link.name: link.solves for link in links},
@@ -155,50 +169,67 @@ def _impulse(history: list[tuple[int, dict[str, np.ndarray]]], dt: float) -> lis
     return total.tolist()
 
 
-def _dem_alone(assembly: Assembly, comm: Any, steps: int, refs: dict[str, np.ndarray]) -> float | None:
-    """N DEM advances with every structure frozen in its reference shape [s]."""
+def _dem_alone(
+    assembly: Assembly, comm: Any, steps: int, refs: dict[str, np.ndarray]
+) -> tuple[float, float] | tuple[None, None]:
+    """N DEM advances with every structure frozen in its reference shape: wall and CPU time [s]."""
     scene = assembly.scene
     if assembly.dem is None:
-        return None
+        return None, None
     dem = assembly.dem.build(comm, refs)
     try:
+        step = dem.advance
+        if can_bind(dem):  # the coupled run's one helper call per step, with no target taken
+            keep = []
+            for name, x in refs.items():
+                arrays = [np.array(x, dtype=float), *(np.zeros((len(x), 3)) for _ in range(4))]
+                keep.append(arrays)
+                dem.bind(name, *arrays)
+            flags = np.zeros(len(refs), dtype=np.intc)
+
+            def step(dt: float) -> None:
+                dem.advance_bound(dt, flags)
+
         comm.Barrier()
-        t0 = time.perf_counter()
+        t0, cpu0 = time.perf_counter(), time.process_time()
         for _ in range(steps):
-            dem.advance(scene.time.dt)
+            step(scene.time.dt)
         comm.Barrier()
-        return time.perf_counter() - t0
+        return time.perf_counter() - t0, time.process_time() - cpu0
     finally:
         dem.finalize()
 
 
 def _structures_alone(
     assembly: Assembly, comm: Any, histories: dict
-) -> tuple[dict[str, float], dict[str, float]]:
-    """Each structure alone under its recorded loads: times [s] and final displacement norms [m].
+) -> tuple[dict[str, float], dict[str, float], dict[str, float]]:
+    """Each structure alone under its recorded loads: wall and CPU times [s], final displacement norms [m].
 
     Only the advances are timed.
     """
     scene = assembly.scene
     out: dict[str, float] = {}
+    cpu: dict[str, float] = {}
     final: dict[str, float] = {}
     for plan, st in zip(assembly.structures, scene.structures, strict=True):
         p = plan.build(comm, scene.time.dt)
         try:
             x0 = np.array(p.read(st.name, "surface_position"), copy=True)
-            total = 0.0
+            total = total_cpu = 0.0
             for _, fields in histories[st.name]:
                 for field, values in fields.items():
                     p.write(st.name, field, values)
                 comm.Barrier()
-                t0 = time.perf_counter()
+                t0, cpu0 = time.perf_counter(), time.process_time()
                 p.advance(scene.time.dt)
                 total += time.perf_counter() - t0
+                total_cpu += time.process_time() - cpu0
             out[st.name] = total
+            cpu[st.name] = total_cpu
             final[st.name] = float(np.linalg.norm(p.read(st.name, "surface_position") - x0))
         finally:
             p.finalize()
-    return out, final
+    return out, cpu, final
 
 
 def run_bench(
@@ -221,8 +252,8 @@ def run_bench(
     out = Path(out)
     coupled = _coupled(scene, raw, out / "memory", base, comm, n, files=False)
     alone = Assembly(scene, base, out / "dem_alone")  # the same plans, a fresh set of engines
-    dem = _dem_alone(alone, comm, n, coupled.pop("references"))
-    st, st_final = _structures_alone(alone, comm, coupled.pop("histories"))
+    dem, dem_cpu = _dem_alone(alone, comm, n, coupled.pop("references"))
+    st, st_cpu, st_final = _structures_alone(alone, comm, coupled.pop("histories"))
     fig: dict[str, Any] = {
         "case": scene.name,
         "ranks": comm.size,
@@ -242,13 +273,21 @@ def run_bench(
     alone = (dem or 0.0) + sum(st.values())
     fig["engines_alone"] = alone
     fig["coupled_over_alone"] = coupled["wall"] / alone if alone > 0 else None
+    # the same in process CPU time: less sensitive to other processes on a shared machine (serial)
+    alone_cpu = (dem_cpu or 0.0) + sum(st_cpu.values())
+    fig["cpu"] = {"coupled": coupled["cpu"], "dem_alone": dem_cpu, "structures_alone": st_cpu}
+    fig["coupled_over_alone_cpu"] = coupled["cpu"] / alone_cpu if alone_cpu > 0 else None
     fig["per_step"] = {
         "coupled": coupled["wall"] / n,
         "dem_alone": None if dem is None else dem / n,
         "structures_alone": {k: v / n for k, v in st.items()},
     }
+    fig["dem_split"] = _dem_split(s.get("dem", 0.0), coupled.pop("dem_split"))
+    fig["beyond_engines"] = _beyond(coupled, dem, st)
     full = scene.n_steps
     fig["extrapolated_to_end"] = {"steps": full, "coupled": coupled["wall"] / n * full, "end": scene.time.end}
+    if not scene.structures:  # nothing to couple: gipsy run against a plain LIGGGHTS script
+        fig["dem_only"] = _dem_only(scene, raw, out, base, comm)
     if files:
         fx = _coupled(scene, raw, out / "files", base, comm, n, files=True)
         fx.pop("histories")
@@ -257,6 +296,60 @@ def run_bench(
         fig["file_over_memory"] = fx["wall"] / coupled["wall"]
         mem_x = s.get("exchange", 0.0)
         fig["file_over_memory_exchange"] = fx["stages"]["exchange"] / mem_x if mem_x > 0 else None
+    return fig
+
+
+def _dem_split(dem_stage: float, split: dict[str, float] | None) -> dict[str, float] | None:
+    """The coupled DEM stage by part, from the helper's steady_clock sums (rank 0's) [s].
+
+    ``liggghts_steps``: LIGGGHTS' own stepping (the ``run`` calls less the coupling fix's per-step
+    hooks); ``fix_hooks``: the fix's per-step coupling work inside them (shell nodes and geometry,
+    rebuild checks, load accumulation); ``surface_update`` / ``load_read``: taking the bound
+    targets and writing back the loads, once per coupling step; ``python``: the rest of the stage
+    (the adapter's Python around the helper call).
+    """
+    if split is None or split.get("steps", 0.0) <= 0.0:
+        return None
+    hooks = split["fix_hooks"]
+    parts = {
+        "liggghts_steps": split["steps"] - hooks,
+        "fix_hooks": hooks,
+        "surface_update": split["surface_update"],
+        "load_read": split["load_read"],
+    }
+    parts["python"] = dem_stage - sum(parts.values())
+    return parts
+
+
+def _beyond(coupled: dict[str, Any], dem: float | None, st: dict[str, float]) -> dict[str, float]:
+    """Where the coupled wall time beyond the engines alone goes [s]: stage less its engine alone."""
+    s = coupled["stages"]
+    out = {
+        "structure": s.get("structure", 0.0) - sum(st.values()),
+        "dem": s.get("dem", 0.0) - (dem or 0.0),
+        "exchange": s.get("exchange", 0.0),
+        "manager": s.get("coupling", 0.0),
+        "other": coupled["wall"] - sum(s.values()),
+    }
+    out["total"] = sum(out.values())
+    return out
+
+
+def _dem_only(scene: Scene, raw: str, out: Path, base: Path, comm: Any) -> dict[str, Any]:
+    """``gipsy run`` of the whole scene against ``liggghts -in`` of the same input (bench_plain)."""
+    from gipsy_cosim.bench_plain import gipsy_run, plain_liggghts
+
+    run, script = gipsy_run(scene, raw, out / "gipsy_run", base, comm)
+    fig: dict[str, Any] = {"steps": scene.n_steps, "gipsy_run": run}
+    plain: dict[str, Any] = {"skipped": "under MPI (serial only)"}
+    if comm.size == 1:
+        plain = plain_liggghts(script, out / "plain")
+    fig["plain"] = plain
+    if "loop" in plain:
+        fig["run_over_plain"] = run["stepping"] / plain["loop"]
+        fig["run_with_output_over_plain"] = run["wall"] / plain["loop"]
+        # in CPU time (less sensitive to other processes): gipsy run with its output / plain run
+        fig["run_over_plain_cpu"] = run["cpu"] / plain["loop_cpu"] if plain["loop_cpu"] > 0 else None
     return fig
 
 
@@ -273,9 +366,14 @@ def format_report(fig: dict[str, Any]) -> str:
         if sec is not None:
             lines.append(f"{name:<28}{sec:>12.4f}{1e3 * sec / fig['steps']:>16.3f}")
 
+    if fig["coupled_over_alone"] is not None:
+        lines.insert(1, f"headline: coupled wall / engines alone = {fig['coupled_over_alone']:.3f}")
     row("coupled (wall)", c["wall"])
     for k, v in c["stages"].items():
         row(f"  {k}", v)
+        if k == "dem" and fig.get("dem_split"):
+            for part, sec in fig["dem_split"].items():
+                row(f"    {part}", sec)
     row("DEM alone", fig["dem_alone"])
     for k, v in fig["structures_alone"].items():
         row(f"structure {k} alone", v)
@@ -286,10 +384,36 @@ def format_report(fig: dict[str, Any]) -> str:
         )
     if fig["coupled_over_alone"] is not None:
         lines.append(f"coupled wall / engines alone = {fig['coupled_over_alone']:.3f}")
+    if fig.get("coupled_over_alone_cpu") is not None:
+        lines.append(f"coupled CPU / engines alone CPU = {fig['coupled_over_alone_cpu']:.3f}")
+    b = fig.get("beyond_engines")
+    if b and fig["coupled_over_alone"] is not None:
+        parts = ", ".join(f"{k} {v:.3f}" for k, v in b.items() if k != "total")
+        share = 100 * b["total"] / c["wall"]
+        lines.append(f"beyond the engines alone: {b['total']:.3f} s ({share:.1f} % of coupled): {parts}")
     e = fig["extrapolated_to_end"]
     lines.append(
         f"extrapolated to time.end = {e['end']:g} s ({e['steps']} steps): {e['coupled']:.1f} s coupled"
     )
+    d = fig.get("dem_only")
+    if d:
+        r = d["gipsy_run"]
+        lines.append(f"nothing to couple: gipsy run of the whole scene ({d['steps']} steps, "
+                     f"{r['long_runs']} long runs)")
+        lines.append(f"{'  gipsy run (wall)':<28}{r['wall']:>12.4f}")
+        lines.append(f"{'  gipsy run (less output)':<28}{r['stepping']:>12.4f}")
+        lines.append(f"{'    of which fix hooks':<28}{r['fix_hooks']:>12.4f}")
+        p = d["plain"]
+        if "loop" in p:
+            lines.append(f"{'  plain liggghts -in (loop)':<28}{p['loop']:>12.4f}")
+            lines.append(
+                f"gipsy run / plain LIGGGHTS = {d['run_over_plain']:.3f} "
+                f"(with output frames {d['run_with_output_over_plain']:.3f})"
+            )
+            if d.get("run_over_plain_cpu") is not None:
+                lines.append(f"gipsy run / plain LIGGGHTS, CPU (output in) = {d['run_over_plain_cpu']:.3f}")
+        else:
+            lines.append(f"  plain LIGGGHTS not run: {p['skipped']}")
     if "file_exchange" in fig:
         f = fig["file_exchange"]
         row("coupled, text-file exchange", f["wall"])

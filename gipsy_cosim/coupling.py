@@ -63,6 +63,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from gipsy_cosim.acceleration import make_relaxation
+from gipsy_cosim.bound_exchange import BoundDem, can_bind
 from gipsy_cosim.errors import DivergenceError
 from gipsy_cosim.exchange import InterfaceBuffer
 from gipsy_cosim.protocol import Participant
@@ -186,6 +187,7 @@ class StaggeredCoupling:
         self._x_ref: dict[str, np.ndarray] = {}  # the initial surfaces
         self._qn_key: tuple | None = None  # (solved structures, contact set) of the last iterated step
         self._force_prev: dict[str, np.ndarray] = {}  # last step's DEM load, for the linear predictor
+        self._bound: BoundDem | bool | None = None  # the bound exchange (False: the DEM has none)
         self._initialized = False
 
     # ------------------------------------------------------------------ set-up
@@ -322,6 +324,12 @@ class StaggeredCoupling:
         t = self.timers
         m = 1 if self.opt.dem_interpolates else self.opt.substeps * k
         h = self.dt * k / m if k > 1 else self.dt / m
+        if m == 1 and self._bound is not False:  # one advance: through the bound arrays if it can
+            if self._bound is None or not self._bound.current(self):
+                self._bound = BoundDem(self) if can_bind(self.dem) else False
+            if self._bound:
+                self._bound.advance(self, active, h, k)
+                return
         for buf in self.buffers.values():
             buf.clear_accumulator()
         # The surfaces move linearly from x0 to x1 over the step, so that is their velocity for the
@@ -473,6 +481,39 @@ class StaggeredCoupling:
         self.time = self.step_index * self.dt
         self.last = report
         return report
+
+    def free_steps(self, k: int) -> StepReport:
+        """Take k coupling steps with nothing to couple (no structure, no structure contact): one DEM advance.
+
+        What k calls of :meth:`step` do then, in one engine call (:mod:`gipsy_cosim.free_run`).
+        """
+        if self.contact is not None or self.dem is None:
+            raise ValueError("internal: free_steps() with structures to couple")
+        if not self._initialized:
+            self.initialize()
+        if self.links:  # every structure asleep, nothing in reach for k steps: a macro-step solves none
+            return self._macro_step(k)
+        with self.timers("dem"):
+            self.dem.advance(k * self.dt)
+        self.iterations_total += k
+        self.step_index += k
+        self.time = self.step_index * self.dt
+        self.last = StepReport(steps=k)
+        return self.last
+
+    def asleep_for(self, k: int) -> int:
+        """K if every structure sleeps now and nothing can reach one within k steps, else 1."""
+        if not self.links or self.contact is not None or self.particles is None:
+            return 1
+        if self._initialized and not all(link.asleep for link in self.links):
+            return 1  # one awake last step: step as usual (no reach test on the hot path)
+        if not self._initialized:
+            self.initialize()
+        with self.timers("coupling"):
+            self._update_sleep()
+            if not all(link.asleep for link in self.links):
+                return 1
+            return self._macro_ratio(k)
 
     def _wake_or_freeze(self) -> list[StructureLink]:
         """Decide who sleeps this step; a sleeping structure's surface stays where it is, at rest.

@@ -100,6 +100,10 @@ SIGNATURES: dict[str, dict[str, tuple[list, object]]] = {
         "gh_remove_tags": ([c_void_p, c_int, _ip], c_int),
         "gh_group_sums": ([c_void_p, c_char_p, _dp], None),
         "gh_atoms_in_box": ([c_void_p, c_char_p, _dp, _dp, c_int, _dp], c_int),
+        "gh_bind_clear": ([c_void_p], None),
+        "gh_bind": ([c_void_p, c_int, c_int, _dp, _dp, _dp, _dp, _dp], c_int),
+        "gh_coupled_advance": ([c_void_p, c_int, c_int, c_int, _ip, _dp, _ip, _dp], c_int),
+        "gh_coupled_timers": ([c_void_p, _dp], None),
     },
 }
 
@@ -527,6 +531,12 @@ class Liggghts:
                 strict=True,
             )
         )
+
+    def coupled_timers(self) -> np.ndarray:
+        """Seconds this rank spent in coupled advances: [surface update, LIGGGHTS' steps, load read]."""
+        out = np.zeros(3)
+        self.helper.gh_coupled_timers(self.fix, _ptr(out))
+        return out
 
     # ------------------------------------------------------------------ energy books
     def energy_setup(
