@@ -44,11 +44,8 @@ from gipsy_dolfinx import rotations as rot
 from gipsy_dolfinx.beam_forms import BeamForms, quadrature_degrees
 from gipsy_dolfinx.beam_points import AxisPoints, axis_mesh
 from gipsy_dolfinx.beam_spec import BeamSpec, ramp_factor
-from gipsy_dolfinx.integrators import (
-    GeneralizedAlpha,
-    Newmark,
-    Rayleigh,
-)
+from gipsy_dolfinx.beam_step import BeamGeneralizedAlpha, BeamNewmark, solver_class
+from gipsy_dolfinx.integrators import Rayleigh
 from gipsy_dolfinx.load_control import make_static
 from gipsy_dolfinx.newton import NewtonOptions
 
@@ -71,6 +68,8 @@ class BeamModel:
     #: the LU of a serial run: PETSc's own, which for a beam's few hundred unknowns factorizes
     #: and back-substitutes in a tenth of MUMPS' time (MUMPS on more ranks)
     serial_factor_solver: str = "petsc"
+    #: the solver classes of the beam (:mod:`.beam_step`), picked by :func:`.integrators.make_solver`
+    solver_class = staticmethod(solver_class)
 
     def __init__(self, spec: BeamSpec, comm: MPI.Comm = MPI.COMM_WORLD) -> None:
         if not isinstance(spec, BeamSpec):
@@ -118,7 +117,12 @@ class BeamModel:
         self._make_supports()
         self._make_point_loads()
         self.Q_nodes = np.tile(np.eye(3), (self.w.x.array.size // 6, 1, 1))
-        self._expm_cache: tuple[np.ndarray, np.ndarray] | None = None
+        self._expm_cache: np.ndarray | None = None  # the psi of the step rotations in _R
+        n_blocks = self.w.x.array.size // 6
+        self._R = np.empty((n_blocks, 3, 3))  # exp(psi) at the nodes
+        self._Q_spare = np.empty((n_blocks, 3, 3))  # the next Q_nodes is made here
+        self._rate_buffer = np.empty((n_blocks, 3))
+        self._psi = self.w.x.array.reshape(-1, 6)[:, 3:]  # a view
         self._end_on = self._end_moment_on = False  # end loads on (set with them in set_time)
         self.integrator: Any = None
         self._energy_forms: tuple | None = None
@@ -191,10 +195,14 @@ class BeamModel:
         """
         if not (self.nonlinear and self.transport_angular_rates):
             return
-        R = self._step_rotations()
+        self._transport(self._step_rotations(), v, a)
+
+    def _transport(self, R: np.ndarray, v: fem.Function, a: fem.Function) -> None:
+        out = self._rate_buffer
         for f in (v, a):
             r = f.x.array.reshape(-1, 6)
-            r[:, 3:] = np.einsum("nij,nj->ni", R, r[:, 3:])
+            np.einsum("nij,nj->ni", R, r[:, 3:], out=out)
+            r[:, 3:] = out
 
     def _step_rotations(self) -> np.ndarray:
         """``exp(psi)`` at the nodes for the current ``psi``, computed once per step.
@@ -202,36 +210,52 @@ class BeamModel:
         :meth:`transport_rates` and :meth:`accept_step` both need it; it is kept with the ``psi``
         it was made from and used again only for that same ``psi``. It is evaluated by a compiled
         expression of :func:`.rotations.expm` at the element nodes (a few microseconds, where the
-        numpy twin's two dozen small-array operations took tens).
+        numpy twin's two dozen small-array operations took tens), into an array made once.
         """
-        psi = self.w.x.array.reshape(-1, 6)[:, 3:]
+        psi = self._psi
         cached = self._expm_cache
-        if cached is not None and np.array_equal(cached[0], psi):
-            return cached[1]
+        if cached is not None and np.array_equal(cached, psi):
+            return self._R
+        self._eval_step_rotations()
+        self._expm_cache = psi.copy()
+        return self._R
+
+    def _eval_step_rotations(self) -> None:
         expr, nodes, values = self._node_expm
-        expr.eval(self.msh, self._all_cells, values)
-        R = np.empty((psi.shape[0], 3, 3))
-        R[nodes] = values.reshape(nodes.shape[0], nodes.shape[1], 3, 3)
-        self._expm_cache = (psi.copy(), R)
-        return R
+        expr.eval(self._msh_cpp, self._all_cells, values)
+        self._R[nodes] = values.reshape(nodes.shape[0], nodes.shape[1], 3, 3)
+
+    def finish_step(self, v: fem.Function, a: fem.Function) -> None:
+        """After a converged step: :meth:`transport_rates`, then :meth:`accept_step` (one ``exp(psi)``)."""
+        self._eval_step_rotations()
+        if self.nonlinear and self.transport_angular_rates:
+            self._transport(self._R, v, a)
+        self._accept(self._R)
 
     def accept_step(self) -> None:
         """Multiplicative update of the rotations and curvatures; reset ``psi`` to zero."""
+        self._accept(self._step_rotations())
+
+    def _accept(self, R: np.ndarray) -> None:
         self.t_prev = self.t_target
-        R = self._step_rotations()
         self._expm_cache = None
         if not self.nonlinear:
-            self.Q_nodes = R
+            self.Q_nodes = R.copy()
             return
         # every update is evaluated (from the old Q_n, kappa_n) before any is written
         for expr, _, values in self._updates:
-            expr.eval(self.msh, self._all_cells, values)
+            expr.eval(self._msh_cpp, self._all_cells, values)
         for _, parts, values in self._updates:
-            for f, idx, comps in parts:
-                f.x.array[idx] = values.reshape(idx.shape[0], idx.shape[1], -1)[:, :, comps]
-        arr = self.w.x.array.reshape(-1, 6)
-        self.Q_nodes = R @ self.Q_nodes
-        arr[:, 3:] = 0.0
+            flat = values.reshape(-1)
+            for dst, dst_idx, src_idx, buf in parts:
+                if dst_idx is None:  # the values in the order of the Function's array
+                    np.take(flat, src_idx, out=dst)
+                else:
+                    np.take(flat, src_idx, out=buf)
+                    dst[dst_idx] = buf
+        np.matmul(R, self.Q_nodes, out=self._Q_spare)
+        self.Q_nodes, self._Q_spare = self._Q_spare, self.Q_nodes
+        self._psi[:] = 0.0
 
     def save_state(self) -> dict:
         """Copies of the quadrature rotations/curvatures, nodal rotations, times, contact loads.
@@ -285,6 +309,41 @@ class BeamModel:
         local.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
         rhs.axpy(1.0, local)
 
+    def point_load_values(self, new_solve: bool) -> np.ndarray | None:
+        """The owned entries of :meth:`add_point_loads`' vector (an array made once), None while all are zero.
+
+        ``new_solve``: the loads may have changed since the last call (a new solve, or a new load
+        scale); the forces (which do not depend on the state) are scattered then, once, through
+        the index maps of :meth:`.AxisPoints.add_forces`. While a point moment is on, the whole
+        vector is made at every call (its work depends on ``psi``), as :meth:`add_point_loads` does.
+        The values are those that :meth:`add_point_loads` adds, bit for bit.
+        """
+        c = self.contact
+        if new_solve:
+            self._moments_on = self._end_moment_on or bool(c.moment.any())
+            self._loads_on = self._end_on or self._moments_on or bool(c.force.any())
+            if self._loads_on and not self._moments_on:
+                buf = self._force_local
+                buf.fill(0.0)
+                self._ends.add_forces(buf, self._end_force)
+                c.add_forces(buf, c.force)
+                if self._ghosts:
+                    self._force_function.x.petsc_vec.ghostUpdate(
+                        addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE
+                    )
+        if not self._loads_on:
+            return None
+        if not self._moments_on:
+            return self._force_owned
+        local = self._point_local
+        local.fill(0.0)
+        psi = self._psi if self.nonlinear else None
+        self._ends.scatter_loads(local, self._end_force, self._end_moment, psi)
+        c.scatter_loads(local, c.force, c.moment, psi)
+        if self._ghosts:
+            self._point_buffer.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        return self._point_owned
+
     def has_applied_loads(self) -> bool:
         """Gravity, distributed or end loads (the loads of the energy books; contact loads excepted)."""
         return bool(np.any(self.spec.gravity)) or bool(self._distributed) or bool(self._end_loads)
@@ -330,15 +389,18 @@ class BeamModel:
                 raise ConfigError("given damping with a static integrator, expected no damping", "damping")
             self.integrator = make_static(self, dt, solver, opts, ispec.control)
         elif ispec.kind == "newmark":
-            self.integrator = Newmark(
+            self.integrator = BeamNewmark(
                 self, dt, beta=ispec.beta, gamma=ispec.gamma, rayleigh=damping, solver=solver, options=opts
             )
         else:
-            self.integrator = GeneralizedAlpha(
+            self.integrator = BeamGeneralizedAlpha(
                 self, dt, rho_inf=ispec.rho_inf, rayleigh=damping, solver=solver, options=opts
             )
         if self.comm.size == 1:
             self.integrator.solver.use_factor_solver(self.serial_factor_solver)
+        use = getattr(self.integrator.solver, "use_point_loads", None)
+        if use is not None:  # the beam's solvers (beam_step): point loads without the rhs_hook
+            use(self.point_load_values)
 
     _dt_hint = 1.0
 
@@ -356,6 +418,7 @@ class BeamModel:
         components), ``exp(psi) Q_m`` at the inertia points; their value arrays are preallocated.
         """
         msh = self.msh
+        self._msh_cpp = msh._cpp_object  # the compiled expressions are evaluated through it
         n_cells = msh.topology.index_map(1).size_local + msh.topology.index_map(1).num_ghosts
         self._all_cells = np.arange(n_cells, dtype=np.int32)
         self._updates = []
@@ -363,24 +426,33 @@ class BeamModel:
         # exp(psi) at the nodes of every local cell (they cover every local node, ghosts included)
         e = fem.Expression(Lam, self.V.element.interpolation_points())
         nodes = np.asarray(self.V.dofmap.list[self._all_cells], dtype=np.int64)  # (c, nodes) blocks
-        self._node_expm = (e, nodes, np.zeros((n_cells, nodes.shape[1] * 9), dtype=e.dtype))
+        self._node_exprs = [e]  # the Python objects, kept alive with their compiled ones
+        self._node_expm = (e._cpp_object, nodes, np.zeros((n_cells, nodes.shape[1] * 9), dtype=e.dtype))
         if not self.nonlinear:
             return
         stiff, LQm = self.forms.updated_history(Lam)
         cell = msh.basix_cell()
         for expr, parts, q in (
-            (stiff, ((self.Qn, slice(0, 9)), (self.kn, slice(9, 12))), self.q_stiff),
-            (LQm, ((self.Qm, slice(0, 9)),), self.q_mass),
+            (stiff, ((self.Qn, range(0, 9)), (self.kn, range(9, 12))), self.q_stiff),
+            (LQm, ((self.Qm, range(0, 9)),), self.q_mass),
         ):
             X, _ = basix.make_quadrature(cell, q)
             e = fem.Expression(expr, X)
+            self._node_exprs.append(e)
             out = []
+            n_pts, size = X.shape[0], e.value_size
             for f, comps in parts:
+                # values[c, p * size + comps[j]] goes to f's entry dofs[c, p] * bs + j
                 bs = f.function_space.dofmap.index_map_bs
                 dofs = np.asarray(f.function_space.dofmap.list[self._all_cells], dtype=np.int64)  # (c, p)
-                out.append((f, dofs[:, :, None] * bs + np.arange(bs)[None, None, :], comps))
-            values = np.zeros((n_cells, X.shape[0] * e.value_size), dtype=e.dtype)
-            self._updates.append((e, tuple(out), values))
+                dst_idx = (dofs[:, :, None] * bs + np.arange(bs)[None, None, :]).ravel()
+                point = np.arange(n_cells)[:, None, None] * n_pts + np.arange(n_pts)[None, :, None]
+                src_idx = (point * size + np.asarray(comps)[None, None, :]).ravel()
+                dst = f.x.array
+                whole = np.array_equal(dst_idx, np.arange(dst.size))  # in the array's own order
+                out.append((dst, None if whole else dst_idx, src_idx, np.empty(src_idx.size)))
+            values = np.zeros((n_cells, n_pts * size), dtype=e.dtype)
+            self._updates.append((e._cpp_object, tuple(out), values))
 
     @property
     def velocity_function(self) -> fem.Function:
@@ -515,6 +587,16 @@ class BeamModel:
         self.nodes = self.contact if cp is None else AxisPoints(self.msh, self.V, self.axis, self.axis.node_s)
         self._point_function = fem.Function(self.V, name="point_loads")
         self._point_buffer = self._point_function.x.petsc_vec
+        # point_load_values: the vectors of all point loads and of the forces alone, and views
+        imap = self.V.dofmap.index_map
+        n_owned = imap.size_local * self.V.dofmap.index_map_bs
+        self._ghosts = self.comm.size > 1
+        self._point_local = self._point_function.x.array
+        self._point_owned = self._point_local[:n_owned]
+        self._force_function = fem.Function(self.V, name="point_forces")
+        self._force_local = self._force_function.x.array
+        self._force_owned = self._force_local[:n_owned]
+        self._loads_on = self._moments_on = False
 
     def _end_force_of(self, t: float) -> tuple[np.ndarray, np.ndarray]:
         f, m = np.zeros((2, 3)), np.zeros((2, 3))

@@ -140,6 +140,15 @@ class AxisPoints:
         self._node_blocks = (
             self.dofs[np.arange(self.N.shape[0]), np.argmax(self.N, axis=1)] if node.all() else None
         )
+        # the force part of scatter_loads as one gather and one scatter on flat indices (built
+        # once): the terms N_i f_c with N_i != 0, in the order np.add.at visits them there
+        rows = 6 * self.dofs[:, :, None] + np.arange(3)[None, None, :]
+        cols = 3 * self.idx[:, None, None] + np.arange(3)[None, None, :] + 0 * rows
+        weights = np.broadcast_to(self.N[:, :, None], rows.shape)
+        keep = weights != 0.0
+        self._f_rows, self._f_cols, self._f_weights = rows[keep], cols[keep], weights[keep].copy()
+        self._f_unique = np.unique(self._f_rows).size == self._f_rows.size
+        self._f_terms = np.empty(self._f_rows.size)
 
     @property
     def node_blocks(self) -> np.ndarray | None:
@@ -188,12 +197,8 @@ class AxisPoints:
         if self.idx.size == 0:
             return
         arr = local6.reshape(-1, 6)
-        f = force[self.idx]
+        self.add_forces(local6, force)
         m = moment[self.idx]
-        if np.any(f):
-            np.add.at(
-                arr, (self.dofs[:, :, None], np.arange(3)[None, None, :]), self.N[:, :, None] * f[:, None, :]
-            )
         if np.any(m):
             if psi_blocks is not None:
                 psi = np.einsum("pk,pkc->pc", self.N, psi_blocks[self.dofs])
@@ -203,6 +208,23 @@ class AxisPoints:
                 (self.dofs[:, :, None], np.arange(3, 6)[None, None, :]),
                 self.N[:, :, None] * m[:, None, :],
             )
+
+    def add_forces(self, local: np.ndarray, force: np.ndarray) -> None:
+        """Add ``N_i f`` of every point to a flat local (ghosted) array of 6-blocks (no temporaries).
+
+        ``force`` is the (n, 3) array of all points (global order); the index maps are built once.
+        The sums are those of :meth:`scatter_loads` bit for bit (the same terms in the same order;
+        a zero term adds nothing to a sum that starts at +0).
+        """
+        terms = self._f_terms
+        if terms.size == 0:
+            return
+        np.take(force.reshape(-1), self._f_cols, out=terms)
+        terms *= self._f_weights
+        if self._f_unique:
+            local[self._f_rows] += terms
+        else:
+            np.add.at(local, self._f_rows, terms)
 
     def add_moment_stiffness(self, A, moment: np.ndarray, psi_blocks: np.ndarray, h: float = 1e-6) -> None:
         """Add ``-N_i N_j d(tangent(psi)^T m)/dpsi`` to the rotation blocks of ``A`` (local indices).

@@ -142,6 +142,8 @@ def make_solver(kind: SolverKind, F: ufl.Form, model: StructuralModel, options: 
     if kind == "modified" and not opts.modified:
         opts = NewtonOptions(**{**opts.__dict__, "modified": True})
     cls = LinearSolver if kind == "linear" else NewtonSolver
+    pick = getattr(model, "solver_class", None)  # optional: a model's own subclass (a fast path)
+    cls = cls if pick is None else pick(cls)
     return cls(F, model.w, model.bcs, options=opts, rhs_hook=model.add_point_loads,
                update=model.newton_update, jacobian_hook=getattr(model, "add_point_stiffness", None),
                form_compiler_options=model.form_compiler_options,

@@ -1,0 +1,202 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""The beam's time step on objects made once: its solvers and integrators.
+
+A beam of tens of elements costs a few microseconds in its compiled kernels per Newton
+iteration; what the generic classes of :mod:`.newton` and :mod:`.integrators` add around them
+(new numpy views of PETSc vectors, per-iteration point-load scatters, temporaries of the Newmark
+update) cost several times that. The classes here do the same arithmetic, in the same order (the
+results are bitwise those of the generic classes), on arrays and vectors made at construction:
+
+:class:`BeamNewtonSolver`, :class:`BeamLinearSolver`
+    the right-hand side ``-R(w)`` is assembled into a vector whose numpy view is kept (a dolfinx
+    ``la.Vector`` and the PETSc ``Vec`` that wraps it), by the compiled assembler with the form's
+    constants packed once per solve; the model's point loads are taken from
+    ``model.point_load_values(new_solve)`` (the owned entries, computed once per solve while they
+    do not depend on the state, see :meth:`.beam_model.BeamModel.point_load_values`) and added
+    to the owned entries. Without :meth:`~BeamNewtonSolver.use_point_loads` (set by the beam
+    model) the generic ``rhs_hook`` is called as before.
+:class:`BeamNewmark`, :class:`BeamGeneralizedAlpha`
+    the Newmark update of velocity and acceleration on preallocated arrays, with the
+    coefficients read once per change of the time step, and the model's end of step
+    (``finish_step``: rates carried to the new frame, then the multiplicative update) with the
+    step rotation computed once.
+
+The beam model picks them through ``solver_class`` (see :func:`.integrators.make_solver`) and
+:meth:`.beam_model.BeamModel.initialize`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+from petsc4py import PETSc
+
+from dolfinx import cpp as _cpp
+from dolfinx import fem, la
+from gipsy_dolfinx.integrators import GeneralizedAlpha, Newmark
+from gipsy_dolfinx.linear import LinearSolver
+from gipsy_dolfinx.newton import NewtonResult, NewtonSolver
+
+__all__ = ["BeamNewtonSolver", "BeamLinearSolver", "BeamNewmark", "BeamGeneralizedAlpha", "solver_class"]
+
+PointLoads = Callable[[bool], "np.ndarray | None"]
+
+
+class _FastRhs:
+    """The right-hand side of :class:`~.newton.NewtonSolver` on a kept numpy view (see the module docstring).
+
+    Mixed into a :class:`~.newton.NewtonSolver` subclass; :meth:`_setup_fast_rhs` is called at the
+    end of its construction.
+    """
+
+    point_loads: PointLoads | None = None
+
+    def _setup_fast_rhs(self: Any) -> None:
+        dofmap = self.F_form.function_spaces[0].dofmap
+        self._b_store = la.vector(dofmap.index_map, dofmap.index_map_bs)
+        self.b.destroy()
+        self.b = self._b_store.petsc_vec  # wraps the memory of _b_store: numpy and PETSc views alike
+        self._b_arr = self._b_store.array  # local entries, ghosts included
+        self._n_owned = dofmap.index_map.size_local * dofmap.index_map_bs
+        self._b_owned = self._b_arr[: self._n_owned]
+        self._x_arr = self.w.x.array
+        self._F_cpp = self.F_form._cpp_object
+        self._constants = _cpp.fem.pack_constants(self._F_cpp)
+        self._gw_bc = np.zeros(self._bc_all.size)
+        self._g_bc = np.zeros(self._bc_all.size)
+        self._owned_in_all = np.searchsorted(self._bc_all, self._bc_owned)
+
+    def use_point_loads(self, point_loads: PointLoads) -> None:
+        """Take the point loads from ``point_loads(new_solve)`` (owned entries or None), not ``rhs_hook``."""
+        self.point_loads = point_loads
+
+    def assemble_rhs(self: Any, bc_values: bool = True) -> PETSc.Vec:
+        """Assemble ``rhs = -R(w)`` with the Dirichlet rows set to ``g - w`` (as the generic one does).
+
+        ``bc_values=False`` (within a solve) reuses the prescribed values, the packed constants
+        and the state-independent point loads of the last call with ``bc_values=True``.
+        """
+        arr = self._b_arr
+        x = self._x_arr
+        bc = self._bc_all
+        gw_bc = self._gw_bc
+        if bc_values:
+            self._read_bc_values()
+            self._constants = _cpp.fem.pack_constants(self._F_cpp)
+            np.take(self._g, bc, out=self._g_bc)
+        # what set_bc(b, bcs, x0=w, alpha=1) would write: g - w on the Dirichlet dofs
+        np.subtract(self._g_bc, x[bc], out=gw_bc)
+        lift = bool(gw_bc.any())
+        arr.fill(0.0)
+        _cpp.fem.assemble_vector(arr, self._F_cpp, self._constants, _cpp.fem.pack_coefficients(self._F_cpp))
+        if lift:
+            self._gw[bc] = gw_bc
+            fem.apply_lifting(arr, [self.J_form], bcs=[self.bcs], x0=[x], alpha=-1.0)
+        b = self.b
+        if self._ghosts:
+            b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        owned = self._b_owned
+        np.negative(owned, out=owned)  # b.scale(-1.0): the owned entries
+        if self.point_loads is not None:
+            loads = self.point_loads(bc_values)
+            if loads is not None:
+                owned += loads
+        elif self.rhs_hook is not None:
+            b.stateIncrease()
+            self.rhs_hook(b)
+        if self._bc_owned.size:
+            owned[self._bc_owned] = gw_bc[self._owned_in_all]
+        b.stateIncrease()  # written through numpy: no cached norm of PETSc's may survive
+        self.n_residual += 1
+        return b
+
+
+class BeamNewtonSolver(_FastRhs, NewtonSolver):
+    """:class:`~.newton.NewtonSolver` with the right-hand side of :class:`_FastRhs`."""
+
+    def __init__(self, *args: Any, **kw: Any) -> None:
+        super().__init__(*args, **kw)
+        self._setup_fast_rhs()
+
+
+class BeamLinearSolver(_FastRhs, LinearSolver):
+    """:class:`~.linear.LinearSolver` with the right-hand side of :class:`_FastRhs`."""
+
+    def __init__(self, *args: Any, **kw: Any) -> None:
+        super().__init__(*args, **kw)
+        self._setup_fast_rhs()
+
+
+def solver_class(base: type) -> type:
+    """The beam's class for a generic solver class (``make_solver``'s hook); others unchanged."""
+    if issubclass(base, LinearSolver):
+        return BeamLinearSolver
+    if base is NewtonSolver:
+        return BeamNewtonSolver
+    return base
+
+
+class _FastDynamicStep:
+    """The step of :class:`~.integrators._Dynamic` on arrays made once (see the module docstring)."""
+
+    def _setup_fast_step(self: Any) -> None:
+        self._arrays = tuple(f.x.array for f in (self.model.w, self.w_n, self.v_n, self.a_n))
+        n = self._arrays[0].size
+        self._a_new, self._tmp, self._tmp2 = np.empty(n), np.empty(n), np.empty(n)
+        self._read_coefficients()
+
+    def _read_coefficients(self: Any) -> None:
+        self._coef = tuple(float(self._c[k].value) for k in ("c0", "c1", "c2", "cv0", "cv1"))
+
+    def _set_coefficients(self: Any) -> None:
+        super()._set_coefficients()  # type: ignore[misc]
+        if hasattr(self, "_arrays"):
+            self._read_coefficients()
+
+    def step(self: Any) -> NewtonResult:
+        """Advance by ``dt``; raise DivergenceError (state unchanged) if the solve fails."""
+        t_new = self.t + self.dt
+        books = self.books
+        books.begin(self.t)
+        result = self._solve_step(t_new, t_new - self.alpha_f * self.dt)
+        c0, c1, c2, cv0, cv1 = self._coef
+        w, wn, vn, an = self._arrays
+        a, tmp, tmp2 = self._a_new, self._tmp, self._tmp2
+        # a = c0 (w - wn) - c1 vn - c2 an;  vn += cv0 an + cv1 a  (the generic step's operations)
+        np.subtract(w, wn, out=a)
+        a *= c0
+        np.multiply(vn, c1, out=tmp)
+        a -= tmp
+        np.multiply(an, c2, out=tmp)
+        a -= tmp
+        np.multiply(an, cv0, out=tmp)
+        np.multiply(a, cv1, out=tmp2)
+        tmp += tmp2
+        vn += tmp
+        an[:] = a
+        if books.active:
+            np.subtract(w, wn, out=tmp)
+            books.end(t_new, tmp)
+        self.model.finish_step(self.v_n, self.a_n)
+        wn[:] = w
+        self.t = t_new
+        self.step_index += 1
+        return result
+
+
+class BeamNewmark(_FastDynamicStep, Newmark):
+    """:class:`~.integrators.Newmark` with the step of :class:`_FastDynamicStep`."""
+
+    def __init__(self, *args: Any, **kw: Any) -> None:
+        super().__init__(*args, **kw)
+        self._setup_fast_step()
+
+
+class BeamGeneralizedAlpha(_FastDynamicStep, GeneralizedAlpha):
+    """:class:`~.integrators.GeneralizedAlpha` with the step of :class:`_FastDynamicStep`."""
+
+    def __init__(self, *args: Any, **kw: Any) -> None:
+        super().__init__(*args, **kw)
+        self._setup_fast_step()
