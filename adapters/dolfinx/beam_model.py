@@ -221,9 +221,10 @@ class BeamModel:
         return self._R
 
     def _eval_step_rotations(self) -> None:
-        expr, nodes, values = self._node_expm
+        expr, source, values = self._node_expm
         expr.eval(self._msh_cpp, self._all_cells, values)
-        self._R[nodes] = values.reshape(nodes.shape[0], nodes.shape[1], 3, 3)
+        # every node's value from the last cell that has it (as R[nodes] = values would leave it)
+        np.take(values.reshape(-1, 9), source, axis=0, out=self._R.reshape(-1, 9))
 
     def finish_step(self, v: fem.Function, a: fem.Function) -> None:
         """After a converged step: :meth:`transport_rates`, then :meth:`accept_step` (one ``exp(psi)``)."""
@@ -425,9 +426,14 @@ class BeamModel:
         Lam = self.forms.step_rotation(self.w)
         # exp(psi) at the nodes of every local cell (they cover every local node, ghosts included)
         e = fem.Expression(Lam, self.V.element.interpolation_points())
-        nodes = np.asarray(self.V.dofmap.list[self._all_cells], dtype=np.int64)  # (c, nodes) blocks
+        nodes = np.asarray(self.V.dofmap.list[self._all_cells], dtype=np.int64).ravel()  # blocks
+        source = np.full(self.w.x.array.size // 6, -1, dtype=np.int64)
+        source[nodes] = np.arange(nodes.size)  # the last (cell, node) row of each block
+        if np.any(source < 0):
+            raise RuntimeError("beam: a node in no local cell")  # pragma: no cover - dolfinx's layout
         self._node_exprs = [e]  # the Python objects, kept alive with their compiled ones
-        self._node_expm = (e._cpp_object, nodes, np.zeros((n_cells, nodes.shape[1] * 9), dtype=e.dtype))
+        values = np.zeros((n_cells, nodes.size // max(n_cells, 1) * 9), dtype=e.dtype)
+        self._node_expm = (e._cpp_object, source, values)
         if not self.nonlinear:
             return
         stiff, LQm = self.forms.updated_history(Lam)

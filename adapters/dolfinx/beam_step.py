@@ -66,7 +66,39 @@ class _FastRhs:
         self._constants = _cpp.fem.pack_constants(self._F_cpp)
         self._gw_bc = np.zeros(self._bc_all.size)
         self._g_bc = np.zeros(self._bc_all.size)
-        self._owned_in_all = np.searchsorted(self._bc_all, self._bc_owned)
+        owned_in_all = np.searchsorted(self._bc_all, self._bc_owned)
+        # serial: every Dirichlet dof is owned, in the same order
+        same = np.array_equal(owned_in_all, np.arange(self._bc_all.size))
+        self._owned_in_all = None if same else owned_in_all
+        self._coeffs = _cpp.fem.pack_coefficients(self._F_cpp)
+        self._w_cols = self._w_gather()
+
+    def _w_gather(self: Any) -> tuple[np.ndarray, np.ndarray] | None:
+        """``(columns, source)``: the packed coefficients of the unknown ``w``, gathered from its array.
+
+        Within a solve only ``w`` changes, so its columns of the packed coefficients (the first
+        coefficient's, cell by cell, node-major) are refreshed by one ``np.take``; the others are
+        packed once per solve. The map is checked once here against dolfinx's own packing (a
+        temporary ``w`` of distinct values); None (pack everything each time) if it differs or
+        the form has another layout.
+        """
+        F = self._F_cpp
+        if len(self._coeffs) != 1 or not F.coefficients or F.coefficients[0].name != self.w.name:
+            return None
+        (packed,) = self._coeffs.values()
+        V = self.w.function_space
+        bs = V.dofmap.index_map_bs
+        cells = np.asarray(V.dofmap.list[: packed.shape[0]], dtype=np.int64)
+        source = (cells[:, :, None] * bs + np.arange(bs)[None, None, :]).reshape(packed.shape[0], -1)
+        x = self._x_arr
+        keep = x.copy()
+        try:
+            x[:] = np.arange(1, x.size + 1)
+            (fresh,) = _cpp.fem.pack_coefficients(F).values()
+            ok = np.array_equal(fresh[:, : source.shape[1]], x[source])
+        finally:
+            x[:] = keep
+        return (packed[:, : source.shape[1]], source) if ok else None
 
     def use_point_loads(self, point_loads: PointLoads) -> None:
         """Take the point loads from ``point_loads(new_solve)`` (owned entries or None), not ``rhs_hook``."""
@@ -75,22 +107,32 @@ class _FastRhs:
     def assemble_rhs(self: Any, bc_values: bool = True) -> PETSc.Vec:
         """Assemble ``rhs = -R(w)`` with the Dirichlet rows set to ``g - w`` (as the generic one does).
 
-        ``bc_values=False`` (within a solve) reuses the prescribed values, the packed constants
-        and the state-independent point loads of the last call with ``bc_values=True``.
+        ``bc_values=False`` (within a solve) reuses the prescribed values, the packed constants,
+        the packed coefficients but those of ``w``, and the state-independent point loads of the
+        last call with ``bc_values=True``.
         """
         arr = self._b_arr
         x = self._x_arr
         bc = self._bc_all
         gw_bc = self._gw_bc
+        F = self._F_cpp
+        w_cols = self._w_cols
+        if bc_values or w_cols is None:
+            self._coeffs = _cpp.fem.pack_coefficients(F)
+            if w_cols is not None:
+                (packed,) = self._coeffs.values()
+                self._w_cols = w_cols = (packed[:, : w_cols[1].shape[1]], w_cols[1])
+        else:
+            np.take(x, w_cols[1], out=w_cols[0])
         if bc_values:
             self._read_bc_values()
-            self._constants = _cpp.fem.pack_constants(self._F_cpp)
+            self._constants = _cpp.fem.pack_constants(F)
             np.take(self._g, bc, out=self._g_bc)
         # what set_bc(b, bcs, x0=w, alpha=1) would write: g - w on the Dirichlet dofs
         np.subtract(self._g_bc, x[bc], out=gw_bc)
         lift = bool(gw_bc.any())
         arr.fill(0.0)
-        _cpp.fem.assemble_vector(arr, self._F_cpp, self._constants, _cpp.fem.pack_coefficients(self._F_cpp))
+        _cpp.fem.assemble_vector(arr, F, self._constants, self._coeffs)
         if lift:
             self._gw[bc] = gw_bc
             fem.apply_lifting(arr, [self.J_form], bcs=[self.bcs], x0=[x], alpha=-1.0)
@@ -98,16 +140,18 @@ class _FastRhs:
         if self._ghosts:
             b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
         owned = self._b_owned
-        np.negative(owned, out=owned)  # b.scale(-1.0): the owned entries
+        loads = None
         if self.point_loads is not None:
             loads = self.point_loads(bc_values)
-            if loads is not None:
-                owned += loads
-        elif self.rhs_hook is not None:
-            b.stateIncrease()
-            self.rhs_hook(b)
+        if loads is not None:
+            np.subtract(loads, owned, out=owned)  # -b + loads: b.scale(-1), then b += loads
+        else:
+            np.negative(owned, out=owned)  # b.scale(-1.0): the owned entries
+            if self.point_loads is None and self.rhs_hook is not None:
+                b.stateIncrease()
+                self.rhs_hook(b)
         if self._bc_owned.size:
-            owned[self._bc_owned] = gw_bc[self._owned_in_all]
+            owned[self._bc_owned] = gw_bc if self._owned_in_all is None else gw_bc[self._owned_in_all]
         b.stateIncrease()  # written through numpy: no cached norm of PETSc's may survive
         self.n_residual += 1
         return b
