@@ -149,10 +149,11 @@ class BeamModel:
         """Prescribed motions at ``t``, loads at ``load_time``.
 
         Only values that change are written (a clamp's zeros and an unloaded beam's zero loads
-        are set once, not every step).
+        are set once, not every step); a component prescribed as zero is not even looked at.
         """
         self.t_target, self.load_time = float(t), float(load_time)
-        for i, (spec, comp, const) in enumerate(self._bc_values):
+        for i in self._bc_moving:
+            spec, comp, const = self._bc_values[i]
             r = ramp_factor(spec.ramp, t)
             if comp < 3:
                 value = spec.displacement[comp] * r
@@ -246,14 +247,13 @@ class BeamModel:
         # every update is evaluated (from the old Q_n, kappa_n) before any is written
         for expr, _, values in self._updates:
             expr.eval(self._msh_cpp, self._all_cells, values)
+        for dst, src in self._update_copies:  # views: (cell, point, component) of both
+            np.copyto(dst, src)
         for _, parts, values in self._updates:
             flat = values.reshape(-1)
             for dst, dst_idx, src_idx, buf in parts:
-                if dst_idx is None:  # the values in the order of the Function's array
-                    np.take(flat, src_idx, out=dst)
-                else:
-                    np.take(flat, src_idx, out=buf)
-                    dst[dst_idx] = buf
+                np.take(flat, src_idx, out=buf)
+                dst[dst_idx] = buf
         np.matmul(R, self.Q_nodes, out=self._Q_spare)
         self.Q_nodes, self._Q_spare = self._Q_spare, self.Q_nodes
         self._psi[:] = 0.0
@@ -423,6 +423,7 @@ class BeamModel:
         n_cells = msh.topology.index_map(1).size_local + msh.topology.index_map(1).num_ghosts
         self._all_cells = np.arange(n_cells, dtype=np.int32)
         self._updates = []
+        self._update_copies: list[tuple[np.ndarray, np.ndarray]] = []
         Lam = self.forms.step_rotation(self.w)
         # exp(psi) at the nodes of every local cell (they cover every local node, ghosts included)
         e = fem.Expression(Lam, self.V.element.interpolation_points())
@@ -447,6 +448,7 @@ class BeamModel:
             self._node_exprs.append(e)
             out = []
             n_pts, size = X.shape[0], e.value_size
+            values = np.zeros((n_cells, n_pts * size), dtype=e.dtype)
             for f, comps in parts:
                 # values[c, p * size + comps[j]] goes to f's entry dofs[c, p] * bs + j
                 bs = f.function_space.dofmap.index_map_bs
@@ -455,9 +457,11 @@ class BeamModel:
                 point = np.arange(n_cells)[:, None, None] * n_pts + np.arange(n_pts)[None, :, None]
                 src_idx = (point * size + np.asarray(comps)[None, None, :]).ravel()
                 dst = f.x.array
-                whole = np.array_equal(dst_idx, np.arange(dst.size))  # in the array's own order
-                out.append((dst, None if whole else dst_idx, src_idx, np.empty(src_idx.size)))
-            values = np.zeros((n_cells, n_pts * size), dtype=e.dtype)
+                if np.array_equal(dst_idx, np.arange(dst.size)):  # in the array's own order: views
+                    src = values.reshape(n_cells, n_pts, size)[:, :, comps.start : comps.stop]
+                    self._update_copies.append((dst.reshape(src.shape), src))
+                else:
+                    out.append((dst, dst_idx, src_idx, np.empty(src_idx.size)))
             self._updates.append((e._cpp_object, tuple(out), values))
 
     @property
@@ -577,6 +581,9 @@ class BeamModel:
                 self.bcs.append(fem.dirichletbc(c, dofs, Vi))
                 self._bc_values.append((sp, comp, c))
         self._bc_set = [0.0] * len(self._bc_values)  # the values the constants hold
+        # the conditions whose value can change: a zero component times any ramp stays zero
+        self._bc_moving = [i for i, (sp, comp, _) in enumerate(self._bc_values)
+                           if (sp.displacement[comp] if comp < 3 else sp.rotation[comp - 3]) != 0.0]
 
     def _make_point_loads(self) -> None:
         L = self.axis.length
