@@ -122,6 +122,7 @@ class BeamModel:
         self._R = np.empty((n_blocks, 3, 3))  # exp(psi) at the nodes
         self._Q_spare = np.empty((n_blocks, 3, 3))  # the next Q_nodes is made here
         self._rate_buffer = np.empty((n_blocks, 3))
+        self._rate_views: tuple | None = None  # (v, a, their rotation parts) of _transport
         self._psi = self.w.x.array.reshape(-1, 6)[:, 3:]  # a view
         self._end_on = self._end_moment_on = False  # end loads on (set with them in set_time)
         self.integrator: Any = None
@@ -199,11 +200,14 @@ class BeamModel:
         self._transport(self._step_rotations(), v, a)
 
     def _transport(self, R: np.ndarray, v: fem.Function, a: fem.Function) -> None:
+        views = self._rate_views
+        if views is None or views[0] is not v or views[1] is not a:  # the rotation parts, kept
+            rv, ra = (f.x.array.reshape(-1, 6)[:, 3:] for f in (v, a))
+            views = self._rate_views = (v, a, rv, ra)
         out = self._rate_buffer
-        for f in (v, a):
-            r = f.x.array.reshape(-1, 6)
-            np.einsum("nij,nj->ni", R, r[:, 3:], out=out)
-            r[:, 3:] = out
+        for r in views[2:]:
+            np.einsum("nij,nj->ni", R, r, out=out)
+            r[...] = out
 
     def _step_rotations(self) -> np.ndarray:
         """``exp(psi)`` at the nodes for the current ``psi``, computed once per step.
@@ -225,7 +229,7 @@ class BeamModel:
         expr, source, values = self._node_expm
         expr.eval(self._msh_cpp, self._all_cells, values)
         # every node's value from the last cell that has it (as R[nodes] = values would leave it)
-        np.take(values.reshape(-1, 9), source, axis=0, out=self._R.reshape(-1, 9))
+        values.reshape(-1, 9).take(source, axis=0, out=self._R.reshape(-1, 9))
 
     def finish_step(self, v: fem.Function, a: fem.Function) -> None:
         """After a converged step: :meth:`transport_rates`, then :meth:`accept_step` (one ``exp(psi)``)."""
@@ -252,7 +256,7 @@ class BeamModel:
         for _, parts, values in self._updates:
             flat = values.reshape(-1)
             for dst, dst_idx, src_idx, buf in parts:
-                np.take(flat, src_idx, out=buf)
+                flat.take(src_idx, out=buf)
                 dst[dst_idx] = buf
         np.matmul(R, self.Q_nodes, out=self._Q_spare)
         self.Q_nodes, self._Q_spare = self._Q_spare, self.Q_nodes

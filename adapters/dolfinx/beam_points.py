@@ -219,7 +219,7 @@ class AxisPoints:
         terms = self._f_terms
         if terms.size == 0:
             return
-        np.take(force.reshape(-1), self._f_cols, out=terms)
+        force.reshape(-1).take(self._f_cols, out=terms)
         terms *= self._f_weights
         if self._f_unique:
             local[self._f_rows] += terms

@@ -123,14 +123,14 @@ class _FastRhs:
                 (packed,) = self._coeffs.values()
                 self._w_cols = w_cols = (packed[:, : w_cols[1].shape[1]], w_cols[1])
         else:
-            np.take(x, w_cols[1], out=w_cols[0])
+            x.take(w_cols[1], out=w_cols[0])
         if bc_values:
             self._read_bc_values()
             self._constants = _cpp.fem.pack_constants(F)
-            np.take(self._g, bc, out=self._g_bc)
+            self._g.take(bc, out=self._g_bc)
         # what set_bc(b, bcs, x0=w, alpha=1) would write: g - w on the Dirichlet dofs
         np.subtract(self._g_bc, x[bc], out=gw_bc)
-        lift = bool(gw_bc.any())
+        lift = np.count_nonzero(gw_bc) > 0
         arr.fill(0.0)
         _cpp.fem.assemble_vector(arr, F, self._constants, self._coeffs)
         if lift:

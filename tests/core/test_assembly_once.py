@@ -69,3 +69,39 @@ def test_a_run_builds_every_plan_once_and_gathers_particles_once_per_step(tmp_pa
     # chute sleeps) all read the same gather: no DEM state is gathered twice
     assert len(steps_seen) == len(set(steps_seen)), steps_seen
     assert len(steps_seen) <= 20 + 1
+
+
+def test_the_rod_of_case_6_1_builds_its_forms_and_solvers_before_the_time_loop(tmp_path, monkeypatch):
+    """Case 6.1 over 60 and 120 steps builds the same forms, expressions, vectors and solvers.
+
+    Whatever the rod (adapters/dolfinx/beam_step.py) or its coupling builds is built at set-up:
+    the counts of dolfinx forms, expressions, Functions, la vectors, PETSc vectors and matrices
+    and LU solvers do not grow with the number of steps (the rod is solved from step 41 on).
+    """
+    from dolfinx import fem, la
+    from dolfinx.fem import petsc as fem_petsc
+
+    from gipsy_dolfinx import newton
+
+    case = Path(__file__).resolve().parents[2] / "cases" / "rod_impact" / "case.yaml"
+    calls: Counter[str] = Counter()
+    spied = ((fem, "form"), (fem, "Expression"), (fem, "Function"), (la, "vector"),
+             (fem_petsc, "create_vector"), (fem_petsc, "create_matrix"), (newton, "make_lu_solver"))
+    for module, name in spied:
+        real = getattr(module, name)
+
+        def spy(*a, _real=real, _key=name, **k):
+            calls[_key] += 1
+            return _real(*a, **k)
+
+        monkeypatch.setattr(module, name, spy)
+    counts = []
+    for steps in (60, 120):
+        calls.clear()
+        sets = [f"time.end={steps * 2.0e-6:.6e}", "output.every=2.0e-5", "output.paraview=false"]
+        out = tmp_path / str(steps)
+        assert gipsy(["run", str(case), "--out", str(out), "--quiet", *[f"--set={s}" for s in sets]]) == 0
+        counts.append(dict(calls))
+    assert counts[0] == counts[1], counts
+    # the spies saw the set-up (else equal counts would say nothing)
+    assert counts[0].get("form", 0) > 0 and counts[0].get("make_lu_solver", 0) > 0, counts
