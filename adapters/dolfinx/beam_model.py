@@ -405,7 +405,7 @@ class BeamModel:
             self.integrator.solver.use_factor_solver(self.serial_factor_solver)
         use = getattr(self.integrator.solver, "use_point_loads", None)
         if use is not None:  # the beam's solvers (beam_step): point loads without the rhs_hook
-            use(self.point_load_values)
+            use(self.point_load_values, fixed_bc_values=not self._bc_moving)
 
     _dt_hint = 1.0
 

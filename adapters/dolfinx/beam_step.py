@@ -52,6 +52,8 @@ class _FastRhs:
     """
 
     point_loads: PointLoads | None = None
+    #: the prescribed values never change (a model's supports all prescribe zero): read them once
+    fixed_bc_values = False
 
     def _setup_fast_rhs(self: Any) -> None:
         dofmap = self.F_form.function_spaces[0].dofmap
@@ -100,9 +102,15 @@ class _FastRhs:
             x[:] = keep
         return (packed[:, : source.shape[1]], source) if ok else None
 
-    def use_point_loads(self, point_loads: PointLoads) -> None:
-        """Take the point loads from ``point_loads(new_solve)`` (owned entries or None), not ``rhs_hook``."""
+    def use_point_loads(self, point_loads: PointLoads, fixed_bc_values: bool = False) -> None:
+        """Take the point loads from ``point_loads(new_solve)`` (owned entries or None), not ``rhs_hook``.
+
+        ``fixed_bc_values``: the conditions' values never change (read once more now, then kept).
+        """
         self.point_loads = point_loads
+        self._read_bc_values()
+        self._g.take(self._bc_all, out=self._g_bc)
+        self.fixed_bc_values = fixed_bc_values
 
     def assemble_rhs(self: Any, bc_values: bool = True) -> PETSc.Vec:
         """Assemble ``rhs = -R(w)`` with the Dirichlet rows set to ``g - w`` (as the generic one does).
@@ -125,9 +133,10 @@ class _FastRhs:
         else:
             x.take(w_cols[1], out=w_cols[0])
         if bc_values:
-            self._read_bc_values()
+            if not self.fixed_bc_values:
+                self._read_bc_values()
+                self._g.take(bc, out=self._g_bc)
             self._constants = _cpp.fem.pack_constants(F)
-            self._g.take(bc, out=self._g_bc)
         # what set_bc(b, bcs, x0=w, alpha=1) would write: g - w on the Dirichlet dofs
         np.subtract(self._g_bc, x[bc], out=gw_bc)
         lift = np.count_nonzero(gw_bc) > 0

@@ -6,7 +6,8 @@ states must agree BIT FOR BIT (tolerance 0): displacement, rotation increment, v
 acceleration, the nodal rotations and the quadrature-point history, after steps with end loads,
 contact forces and moments at points between the nodes (the moment path, the add.at path of
 non-unique index maps), and with a clamp whose first step lifts (g - w = 0 from the start here,
-so the lifting is also exercised by a prescribed rotation). The generic path is the same model
+so the lifting is exercised by a prescribed rotation; and a plain clamp, whose values the fast
+solver reads once). The generic path is the same model
 with :func:`.integrators.make_solver`'s plain classes and the plain Newmark/generalized-alpha
 step (monkeypatched in; the product has no switch).
 
@@ -28,13 +29,14 @@ STEPS = 12
 DT = 2e-3
 
 
-def _spec(cantilever, solver, kind, model="nonlinear"):
+def _spec(cantilever, solver, kind, model="nonlinear", turned=True):
     from gipsy_dolfinx import beam_spec as bs
 
+    turn = {"rotation": (0.0, 0.0, 0.02), "ramp": 4 * DT} if turned else {}  # else a plain clamp
     return cantilever(
         count=6, model=model, kind=kind, solver=solver,
         loads=(bs.LoadSpec(at="end", force=(0.0, 2e-3, 1e-3), moment=(1e-4, 0.0, 2e-4), ramp=5 * DT),),
-        supports=(bs.SupportSpec(at="start", fix="all", rotation=(0.0, 0.0, 0.02), ramp=4 * DT),),
+        supports=(bs.SupportSpec(at="start", fix="all", **turn),),
         coupling_points=(0.0, 0.13, 0.4, 0.5, 0.77, 1.0),  # between nodes, and at the ends
     )
 
@@ -71,12 +73,12 @@ def _generic(monkeypatch):
 
 
 @pytest.mark.parametrize(
-    "solver,kind,model",
-    [("modified", "newmark", "nonlinear"), ("newton", "generalized_alpha", "nonlinear"),
-     ("linear", "newmark", "linear")],
+    "solver,kind,model,turned",
+    [("modified", "newmark", "nonlinear", True), ("modified", "newmark", "nonlinear", False),
+     ("newton", "generalized_alpha", "nonlinear", True), ("linear", "newmark", "linear", True)],
 )
-def test_fast_step_is_bitwise_the_generic_step(cantilever, monkeypatch, solver, kind, model):
-    spec = _spec(cantilever, solver, kind, model)
+def test_fast_step_is_bitwise_the_generic_step(cantilever, monkeypatch, solver, kind, model, turned):
+    spec = _spec(cantilever, solver, kind, model, turned)
     fast = _run(spec)
     assert fast["class"][0].startswith("Beam") and fast["class"][1].startswith("Beam"), fast["class"]
     with monkeypatch.context() as mp:
