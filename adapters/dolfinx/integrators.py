@@ -41,6 +41,7 @@ from dolfinx.fem import petsc as fem_petsc
 from gipsy_cosim.errors import ConfigError, DivergenceError
 from gipsy_dolfinx.linear import LinearSolver
 from gipsy_dolfinx.newton import NewtonOptions, NewtonResult, NewtonSolver, failure_text, make_lu_solver
+from gipsy_dolfinx.predictors import Predictor, check_predictor, predicted_increment
 from gipsy_dolfinx.work_books import WorkBooks
 
 __all__ = [
@@ -184,6 +185,7 @@ class _Integrator:
     books: WorkBooks | None = None
 
     def _solve_step(self, t_new: float, load_time: float) -> NewtonResult:
+        self.solver.step_start = self.w_n.x.petsc_vec  # for a test against the step (reference="step")
         self.model.set_time(t_new, load_time)
         try:
             return self.solver.solve(step=self.step_index + 1)
@@ -205,8 +207,11 @@ class _Dynamic(_Integrator):
     def __init__(self, model: StructuralModel, dt: float, *, beta: float, gamma: float, alpha_m: float,
                  alpha_f: float, rayleigh: Rayleigh | None = None, solver: SolverKind = "newton",
                  options: NewtonOptions | None = None, t0: float = 0.0,
-                 initial_acceleration: Literal["solve", "zero"] = "solve") -> None:
+                 initial_acceleration: Literal["solve", "zero"] = "solve",
+                 predictor: Predictor = "none") -> None:
         super().__init__(model, dt, t0)
+        #: the first Newton iterate of a step (:mod:`.predictors`)
+        self.predictor = check_predictor(predictor)
         if not (0 < beta <= 1 and 0 < gamma <= 1.5):
             raise ConfigError(f"given beta={beta!r}, gamma={gamma!r}, "
                               "expected 0 < beta <= 1 and 0 < gamma <= 1.5")
@@ -306,7 +311,14 @@ class _Dynamic(_Integrator):
         """Advance by ``dt``; raise DivergenceError (state unchanged) if the solve fails."""
         t_new = self.t + self.dt
         self.books.begin(self.t)
-        result = self._solve_step(t_new, t_new - self.alpha_f * self.dt)
+        w = self.model.w.x.array
+        if predicted_increment(self.predictor, self.v_n.x.array, self.a_n.x.array, self.dt, self.beta, w):
+            w += self.w_n.x.array  # w = w_n + dw_pred (ghosts included: the arrays are local)
+        try:
+            result = self._solve_step(t_new, t_new - self.alpha_f * self.dt)
+        except DivergenceError:
+            w[:] = self.w_n.x.array  # the last converged state, not the predictor
+            raise
         c = {k: float(v.value) for k, v in self._c.items()}
         w, wn, vn, an = (f.x.array for f in (self.model.w, self.w_n, self.v_n, self.a_n))
         a_new = c["c0"] * (w - wn) - c["c1"] * vn - c["c2"] * an
@@ -355,6 +367,8 @@ class Newmark(_Dynamic):
         options: :class:`~.newton.NewtonOptions`.
         t0: initial time.
         initial_acceleration: ``"solve"`` (``M a0 = f(t0)``) or ``"zero"``.
+        predictor: the first Newton iterate of a step, ``"none"`` (``w_n``),
+            ``"constant_acceleration"`` or ``"explicit_newmark"`` (:mod:`.predictors`).
     """
 
     def __init__(self, model: StructuralModel, dt: float, *, beta: float = 0.25, gamma: float = 0.5,

@@ -21,7 +21,12 @@ a model's ``update`` hook). Convergence needs BOTH
 * the increment norm: ``||du_k|| <= rtol * ||du_0||`` (or ``<= atol``), and
 * the energy norm: ``|du_k . R_k| <= etol * |du_0 . R_0|`` (or ``<= eatol``),
 
-so it never waits on the raw residual, which stalls at round-off. A solve that starts at equilibrium
+so it never waits on the raw residual, which stalls at round-off. With ``reference="step"`` both
+are measured against the step's own increment ``w - w_n`` instead of the first increment (with
+a floor for a step that barely moves; :mod:`.step_test`): the test to use when a predictor
+starts the step near its answer, since ``du_0`` is then the predictor's error. The integrator
+tells the solver ``w_n`` (:attr:`NewtonSolver.step_start`); without it, the value at the start
+of the solve is taken. A solve that starts at equilibrium
 (only round-off left: the increment below ``atol``) is converged from its second iteration when its
 energy norm is below ``etol`` times the largest first energy norm of any solve so far. With
 ``modified=True`` the factorization is kept across iterations and across solves; it is renewed when
@@ -64,6 +69,7 @@ from petsc4py import PETSc
 from dolfinx import fem
 from dolfinx.fem import petsc as fem_petsc
 from gipsy_cosim.errors import DivergenceError
+from gipsy_dolfinx.step_test import StepReference, estimated_error
 
 __all__ = [
     "NewtonOptions",
@@ -95,6 +101,11 @@ class NewtonOptions:
         reject_rate: with ``modified``, an increment from a stale factorization larger than this
             times the previous one is rejected and redone with a fresh Jacobian.
         divergence_limit: give up when ``||du_k|| > divergence_limit * ||du_0||``.
+        reference: ``"first"``: rtol and etol are relative to the first increment and energy of
+            the solve; ``"step"``: to the step's own increment ``w - w_n`` and its energy
+            (:mod:`.step_test`), so that a predicted step may converge at its first increment.
+        step_floor: with ``reference="step"``, a step is measured against at least this fraction
+            of the largest step so far.
     """
 
     rtol: float = 1e-8
@@ -106,11 +117,16 @@ class NewtonOptions:
     refactor_rate: float = 0.3
     reject_rate: float = 2.0
     divergence_limit: float = 1e8
+    reference: Literal["first", "step"] = "first"
+    step_floor: float = 1e-3
 
     def __post_init__(self) -> None:
         from gipsy_cosim.errors import ConfigError
 
-        for name in ("rtol", "etol", "atol", "eatol", "refactor_rate", "reject_rate", "divergence_limit"):
+        if self.reference not in ("first", "step"):
+            raise ConfigError(f"given reference={self.reference!r}, expected first or step")
+        for name in ("rtol", "etol", "atol", "eatol", "refactor_rate", "reject_rate", "divergence_limit",
+                     "step_floor"):
             v = getattr(self, name)
             if not (isinstance(v, int | float) and math.isfinite(v) and v > 0):
                 raise ConfigError(f"given {name}={v!r}, expected a positive finite number")
@@ -243,6 +259,10 @@ class NewtonSolver:
         self._last_saved: tuple[dict, int] | None = None  # (snapshot, n_jacobian when taken)
         self.n_jacobian = self.n_factor = self.n_residual = self.n_solve = 0
         self._e_scale = 0.0  # the largest first energy norm of any solve: the problem's scale
+        #: w_n, the last converged state, for ``reference="step"`` (set by the integrator)
+        self.step_start: PETSc.Vec | None = None
+        self._step = (StepReference(self.x, self.A, self.options.step_floor)
+                      if self.options.reference == "step" else None)
 
     # -- pieces -----------------------------------------------------------------------------
     def use_factor_solver(self, solver: FactorSolver) -> None:
@@ -406,13 +426,17 @@ class NewtonSolver:
             self.update(self.du)
             if self.on_increment is not None:
                 self.on_increment(k)
-            ok_du = dnorm <= o.atol or (k > 0 and dnorm <= o.rtol * du0)
-            # a solve that starts at equilibrium (a load held, a predictor already on the path) has
-            # only round-off to reduce: with the increment at the floor atol, an energy below etol
-            # times the problem's scale (the largest first energy of any solve) is converged too
-            ok_e = (energy <= o.eatol or (k > 0 and energy <= o.etol * e0)
-                    or (k > 0 and dnorm <= o.atol and energy <= o.etol * self._e_scale))
-            if ok_du and ok_e:
+            if self._step is not None:
+                ok = self._step_converged(dnorm, energy, history)
+            else:
+                ok_du = dnorm <= o.atol or (k > 0 and dnorm <= o.rtol * du0)
+                # a solve that starts at equilibrium (a load held, a predictor already on the path)
+                # has only round-off to reduce: with the increment at the floor atol, an energy
+                # below etol times the problem's scale (the largest first energy of any solve) is
+                # converged too
+                ok = ok_du and (energy <= o.eatol or (k > 0 and energy <= o.etol * e0)
+                                or (k > 0 and dnorm <= o.atol and energy <= o.etol * self._e_scale))
+            if ok:
                 return NewtonResult(iterations=k + 1, factorizations=factorizations, history=history)
             if o.modified:
                 rate = dnorm / prev if prev else 0.0
@@ -420,6 +444,20 @@ class NewtonSolver:
             prev = dnorm
         self._fail(step, history, f"no convergence in {o.max_it} iterations")
         raise AssertionError("unreachable")  # pragma: no cover
+
+    def _step_converged(self, dnorm: float, energy: float, history: list[dict]) -> bool:
+        """The test of ``reference="step"`` after a correction (:mod:`.step_test`)."""
+        o, ref = self.options, self._step
+        start = self.step_start if self.step_start is not None else self._backup
+        step_norm = ref.norm(start)  # also sets the dw that ref.energy() measures
+        applied = [h["du"] for h in history if not h.get("rejected")]
+        small = dnorm <= o.atol or min(dnorm, estimated_error(applied)) <= o.rtol * step_norm
+        if not small:
+            return False
+        if not (energy <= o.eatol or energy <= o.etol * ref.energy()):
+            return False
+        ref.converged()
+        return True
 
     def _fail(self, step, history: list[dict], reason: str) -> None:
         self._backup.copy(self.x)
@@ -433,3 +471,5 @@ class NewtonSolver:
         """Free the PETSc objects (collective)."""
         for obj in (self.ksp, self.A, self.b, self.du, self._backup):
             obj.destroy()
+        if self._step is not None:
+            self._step.destroy()

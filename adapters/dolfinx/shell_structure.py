@@ -16,7 +16,7 @@ Everything the time loop needs (forms, matrices, factorizations) is built once, 
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 from mpi4py import MPI
@@ -28,6 +28,7 @@ from gipsy_dolfinx.integrators import GeneralizedAlpha, Newmark, Rayleigh
 from gipsy_dolfinx.load_control import make_static
 from gipsy_dolfinx.mean_loads import InterfaceLoads, impulse_weight, to_end_load
 from gipsy_dolfinx.newton import NewtonOptions
+from gipsy_dolfinx.predictors import Predictor
 from gipsy_dolfinx.shell_faces import ShellFaces
 from gipsy_dolfinx.shell_model import ShellModel
 from gipsy_dolfinx.shell_spec import ShellSpec
@@ -61,6 +62,11 @@ class ShellStructure:
 
     kind = "shell"
     switch_time: float | None = None
+    #: the first Newton iterate of a dynamic step (:mod:`.predictors`), and what Newton's
+    #: tolerance is relative to (:mod:`.step_test`: the step's own increment); class-level so
+    #: that benchmarks can compare the alternatives
+    predictor: Predictor = "constant_acceleration"
+    newton_reference: Literal["first", "step"] = "step"
 
     def __init__(
         self, spec: ShellSpec, comm=MPI.COMM_WORLD, surface=None, interface_loads: InterfaceLoads = "end"
@@ -103,7 +109,8 @@ class ShellStructure:
     def _make_integrator(self, dt: float):
         spec, model = self.spec, self._ensure()
         n = spec.newton
-        options = NewtonOptions(rtol=n.tolerance, etol=n.tolerance, max_it=n.max_iterations)
+        options = NewtonOptions(rtol=n.tolerance, etol=n.tolerance, max_it=n.max_iterations,
+                                reference=self.newton_reference)
         kind = "linear" if spec.model != "nonlinear" else ("modified" if n.modified else "newton")
         integ = spec.integrator
         if integ.scheme == "quasi_static":
@@ -111,10 +118,12 @@ class ShellStructure:
         ray = Rayleigh(spec.damping.mass, spec.damping.stiffness)
         if integ.scheme == "generalized_alpha":
             return GeneralizedAlpha(
-                model, dt, rho_inf=integ.rho_inf, rayleigh=ray, solver=kind, options=options
+                model, dt, rho_inf=integ.rho_inf, rayleigh=ray, solver=kind, options=options,
+                predictor=self.predictor,
             )
         return Newmark(
-            model, dt, beta=integ.beta, gamma=integ.gamma, rayleigh=ray, solver=kind, options=options
+            model, dt, beta=integ.beta, gamma=integ.gamma, rayleigh=ray, solver=kind, options=options,
+            predictor=self.predictor,
         )
 
     def advance(self, dt: float) -> None:
