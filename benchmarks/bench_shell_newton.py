@@ -15,12 +15,13 @@ the end) is printed against the old path's.
 Options (``--options``, default all):
 
 ``old``           LU, no predictor, tolerance relative to the first increment (before this bench)
-``step``          the test against the step's own increment (``reference="step"``), no predictor
-``step+ca``       ... and the constant-acceleration predictor (the shell's default)
+``step``          the test against the step's own increment (``reference="step"``, with the
+                  error estimated from the contraction), no predictor: the shell's default
+``step+ca``       ... and the constant-acceleration predictor
 ``step+en``       ... and the explicit Newmark predictor
-``ldlt``          step+ca with MUMPS' symmetric LDL^T instead of LU
-``blr``           step+ca with MUMPS' block low-rank LU (ICNTL(35) = 2, CNTL(7) = 1e-8)
-``refresh10``     step+ca with a new factorization every 10 steps
+``ldlt``          step with MUMPS' symmetric LDL^T instead of LU
+``blr``           step with MUMPS' block low-rank LU (ICNTL(35) = 2, CNTL(7) = 1e-8)
+``refresh10``     step with a new factorization every 10 steps
 
 Also printed: the cost of a residual assembly, of a Jacobian assembly and of a solve with the
 kept factorization (medians of 5), the pieces a Krylov solve preconditioned by the kept
@@ -56,9 +57,9 @@ OPTIONS = {
     "step": ("none", "step", "lu", None, 0),
     "step+ca": ("constant_acceleration", "step", "lu", None, 0),
     "step+en": ("explicit_newmark", "step", "lu", None, 0),
-    "ldlt": ("constant_acceleration", "step", "ldlt", None, 0),
-    "blr": ("constant_acceleration", "step", "lu", 1e-8, 0),
-    "refresh10": ("constant_acceleration", "step", "lu", None, 10),
+    "ldlt": ("none", "step", "ldlt", None, 0),
+    "blr": ("none", "step", "lu", 1e-8, 0),
+    "refresh10": ("none", "step", "lu", None, 10),
 }
 
 

@@ -210,8 +210,10 @@ class _Dynamic(_Integrator):
                  initial_acceleration: Literal["solve", "zero"] = "solve",
                  predictor: Predictor = "none") -> None:
         super().__init__(model, dt, t0)
-        #: the first Newton iterate of a step (:mod:`.predictors`)
+        #: the first Newton iterate of a step (:mod:`.predictors`); the steps whose predicted
+        #: solve failed and were solved again from ``w_n``
         self.predictor = check_predictor(predictor)
+        self.predictor_failures = 0
         if not (0 < beta <= 1 and 0 < gamma <= 1.5):
             raise ConfigError(f"given beta={beta!r}, gamma={gamma!r}, "
                               "expected 0 < beta <= 1 and 0 < gamma <= 1.5")
@@ -312,13 +314,20 @@ class _Dynamic(_Integrator):
         t_new = self.t + self.dt
         self.books.begin(self.t)
         w = self.model.w.x.array
-        if predicted_increment(self.predictor, self.v_n.x.array, self.a_n.x.array, self.dt, self.beta, w):
+        predicted = predicted_increment(self.predictor, self.v_n.x.array, self.a_n.x.array, self.dt,
+                                        self.beta, w)
+        if predicted:
             w += self.w_n.x.array  # w = w_n + dw_pred (ghosts included: the arrays are local)
         try:
             result = self._solve_step(t_new, t_new - self.alpha_f * self.dt)
         except DivergenceError:
             w[:] = self.w_n.x.array  # the last converged state, not the predictor
-            raise
+            if not predicted:
+                raise
+            # a rough acceleration (a sudden load, a set initial state) can throw the predictor
+            # far off: the step is solved again from w_n
+            self.predictor_failures += 1
+            result = self._solve_step(t_new, t_new - self.alpha_f * self.dt)
         c = {k: float(v.value) for k, v in self._c.items()}
         w, wn, vn, an = (f.x.array for f in (self.model.w, self.w_n, self.v_n, self.a_n))
         a_new = c["c0"] * (w - wn) - c["c1"] * vn - c["c2"] * an

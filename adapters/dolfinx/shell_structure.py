@@ -62,10 +62,11 @@ class ShellStructure:
 
     kind = "shell"
     switch_time: float | None = None
-    #: the first Newton iterate of a dynamic step (:mod:`.predictors`), and what Newton's
-    #: tolerance is relative to (:mod:`.step_test`: the step's own increment); class-level so
-    #: that benchmarks can compare the alternatives
-    predictor: Predictor = "constant_acceleration"
+    #: the first Newton iterate of a dynamic step (:mod:`.predictors`; none: the predictors
+    #: extrapolate the shell's unresolved stiff modes, measured there), and what Newton's
+    #: tolerance is relative to (:mod:`.step_test`: the step's own increment); class-level
+    #: defaults, which benchmarks and tests change on an instance
+    predictor: Predictor = "none"
     newton_reference: Literal["first", "step"] = "step"
 
     def __init__(
