@@ -142,12 +142,15 @@ def main() -> None:
     ap.add_argument("--steps", type=int, default=30, help="timed steps per turn")
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--options", nargs="+", default=list(OPTIONS), choices=list(OPTIONS))
+    ap.add_argument("--tolerance", type=float, default=None, help="Newton's tolerance (the case's: 1e-8)")
     args = ap.parse_args()
     comm = MPI.COMM_WORLD
     yaml = CASE / ("case.yaml" if args.mesh == "paper" else "case_reduced.yaml")
     scene, _ = load_scene(yaml)
     # the loads go to the nodes (contact_side mid): the DEM's face points are not needed here
     spec = dataclasses.replace(shell_spec(scene, 0, CASE), contact_side="mid")
+    if args.tolerance is not None:
+        spec = dataclasses.replace(spec, newton=dataclasses.replace(spec.newton, tolerance=args.tolerance))
     options = ["old"] + [o for o in args.options if o != "old"]
     runs = {o: Run(spec, o) for o in options}
     for r in runs.values():
@@ -165,7 +168,8 @@ def main() -> None:
         n_cells = len(spec.surface_mesh().cells)
         print(f"bench_shell_newton: case 6.2's chute ({args.mesh}: {n_cells} T6, "
               f"{runs['old'].s.integrator.solver.A.getSize()[0]} unknowns), {comm.size} rank(s), "
-              f"{args.warmup} warm-up steps, {args.repeats} x {args.steps} timed steps each")
+              f"{args.warmup} warm-up steps, {args.repeats} x {args.steps} timed steps each, "
+              f"Newton tolerance {spec.newton.tolerance:g}")
         print(f"  load: {os.getloadavg()[0]:.2f} {os.getloadavg()[1]:.2f} {os.getloadavg()[2]:.2f} "
               "(1, 5, 15 min)")
         base = statistics.median(times["old"])

@@ -451,12 +451,13 @@ class NewtonSolver:
         start = self.step_start if self.step_start is not None else self._backup
         step_norm = ref.norm(start)  # also sets the dw that ref.energy() measures
         applied = [h["du"] for h in history if not h.get("rejected")]
-        small = dnorm <= o.atol or min(dnorm, estimated_error(applied)) <= o.rtol * step_norm
+        estimate = estimated_error(applied, ref.rate)
+        small = dnorm <= o.atol or min(dnorm, estimate) <= o.rtol * step_norm
         if not small:
             return False
         if not (energy <= o.eatol or energy <= o.etol * ref.energy()):
             return False
-        ref.converged()
+        ref.converged(applied)
         return True
 
     def _fail(self, step, history: list[dict], reason: str) -> None:

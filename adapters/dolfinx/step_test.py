@@ -9,8 +9,9 @@ state) a step is converged when BOTH
 
 * the increment: ``min(||du_k||, e_k) <= rtol * max(||dw||, floor * S)`` (or ``||du_k|| <= atol``),
   where ``e_k = theta / (1 - theta) ||du_k||`` is the error left after the correction estimated
-  from the measured contraction rate ``theta`` (the larger of the last two; from the third
-  correction on: :func:`estimated_error`), and
+  from the measured contraction rate ``theta`` (the larger of the last two; from the second
+  correction on, with the slow rate of the previous step for the missing one:
+  :func:`estimated_error`), and
 * the energy: ``|du_k . R_k| <= etol * max(|dw . A dw|, floor^2 * E)`` (or ``<= eatol``),
 
 where ``A`` is the matrix of the factorization in use (the kept one with modified Newton: the
@@ -35,19 +36,24 @@ from petsc4py import PETSc
 __all__ = ["StepReference", "estimated_error"]
 
 
-def estimated_error(increments: list[float]) -> float:
+def estimated_error(increments: list[float], previous_rate: float | None = None) -> float:
     """The error left after the last of ``increments`` (norms of the applied corrections, in order).
 
     For iterations contracting at a rate ``theta`` the corrections still to come sum to at most
     ``theta / (1 - theta)`` times the last one. ``theta`` is the larger of the last two measured
-    rates ``||du_k|| / ||du_k-1||`` (the first rate alone says little: a modified-Newton step's
+    rates ``||du_k|| / ||du_k-1||``: the first rate alone says little (a modified-Newton step's
     first correction removes the linear part of the error at once, and the next ones contract
-    much more slowly), so at least three corrections are needed; ``inf`` before that, or when the
-    iterations do not contract.
+    much more slowly). After two corrections the missing rate is ``previous_rate``, the slow rate
+    the last converged solve measured (None: not known, no estimate). ``inf`` when there is no
+    estimate or the iterations do not contract.
     """
-    if len(increments) < 3 or increments[-2] <= 0 or increments[-3] <= 0:
+    n = len(increments)
+    if n >= 3 and increments[-2] > 0 and increments[-3] > 0:
+        theta = max(increments[-1] / increments[-2], increments[-2] / increments[-3])
+    elif n == 2 and previous_rate is not None and increments[-2] > 0:
+        theta = max(increments[-1] / increments[-2], previous_rate)
+    else:
         return math.inf
-    theta = max(increments[-1] / increments[-2], increments[-2] / increments[-3])
     return theta / (1.0 - theta) * increments[-1] if theta < 1.0 else math.inf
 
 
@@ -67,6 +73,8 @@ class StepReference:
         self.scale = 0.0  # S: the largest ||dw|| of a converged step
         self.energy_scale = 0.0  # E: the largest |dw . A dw| of a converged step
         self.last_norm = self.last_energy = 0.0  # ||dw|| and |dw . A dw| of the last evaluation
+        #: the slow contraction rate of the last converged solve that measured one (None: none yet)
+        self.rate: float | None = None
 
     def norm(self, start: PETSc.Vec) -> float:
         """``max(||w - w_n||, floor * S)`` for the iterate now (after the correction)."""
@@ -80,8 +88,10 @@ class StepReference:
         self.last_energy = abs(self.dw.dot(self.Adw))
         return max(self.last_energy, self.floor**2 * self.energy_scale)
 
-    def converged(self) -> None:
-        """Book the converged step's own ``||dw||`` and energy (the last ones) into the scales."""
+    def converged(self, increments: list[float]) -> None:
+        """Book the converged step's ``||dw||``, energy and slow rate (of its ``increments``)."""
+        if len(increments) >= 3 and min(increments[-3:-1]) > 0:
+            self.rate = max(increments[-1] / increments[-2], increments[-2] / increments[-3])
         self.scale = max(self.scale, self.last_norm)
         self.energy_scale = max(self.energy_scale, self.last_energy)
 

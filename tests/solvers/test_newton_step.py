@@ -36,6 +36,9 @@ def test_estimated_error_takes_the_slower_of_the_last_two_rates():
     # rates 1e-5 then 1e-2: theta = 1e-2, the error left is 1e-2/(1 - 1e-2) times the last one
     assert estimated_error([1.0, 1e-5, 1e-7]) == pytest.approx(1e-7 * 1e-2 / 0.99, rel=1e-12)
     assert estimated_error([1.0, 0.5, 0.6]) == math.inf  # not contracting
+    # after two corrections, with the previous step's slow rate for the missing one
+    assert estimated_error([1.0, 1e-5], previous_rate=1e-2) == pytest.approx(1e-5 * 1e-2 / 0.99, rel=1e-12)
+    assert estimated_error([1.0, 1e-1], previous_rate=1e-2) == pytest.approx(1e-1 * 1e-1 / 0.9, rel=1e-12)
 
 
 def _cubic(comm, f: float):
