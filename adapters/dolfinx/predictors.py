@@ -22,7 +22,7 @@ Measured on the shell (``benchmarks/bench_shell_newton.py``, ``tests/shell/test_
 a shell has modes far above ``1 / dt`` (shear, membrane, drilling), which average-acceleration
 Newmark carries undamped, so ``a_n`` holds their step-to-step alternation, and extrapolating it
 by ``dt^2 / 2`` multiplies their amplitude by ``(omega dt)^2 / 2``. On case 6.2's chute under the
-grains the predictors save 4 % of the iterations (3.14 to 3.00 per step); on a plate released
+grains the predictors save 4-10 % of the iterations (3.14 or 3.33 to 3.00 per step); on a plate released
 from a mode shape (its initial acceleration full of such modes) every predicted step diverged.
 So the shell does not predict by default. A predicted step whose solve fails is solved again
 from ``w_n`` (counted in the integrator's ``predictor_failures``).
