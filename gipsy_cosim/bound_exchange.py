@@ -22,12 +22,14 @@ costs 2.6-2.7x the DEM alone in CPU with write/read, 0.62x with the one bound ca
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
-if TYPE_CHECKING:
-    from gipsy_cosim.coupling import StaggeredCoupling, StructureLink
+# the coupling (gipsy_cosim.coupling.StaggeredCoupling) and its links are typed Any here: that
+# module imports this one
+StaggeredCoupling = Any
+StructureLink = Any
 
 __all__ = ["BoundDem", "can_bind"]
 

@@ -249,9 +249,12 @@ class Simulation:
                 self.paraview.reopen(self, self.resume_frames)
                 self.writer.extra_room = self.paraview.frame_bytes
 
-    def step(self, checkpoint_every: int = 0) -> StepReport:
+    def step(self, checkpoint_every: int = 0, long_runs: bool = False) -> StepReport:
         """One coupling step (or one multirate macro-step), with its frame, checks and checkpoint.
 
+        ``long_runs`` (what :meth:`run` passes): with nothing to couple, advance up to the next
+        frame or event in one long DEM run (:mod:`gipsy_cosim.free_run`); a caller stepping by
+        hand (the Python API) gets one coupling step per call.
         Raises :class:`RunInterrupted` when :attr:`stop` is set (a signal), after the step.
         """
         self.start()
@@ -269,7 +272,9 @@ class Simulation:
             faults.inject(self, fault[0])
         ratio = self.coupling.opt.multirate
         try:
-            free = self._free.limit(i, n, every, checkpoint_every, fault) if self._free.possible() else 1
+            free = 1
+            if long_runs and self._free.possible():
+                free = self._free.limit(i, n, every, checkpoint_every, fault)
             if free > 1:  # nothing to couple: one long DEM run (gipsy_cosim.free_run)
                 self._free.advance(free)
                 report = self.coupling.last
@@ -339,7 +344,7 @@ class Simulation:
                            first_step=self.coupling.step_index)
             try:
                 while self.coupling.step_index < n:
-                    self.step(checkpoint_every)
+                    self.step(checkpoint_every, long_runs=True)
                     bar.update(self.coupling.step_index, self.coupling.time)
                     if callback is not None and callback(self):
                         break

@@ -16,15 +16,14 @@ themselves after each bound advance: the last written targets and the last loads
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import Any
 
 import numpy as np
 
 from gipsy_cosim.errors import ConfigError
 from gipsy_liggghts.spec import BeamSurface, LoadAverage
 
-if TYPE_CHECKING:
-    from gipsy_liggghts.engine import LiggghtsEngine
+LiggghtsEngine = Any  # gipsy_liggghts.engine.LiggghtsEngine, which imports this module
 
 __all__ = ["BoundSurfaces"]
 
