@@ -242,13 +242,22 @@ def test_energy_growth_stops_the_run_and_keeps_the_last_good_output(tmp_path):
     )
 
 
-def test_stable_run_is_not_stopped(tmp_path):
+@pytest.mark.parametrize("long_runs", [False, True])
+def test_stable_run_is_not_stopped(tmp_path, long_runs):
     sim = _fake_sim(tmp_path, mass=0.05)  # the coupling tests' structure: 4 % injected, no stop
+    if not long_runs:
+        sim._free.possible = lambda: False  # step by step (gipsy_cosim.free_run off)
     sim.run()
     n, out = sim.scene.n_steps, sim.scene.output_every
-    # checked every monitor.every steps and at every frame
+    frames = sum(1 for i in range(1, n + 1) if i % out == 0 or i == n)
+    # checked every monitor.every steps and at every frame; a long run (the structure asleep and
+    # out of reach, nothing to couple) is checked at its end, which is a frame or a multiple of
+    # monitor.every: fewer checks, never fewer than the frames
     want = sum(1 for i in range(1, n + 1) if i % sim.monitor.every == 0 or i % out == 0 or i == n)
-    assert sim.monitor.checks == want and 0 < want < n
+    if long_runs:
+        assert sim._free.runs > 0 and frames <= sim.monitor.checks < want, (sim._free.runs, sim.monitor.checks)
+    else:
+        assert sim.monitor.checks == want and 0 < want < n
     assert len(_frames(tmp_path)[0]) == 16
 
 
