@@ -255,7 +255,8 @@ def test_stable_run_is_not_stopped(tmp_path, long_runs):
     # monitor.every: fewer checks, never fewer than the frames
     want = sum(1 for i in range(1, n + 1) if i % sim.monitor.every == 0 or i % out == 0 or i == n)
     if long_runs:
-        assert sim._free.runs > 0 and frames <= sim.monitor.checks < want, (sim._free.runs, sim.monitor.checks)
+        runs, checks = sim._free.runs, sim.monitor.checks
+        assert runs > 0 and frames <= checks < want, (runs, checks)
     else:
         assert sim.monitor.checks == want and 0 < want < n
     assert len(_frames(tmp_path)[0]) == 16
