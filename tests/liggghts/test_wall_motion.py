@@ -38,6 +38,19 @@ def _rest_overlap(m: float) -> float:
     return (3 * m * G / (4 * e_star * math.sqrt(R))) ** (2 / 3)
 
 
+def _write_on_rank_0(path, tris) -> None:
+    """The STL written once, then seen by every rank (every rank writing it races: a rank could
+    find it missing, refuse the scene alone, and leave the other in a collective)."""
+    from mpi4py import MPI
+
+    from gipsy_liggghts.stl import write_stl
+
+    world = MPI.COMM_WORLD
+    if world.rank == 0:
+        write_stl(path, tris)
+    world.Barrier()
+
+
 def _floor_run(tmp_out, peak: float, periods: float):
     """Floor at z = -0.02 wiggling with A = 5 mm and A w^2 = peak g; (t, v_z, contact force z)."""
     A = 0.005
@@ -119,10 +132,9 @@ def test_a_sphere_on_a_turntable_rolls_round_at_two_sevenths_of_its_angular_spee
     This checks the mesh's own velocity field: a table LIGGGHTS turned without its node velocities
     would brake the sphere instead.
     """
-    from gipsy_liggghts.stl import write_stl
 
     path = tmp_out / "table.stl"
-    write_stl(path, _square(0.04, -0.02))
+    _write_on_rank_0(path, _square(0.04, -0.02))
     period, rho = 1.0, 0.005
     w = 2 * math.pi / period
     m = sphere_mass(SOFT, R)
@@ -153,10 +165,9 @@ def test_a_sphere_on_a_turntable_rolls_round_at_two_sevenths_of_its_angular_spee
 @pytest.mark.mpi
 def test_a_wall_motion_that_leaves_the_domain_is_refused(tmp_out):
     from gipsy_cosim.errors import ConfigError
-    from gipsy_liggghts.stl import write_stl
 
     path = tmp_out / "big.stl"
-    write_stl(path, _square(0.04, -0.02))  # corners at radius 0.057 > the box's 0.05
+    _write_on_rank_0(path, _square(0.04, -0.02))  # corners at radius 0.057 > the box's 0.05
     spec = LiggghtsSpec(
         domain=box(),
         dt=DT,
