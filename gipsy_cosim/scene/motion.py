@@ -28,14 +28,13 @@ structure adapters read only these.
 from __future__ import annotations
 
 import bisect
-import difflib
 import math
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, model_validator
-from pydantic_core import PydanticCustomError
+from pydantic import model_validator
 
 from gipsy_cosim.errors import quote
+from gipsy_cosim.scene.base import Strict as _Strict  # the scene models' base (did-you-mean)
 from gipsy_cosim.scene.errors import SceneError
 from gipsy_cosim.scene.types import Positive, Real
 
@@ -43,28 +42,6 @@ __all__ = ["Sine", "DofMotion", "MotionDof", "motion_problem", "moving_until", "
 
 MotionDof = Literal["ux", "uy", "uz", "rx", "ry", "rz"]
 ROTATIONS = ("rx", "ry", "rz")
-
-
-class _Strict(BaseModel):
-    """Unknown keys are errors with a did-you-mean (as the scene's other models)."""
-
-    model_config = ConfigDict(extra="forbid", frozen=True)
-
-    @model_validator(mode="before")
-    @classmethod
-    def _unknown_keys(cls, data: Any) -> Any:
-        if not isinstance(data, dict):
-            return data
-        known = set(cls.model_fields)
-        for key in data:
-            if key not in known:
-                close = difflib.get_close_matches(str(key), sorted(known), n=1, cutoff=0.6)
-                hint = f"; did you mean {close[0]!r}?" if close else ""
-                text = f"given unknown key {quote(key)}{hint} (expected one of: {', '.join(sorted(known))})"
-                raise PydanticCustomError(
-                    "unknown_key", text.replace("{", "(").replace("}", ")"), {"key": str(key)}
-                )
-        return data
 
 
 class Sine(_Strict):
