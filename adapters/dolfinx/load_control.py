@@ -55,6 +55,17 @@ def control_spec(st: Any) -> LoadControlSpec | None:
                            max_ratio=c.max_ratio)
 
 
+def reported_load_factor(integrator: Any, control: LoadControlSpec | None) -> float | None:
+    """The load factor a structure reports in its nodes.
+
+    The integrator's; before the first step of a path-following run 0.0 (so that the output makes its
+    ``load_factor`` dataset at the first frame); None for the schemes without one.
+    """
+    if integrator is not None:
+        return integrator.load_factor
+    return 0.0 if getattr(control, "method", None) == "arc_length" else None
+
+
 def make_static(model: Any, dt: float, solver: str, options: NewtonOptions, control: LoadControlSpec | None):
     """The static integrator of ``control`` (None: fixed load steps, no cutting)."""
     from gipsy_dolfinx.integrators import QuasiStatic

@@ -22,7 +22,7 @@ from dolfinx import fem
 from gipsy_cosim.errors import ConfigError
 from gipsy_cosim.protocol import StructureNodes
 from gipsy_dolfinx.integrators import GeneralizedAlpha, Newmark, Rayleigh
-from gipsy_dolfinx.load_control import make_static
+from gipsy_dolfinx.load_control import make_static, reported_load_factor
 from gipsy_dolfinx.mean_loads import InterfaceLoads, impulse_weight, to_end_load
 from gipsy_dolfinx.membrane_model import MembraneModel
 from gipsy_dolfinx.membrane_spec import MembraneSpec
@@ -210,7 +210,7 @@ class MembraneStructure:
         self._ensure()
         x = self.mid_positions()
         v = self.node_velocities()
-        lam = None if self.integrator is None else self.integrator.load_factor
+        lam = reported_load_factor(self.integrator, self.spec.integrator.control)
         return StructureNodes(
             self._reference, x - self._reference, v, None, ("triangle", self.triangles), load_factor=lam
         )

@@ -25,7 +25,7 @@ from dolfinx import fem
 from gipsy_cosim.errors import ConfigError
 from gipsy_cosim.protocol import NodeValues, StructureNodes
 from gipsy_dolfinx.integrators import GeneralizedAlpha, Newmark, Rayleigh
-from gipsy_dolfinx.load_control import make_static
+from gipsy_dolfinx.load_control import make_static, reported_load_factor
 from gipsy_dolfinx.mean_loads import InterfaceLoads, impulse_weight, to_end_load
 from gipsy_dolfinx.newton import NewtonOptions
 from gipsy_dolfinx.predictors import Predictor
@@ -302,11 +302,7 @@ class ShellStructure:
         x = self.coupling.reference_points + q[:, :3]  # the mid-surface (mid_positions, one gather)
         v = self.node_velocities()[:, :3]
         assert self._reference is not None
-        if self.integrator is not None:
-            lam = self.integrator.load_factor
-        else:  # path following reports lambda = 0 before its first step (the output's datasets)
-            control = self.spec.integrator.control
-            lam = 0.0 if getattr(control, "method", None) == "arc_length" else None
+        lam = reported_load_factor(self.integrator, self.spec.integrator.control)
         return StructureNodes(self._reference, x - self._reference, v, None, ("triangle", self.triangles),
                               rotation_vector=principal_rotation(q[:, 3:]), load_factor=lam)
 

@@ -81,3 +81,35 @@ def test_hencky_large_deflection():
     profile = hencky_profile(NU, r / R) * R * Q ** (1 / 3)
     assert np.abs(u[:, 2] - profile).max() < 2e-2 * w0
     s.finalize()
+
+
+def test_arc_length_scene_books_the_load_factor_from_the_first_frame(tmp_path):
+    """A drum under arc length through a scene: results.h5 holds lambda at every frame, 0 at the first
+    (the frame before any step; a membrane reported None there and the output made no dataset)."""
+    import h5py
+
+    import gipsy_cosim as gc
+
+    drum = {
+        "name": "drum", "kind": "membrane", "geometry": {"kind": "disk", "radius": R, "divisions": 2},
+        "thickness": THICK, "prestress": T, "material": {"young": YOUNG, "poisson": NU, "density": 1000.0},
+        "gravity": False, "supports": [{"group": "edge"}], "loads": [{"group": "all", "pressure": P}],
+        "integrator": {"scheme": "static", "control": {"method": "arc_length", "initial": 0.25}},
+        "newton": {"tolerance": 1e-10, "max_iterations": 20},
+    }
+    scene = {"name": "drum_arc", "time": {"dt": 1.0, "end": 3.0}, "output": {"paraview": False},
+             "structures": [drum]}
+    lam, w0 = [0.0], []
+    with gc.simulate(scene, out_dir=tmp_path) as sim:
+        for _ in range(3):
+            sim.step()
+            nodes = sim.nodes("drum")
+            lam.append(float(nodes.load_factor))
+            w0.append(float(nodes.displacement[0, 2]))  # node 0: the centre
+    # lambda grows along the path, and the centre deflection follows lambda p R^2 / (4 T) within 1 %
+    # (the drum is linear in p to 6e-6, above; the n = 2 mesh is 3.9e-4 off; 1 % is the bound of the
+    # other drum tests)
+    assert 0.0 < lam[1] < lam[2] < lam[3]
+    np.testing.assert_allclose(w0, np.array(lam[1:]) * P * R**2 / (4 * T), rtol=1e-2)
+    with h5py.File(tmp_path / "results.h5", "r") as f:
+        np.testing.assert_array_equal(f["structures/drum/load_factor"][:], lam)
