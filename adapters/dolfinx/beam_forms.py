@@ -178,6 +178,34 @@ class BeamForms:
         form = expand_derivatives(ufl.derivative(self.strain_energy_density(z) * self.dx_s, z, self.test))
         return ufl.replace(form, {z: state})
 
+    def internal_virtual_work(self, state) -> ufl.Form:
+        """The virtual work of :meth:`internal_form` written out (nonlinear model), a cheaper kernel.
+
+        With the stress resultants ``N = C Gamma``, ``M = D K`` (section frame) and the spatial
+        virtual rotation ``dtheta = tangent(psi) dpsi``, the variations of the strains are
+        ``D0^T Q^T (du' + x' x dtheta)`` and ``D0^T Q^T dtheta'`` (Simo & Vu-Quoc 1986: for
+        ``dLam = skew(dtheta) Lam``, ``d axial(Lam^T Lam') = Lam^T dtheta'``), so
+        ``dW = N . dGamma + M . dK``: the same function as the derivative of ``W`` that UFL takes in
+        :meth:`internal_form`, equal to it to rounding (``tests/beam/test_beam_virtual_work.py``),
+        whose compiled kernel does not differentiate ``exp(psi)'`` and costs half as much.
+        """
+        if not self.nonlinear:
+            raise ValueError("internal_virtual_work is the nonlinear model's; the linear one has internal_form")
+        s = self.section
+        u, psi = self.split(state)
+        du, dpsi = self.split(self.test)
+        Lam = rot.expm(psi)
+        Q = Lam * self.Qn
+        xp = self.t0 + self.d(u)
+        g = self.D0.T * (Q.T * xp - self.t0)
+        k = self.D0.T * self.curvature(Lam)
+        N = ufl.as_vector([s.EA * g[0], s.GA2 * g[1], s.GA3 * g[2]])
+        M = ufl.as_vector([s.GJ * k[0], s.EI2 * k[1], s.EI3 * k[2]])
+        dth = rot.tangent(psi) * dpsi
+        dg = self.D0.T * (Q.T * (self.d(du) + ufl.cross(xp, dth)))
+        dk = self.D0.T * (Q.T * self.d(dth))
+        return (ufl.dot(N, dg) + ufl.dot(M, dk)) * self.dx_s
+
     def mass_form(self, state, a, transport: bool) -> ufl.Form:
         """Inertia ``rhoA a_u . du + dtheta . J_s alpha`` (linear in ``a``)."""
         au, aw = self.split(a)

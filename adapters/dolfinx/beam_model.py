@@ -71,6 +71,10 @@ class BeamModel:
     serial_factor_solver: str = "petsc"
     #: the solver classes of the beam (:mod:`.beam_step`), picked by :func:`.integrators.make_solver`
     solver_class = staticmethod(solver_class)
+    #: nonlinear model: the internal forces as UFL's derivative of the strain energy (the
+    #: reference form) instead of its written-out variation (the same function, a kernel of half
+    #: the cost; see :meth:`internal_form`)
+    energy_derivative: bool = False
 
     def __init__(self, spec: BeamSpec, comm: MPI.Comm = MPI.COMM_WORLD) -> None:
         if not isinstance(spec, BeamSpec):
@@ -131,7 +135,13 @@ class BeamModel:
 
     # -- StructuralModel -----------------------------------------------------------------------
     def internal_form(self, state) -> ufl.Form:
-        """Virtual work of the internal forces at ``state``."""
+        """Virtual work of the internal forces at ``state``.
+
+        Nonlinear model: :meth:`.BeamForms.internal_virtual_work` (the derivative of the strain
+        energy written out), unless :attr:`energy_derivative`; linear: UFL's derivative of ``W``.
+        """
+        if self.nonlinear and not self.energy_derivative:
+            return self.forms.internal_virtual_work(state)
         z = fem.Function(self.V, name="beam_state")
         return self.forms.internal_form(state, z)
 
