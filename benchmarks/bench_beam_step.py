@@ -72,13 +72,14 @@ def replay(loads: Path, out: Path) -> None:
     from gipsy_cosim.assembly import Assembly
     from gipsy_cosim.scene import load_scene
 
-    data = np.load(loads)
+    with np.load(loads) as npz:  # into memory: an NpzFile reads its member again at each index
+        data = {k: npz[k] for k in npz.files}
     scene, _ = load_scene(str(CASE), ["output.paraview=false"])
     with tempfile.TemporaryDirectory() as tmp:
         plan = Assembly(scene, CASE.parent, Path(tmp)).structures[0]
         rod = plan.build(MPI.COMM_WORLD, scene.time.dt)
         name, dt = scene.structures[0].name, scene.time.dt
-        fields = [k for k in ("contact_force", "contact_moment") if k in data.files]
+        fields = [k for k in ("contact_force", "contact_moment") if k in data]
         n = data["step"].size
         per_step = np.empty(n)
         per_read = np.empty(n)
