@@ -18,6 +18,11 @@ velocities over every step against the baseline (bitwise equality is reported as
     git archive REV adapters/dolfinx | tar -x -C /tmp/base
     mv /tmp/base/adapters/dolfinx /tmp/base/gipsy_dolfinx
     docker/env.sh python3 benchmarks/bench_beam_step.py --baseline /tmp/base [--steps 5000] [--runs 3]
+
+``--ab`` compares, in one process, the internal forces as UFL's derivative of the strain energy
+(``BeamModel.energy_derivative = True``, the form before issue 18) with the written-out virtual
+work (the default): two rods advanced in turn under the same loads, step by step, so that both see
+the same machine load (wall times of separate processes on the shared machine scatter by 2x).
 """
 
 from __future__ import annotations
@@ -104,6 +109,60 @@ def replay(loads: Path, out: Path) -> None:
              source=str(Path(gipsy_dolfinx.__file__).parent))
 
 
+def replay_ab(loads: Path, runs: int) -> dict:
+    """Both internal-force forms in one process, step by step in turn (``--ab``; see the docstring).
+
+    ``energy_derivative`` (UFL's derivative of the strain energy, the form before issue 18)
+    against the written-out virtual work; each run builds both rods afresh and advances them
+    under the same loads, alternating which goes first, so both see the same machine load.
+    """
+    from mpi4py import MPI
+
+    from gipsy_cosim.assembly import Assembly
+    from gipsy_cosim.scene import load_scene
+    from gipsy_dolfinx.beam_model import BeamModel
+
+    with np.load(loads) as npz:
+        data = {k: npz[k] for k in npz.files}
+    scene, _ = load_scene(str(CASE), ["output.paraview=false"])
+    name, dt = scene.structures[0].name, scene.time.dt
+    fields = [k for k in ("contact_force", "contact_moment") if k in data]
+    n = data["step"].size
+    variants = {"energy_derivative": True, "virtual_work": False}
+    wall: dict[str, list[float]] = {v: [] for v in variants}
+    cpu: dict[str, list[float]] = {v: [] for v in variants}
+    disp = {v: np.empty((n,) + data["contact_force"].shape[1:]) for v in variants}
+    clock, cpu_clock = time.perf_counter, time.process_time
+    for _ in range(runs):
+        rods = {}
+        with tempfile.TemporaryDirectory() as tmp:
+            for v, flag in variants.items():
+                BeamModel.energy_derivative = flag
+                rods[v] = Assembly(scene, CASE.parent, Path(tmp)).structures[0].build(MPI.COMM_WORLD, dt)
+            BeamModel.energy_derivative = False
+            x0 = rods["virtual_work"].read(name, "surface_position")
+            w_sum = dict.fromkeys(variants, 0.0)
+            c_sum = dict.fromkeys(variants, 0.0)
+            order = list(variants)
+            for k in range(n):
+                for v in order if k % 2 == 0 else order[::-1]:
+                    rod = rods[v]
+                    for f in fields:
+                        rod.write(name, f, data[f][k])
+                    c0, t0 = cpu_clock(), clock()
+                    rod.advance(dt)
+                    t1, c1 = clock(), cpu_clock()
+                    w_sum[v] += t1 - t0
+                    c_sum[v] += c1 - c0
+                    disp[v][k] = rod.read(name, "surface_position") - x0
+            for v, rod in rods.items():
+                wall[v].append(w_sum[v] / n)
+                cpu[v].append(c_sum[v] / n)
+                rod.finalize()
+    return {"steps": n, "wall": wall, "cpu": cpu,
+            "disp_diff": _diff(disp["virtual_work"], disp["energy_derivative"])}
+
+
 def _child(variant: str, baseline: str | None, loads: Path, out: Path) -> dict:
     env = dict(os.environ)
     if variant == "baseline":
@@ -120,6 +179,30 @@ def _diff(a: np.ndarray, b: np.ndarray) -> float:
     return float(np.max(np.abs(a - b)) / max(np.max(np.abs(b)), 1e-300))
 
 
+def _report_ab(loads: Path, runs: int, json_path: str | None) -> None:
+    """Run and print :func:`replay_ab`."""
+    load_before = os.getloadavg()
+    fig = replay_ab(loads, runs)
+    fig["load_before"], fig["load_after"] = load_before, os.getloadavg()
+    print(f"case 6.1 rod alone, both forms in one process in turn: {fig['steps']} solved steps, {runs} runs")
+    print(f"load average (1, 5, 15 min): before {fig['load_before']}, after {fig['load_after']}")
+    for v in fig["wall"]:
+        w, c = fig["wall"][v], fig["cpu"][v]
+        fig[f"{v}_median"] = statistics.median(w)
+        fig[f"{v}_cpu_median"] = statistics.median(c)
+        print(f"{v:18s} advance {1e3 * statistics.median(w):7.4f} ms/step wall (runs: "
+              f"{', '.join(f'{1e3 * t:.4f}' for t in w)}), {1e3 * statistics.median(c):7.4f} ms/step CPU "
+              f"(runs: {', '.join(f'{1e3 * t:.4f}' for t in c)})")
+    ratio = fig["virtual_work_median"] / fig["energy_derivative_median"]
+    cpu_ratio = fig["virtual_work_cpu_median"] / fig["energy_derivative_cpu_median"]
+    fig["ratio"], fig["cpu_ratio"] = ratio, cpu_ratio
+    print(f"virtual_work / energy_derivative = {ratio:.3f} wall ({1 / ratio:.2f}x faster), "
+          f"{cpu_ratio:.3f} CPU "
+          f"({1 / cpu_ratio:.2f}x faster); displacements differ by {fig['disp_diff']:.3e} of the largest")
+    if json_path:
+        Path(json_path).write_text(json.dumps(fig, indent=1, default=float))
+
+
 def main() -> None:
     """Command line."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -128,6 +211,9 @@ def main() -> None:
     ap.add_argument("--baseline", help="a folder holding another revision's gipsy_dolfinx")
     ap.add_argument("--loads", help="reuse a recorded load history (.npz)")
     ap.add_argument("--json", help="write the figures here")
+    ap.add_argument("--ab", action="store_true",
+                    help="in one process: the internal forces as UFL's derivative of the energy against "
+                         "the written-out virtual work, advanced in turn step by step (robust under load)")
     ap.add_argument("--replay", help=argparse.SUPPRESS)
     ap.add_argument("--out", help=argparse.SUPPRESS)
     args = ap.parse_args()
@@ -138,6 +224,9 @@ def main() -> None:
         loads = Path(args.loads) if args.loads else Path(tmp) / "loads.npz"
         if not loads.exists():
             record(args.steps, loads)
+        if args.ab:
+            _report_ab(loads, args.runs, args.json)
+            return
         variants = ["current"] + (["baseline"] if args.baseline else [])
         load_before = os.getloadavg()
         runs: dict[str, list[dict]] = {v: [] for v in variants}

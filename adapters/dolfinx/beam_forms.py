@@ -190,7 +190,7 @@ class BeamForms:
         whose compiled kernel does not differentiate ``exp(psi)'`` and costs half as much.
         """
         if not self.nonlinear:
-            raise ValueError("internal_virtual_work is the nonlinear model's; the linear one has internal_form")
+            raise ValueError("internal_virtual_work: given the linear model, expected the nonlinear one")
         s = self.section
         u, psi = self.split(state)
         du, dpsi = self.split(self.test)

@@ -27,9 +27,9 @@ def _rotations(rng, n: int, scale: float) -> np.ndarray:
 
 @pytest.mark.parametrize("nodes", [2, 3])
 def test_virtual_work_is_the_derivative_of_the_strain_energy(cantilever, nodes):
+    from dolfinx import fem
     from mpi4py import MPI
 
-    from dolfinx import fem
     from gipsy_dolfinx import beam_spec as bs
     from gipsy_dolfinx.beam_model import BeamModel
 
