@@ -181,7 +181,7 @@ def _read_done(folder: Path, overrides: list[str]) -> Outcome | None:
 
 
 _KEEP = ("OMPI_ALLOW_RUN_AS_ROOT", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "OMPI_MCA_btl",
-         "OMPI_MCA_rmaps_base_oversubscribe")
+         "OMPI_MCA_rmaps_base_oversubscribe", "OMPI_MCA_mpi_yield_when_idle")
 
 
 def _child_env() -> dict[str, str]:

@@ -1,0 +1,58 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""MPI and OpenMP settings that let several ranks degrade gracefully on a shared machine.
+
+Open MPI's ranks **busy-poll** while they wait in a collective or a receive: a rank that has
+finished its share of a step spins on its core until the peer's message arrives. On a machine
+with as many cores as ranks and nothing else running that is the fastest wait. On a shared
+machine (other jobs, or more ranks than cores) the spinning rank takes the core from the very rank
+it waits for, which then finishes its share later, and every exchange of the step pays that again.
+Open MPI only yields on its own when mpirun knows the node is oversubscribed (more ranks than
+slots), not when other people's jobs take the cores.
+
+Measured (``benchmarks/bench_ranks.py``; cases/grains_on_shell/README.md, "Scaling"): 2 000 grains
+on the paper's 6161-node chute, 2 ranks on the 2 shared cores at load average 5-6: 1224 ms per
+coupling step busy-polling against 178 ms with ``mpi_yield_when_idle`` (serial: 222-282 ms in
+the same minutes). With nothing else running a yield returns at once, so the setting costs
+nothing there.
+
+:func:`apply` sets, where the user has not set them already:
+
+- ``OMPI_MCA_mpi_yield_when_idle=1``: a waiting rank calls ``sched_yield`` in its progress loop;
+- ``OMP_NUM_THREADS=1`` under an MPI launch of more than one rank: MUMPS and the BLAS behind
+  PETSc would otherwise start one OpenMP thread per core in every rank (2 ranks x 2 threads on
+  2 cores), and OpenMP's waiting threads spin too.
+
+It must run before MPI is initialised (``from mpi4py import MPI``) and before the OpenMP runtime
+is loaded (``import dolfinx``); ``gipsy_cosim/__init__.py`` calls it first. A value the user gave
+(in the environment, or ``mpirun --mca``, which wins over the environment) is kept.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import MutableMapping
+
+__all__ = ["YIELD", "apply"]
+
+YIELD = "OMPI_MCA_mpi_yield_when_idle"
+_LAUNCHED = ("OMPI_COMM_WORLD_SIZE", "PMI_SIZE")
+
+
+def _ranks(env: MutableMapping[str, str]) -> int:
+    for key in _LAUNCHED:
+        try:
+            return int(env[key])
+        except (KeyError, ValueError):
+            continue
+    return 1
+
+
+def apply(env: MutableMapping[str, str] | None = None) -> dict[str, str]:
+    """Set the defaults of the module docstring in ``env`` (default ``os.environ``); what it set."""
+    env = os.environ if env is None else env
+    wanted = {YIELD: "1"}
+    if _ranks(env) > 1:
+        wanted["OMP_NUM_THREADS"] = "1"
+    done = {k: v for k, v in wanted.items() if k not in env}
+    env.update(done)
+    return done
