@@ -191,6 +191,8 @@ def one_run(scene_path: Path, warmup: int, steps: int, out: Path) -> dict[str, A
             c.step()
         helper = getattr(sim.dem, "coupling_timers", None)
         split0 = helper() if helper is not None else None
+        hooks = getattr(getattr(sim.dem, "lmp", None), "timers", None)  # the fix's four clocks (rank 0's)
+        hooks0 = hooks() if hooks is not None else None
         st0 = dict(sim.timers.as_dict())
         b0 = [(k.calls, k.bytes) for k in counters]
         comm.Barrier()
@@ -204,6 +206,9 @@ def one_run(scene_path: Path, warmup: int, steps: int, out: Path) -> dict[str, A
         if split0 is not None:
             s1 = helper()
             split = {k: s1[k] - split0[k] for k in s1}
+        if hooks0 is not None and split is not None:
+            h1 = hooks()
+            split |= {f"hook: {k}": h1[k] - hooks0[k] for k in h1}
         shell_calls = sum(k.calls - a for k, (a, _) in zip(counters, b0, strict=True)) / steps
         shell_bytes = sum(k.bytes - b for k, (_, b) in zip(counters, b0, strict=True)) / steps
         points = {lk.name: int(len(c.buffers[lk.name].x0)) for lk in c.links}

@@ -116,7 +116,9 @@ def plain_liggghts(script: str, folder: Path) -> dict[str, Any]:
         path.write_text(text)
         log = folder / f"{name}.log"
         t0, cpu0 = time.perf_counter(), _children_cpu()
-        cmd = [exe, "-in", str(path), "-log", str(log), "-screen", "none"]
+        # not "-screen none": LIGGGHTS 3.8 reading a mesh wall's file prints to the screen pointer
+        # unchecked (InputMeshTri::meshtrifile), a segmentation fault when there is no screen
+        cmd = [exe, "-in", str(path), "-log", str(log), "-screen", str(folder / f"{name}.screen")]
         res = subprocess.run(cmd, cwd=folder, capture_output=True, text=True)
         wall, cpu = time.perf_counter() - t0, _children_cpu() - cpu0
         text_log = log.read_text() if log.exists() else ""

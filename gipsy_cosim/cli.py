@@ -55,7 +55,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     """Run a scene: validate everything, build the engines, step, write results."""
     from pathlib import Path
 
-    from gipsy_cosim import checkpoint, outdir
+    from gipsy_cosim import checkpoint, mpi_defaults, outdir
     from gipsy_cosim.assembly import Assembly
     from gipsy_cosim.progress import choose_mode
     from gipsy_cosim.run import build
@@ -78,6 +78,9 @@ def cmd_run(args: argparse.Namespace) -> int:
     from mpi4py import MPI
 
     comm = MPI.COMM_WORLD
+    crowded = mpi_defaults.crowded(comm.size) if comm.rank == 0 else None
+    if crowded:
+        print(f"warning: {crowded}", file=sys.stderr)
     # locked for the whole run; an earlier run's files replaced only on --overwrite
     outdir.claim(
         out, comm, restart=bool(args.restart), overwrite=args.overwrite, allow_nonempty=args.allow_nonempty

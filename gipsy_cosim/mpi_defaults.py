@@ -22,6 +22,10 @@ nothing there.
   PETSc would otherwise start one OpenMP thread per core in every rank (2 ranks x 2 threads on
   2 cores), and OpenMP's waiting threads spin too.
 
+:func:`crowded` words the warning ``gipsy run`` gives when several ranks start on a machine whose
+load average already fills its cores: yielding stops the waste, but every exchange still waits
+until the peer rank is scheduled again, so such a run can be slower than a serial one.
+
 It must run before MPI is initialised (``from mpi4py import MPI``) and before the OpenMP runtime
 is loaded (``import dolfinx``); ``gipsy_cosim/__init__.py`` calls it first. A value the user gave
 (in the environment, or ``mpirun --mca``, which wins over the environment) is kept.
@@ -32,7 +36,7 @@ from __future__ import annotations
 import os
 from collections.abc import MutableMapping
 
-__all__ = ["YIELD", "apply"]
+__all__ = ["YIELD", "apply", "crowded"]
 
 YIELD = "OMPI_MCA_mpi_yield_when_idle"
 _LAUNCHED = ("OMPI_COMM_WORLD_SIZE", "PMI_SIZE")
@@ -56,3 +60,18 @@ def apply(env: MutableMapping[str, str] | None = None) -> dict[str, str]:
     done = {k: v for k, v in wanted.items() if k not in env}
     env.update(done)
     return done
+
+
+def crowded(ranks: int, load: float | None = None, cores: int | None = None) -> str | None:
+    """A warning when ``ranks`` > 1 start on a machine whose load fills its cores, else None."""
+    if ranks <= 1:
+        return None
+    load = os.getloadavg()[0] if load is None else load
+    cores = (os.cpu_count() or 1) if cores is None else cores
+    if load < cores:
+        return None
+    return (
+        f"{ranks} ranks start on {cores} cores with a load average of {load:.1f}: every exchange between "
+        "ranks waits until the other rank is scheduled again, so this run can be slower than a serial "
+        "one (measured: cases/grains_on_shell/README.md, 'Scaling'); fewer ranks may finish sooner"
+    )

@@ -29,3 +29,10 @@ def test_the_users_values_are_kept():
 def test_importing_gipsy_cosim_applied_them():
     # the package applies them on import (before MPI starts); a value given beforehand stays
     assert mpi_defaults.YIELD in os.environ
+
+
+def test_a_crowded_machine_is_said_for_several_ranks_only():
+    assert mpi_defaults.crowded(1, load=9.0, cores=2) is None
+    assert mpi_defaults.crowded(2, load=1.5, cores=2) is None
+    said = mpi_defaults.crowded(2, load=5.3, cores=2)
+    assert said is not None and "2 ranks start on 2 cores with a load average of 5.3" in said
