@@ -7,7 +7,7 @@ shell material, dt and sub-steps) with
 - ``N`` grains (2 000, 8 000, 32 000) packed on a cubic lattice (85 % of its sites drawn at random)
   in a cylinder coaxial with the trough, radius 39 mm (centres 0.5 mm above the chute's top face),
   whose length grows with ``N`` (the pack has the same density at every size), centred at
-  x = 75 mm, moving down at 0.2 m/s: the first layer lands within the warm-up, and the measured
+  x = 75 mm, moving down at 0.5 m/s: the first layer lands within the warm-up, and the measured
   window is the pile pressing onto the chute;
 - the chute meshed by ``make_mesh.py`` at 50 x 30 (6161 nodes, the paper's mesh) or 100 x 60
   (24 321 nodes); no container (the floor stays).
@@ -113,7 +113,7 @@ def scene_yaml(folder: Path, grains: int, mesh: str, model: str, steps: int, pla
     p["count"] = grains
     p["arrangement"] = "lattice"
     p["region"] = {"axis": "x", "center": [0.075, 0.0, 0.04], "radius": CYL_R, "length": pack_length(grains)}
-    p["velocity"] = [0.0, 0.0, -0.2]
+    p["velocity"] = [0.0, 0.0, -0.5]
     walls = [w for w in d["dem"]["walls"] if "plane" in w]  # the floor; no container
     msh = make_mesh(folder, mesh)
     if plain:  # the chute frozen: its mid-surface as a mesh wall, the same penalty contact
@@ -289,8 +289,8 @@ def main() -> None:
     ap.add_argument("--meshes", nargs="+", default=["6k", "25k"], choices=sorted(MESHES))
     ap.add_argument("--ranks", type=int, nargs="+", default=[1, 2])
     ap.add_argument("--repeat", type=int, default=3)
-    ap.add_argument("--warmup", type=int, default=30)
-    ap.add_argument("--steps", type=int, default=100)
+    ap.add_argument("--warmup", type=int, default=10)
+    ap.add_argument("--steps", type=int, default=20)
     ap.add_argument("--model", default="linear", choices=["linear", "nonlinear", "auto"])
     ap.add_argument("--plain", action="store_true", help="DEM-only scenes: gipsy run against plain LIGGGHTS")
     ap.add_argument("--one", type=Path, help=argparse.SUPPRESS)
