@@ -65,12 +65,14 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--cases", nargs="+", default=list(CASES), choices=list(CASES))
     ap.add_argument("--json", type=Path)
+    ap.add_argument("--end", type=float, help="time.end of every case (default: each case's window)")
     a = ap.parse_args()
     res: dict[tuple[str, str], list[dict[str, float]]] = {}
     with tempfile.TemporaryDirectory() as tmp:
         for rep in range(a.repeat):
             for case in a.cases:
                 path, end, dt = CASES[case]
+                end = a.end or end
                 for label, (ranks, extra) in VARIANTS.items():
                     f = run(path, end, Path(tmp) / f"{case}_{ranks}", ranks, extra)
                     steps = round(end / dt)
