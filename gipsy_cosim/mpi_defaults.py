@@ -2,18 +2,20 @@
 """MPI and OpenMP settings that let several ranks degrade gracefully on a shared machine.
 
 Open MPI's ranks **busy-poll** while they wait in a collective or a receive: a rank that has
-finished its share of a step spins on its core until the peer's message arrives. On a machine
-with as many cores as ranks and nothing else running that is the fastest wait. On a shared
-machine (other jobs, or more ranks than cores) the spinning rank takes the core from the very rank
-it waits for, which then finishes its share later, and every exchange of the step pays that again.
+finished its share of a step polls until the peer's message arrives. On a machine with as many
+free cores as ranks that is the fastest wait. On a shared machine (other jobs, or more ranks than
+cores) every one of a step's many exchanges waits for the peer rank to be scheduled, and polling
+processes are scheduled badly there (the ranks got 1-30 % of a core each, less than a fair share).
 Open MPI only yields on its own when mpirun knows the node is oversubscribed (more ranks than
 slots), not when other people's jobs take the cores.
 
-Measured (``benchmarks/bench_ranks.py``; cases/grains_on_shell/README.md, "Scaling"): 2 000 grains
-on the paper's 6161-node chute, 2 ranks on the 2 shared cores at load average 5-6: 1224 ms per
-coupling step busy-polling against 178 ms with ``mpi_yield_when_idle`` (serial: 222-282 ms in
-the same minutes). With nothing else running a yield returns at once, so the setting costs
-nothing there.
+Measured (cases/grains_on_shell/README.md, "Scaling"): the 2 000-grain scene of
+``benchmarks/bench_scaling.py`` on the paper's 6161-node chute, 2 ranks on the 2 shared cores at
+load average 5-6: 1224 ms per coupling step busy-polling against 178 ms with
+``mpi_yield_when_idle`` (serial: 222-282 ms in the same minutes); ``benchmarks/bench_ranks.py``
+for cases 6.1 and 6.2 (x12.5 -> x2.1 and x5.2 -> x2.3 against serial at load 7-12). With no
+other runnable process a ``sched_yield`` returns at once, so on free cores the setting should
+cost nothing (not measured: there was no quiet machine).
 
 :func:`apply` sets, where the user has not set them already:
 
