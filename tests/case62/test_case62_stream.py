@@ -90,7 +90,7 @@ def test_the_steady_load_is_the_weight_on_the_chute(stream):
     theta = math.atan2(g[0], -g[2])
     assert abs(math.degrees(theta) - 15.0) < 1e-3
     # (2) over the window: its only error is the grains just gone over the free end still touching
-    # the ones behind them (observed 2e-4 of W in the full case): 1 % bounds it
+    # the ones behind them (observed 1e-3 of W here, 3e-5 over the full case's 0.5 s window): 1 % bounds it
     gap = np.linalg.norm(w.load - w.weight_on + w.momentum_rate) / np.linalg.norm(w.weight_on)
     assert gap < 1e-2, gap
     # normal: load = weight + the stream's impact mdot v_land,n (the leavers roll off along the
