@@ -4,7 +4,7 @@
 The load on the chute against the weight of the grains on it, and a snapshot of the stream.
 
     docker/env.sh python3 cases/grains_on_shell/make_stream_figures.py RESULTS_DIR [--window 0.5 1.0]
-        [--time 0.8] [--figures DIR]
+        [--landed 0.4 0.6] [--time 0.8] [--figures DIR]
 
 Writes ``stream_load.png`` (the chute's normal and downhill load against the weight of the grains
 on it and that weight plus the momentum the stream brings and takes, and the mass on the chute
