@@ -45,7 +45,7 @@ structures:
     thickness: 4.0e-3
     material: {young: 4.0e6, poisson: 0.0, density: 1200.0}   # rubber-like; nu = 0: README.md
     gravity: false            # the grains' load alone (the belt's own weight: README.md)
-    damping: {mass: 40.0}     # Rayleigh, about 30 % of critical for a loaded span (11 Hz)
+    damping: {mass: 40.0}     # Rayleigh: 30 % of critical at an empty span's 10.5 Hz, 36 % loaded (8.9 Hz)
     contact_side: mid         # the faces' friction moment makes this soft belt unstable: README.md
     surface_velocity: [1.0, 0.0, 0.0]
     supports:

@@ -365,8 +365,8 @@ def main() -> None:
 
     times = [0.1, 0.3, 0.55, float(t[-1])]
     stretch = 4.0
-    fig, axes = plt.subplots(len(times) + 1, 1, figsize=(11.0, 2.0 * len(times) + 2.4))
-    for a, time in zip(axes, times, strict=True):
+    fig, axes = plt.subplots(len(times) + 1, 1, figsize=(11.0, 1.9 * len(times) + 2.2), layout="constrained")
+    for a, time in zip(axes[:-1], times, strict=True):
         i = int(np.argmin(np.abs(t - time)))
         o = np.argsort(ref[centre, 0])
         a.plot(ref[centre, 0][o], u[i, centre, 2][o], "b-", lw=1.2)
