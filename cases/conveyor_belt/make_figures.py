@@ -8,7 +8,7 @@ Reads ``RESULTS_DIR/results.h5`` and writes into ``--out`` (default RESULTS_DIR)
 - ``mass.png``: the mass on the belt against time, with feed x t and the steady feed x travel time;
   below it the vertical load on the belt against the weight of the grains on it;
 - ``sag.png``: the belt's deflection along its length (width-averaged, mean over the steady window)
-  against the continuous-beam closed form for the grain load measured on each span;
+  against the continuous-beam closed form for the grain load measured along it;
 - ``snapshots.png``: side views of the grains and the belt at four times, and a top view at the end;
 - ``checks.json``: the numbers of the four checks, their references and tolerances.
 
@@ -20,11 +20,12 @@ vertical velocity and leave it over the head edge moving along the belt).
 The closed form of the sag (README.md): an Euler-Bernoulli beam of bending stiffness
 EI = E t^3 b / 12 (nu = 0: the width-averaged deflection of a Kirchhoff plate strip with free long
 edges then obeys the beam equation exactly, whatever the load's distribution across the width),
-continuous over the idlers, clamped in slope at the two pulleys, span i under the grains of mass
-mu_i per metre measured over it. The grains ride the belt's shape at its speed v, so the belt
-carries mu_i (g - v^2 w''): EI w'''' + mu_i v^2 w'' = mu_i g, solved in closed form span by span
-(``moving_deflection``); plus the shear deflection q_i x (s - x) / (2 kappa G b t) (Timoshenko,
-kappa = 5/6). The static beam (v = 0, Clapeyron's three-moment equation) is reported beside it.
+continuous over the idlers, clamped in slope at the two pulleys, under the load q_i and the riding
+grains' mass mu_i measured on 1 cm segments. The grains ride the belt's shape at its speed v, so
+the belt carries mu_i (g - v^2 w''): EI w'''' + mu_i v^2 w'' = q_i, solved in closed form segment by
+segment (``segment_deflection``; ``moving_deflection`` per span for a uniform load); plus the
+shear deflection q_i x (s - x) / (2 kappa G b t) (Timoshenko, kappa = 5/6). The static beam
+(v = 0, Clapeyron's three-moment equation) is reported beside it.
 """
 
 from __future__ import annotations
@@ -43,7 +44,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 G = 9.81
 SMALL_P = 1e-6  # [1/m^2]: below this p / EI a span is a plain beam (the trigonometric basis degenerates)
-TOL = {"mass": 0.05, "load": 0.02, "speed": 0.02, "sag": 0.03}
+TOL = {"mass": 0.05, "load": 0.02, "speed": 0.02, "sag": 0.05}  # why each: README.md
 
 
 def support_moments(q: np.ndarray, s: float) -> np.ndarray:
@@ -135,6 +136,92 @@ def moving_deflection(x: np.ndarray, q: np.ndarray, s: float, ei: float, speed: 
             coef[j] @ _span_basis(p[j], ei, xi[sel])[:, 0] + _span_particular(q[j], p[j], ei, xi[sel])[0]
         )
     return out
+
+
+def _basis3(p: float, ei: float, xi: np.ndarray) -> np.ndarray:
+    """(4, 4, len(xi)): the homogeneous solutions of EI w'''' + p w'' = 0 and their derivatives 0..3."""
+    z, o = np.zeros_like(xi), np.ones_like(xi)
+    if p <= SMALL_P * ei:
+        return np.array(
+            [[o, z, z, z], [xi, o, z, z], [xi**2, 2 * xi, 2 * o, z], [xi**3, 3 * xi**2, 6 * xi, 6 * o]]
+        )
+    k = np.sqrt(p / ei)
+    c, sn = np.cos(k * xi), np.sin(k * xi)
+    return np.array(
+        [
+            [o, z, z, z],
+            [xi, o, z, z],
+            [c, -k * sn, -(k**2) * c, k**3 * sn],
+            [sn, k * c, -(k**2) * sn, -(k**3) * c],
+        ]
+    )
+
+
+def _particular3(q: float, p: float, ei: float, xi: np.ndarray) -> np.ndarray:
+    """(4, len(xi)): a particular solution of EI w'''' + p w'' = q and its derivatives 0..3."""
+    if p <= SMALL_P * ei:
+        return np.array([q * xi**4 / (24 * ei), q * xi**3 / (6 * ei), q * xi**2 / (2 * ei), q * xi / ei])
+    return np.array([q * xi**2 / (2 * p), q * xi / p, q / p * np.ones_like(xi), np.zeros_like(xi)])
+
+
+def segment_deflection(
+    x: np.ndarray,
+    edges: np.ndarray,
+    support: np.ndarray,
+    q: np.ndarray,
+    mu: np.ndarray,
+    ei: float,
+    speed: float,
+) -> np.ndarray:
+    """Downward deflection at x of a beam over segments [edges[j], edges[j + 1]], clamped at both ends.
+
+    Segment j carries the load q[j] [N/m] and grains of mass mu[j] [kg/m] riding it at ``speed``:
+    EI w'''' + mu_j v^2 w'' = q_j (a grain following the belt's shape accelerates upward by
+    -v^2 w''). ``support[e]`` marks the edges that are idlers (w = 0 on both sides, w' and w''
+    continuous); at the others w, w', w'', w''' are continuous. Closed form on each segment
+    (polynomial or trigonometric), its four constants from those conditions (4 M equations).
+    """
+    n = len(q)
+    lengths = np.diff(edges)
+    p = mu * speed**2
+    a = np.zeros((4 * n, 4 * n))
+    rhs = np.zeros(4 * n)
+    rows = iter(range(4 * n))
+
+    def put(row: int, j: int, at: float, order: int, sign: float) -> None:
+        xi = np.full(1, at)
+        a[row, 4 * j : 4 * j + 4] += sign * _basis3(p[j], ei, xi)[:, order, 0]
+        rhs[row] -= sign * _particular3(q[j], p[j], ei, xi)[order, 0]
+
+    for order in (0, 1):  # the pulleys: w = 0, slope 0
+        put(next(rows), 0, 0.0, order, 1.0)
+        put(next(rows), n - 1, lengths[-1], order, 1.0)
+    for e in range(1, n):
+        if support[e]:
+            put(next(rows), e - 1, lengths[e - 1], 0, 1.0)
+            put(next(rows), e, 0.0, 0, 1.0)
+            orders = (1, 2)
+        else:
+            orders = (0, 1, 2, 3)
+        for order in orders:
+            row = next(rows)
+            put(row, e - 1, lengths[e - 1], order, 1.0)
+            put(row, e, 0.0, order, -1.0)
+    coef = np.linalg.solve(a, rhs).reshape(n, 4)
+    j = np.clip(np.searchsorted(edges, x, side="right") - 1, 0, n - 1)
+    xi = x - edges[j]
+    out = np.empty_like(x)
+    for k in range(n):
+        sel = j == k
+        out[sel] = coef[k] @ _basis3(p[k], ei, xi[sel])[:, 0] + _particular3(q[k], p[k], ei, xi[sel])[0]
+    return out
+
+
+def landing_x(x: np.ndarray, v: np.ndarray, r: np.ndarray) -> np.ndarray:
+    """Where a grain in flight lands on the belt's plane (its centre r above z = 0), along x."""
+    h = np.maximum(x[..., 2] - r, 0.0)
+    t_fall = (v[..., 2] + np.sqrt(v[..., 2] ** 2 + 2.0 * G * h)) / G
+    return x[..., 0] + v[..., 0] * t_fall
 
 
 def shear_deflection(x: np.ndarray, q: np.ndarray, s: float, kga: float) -> np.ndarray:
@@ -230,8 +317,27 @@ def main() -> None:
         inside = on[steady] & (xs[steady] >= idlers[i]) & (xs[steady] < idlers[i + 1])
         q[i] = (inside * m).sum(axis=1).mean() * G / span
 
+    # the load on the belt in 1 cm bins, mean over the window: a grain riding the belt at its x, its
+    # mass riding too; a grain in flight (more than 1.5 mm above the belt's plane and moving
+    # vertically faster than 2 cm/s: dropping from the feed, bouncing) at the x where it lands,
+    # which is where its weight reaches the belt, as the momentum it brings
+    per_span = int(round(span / 0.01))
+    edges = x0 + np.linspace(0.0, length, n_spans * per_span + 1)
+    support = np.zeros(len(edges), dtype=bool)
+    support[::per_span] = True
+    xv, vv = np.nan_to_num(x[steady]), np.nan_to_num(v[steady])
+    on_s = on[steady]
+    riding = on_s & ~((xv[..., 2] - r > 1.5e-3) & (np.abs(vv[..., 2]) > 0.02))
+    where = np.where(riding, xv[..., 0], landing_x(xv, vv, r))
+    mm = np.broadcast_to(m, on_s.shape)
+    width_bin = np.diff(edges)
+    q_bin = np.histogram(where[on_s], edges, weights=mm[on_s])[0] * G / width_bin / on_s.shape[0]
+    mu_bin = np.histogram(xv[..., 0][riding], edges, weights=mm[riding])[0] / width_bin / on_s.shape[0]
+    riding_share = float((riding * mm).sum() / (on_s * mm).sum())
+
     def closed(xl_: np.ndarray, v_: float) -> np.ndarray:
-        return moving_deflection(xl_, q, span, ei, v_) + shear_deflection(xl_, q, span, kga)
+        w = segment_deflection(xl_, edges - x0, support, q_bin, mu_bin, ei, v_)
+        return w + shear_deflection(xl_, q, span, kga)
 
     sag_fe, sag_ref, sag_static, sag_centre = [], [], [], []
     for xm in mids:
@@ -242,7 +348,9 @@ def main() -> None:
         sag_ref.append(float(closed(np.array([xm - x0]), speed)[0]))
         sag_static.append(float(closed(np.array([xm - x0]), 0.0)[0]))
     sag_fe, sag_ref, sag_static = np.array(sag_fe), np.array(sag_ref), np.array(sag_static)
-    interior = slice(1, n_spans)  # span 0 holds the feed zone (impacts, grains still dropping)
+    uniform = moving_deflection(np.array(mids) - x0, q, span, ei, speed) + shear_deflection(
+        np.array(mids) - x0, q, span, kga
+    )
 
     checks = {
         "steady_window_s": [float(t[steady][0]), float(t[-1])],
@@ -280,15 +388,16 @@ def main() -> None:
         },
         "sag": {
             "span_load_N_m": q.tolist(),
+            "riding_share_of_weight": riding_share,
             "mid_span_x_m": mids,
             "run_m": sag_fe.tolist(),
             "centre_line_m": sag_centre,
             "closed_form_m": sag_ref.tolist(),
             "ratio": (sag_fe / sag_ref).tolist(),
             "static_closed_form_m": sag_static.tolist(),
+            "uniform_span_load_closed_form_m": uniform.tolist(),
             "ratio_to_static": (sag_fe / sag_static).tolist(),
-            "checked_spans": list(range(2, n_spans + 1)),
-            "worst_interior": float(np.max(np.abs(sag_fe[interior] / sag_ref[interior] - 1))),
+            "worst": float(np.max(np.abs(sag_fe / sag_ref - 1))),
             "tolerance": TOL["sag"],
         },
         "flows_at_end_kg": {
@@ -303,7 +412,7 @@ def main() -> None:
         "mass": abs(checks["mass_on_belt"]["ratio"] - 1) <= TOL["mass"],
         "load": abs(checks["load"]["ratio"] - 1) <= TOL["load"],
         "speed": abs(checks["speed"]["ratio"] - 1) <= TOL["speed"],
-        "sag": checks["sag"]["worst_interior"] <= TOL["sag"],
+        "sag": checks["sag"]["worst"] <= TOL["sag"],
     }
     (out / "checks.json").write_text(json.dumps(checks, indent=2) + "\n")
     print(json.dumps({k: checks[k] for k in ("mass_on_belt", "load", "speed", "sag", "passed")}, indent=2))
@@ -322,6 +431,14 @@ def main() -> None:
         fontsize=9,
     )
     ax[1].plot(th, load, lw=0.4, color="C0", alpha=0.6, label="vertical load on the belt (every step)")
+    k = max(1, int(round(0.05 / (th[1] - th[0]))))  # a 50 ms running mean
+    ax[1].plot(
+        th[k - 1 :],
+        np.convolve(load, np.ones(k) / k, mode="valid"),
+        color="C3",
+        lw=1.2,
+        label="the same, 50 ms running mean",
+    )
     ax[1].plot(t, weight, "k--", lw=1.2, label="weight of the grains on the belt")
     ax[1].axvspan(args.steady, t[-1], color="0.92", zorder=-1)
     ax[1].set_ylim(0, 1.6 * max(weight.max(), 1e-12))
