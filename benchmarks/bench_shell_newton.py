@@ -22,6 +22,9 @@ Options (``--options``, default all):
 ``ldlt``          step with MUMPS' symmetric LDL^T instead of LU
 ``blr``           step with MUMPS' block low-rank LU (ICNTL(35) = 2, CNTL(7) = 1e-8)
 ``refresh10``     step with a new factorization every 10 steps
+``step-O2``       step with the residual compiled with dolfinx's default flags (``-O2``), as
+                  before :mod:`gipsy_dolfinx.native_kernels`; every other option's residual is
+                  compiled for this machine (``-O3 -march=native``)
 
 Also printed: the cost of a residual assembly, of a Jacobian assembly and of a solve with the
 kept factorization (medians of 5), the pieces a Krylov solve preconditioned by the kept
@@ -51,15 +54,17 @@ CASE = Path(__file__).resolve().parent.parent / "cases" / "grains_on_shell"
 DT = 1e-4
 WEIGHT = 0.171  # N: the paper case's 2080 grains
 
-#: option -> (predictor, reference, factorization, blr tolerance, refresh every n steps)
+#: option -> (predictor, reference, factorization, blr tolerance, refresh every n steps,
+#: residual compiled for this machine)
 OPTIONS = {
-    "old": ("none", "first", "lu", None, 0),
-    "step": ("none", "step", "lu", None, 0),
-    "step+ca": ("constant_acceleration", "step", "lu", None, 0),
-    "step+en": ("explicit_newmark", "step", "lu", None, 0),
-    "ldlt": ("none", "step", "ldlt", None, 0),
-    "blr": ("none", "step", "lu", 1e-8, 0),
-    "refresh10": ("none", "step", "lu", None, 10),
+    "old": ("none", "first", "lu", None, 0, True),
+    "step": ("none", "step", "lu", None, 0, True),
+    "step+ca": ("constant_acceleration", "step", "lu", None, 0, True),
+    "step+en": ("explicit_newmark", "step", "lu", None, 0, True),
+    "ldlt": ("none", "step", "ldlt", None, 0, True),
+    "blr": ("none", "step", "lu", 1e-8, 0, True),
+    "refresh10": ("none", "step", "lu", None, 10, True),
+    "step-O2": ("none", "step", "lu", None, 0, False),
 }
 
 
@@ -67,11 +72,13 @@ class Run:
     """One option's shell, stepped under the shared load history."""
 
     def __init__(self, spec, option: str) -> None:
-        predictor, reference, factor, blr, refresh = OPTIONS[option]
+        predictor, reference, factor, blr, refresh, native = OPTIONS[option]
         self.refresh = refresh
         self.s = ShellStructure(spec, MPI.COMM_WORLD)
         self.s.predictor, self.s.newton_reference = predictor, reference  # instance, not class
         self.s.initialize()
+        if not native:  # dolfinx's default compile flags for the residual
+            self.s.model.residual_jit_options = self.s.model.jit_options
         self.s.integrator = self.s._make_integrator(DT)
         if factor != "lu" or blr is not None:
             use_factorization(self.s.integrator.solver, factor, blr)
@@ -173,11 +180,13 @@ def main() -> None:
         print(f"  load: {os.getloadavg()[0]:.2f} {os.getloadavg()[1]:.2f} {os.getloadavg()[2]:.2f} "
               "(1, 5, 15 min)")
         base = statistics.median(times["old"])
-        print(f"  {'option':<10s} {'it/step':>8s} {'ms/step':>9s} {'/ old':>7s} {'tip rel. to old':>16s}")
+        print(f"  {'option':<10s} {'it/step':>8s} {'ms/step':>9s} {'/ old':>7s} {'tip rel. to old':>16s}"
+              f" {'tip [m]':>13s}")
         for o in options:
             t = statistics.median(times[o])
             rel = (tips[o] - tips["old"]) / abs(tips["old"])
-            print(f"  {o:<10s} {statistics.median(its[o]):8.2f} {1e3 * t:9.1f} {t / base:7.3f} {rel:16.1e}")
+            print(f"  {o:<10s} {statistics.median(its[o]):8.2f} {1e3 * t:9.1f} {t / base:7.3f} {rel:16.1e}"
+                  f" {tips[o]:13.6e}")
         for k, v in pieces.items():
             print(f"  {k:<34s} {1e3 * v:8.2f} ms")
     for r in runs.values():

@@ -65,6 +65,7 @@ class StructuralModel(Protocol):
         bcs: the Dirichlet conditions (values set by :meth:`set_time`).
         newton_update: ``None`` (additive increments) or a callable ``update(du)``.
         form_compiler_options, jit_options: passed to ``dolfinx.fem.form`` (may be ``None``).
+        residual_jit_options: optional; ``jit_options`` for the residual of the Newton loop alone.
     """
 
     w: fem.Function
@@ -148,7 +149,8 @@ def make_solver(kind: SolverKind, F: ufl.Form, model: StructuralModel, options: 
     return cls(F, model.w, model.bcs, options=opts, rhs_hook=model.add_point_loads,
                update=model.newton_update, jacobian_hook=getattr(model, "add_point_stiffness", None),
                form_compiler_options=model.form_compiler_options,
-               jit_options=model.jit_options, prefix=prefix)
+               jit_options=model.jit_options,
+               residual_jit_options=getattr(model, "residual_jit_options", None), prefix=prefix)
 
 
 def _stiffness_times(model: StructuralModel, w_state, direction) -> ufl.Form:

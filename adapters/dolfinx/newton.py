@@ -201,6 +201,9 @@ class NewtonSolver:
         options: :class:`NewtonOptions`.
         rhs_hook, update, on_increment, jacobian_hook: see the module docstring.
         form_compiler_options, jit_options: passed to ``dolfinx.fem.form``.
+        residual_jit_options: ``jit_options`` for the residual alone (default: ``jit_options``),
+            e.g. :func:`.native_kernels.residual_jit_options` for a kernel assembled at every
+            iteration.
         prefix: PETSc options prefix of the KSP.
 
     Counters ``n_jacobian``, ``n_factor``, ``n_residual``, ``n_solve`` count the work done (for
@@ -221,6 +224,7 @@ class NewtonSolver:
         jacobian_hook: Callable[[PETSc.Mat], None] | None = None,
         form_compiler_options: dict | None = None,
         jit_options: dict | None = None,
+        residual_jit_options: dict | None = None,
         prefix: str = "gipsy_newton_",
     ) -> None:
         self.w = w
@@ -233,7 +237,8 @@ class NewtonSolver:
         if J is None:
             J = ufl.derivative(F, w, ufl.TrialFunction(w.function_space))
         kw = dict(form_compiler_options=form_compiler_options, jit_options=jit_options)
-        self.F_form = fem.form(F, **kw)
+        residual_jit = jit_options if residual_jit_options is None else residual_jit_options
+        self.F_form = fem.form(F, form_compiler_options=form_compiler_options, jit_options=residual_jit)
         self.J_form = fem.form(J, **kw)
         self.A = fem_petsc.create_matrix(self.J_form)
         self.b = fem_petsc.create_vector(self.F_form)

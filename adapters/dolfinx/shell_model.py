@@ -29,6 +29,7 @@ from dolfinx import fem
 from gipsy_cosim.errors import ConfigError
 from gipsy_dolfinx import rotations as rot
 from gipsy_dolfinx import shell_mesh as sm
+from gipsy_dolfinx.native_kernels import residual_jit_options
 from gipsy_dolfinx.prescribed import MovingDof, PrescribedMotion
 from gipsy_dolfinx.shell_forms import local_frame, shell_forms
 from gipsy_dolfinx.shell_places import Place
@@ -122,6 +123,10 @@ class ShellModel:
     ) -> None:
         self.spec = spec
         self.comm = comm
+        #: the nonlinear residual, assembled at every Newton iteration, is compiled for this
+        #: machine's processor (:mod:`.native_kernels`); the other forms keep dolfinx's flags
+        self.residual_jit_options = (residual_jit_options(self.jit_options) if spec.model == "nonlinear"
+                                     else None)
         # mesh_of: share another model's surface and dolfinx mesh (same dofs: the auto model's switch);
         # surface: the surface mesh already read on every rank (the scene's plan), else read here
         if mesh_of is not None:
@@ -349,8 +354,10 @@ class ShellModel:
         else:
             loads = self.nodal_loads()
             if loads is not None:  # moments fixed in space: tangent(psi)^T m (add_point_stiffness)
-                psi = self.w.x.array[dofs[:, 3:]]
-                loads[:, 3:] = np.einsum("nji,nj->ni", rot.np_tangent(psi), loads[:, 3:])
+                live = np.flatnonzero(np.any(loads[:, 3:] != 0.0, axis=1))  # nodes with a moment
+                if live.size:
+                    psi = self.w.x.array[dofs[live, 3:]]
+                    loads[live, 3:] = np.einsum("nji,nj->ni", rot.np_tangent(psi), loads[live, 3:])
                 arr[dofs] += loads
         for _, vec, ramp in self._vectors:
             arr += float(ramp.value) * vec
