@@ -9,8 +9,9 @@ every step (seeded: every option sees the same loads) and relaxed in time with w
 coupling does, so the load is as rough as the grains'. Each option has its own shell; all are
 first run through the landing (``--warmup`` steps), then timed over ``--steps`` steps, the
 options taking turns, ``--repeats`` times (the median is printed, with the ratio to the first
-option, the old path, timed in the same turns). The tip (the largest downward displacement at
-the end) is printed against the old path's.
+option, the old path, or to ``--baseline``, timed in the same turns), beside the CPU time per step
+of the busiest rank (which a loaded machine inflates much less than the wall time). The tip (the
+largest downward displacement at the end) is printed against the baseline's.
 
 Options (``--options``, default all):
 
@@ -98,12 +99,12 @@ class Run:
         self.applied += 0.1 * (f - self.applied)
         return self.applied
 
-    def advance(self, n: int) -> tuple[float, float]:
-        """``n`` steps: (wall time per step, iterations per step)."""
+    def advance(self, n: int) -> tuple[float, float, float]:
+        """``n`` steps: (wall time per step, CPU time per step of the busiest rank, iterations per step)."""
         its = 0
         comm = MPI.COMM_WORLD
         comm.Barrier()
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         for _ in range(n):
             self.s.write(self.s.name, "contact_force", self.load())
             if self.refresh and self.step % self.refresh == 0:
@@ -111,8 +112,9 @@ class Run:
             self.s.advance(DT)
             its += self.s.last_result.iterations
             self.step += 1
+        cpu = comm.allreduce(time.process_time() - c0, op=MPI.MAX)  # before the barrier: no waiting in it
         comm.Barrier()
-        return (time.perf_counter() - t0) / n, its / n
+        return (time.perf_counter() - t0) / n, cpu / n, its / n
 
     def tip(self) -> float:
         """The largest downward displacement now [m]."""
@@ -149,6 +151,8 @@ def main() -> None:
     ap.add_argument("--steps", type=int, default=30, help="timed steps per turn")
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--options", nargs="+", default=list(OPTIONS), choices=list(OPTIONS))
+    ap.add_argument("--baseline", default="old", choices=list(OPTIONS),
+                    help="the option the others are compared with (run first in each turn)")
     ap.add_argument("--tolerance", type=float, default=None, help="Newton's tolerance (the case's: 1e-8)")
     args = ap.parse_args()
     comm = MPI.COMM_WORLD
@@ -158,35 +162,38 @@ def main() -> None:
     spec = dataclasses.replace(shell_spec(scene, 0, CASE), contact_side="mid")
     if args.tolerance is not None:
         spec = dataclasses.replace(spec, newton=dataclasses.replace(spec.newton, tolerance=args.tolerance))
-    options = ["old"] + [o for o in args.options if o != "old"]
+    ref = args.baseline
+    options = [ref] + [o for o in args.options if o != ref]
     runs = {o: Run(spec, o) for o in options}
     for r in runs.values():
         r.advance(args.warmup)
     times: dict[str, list[float]] = {o: [] for o in options}
+    cpus: dict[str, list[float]] = {o: [] for o in options}
     its: dict[str, list[float]] = {o: [] for o in options}
     for _ in range(args.repeats):
         for o, r in runs.items():
-            t, i = r.advance(args.steps)
+            t, c, i = r.advance(args.steps)
             times[o].append(t)
+            cpus[o].append(c)
             its[o].append(i)
-    pieces = _pieces(runs["old"])
+    pieces = _pieces(runs[ref])
     tips = {o: r.tip() for o, r in runs.items()}
     if comm.rank == 0:
         n_cells = len(spec.surface_mesh().cells)
         print(f"bench_shell_newton: case 6.2's chute ({args.mesh}: {n_cells} T6, "
-              f"{runs['old'].s.integrator.solver.A.getSize()[0]} unknowns), {comm.size} rank(s), "
+              f"{runs[ref].s.integrator.solver.A.getSize()[0]} unknowns), {comm.size} rank(s), "
               f"{args.warmup} warm-up steps, {args.repeats} x {args.steps} timed steps each, "
               f"Newton tolerance {spec.newton.tolerance:g}")
         print(f"  load: {os.getloadavg()[0]:.2f} {os.getloadavg()[1]:.2f} {os.getloadavg()[2]:.2f} "
               "(1, 5, 15 min)")
-        base = statistics.median(times["old"])
-        print(f"  {'option':<10s} {'it/step':>8s} {'ms/step':>9s} {'/ old':>7s} {'tip rel. to old':>16s}"
-              f" {'tip [m]':>13s}")
+        base, base_cpu = statistics.median(times[ref]), statistics.median(cpus[ref])
+        print(f"  {'option':<10s} {'it/step':>8s} {'ms/step':>9s} {'/ ' + ref:>9s} {'CPU ms/step':>12s}"
+              f" {'/ ' + ref:>9s} {'tip rel. to ' + ref:>18s} {'tip [m]':>13s}")
         for o in options:
-            t = statistics.median(times[o])
-            rel = (tips[o] - tips["old"]) / abs(tips["old"])
-            print(f"  {o:<10s} {statistics.median(its[o]):8.2f} {1e3 * t:9.1f} {t / base:7.3f} {rel:16.1e}"
-                  f" {tips[o]:13.6e}")
+            t, c = statistics.median(times[o]), statistics.median(cpus[o])
+            rel = (tips[o] - tips[ref]) / abs(tips[ref])
+            print(f"  {o:<10s} {statistics.median(its[o]):8.2f} {1e3 * t:9.1f} {t / base:9.3f}"
+                  f" {1e3 * c:12.1f} {c / base_cpu:9.3f} {rel:18.1e} {tips[o]:13.6e}")
         for k, v in pieces.items():
             print(f"  {k:<34s} {1e3 * v:8.2f} ms")
     for r in runs.values():
