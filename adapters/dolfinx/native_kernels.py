@@ -1,12 +1,12 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Compiler flags for the residual kernel that every Newton iteration assembles.
 
-dolfinx compiles a form's C kernel with ``-O2`` for any x86-64 (or aarch64) machine, so the
-nonlinear shell's residual (the exponential map of the rotation, the strains and their
-variations at nine quadrature points per cell) runs in scalar instructions. Compiled for the
-machine it runs on (``-O3 -march=native``: the vector units, fused multiply-add), the same kernel
-assembles case 6.2's residual in about 0.6 of the time, with the same vector to the bit on this
-machine (``benchmarks/bench_shell_newton.py`` prints both; ``tests/shell/test_native_kernels.py``
+dolfinx compiles a form's C kernel with ``-O2`` for any processor of the architecture, without
+its newer vector instructions. Compiled for the machine it runs on (``-O3 -march=native``), the
+nonlinear shell's residual kernel (the exponential map of the rotation, the strains and their
+variations at nine quadrature points per cell) assembles case 6.2's residual in 0.74-0.77 of the
+CPU time (``-O2 -march=native``: 0.92), with the same vector to the bit on the project's machine
+(``benchmarks/bench_shell_newton.py``, option ``step-O2``; ``tests/shell/test_native_kernels.py``
 compares them to round-off).
 
 Only the residual gets these flags: it is assembled at every iteration, whereas the Jacobian of
