@@ -237,8 +237,10 @@ class NewtonSolver:
         if J is None:
             J = ufl.derivative(F, w, ufl.TrialFunction(w.function_space))
         kw = dict(form_compiler_options=form_compiler_options, jit_options=jit_options)
-        residual_jit = jit_options if residual_jit_options is None else residual_jit_options
-        self.F_form = fem.form(F, form_compiler_options=form_compiler_options, jit_options=residual_jit)
+        #: the jit options the residual was compiled with
+        self.residual_jit_options = jit_options if residual_jit_options is None else residual_jit_options
+        self.F_form = fem.form(F, form_compiler_options=form_compiler_options,
+                               jit_options=self.residual_jit_options)
         self.J_form = fem.form(J, **kw)
         self.A = fem_petsc.create_matrix(self.J_form)
         self.b = fem_petsc.create_vector(self.F_form)

@@ -47,6 +47,7 @@ def test_the_native_residual_is_the_default_one_to_round_off():
     s.set_initial(q0)
     s.advance(1e-3)  # builds the solver (its residual: native flags), one step from q0
     solver = s.integrator.solver
+    assert solver.residual_jit_options["cffi_extra_compile_args"] == nk.NATIVE_FLAGS
     plain = fem.form(s.integrator.residual_form)  # dolfinx's default flags
     native, default = (np.zeros_like(s.model.w.x.array) for _ in range(2))
     fem.assemble_vector(native, solver.F_form)
