@@ -20,12 +20,11 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-import h5py
 import numpy as np
 import pytest
 import yaml
 
-from gipsy_cosim import api
+from tests.support.results import run_and_read
 
 ROOT = Path(__file__).resolve().parents[2]
 SCENE = ROOT / "cases" / "conveyor_belt" / "case_reduced.yaml"
@@ -35,14 +34,7 @@ SCENE = ROOT / "cases" / "conveyor_belt" / "case_reduced.yaml"
 def run(tmp_path_factory, comm):
     out = tmp_path_factory.mktemp("conveyor") if comm.rank == 0 else None
     out = Path(comm.bcast(str(out) if out else None, root=0))
-    with api.simulate(SCENE, None, out, comm=comm) as sim:
-        sim.run()
-    data = None
-    if comm.rank == 0:
-        data = {}
-        with h5py.File(out / "results.h5", "r") as f:
-            f.visititems(lambda n, o: data.__setitem__(n, o[()]) if isinstance(o, h5py.Dataset) else None)
-    return comm.bcast(data, root=0)
+    return run_and_read(SCENE, None, out, comm)
 
 
 def _scene() -> dict:

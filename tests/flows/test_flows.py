@@ -17,12 +17,11 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-import h5py
 import numpy as np
 import pytest
 
-from gipsy_cosim import api
 from tests.paraview.vtkhdf_read import check_layout, steps
+from tests.support.results import run_and_read
 
 SCENE = Path(__file__).parent / "scenes" / "inflow.yaml"
 RATE, RADIUS, DENSITY, SPEED, DT = 2000.0, 0.002, 2500.0, 2.0, 2.0e-5
@@ -33,14 +32,7 @@ PERIOD = (2 * RADIUS * 1.05 + 0.5 * RADIUS) * (1 + 1e-9) / SPEED
 
 def _run(out: Path, comm, overrides: dict | list | None = None, source=SCENE) -> dict[str, np.ndarray]:
     """Run the scene here on every rank; results.h5's datasets (read by rank 0, sent to all)."""
-    with api.simulate(source, overrides, out, comm=comm) as sim:
-        sim.run()
-    data = None
-    if comm.rank == 0:
-        data = {}
-        with h5py.File(out / "results.h5", "r") as f:
-            f.visititems(lambda n, o: data.__setitem__(n, o[()]) if isinstance(o, h5py.Dataset) else None)
-    return comm.bcast(data, root=0)
+    return run_and_read(source, overrides, out, comm)
 
 
 def _present(r: dict) -> np.ndarray:
