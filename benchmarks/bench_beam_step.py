@@ -19,7 +19,10 @@ velocities over every step against the baseline (bitwise equality is reported as
     mv /tmp/base/adapters/dolfinx /tmp/base/gipsy_dolfinx
     docker/env.sh python3 benchmarks/bench_beam_step.py --baseline /tmp/base [--steps 5000] [--runs 3]
 
-``--ab`` compares, in one process, the internal forces as UFL's derivative of the strain energy
+``--ab`` (``--ab native``) compares, in one process, the beam's compiled Newton solve and Newmark
+update (:mod:`gipsy_dolfinx.beam_native`) with the Python path (``GIPSY_BEAM_NATIVE=0``): two rods
+advanced in turn under the same loads, step by step, and the largest differences of their
+positions and velocities. ``--ab forms`` compares the internal forces as UFL's derivative of the strain energy
 (``BeamModel.energy_derivative = True``, the form before issue 18) with the written-out virtual
 work (the default): two rods advanced in turn under the same loads, step by step, so that both see
 the same machine load (wall times of separate processes on the shared machine scatter by 2x).
@@ -109,18 +112,46 @@ def replay(loads: Path, out: Path) -> None:
              source=str(Path(gipsy_dolfinx.__file__).parent))
 
 
-def replay_ab(loads: Path, runs: int) -> dict:
-    """Both internal-force forms in one process, step by step in turn (``--ab``; see the docstring).
+#: ``--ab`` comparisons: (old, new) variant names and how each rod is built
+AB = {
+    # the beam's Newton solve and Newmark update in one compiled call (beam_native) against the
+    # Python path (GIPSY_BEAM_NATIVE=0)
+    "native": ("python", "native"),
+    # the internal forces as UFL's derivative of the strain energy against their written-out variation
+    "forms": ("energy_derivative", "virtual_work"),
+}
 
-    ``energy_derivative`` (UFL's derivative of the strain energy, the form before issue 18)
-    against the written-out virtual work; each run builds both rods afresh and advances them
-    under the same loads, alternating which goes first, so both see the same machine load.
-    """
+
+def _build_variant(v: str, scene, tmp: str, dt: float):
+    """A rod of case 6.1 for variant ``v`` of :data:`AB`."""
     from mpi4py import MPI
 
     from gipsy_cosim.assembly import Assembly
-    from gipsy_cosim.scene import load_scene
     from gipsy_dolfinx.beam_model import BeamModel
+
+    old_env = os.environ.get("GIPSY_BEAM_NATIVE")
+    os.environ["GIPSY_BEAM_NATIVE"] = "0" if v == "python" else "1"
+    BeamModel.energy_derivative = v == "energy_derivative"
+    try:
+        rod = Assembly(scene, CASE.parent, Path(tmp)).structures[0].build(MPI.COMM_WORLD, dt)
+    finally:
+        BeamModel.energy_derivative = False
+        if old_env is None:
+            del os.environ["GIPSY_BEAM_NATIVE"]
+        else:
+            os.environ["GIPSY_BEAM_NATIVE"] = old_env
+    return rod
+
+
+def replay_ab(loads: Path, runs: int, what: str = "native") -> dict:
+    """Two variants of :data:`AB` in one process, step by step in turn (``--ab``; see the docstring).
+
+    ``native``: the compiled solve against the Python path; ``forms``: ``energy_derivative`` (UFL's
+    derivative of the strain energy, the form before issue 18) against the written-out virtual
+    work. Each run builds both rods afresh and advances them under the same loads, alternating which
+    goes first, so both see the same machine load.
+    """
+    from gipsy_cosim.scene import load_scene
 
     with np.load(loads) as npz:
         data = {k: npz[k] for k in npz.files}
@@ -128,19 +159,19 @@ def replay_ab(loads: Path, runs: int) -> dict:
     name, dt = scene.structures[0].name, scene.time.dt
     fields = [k for k in ("contact_force", "contact_moment") if k in data]
     n = data["step"].size
-    variants = {"energy_derivative": True, "virtual_work": False}
+    old, new = AB[what]
+    variants = (old, new)
     wall: dict[str, list[float]] = {v: [] for v in variants}
     cpu: dict[str, list[float]] = {v: [] for v in variants}
     disp = {v: np.empty((n,) + data["contact_force"].shape[1:]) for v in variants}
+    vel = {v: np.empty((n,) + data["contact_force"].shape[1:]) for v in variants}
     clock, cpu_clock = time.perf_counter, time.process_time
     for _ in range(runs):
         rods = {}
         with tempfile.TemporaryDirectory() as tmp:
-            for v, flag in variants.items():
-                BeamModel.energy_derivative = flag
-                rods[v] = Assembly(scene, CASE.parent, Path(tmp)).structures[0].build(MPI.COMM_WORLD, dt)
-            BeamModel.energy_derivative = False
-            x0 = rods["virtual_work"].read(name, "surface_position")
+            for v in variants:
+                rods[v] = _build_variant(v, scene, tmp, dt)
+            x0 = rods[new].read(name, "surface_position")
             w_sum = dict.fromkeys(variants, 0.0)
             c_sum = dict.fromkeys(variants, 0.0)
             order = list(variants)
@@ -155,12 +186,17 @@ def replay_ab(loads: Path, runs: int) -> dict:
                     w_sum[v] += t1 - t0
                     c_sum[v] += c1 - c0
                     disp[v][k] = rod.read(name, "surface_position") - x0
+                    vel[v][k] = rod.read(name, "surface_velocity")
             for v, rod in rods.items():
                 wall[v].append(w_sum[v] / n)
                 cpu[v].append(c_sum[v] / n)
+                solver = rod.model.integrator.solver
+                native = getattr(solver, "native_solves", None)
+                if native is not None:
+                    print(f"{v}: {native} of {n} solves compiled ({solver.native_reason or 'set up'})")
                 rod.finalize()
-    return {"steps": n, "wall": wall, "cpu": cpu,
-            "disp_diff": _diff(disp["virtual_work"], disp["energy_derivative"])}
+    return {"steps": n, "wall": wall, "cpu": cpu, "old": old, "new": new,
+            "disp_diff": _diff(disp[new], disp[old]), "vel_diff": _diff(vel[new], vel[old])}
 
 
 def _child(variant: str, baseline: str | None, loads: Path, out: Path) -> dict:
@@ -179,12 +215,14 @@ def _diff(a: np.ndarray, b: np.ndarray) -> float:
     return float(np.max(np.abs(a - b)) / max(np.max(np.abs(b)), 1e-300))
 
 
-def _report_ab(loads: Path, runs: int, json_path: str | None) -> None:
+def _report_ab(loads: Path, runs: int, json_path: str | None, what: str) -> None:
     """Run and print :func:`replay_ab`."""
     load_before = os.getloadavg()
-    fig = replay_ab(loads, runs)
+    fig = replay_ab(loads, runs, what)
     fig["load_before"], fig["load_after"] = load_before, os.getloadavg()
-    print(f"case 6.1 rod alone, both forms in one process in turn: {fig['steps']} solved steps, {runs} runs")
+    old, new = fig["old"], fig["new"]
+    print(f"case 6.1 rod alone, {old} and {new} in one process in turn: {fig['steps']} solved steps, "
+          f"{runs} runs")
     print(f"load average (1, 5, 15 min): before {fig['load_before']}, after {fig['load_after']}")
     for v in fig["wall"]:
         w, c = fig["wall"][v], fig["cpu"][v]
@@ -193,12 +231,12 @@ def _report_ab(loads: Path, runs: int, json_path: str | None) -> None:
         print(f"{v:18s} advance {1e3 * statistics.median(w):7.4f} ms/step wall (runs: "
               f"{', '.join(f'{1e3 * t:.4f}' for t in w)}), {1e3 * statistics.median(c):7.4f} ms/step CPU "
               f"(runs: {', '.join(f'{1e3 * t:.4f}' for t in c)})")
-    ratio = fig["virtual_work_median"] / fig["energy_derivative_median"]
-    cpu_ratio = fig["virtual_work_cpu_median"] / fig["energy_derivative_cpu_median"]
+    ratio = fig[f"{new}_median"] / fig[f"{old}_median"]
+    cpu_ratio = fig[f"{new}_cpu_median"] / fig[f"{old}_cpu_median"]
     fig["ratio"], fig["cpu_ratio"] = ratio, cpu_ratio
-    print(f"virtual_work / energy_derivative = {ratio:.3f} wall ({1 / ratio:.2f}x faster), "
-          f"{cpu_ratio:.3f} CPU "
-          f"({1 / cpu_ratio:.2f}x faster); displacements differ by {fig['disp_diff']:.3e} of the largest")
+    print(f"{new} / {old} = {ratio:.3f} wall ({1 / ratio:.2f}x faster), {cpu_ratio:.3f} CPU "
+          f"({1 / cpu_ratio:.2f}x faster); over every step, relative to the largest value: displacements "
+          f"differ by {fig['disp_diff']:.3e}, velocities by {fig['vel_diff']:.3e} (0 = bitwise)")
     if json_path:
         Path(json_path).write_text(json.dumps(fig, indent=1, default=float))
 
@@ -211,9 +249,11 @@ def main() -> None:
     ap.add_argument("--baseline", help="a folder holding another revision's gipsy_dolfinx")
     ap.add_argument("--loads", help="reuse a recorded load history (.npz)")
     ap.add_argument("--json", help="write the figures here")
-    ap.add_argument("--ab", action="store_true",
-                    help="in one process: the internal forces as UFL's derivative of the energy against "
-                         "the written-out virtual work, advanced in turn step by step (robust under load)")
+    ap.add_argument("--ab", nargs="?", const="native", choices=sorted(AB),
+                    help="in one process, two rods advanced in turn step by step (robust under load): "
+                         "native (default): the compiled Newton solve and Newmark update against the Python "
+                         "path; forms: the internal forces as UFL's derivative of the energy against the "
+                         "written-out virtual work")
     ap.add_argument("--replay", help=argparse.SUPPRESS)
     ap.add_argument("--out", help=argparse.SUPPRESS)
     args = ap.parse_args()
@@ -225,7 +265,7 @@ def main() -> None:
         if not loads.exists():
             record(args.steps, loads)
         if args.ab:
-            _report_ab(loads, args.runs, args.json)
+            _report_ab(loads, args.runs, args.json, args.ab)
             return
         variants = ["current"] + (["baseline"] if args.baseline else [])
         load_before = os.getloadavg()

@@ -361,6 +361,13 @@ class BeamModel:
             self._point_buffer.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
         return self._point_owned
 
+    def point_loads_depend_on_state(self) -> bool:
+        """Whether the point loads of the coming solve depend on ``psi`` (a point moment is on).
+
+        Valid after :meth:`point_load_values` with ``new_solve=True``.
+        """
+        return self._moments_on
+
     def has_applied_loads(self) -> bool:
         """Gravity, distributed or end loads (the loads of the energy books; contact loads excepted)."""
         return bool(np.any(self.spec.gravity)) or bool(self._distributed) or bool(self._end_loads)
@@ -421,6 +428,8 @@ class BeamModel:
         if use is not None:  # the beam's solvers (beam_step): point loads without the rhs_hook
             # the prescribed values are read once only when nothing moves them (ramps, motion)
             use(self.point_load_values, fixed_bc_values=not self._bc_moving and not self.motion)
+            if hasattr(self.integrator.solver, "loads_depend_on_state"):  # the compiled solve (beam_native)
+                self.integrator.solver.loads_depend_on_state = self.point_loads_depend_on_state
 
     _dt_hint = 1.0
 

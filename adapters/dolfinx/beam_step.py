@@ -187,7 +187,9 @@ def solver_class(base: type) -> type:
     if issubclass(base, LinearSolver):
         return BeamLinearSolver
     if base is NewtonSolver:
-        return BeamNewtonSolver
+        from gipsy_dolfinx.beam_native import BeamNativeNewtonSolver  # it builds on BeamNewtonSolver
+
+        return BeamNativeNewtonSolver  # the compiled solve where it applies, else BeamNewtonSolver's
     return base
 
 
@@ -198,10 +200,21 @@ class _FastDynamicStep:
         self._arrays = tuple(f.x.array for f in (self.model.w, self.w_n, self.v_n, self.a_n))
         n = self._arrays[0].size
         self._a_new, self._tmp, self._tmp2 = np.empty(n), np.empty(n), np.empty(n)
+        self._coef_arr = np.zeros(5)
         self._read_coefficients()
+        # the update in one compiled call (the same operations; beam_native), unless the Python path is forced
+        from gipsy_dolfinx.beam_native import native_enabled, native_library
+
+        lib = native_library() if native_enabled() else None
+        self._native_newmark = None
+        if lib is not None:
+            arrays = (self._coef_arr, *self._arrays)
+            self._native_newmark = (lib.beam_newmark, n, *(a.ctypes.data for a in arrays))
 
     def _read_coefficients(self: Any) -> None:
         self._coef = tuple(float(self._c[k].value) for k in ("c0", "c1", "c2", "cv0", "cv1"))
+        if hasattr(self, "_coef_arr"):
+            self._coef_arr[:] = self._coef
 
     def _set_coefficients(self: Any) -> None:
         super()._set_coefficients()  # type: ignore[misc]
@@ -214,21 +227,25 @@ class _FastDynamicStep:
         books = self.books
         books.begin(self.t)
         result = self._solve_step(t_new, t_new - self.alpha_f * self.dt)
-        c0, c1, c2, cv0, cv1 = self._coef
         w, wn, vn, an = self._arrays
-        a, tmp, tmp2 = self._a_new, self._tmp, self._tmp2
-        # a = c0 (w - wn) - c1 vn - c2 an;  vn += cv0 an + cv1 a  (the generic step's operations)
-        np.subtract(w, wn, out=a)
-        a *= c0
-        np.multiply(vn, c1, out=tmp)
-        a -= tmp
-        np.multiply(an, c2, out=tmp)
-        a -= tmp
-        np.multiply(an, cv0, out=tmp)
-        np.multiply(a, cv1, out=tmp2)
-        tmp += tmp2
-        vn += tmp
-        an[:] = a
+        native = self._native_newmark
+        if native is not None:
+            native[0](*native[1:])
+        else:
+            c0, c1, c2, cv0, cv1 = self._coef
+            a, tmp, tmp2 = self._a_new, self._tmp, self._tmp2
+            # a = c0 (w - wn) - c1 vn - c2 an;  vn += cv0 an + cv1 a  (the generic step's operations)
+            np.subtract(w, wn, out=a)
+            a *= c0
+            np.multiply(vn, c1, out=tmp)
+            a -= tmp
+            np.multiply(an, c2, out=tmp)
+            a -= tmp
+            np.multiply(an, cv0, out=tmp)
+            np.multiply(a, cv1, out=tmp2)
+            tmp += tmp2
+            vn += tmp
+            an[:] = a
         if books.active:
             np.subtract(w, wn, out=tmp)
             books.end(t_new, tmp)
