@@ -247,8 +247,8 @@ class _FastDynamicStep:
             vn += tmp
             an[:] = a
         if books.active:
-            np.subtract(w, wn, out=tmp)
-            books.end(t_new, tmp)
+            np.subtract(w, wn, out=self._tmp)
+            books.end(t_new, self._tmp)
         self.model.finish_step(self.v_n, self.a_n)
         wn[:] = w
         self.t = t_new
