@@ -119,6 +119,9 @@ AB = {
     "native": ("python", "native"),
     # the internal forces as UFL's derivative of the strain energy against their written-out variation
     "forms": ("energy_derivative", "virtual_work"),
+    # the compiled solve with the residual kernel compiled by dolfinx's default flags (-O2) against
+    # -O3 -march=native (native_kernels.residual_jit_options)
+    "kernel": ("native_O2", "native_O3"),
 }
 
 
@@ -132,10 +135,15 @@ def _build_variant(v: str, scene, tmp: str, dt: float):
     old_env = os.environ.get("GIPSY_BEAM_NATIVE")
     os.environ["GIPSY_BEAM_NATIVE"] = "0" if v == "python" else "1"
     BeamModel.energy_derivative = v == "energy_derivative"
+    if v in ("native_O2", "native_O3"):
+        from gipsy_dolfinx.native_kernels import residual_jit_options
+
+        BeamModel.residual_jit_options = residual_jit_options(None) if v == "native_O3" else None
     try:
         rod = Assembly(scene, CASE.parent, Path(tmp)).structures[0].build(MPI.COMM_WORLD, dt)
     finally:
         BeamModel.energy_derivative = False
+        BeamModel.__dict__.get("residual_jit_options") is None or delattr(BeamModel, "residual_jit_options")
         if old_env is None:
             del os.environ["GIPSY_BEAM_NATIVE"]
         else:
@@ -193,7 +201,9 @@ def replay_ab(loads: Path, runs: int, what: str = "native") -> dict:
                 solver = rod.model.integrator.solver
                 native = getattr(solver, "native_solves", None)
                 if native is not None:
-                    print(f"{v}: {native} of {n} solves compiled ({solver.native_reason or 'set up'})")
+                    finish = "compiled" if rod.model._native_finish else "Python"
+                    print(f"{v}: {native} of {n} solves compiled ({solver.native_reason or 'set up'}), "
+                          f"end of step {finish}")
                 rod.finalize()
     return {"steps": n, "wall": wall, "cpu": cpu, "old": old, "new": new,
             "disp_diff": _diff(disp[new], disp[old]), "vel_diff": _diff(vel[new], vel[old])}

@@ -243,8 +243,26 @@ class BeamModel:
         # every node's value from the last cell that has it (as R[nodes] = values would leave it)
         values.reshape(-1, 9).take(source, axis=0, out=self._R.reshape(-1, 9))
 
+    #: the compiled end of step (:mod:`.beam_native_finish`) for the rates it was made for, or False
+    _native_finish: Any = None
+
     def finish_step(self, v: fem.Function, a: fem.Function) -> None:
-        """After a converged step: :meth:`transport_rates`, then :meth:`accept_step` (one ``exp(psi)``)."""
+        """After a converged step: :meth:`transport_rates`, then :meth:`accept_step` (one ``exp(psi)``).
+
+        Serial nonlinear runs do it in one compiled call (:mod:`.beam_native_finish`) where it applies.
+        """
+        native = self._native_finish
+        if native is None:
+            from gipsy_dolfinx.beam_native_finish import native_end_of_step
+
+            native = self._native_finish = native_end_of_step(self, v, a) or False
+        if native and native.v is v and native.a is a:
+            native()  # exp(psi) into _R, the rates turned, the history updated, psi = 0
+            self.t_prev = self.t_target
+            self._expm_cache = None
+            np.matmul(self._R, self.Q_nodes, out=self._Q_spare)
+            self.Q_nodes, self._Q_spare = self._Q_spare, self.Q_nodes
+            return
         self._eval_step_rotations()
         if self.nonlinear and self.transport_angular_rates:
             self._transport(self._R, v, a)
@@ -452,6 +470,8 @@ class BeamModel:
         self._all_cells = np.arange(n_cells, dtype=np.int32)
         self._updates = []
         self._update_copies: list[tuple[np.ndarray, np.ndarray]] = []
+        #: (expression index, array, its indices, the indices in the expression's values) of every copy
+        self._update_tables: list[tuple[int, np.ndarray, np.ndarray, np.ndarray]] = []
         Lam = self.forms.step_rotation(self.w)
         # exp(psi) at the nodes of every local cell (they cover every local node, ghosts included)
         e = fem.Expression(Lam, self.V.element.interpolation_points())
@@ -467,10 +487,10 @@ class BeamModel:
             return
         stiff, LQm = self.forms.updated_history(Lam)
         cell = msh.basix_cell()
-        for expr, parts, q in (
+        for j, (expr, parts, q) in enumerate((
             (stiff, ((self.Qn, range(0, 9)), (self.kn, range(9, 12))), self.q_stiff),
             (LQm, ((self.Qm, range(0, 9)),), self.q_mass),
-        ):
+        ), start=1):
             X, _ = basix.make_quadrature(cell, q)
             e = fem.Expression(expr, X)
             self._node_exprs.append(e)
@@ -485,6 +505,7 @@ class BeamModel:
                 point = np.arange(n_cells)[:, None, None] * n_pts + np.arange(n_pts)[None, :, None]
                 src_idx = (point * size + np.asarray(comps)[None, None, :]).ravel()
                 dst = f.x.array
+                self._update_tables.append((j, dst, dst_idx, src_idx))
                 if np.array_equal(dst_idx, np.arange(dst.size)):  # in the array's own order: views
                     src = values.reshape(n_cells, n_pts, size)[:, :, comps.start : comps.stop]
                     self._update_copies.append((dst.reshape(src.shape), src))

@@ -121,6 +121,10 @@ def native_library() -> ctypes.CDLL | None:
     lib.beam_newton.restype = ctypes.c_int
     lib.beam_newmark.argtypes = [ctypes.c_int64, *[ctypes.c_void_p] * 5]
     lib.beam_newmark.restype = None
+    lib.beam_finish.argtypes = [ctypes.c_void_p]
+    lib.beam_finish.restype = None
+    lib.beam_finish_eval.argtypes = [ctypes.c_void_p, ctypes.c_int64]
+    lib.beam_finish_eval.restype = None
     _LIB = lib
     return lib
 

@@ -22,8 +22,11 @@ One call, ``beam_newton(ctx)``, does a whole modified- (or full-) Newton solve o
 Its elementwise arithmetic must not be contracted into fused multiply-adds (compiled with
 ``-ffp-contract=off``): it then gives numpy's and PETSc's results bit for bit.
 
-``beam_newmark(ctx)`` is the Newmark update of :class:`.beam_step._FastDynamicStep` (the same
-operations in the same order).
+``beam_newmark(...)`` is the Newmark update of :class:`.beam_step._FastDynamicStep`, and
+``beam_finish(ctx)`` the end of step of :meth:`.beam_model.BeamModel.finish_step` (the FFCx kernels
+of its expressions called cell by cell: ``exp(psi)`` at the nodes, the updated rotations and
+curvatures at the quadrature points; the rates turned by ``exp(psi)``), the same operations in the
+same order.
 """
 
 SOURCE = r"""
@@ -166,6 +169,65 @@ int beam_newton(beam_ctx *c) {
     has_prev = 1;
   }
   return MAX_IT;
+}
+
+/* the end of a step (BeamModel.finish_step): exp(psi) at the nodes, the rates carried to the new
+   frame, the multiplicative update of the quadrature-point history, psi = 0 */
+typedef struct {
+  int64_t n_expr, n_cells, ncoord;
+  const double *coords;
+  const int64_t *kernels, *cstride, *vsize, *n_gather;
+  double **coeffs, **values, **constants;
+  int64_t **g_dst, **g_src, **g_arr;
+  double **arrays;
+  int64_t n_nodes;
+  const int64_t *r_source;
+  double *R, *v, *a;
+  int64_t n_copy;
+  const int64_t *cp_dst, *cp_dst_arr, *cp_src, *cp_src_expr;
+  double **dst_arrays;
+  double *w;
+} finish_ctx;
+
+void beam_finish_eval(finish_ctx *f, int64_t j) {
+  int64_t i, e;
+  double *coeffs = f->coeffs[j], *values = f->values[j];
+  const int64_t *dst = f->g_dst[j], *src = f->g_src[j], *arr = f->g_arr[j];
+  for (i = 0; i < f->n_gather[j]; ++i) coeffs[dst[i]] = f->arrays[arr[i]][src[i]];
+  kernel_fn kernel = (kernel_fn)(uintptr_t)f->kernels[j];
+  const int64_t vs = f->vsize[j], cs = f->cstride[j];
+  for (e = 0; e < f->n_cells; ++e) {
+    memset(values + e * vs, 0, (size_t)vs * sizeof(double));
+    kernel(values + e * vs, coeffs + e * cs, f->constants[j], f->coords + e * f->ncoord, NULL, NULL);
+  }
+}
+
+static void transport(const double *R, double *r6, int64_t n) {
+  for (int64_t k = 0; k < n; ++k) {
+    double *r = r6 + 6 * k + 3;
+    const double *Q = R + 9 * k;
+    /* the order of numpy's einsum("nij,nj->ni") on this layout: (j=0 + j=2) + j=1 */
+    double o0 = (Q[0] * r[0] + Q[2] * r[2]) + Q[1] * r[1];
+    double o1 = (Q[3] * r[0] + Q[5] * r[2]) + Q[4] * r[1];
+    double o2 = (Q[6] * r[0] + Q[8] * r[2]) + Q[7] * r[1];
+    r[0] = o0; r[1] = o1; r[2] = o2;
+  }
+}
+
+void beam_finish(finish_ctx *f) {
+  int64_t i, j;
+  beam_finish_eval(f, 0);
+  const double *v0 = f->values[0];
+  for (i = 0; i < f->n_nodes; ++i)
+    for (j = 0; j < 9; ++j) f->R[9 * i + j] = v0[9 * f->r_source[i] + j];
+  if (f->v) {
+    transport(f->R, f->v, f->n_nodes);
+    transport(f->R, f->a, f->n_nodes);
+  }
+  for (j = 1; j < f->n_expr; ++j) beam_finish_eval(f, j);  /* all from the old history */
+  for (i = 0; i < f->n_copy; ++i)
+    f->dst_arrays[f->cp_dst_arr[i]][f->cp_dst[i]] = f->values[f->cp_src_expr[i]][f->cp_src[i]];
+  for (i = 0; i < f->n_nodes; ++i) f->w[6 * i + 3] = f->w[6 * i + 4] = f->w[6 * i + 5] = 0.0;
 }
 
 /* a = c0 (w - wn) - c1 vn - c2 an;  vn += cv0 an + cv1 a;  an = a  (_FastDynamicStep.step) */
