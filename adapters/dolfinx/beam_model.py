@@ -243,6 +243,8 @@ class BeamModel:
         # every node's value from the last cell that has it (as R[nodes] = values would leave it)
         values.reshape(-1, 9).take(source, axis=0, out=self._R.reshape(-1, 9))
 
+    #: the compiled scatter of the point forces (:class:`.beam_native.NativePointForces`), or False
+    _native_forces: Any = None
     #: the compiled end of step (:mod:`.beam_native_finish`) for the rates it was made for, or False
     _native_finish: Any = None
 
@@ -359,9 +361,21 @@ class BeamModel:
             self._loads_on = self._end_on or self._moments_on or bool(c.force.any())
             if self._loads_on and not self._moments_on:
                 buf = self._force_local
-                buf.fill(0.0)
-                self._ends.add_forces(buf, self._end_force)
-                c.add_forces(buf, c.force)
+                native = self._native_forces
+                if native is None and not self._ghosts:  # the scatter in one compiled call (beam_native)
+                    from gipsy_dolfinx.beam_native import NativePointForces
+
+                    try:
+                        native = NativePointForces(buf, [(self._ends, self._end_force), (c, c.force)])
+                    except ValueError:
+                        native = False
+                    self._native_forces = native
+                if native and native.applies([self._end_force, c.force]):
+                    native()
+                else:
+                    buf.fill(0.0)
+                    self._ends.add_forces(buf, self._end_force)
+                    c.add_forces(buf, c.force)
                 if self._ghosts:
                     self._force_function.x.petsc_vec.ghostUpdate(
                         addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE

@@ -45,7 +45,7 @@ from gipsy_dolfinx.beam_native_source import SOURCE
 from gipsy_dolfinx.beam_step import BeamNewtonSolver
 from gipsy_dolfinx.newton import NewtonResult, NewtonSolver
 
-__all__ = ["BeamNativeNewtonSolver", "native_library", "native_enabled", "FLAGS"]
+__all__ = ["BeamNativeNewtonSolver", "NativePointForces", "native_library", "native_enabled", "FLAGS"]
 
 #: compiler flags: no fused multiply-adds, so the elementwise sums are numpy's and PETSc's
 FLAGS = ["-O2", "-ffp-contract=off", "-fPIC", "-shared", "-std=c99"]
@@ -121,6 +121,8 @@ def native_library() -> ctypes.CDLL | None:
     lib.beam_newton.restype = ctypes.c_int
     lib.beam_newmark.argtypes = [ctypes.c_int64, *[ctypes.c_void_p] * 5]
     lib.beam_newmark.restype = None
+    lib.beam_point_forces.argtypes = [ctypes.c_void_p]
+    lib.beam_point_forces.restype = None
     lib.beam_finish.argtypes = [ctypes.c_void_p]
     lib.beam_finish.restype = None
     lib.beam_finish_eval.argtypes = [ctypes.c_void_p, ctypes.c_int64]
@@ -144,6 +146,73 @@ def _petsc_functions() -> tuple[int, int, int] | None:
         except (OSError, AttributeError):
             continue
     return None
+
+
+class _ForcesCtx(ctypes.Structure):
+    """``forces_ctx`` of the C source."""
+
+    _fields_ = [("n_buf", _I), ("buf", _P), ("n_sets", _I), ("n_terms", _P), ("rows", _P), ("cols", _P),
+                ("weights", _P), ("force", _P)]
+
+
+class NativePointForces:
+    """``buf = 0``, then ``points.add_forces(buf, force)`` for each ``(points, force)``, in one C call.
+
+    Built from the index maps of :class:`~.beam_points.AxisPoints` (its ``_f_rows``, ``_f_cols``,
+    ``_f_weights``) and checked once against ``add_forces`` on random forces (bit for bit); raises
+    ValueError where it does not apply (then the Python scatter is kept). ``forces`` are the arrays
+    read at each call (kept by identity: :meth:`applies` tells whether they are still those).
+    """
+
+    def __init__(self, buf: np.ndarray, sets: list[tuple[Any, np.ndarray]]) -> None:
+        lib = native_library()
+        if lib is None or not native_enabled():
+            raise ValueError("no compiled library")
+        tables = []
+        for pts, force in sets:
+            rows, cols, weights = (getattr(pts, k, None) for k in ("_f_rows", "_f_cols", "_f_weights"))
+            if rows is None or cols is None or weights is None or force.dtype != np.float64:
+                raise ValueError("points without the index maps of add_forces")
+            if not force.flags.c_contiguous:
+                raise ValueError("a force array that is not contiguous")
+            tables.append(tuple(np.ascontiguousarray(x, dtype=t) for x, t in
+                                ((rows, np.int64), (cols, np.int64), (weights, np.float64))))
+        self.forces = [f for _, f in sets]
+        self._keep = (buf, tables)
+        ptrs = {k: (ctypes.c_void_p * max(len(tables), 1))(*[t[i].ctypes.data for t in tables])
+                for i, k in enumerate(("rows", "cols", "weights"))}
+        ptrs["force"] = (ctypes.c_void_p * max(len(sets), 1))(*[f.ctypes.data for f in self.forces])
+        n_terms = np.array([t[0].size for t in tables], dtype=np.int64)
+        self._arrays = (ptrs, n_terms)
+        addresses = {k: ctypes.addressof(v) for k, v in ptrs.items()}
+        self._ctx = _ForcesCtx(n_buf=buf.size, buf=buf.ctypes.data, n_sets=len(sets),
+                               n_terms=n_terms.ctypes.data, **addresses)
+        self._call = lib.beam_point_forces
+        self._address = ctypes.addressof(self._ctx)
+        # checked once against the Python scatter on random forces
+        saved = [f.copy() for f in self.forces]
+        rng = np.random.default_rng(3)
+        try:
+            for f in self.forces:
+                f[...] = rng.standard_normal(f.shape)
+            ref = np.zeros_like(buf)
+            for pts, force in sets:
+                pts.add_forces(ref, force)
+            self()
+            same = ref.tobytes() == buf.tobytes()
+        finally:
+            for f, s in zip(self.forces, saved, strict=True):
+                f[...] = s
+        if not same:
+            raise ValueError("the compiled scatter differs from add_forces")
+
+    def applies(self, forces: list[np.ndarray]) -> bool:
+        """Whether ``forces`` are the arrays this was built for."""
+        return all(a is b for a, b in zip(forces, self.forces, strict=True))
+
+    def __call__(self) -> None:
+        """The scatter into ``buf``."""
+        self._call(self._address)
 
 
 def _ptr(a: np.ndarray) -> int:
@@ -373,14 +442,12 @@ class BeamNativeNewtonSolver(BeamNewtonSolver):
         self.n_solve += c.n_solve - n_sol
         self._e_scale = c.e_scale
         self.native_solves += 1
-        hist = self._keep["hist"]
-        history = []
-        for i in range(c.n_hist):
-            du, energy, refactored, rejected = hist[4 * i: 4 * i + 4]
-            h = {"it": i, "du": float(du), "energy": float(energy), "refactored": bool(refactored)}
-            if rejected:
-                h["rejected"] = True
-            history.append(h)
+        flat = self._keep["hist"][: 4 * c.n_hist].tolist()
+        history = [{"it": i // 4, "du": flat[i], "energy": flat[i + 1], "refactored": flat[i + 2] != 0.0}
+                   for i in range(0, len(flat), 4)]
+        for i in range(3, len(flat), 4):
+            if flat[i]:
+                history[i // 4]["rejected"] = True
         if status == _CONVERGED:
             return NewtonResult(iterations=int(c.iterations), factorizations=int(c.factorizations),
                                 history=history)

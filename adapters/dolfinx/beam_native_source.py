@@ -22,6 +22,7 @@ One call, ``beam_newton(ctx)``, does a whole modified- (or full-) Newton solve o
 Its elementwise arithmetic must not be contracted into fused multiply-adds (compiled with
 ``-ffp-contract=off``): it then gives numpy's and PETSc's results bit for bit.
 
+``beam_point_forces(ctx)`` scatters the point forces (:meth:`.beam_model.BeamModel.point_load_values`),
 ``beam_newmark(...)`` is the Newmark update of :class:`.beam_step._FastDynamicStep`, and
 ``beam_finish(ctx)`` the end of step of :meth:`.beam_model.BeamModel.finish_step` (the FFCx kernels
 of its expressions called cell by cell: ``exp(psi)`` at the nodes, the updated rotations and
@@ -228,6 +229,26 @@ void beam_finish(finish_ctx *f) {
   for (i = 0; i < f->n_copy; ++i)
     f->dst_arrays[f->cp_dst_arr[i]][f->cp_dst[i]] = f->values[f->cp_src_expr[i]][f->cp_src[i]];
   for (i = 0; i < f->n_nodes; ++i) f->w[6 * i + 3] = f->w[6 * i + 4] = f->w[6 * i + 5] = 0.0;
+}
+
+/* the point forces of BeamModel.point_load_values: buf = 0, then for each set of points (the ends,
+   then the contact points) buf[rows] += force[cols] * weights, term by term (AxisPoints.add_forces) */
+typedef struct {
+  int64_t n_buf;
+  double *buf;
+  int64_t n_sets;
+  const int64_t *n_terms;
+  int64_t **rows, **cols;
+  double **weights, **force;
+} forces_ctx;
+
+void beam_point_forces(forces_ctx *f) {
+  memset(f->buf, 0, (size_t)f->n_buf * sizeof(double));
+  for (int64_t s = 0; s < f->n_sets; ++s) {
+    const int64_t *rows = f->rows[s], *cols = f->cols[s];
+    const double *w = f->weights[s], *force = f->force[s];
+    for (int64_t i = 0; i < f->n_terms[s]; ++i) f->buf[rows[i]] += force[cols[i]] * w[i];
+  }
 }
 
 /* a = c0 (w - wn) - c1 vn - c2 an;  vn += cv0 an + cv1 a;  an = a  (_FastDynamicStep.step) */
