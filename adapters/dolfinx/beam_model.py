@@ -454,6 +454,10 @@ class BeamModel:
             )
         if self.comm.size == 1:
             self.integrator.solver.use_factor_solver(self.serial_factor_solver)
+        from gipsy_dolfinx.beam_native import native_enabled
+
+        if self.comm.size > 1 or not native_enabled():  # the compiled pieces (beam_native*): not made
+            self._native_forces = self._native_finish = False
         if self.motion and hasattr(self.integrator, "v_n"):
             self.motion.start(self.integrator.v_n, self.integrator.a_n, self.integrator.t)
         use = getattr(self.integrator.solver, "use_point_loads", None)

@@ -166,7 +166,7 @@ class NativePointForces:
 
     def __init__(self, buf: np.ndarray, sets: list[tuple[Any, np.ndarray]]) -> None:
         lib = native_library()
-        if lib is None or not native_enabled():
+        if lib is None:
             raise ValueError("no compiled library")
         tables = []
         for pts, force in sets:

@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 import ufl
 
-from gipsy_dolfinx.beam_native import native_enabled, native_library
+from gipsy_dolfinx.beam_native import native_library
 
 __all__ = ["NativeEndOfStep", "native_end_of_step"]
 
@@ -177,7 +177,7 @@ class NativeEndOfStep:
 
 def native_end_of_step(model: Any, v: Any, a: Any) -> NativeEndOfStep | None:
     """A :class:`NativeEndOfStep`, or None where it does not apply (the Python path is taken)."""
-    if not (native_enabled() and model.nonlinear and model.comm.size == 1):
+    if not (model.nonlinear and model.comm.size == 1):
         return None
     try:
         return NativeEndOfStep(model, v, a)
