@@ -103,6 +103,16 @@ def native_library() -> ctypes.CDLL | None:
         _LIB_ERROR = "no C compiler (cc or gcc) on PATH"
         return None
     target = _library_path(Path(compiler).name)
+    try:
+        return _build_and_load(compiler, target)
+    except OSError as err:  # an unwritable cache, a library that does not load
+        _LIB_ERROR = f"the compiled library could not be made or loaded: {err}"
+        return None
+
+
+def _build_and_load(compiler: str, target: Path) -> ctypes.CDLL | None:
+    """Compile into ``target`` unless it is there, then load it and declare its functions."""
+    global _LIB, _LIB_ERROR
     if not target.is_file():
         target.parent.mkdir(parents=True, exist_ok=True)
         src = target.with_suffix(f".{os.getpid()}.c")

@@ -9,7 +9,8 @@ FOR BIT (tolerance 0): displacement, rotation increment, velocity, acceleration,
 rotations and the quadrature-point history, the iteration histories and the work counters, on a
 rod impact in miniature (a clamped rod under a moving contact force between nodes, modified
 Newton, Newmark), with a prescribed support rotation (the lifting, called back from C), steps
-with a point moment (they take the Python path inside the same run), and a failing solve
+with a point moment (they take the Python path inside the same run), a change of the time step,
+and a failing solve
 (the same error, the state put back). The Python path is the same model with
 ``GIPSY_BEAM_NATIVE=0``.
 """
@@ -39,7 +40,7 @@ def _spec(cantilever, *, turned=False, solver="modified", max_iterations=30):
     )
 
 
-def _run(spec, steps, native, monkeypatch, moments=False, scale=1.0):
+def _run(spec, steps, native, monkeypatch, moments=False, scale=1.0, change_dt=False):
     from gipsy_dolfinx.beam_structure import BeamStructure
 
     monkeypatch.setenv("GIPSY_BEAM_NATIVE", "1" if native else "0")
@@ -62,7 +63,7 @@ def _run(spec, steps, native, monkeypatch, moments=False, scale=1.0):
             if moments and k % 7 == 3:
                 mom[n // 2] = (0.0, 0.0, 0.2)
             beam.write("rod", "contact_moment", mom)
-            beam.advance(DT)
+            beam.advance(DT if not change_dt or k < steps // 2 else DT / 2)
             results.append(m.integrator.solver.n_solve)
     except DivergenceError as err:
         error = err
@@ -90,8 +91,9 @@ def _same(a, b):
 def test_native_solve_is_bitwise_the_python_solve(cantilever, monkeypatch, turned, moments):
     steps = 150
     spec = _spec(cantilever, turned=turned)
-    native = _run(spec, steps, True, monkeypatch, moments=moments)
-    python = _run(spec, steps, False, monkeypatch, moments=moments)
+    # the second case also halves the time step half-way (new Newmark constants, a new factorization)
+    native = _run(spec, steps, True, monkeypatch, moments=moments, change_dt=turned)
+    python = _run(spec, steps, False, monkeypatch, moments=moments, change_dt=turned)
     assert native["reason"] is None, native["reason"]
     assert python["native"] == 0 and python["reason"] == "GIPSY_BEAM_NATIVE=0"
     if moments:  # a solve with a point moment on (written 1 step in 7, its step mean carried on) is Python's
