@@ -370,7 +370,7 @@ class BeamModel:
                     except ValueError:
                         native = False
                     self._native_forces = native
-                if native and native.applies([self._end_force, c.force]):
+                if native and native.applies(self._end_force, c.force):
                     native()
                 else:
                     buf.fill(0.0)

@@ -216,9 +216,10 @@ class NativePointForces:
         if not same:
             raise ValueError("the compiled scatter differs from add_forces")
 
-    def applies(self, forces: list[np.ndarray]) -> bool:
-        """Whether ``forces`` are the arrays this was built for."""
-        return all(a is b for a, b in zip(forces, self.forces, strict=True))
+    def applies(self, first: np.ndarray, second: np.ndarray) -> bool:
+        """Whether the two force arrays are those this was built for (the model's two sets)."""
+        forces = self.forces
+        return len(forces) == 2 and first is forces[0] and second is forces[1]
 
     def __call__(self) -> None:
         """The scatter into ``buf``."""
