@@ -259,11 +259,9 @@ class BeamModel:
 
             native = self._native_finish = native_end_of_step(self, v, a) or False
         if native and native.v is v and native.a is a:
-            native()  # exp(psi) into _R, the rates turned, the history updated, psi = 0
+            native(self.Q_nodes)  # exp(psi) into _R, rates turned, history updated, psi = 0, Q_nodes turned
             self.t_prev = self.t_target
             self._expm_cache = None
-            np.matmul(self._R, self.Q_nodes, out=self._Q_spare)
-            self.Q_nodes, self._Q_spare = self._Q_spare, self.Q_nodes
             return
         self._eval_step_rotations()
         if self.nonlinear and self.transport_angular_rates:
@@ -356,26 +354,27 @@ class BeamModel:
         The values are those that :meth:`add_point_loads` adds, bit for bit.
         """
         c = self.contact
-        if new_solve:
+        native = self._native_forces
+        if new_solve and native is None and not self._ghosts:  # the tests and scatter in one C call
+            from gipsy_dolfinx.beam_native import NativePointForces
+
+            try:
+                native = NativePointForces(self._force_local, [(self._ends, self._end_force), (c, c.force)],
+                                           c.moment)
+            except ValueError:
+                native = False
+            self._native_forces = native
+        if new_solve and native and native.applies(self._end_force, c.force, c.moment):
+            flags = native.update(self._end_moment_on, self._end_on)
+            self._moments_on, self._loads_on = bool(flags & 1), bool(flags & 2)
+        elif new_solve:
             self._moments_on = self._end_moment_on or bool(c.moment.any())
             self._loads_on = self._end_on or self._moments_on or bool(c.force.any())
             if self._loads_on and not self._moments_on:
                 buf = self._force_local
-                native = self._native_forces
-                if native is None and not self._ghosts:  # the scatter in one compiled call (beam_native)
-                    from gipsy_dolfinx.beam_native import NativePointForces
-
-                    try:
-                        native = NativePointForces(buf, [(self._ends, self._end_force), (c, c.force)])
-                    except ValueError:
-                        native = False
-                    self._native_forces = native
-                if native and native.applies(self._end_force, c.force):
-                    native()
-                else:
-                    buf.fill(0.0)
-                    self._ends.add_forces(buf, self._end_force)
-                    c.add_forces(buf, c.force)
+                buf.fill(0.0)
+                self._ends.add_forces(buf, self._end_force)
+                c.add_forces(buf, c.force)
                 if self._ghosts:
                     self._force_function.x.petsc_vec.ghostUpdate(
                         addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE

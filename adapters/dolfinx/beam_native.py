@@ -133,6 +133,8 @@ def _build_and_load(compiler: str, target: Path) -> ctypes.CDLL | None:
     lib.beam_newmark.restype = None
     lib.beam_point_forces.argtypes = [ctypes.c_void_p]
     lib.beam_point_forces.restype = None
+    lib.beam_point_loads.argtypes = [ctypes.c_void_p, ctypes.c_int64, ctypes.c_int64]
+    lib.beam_point_loads.restype = ctypes.c_int64
     lib.beam_finish.argtypes = [ctypes.c_void_p]
     lib.beam_finish.restype = None
     lib.beam_finish_eval.argtypes = [ctypes.c_void_p, ctypes.c_int64]
@@ -162,11 +164,15 @@ class _ForcesCtx(ctypes.Structure):
     """``forces_ctx`` of the C source."""
 
     _fields_ = [("n_buf", _I), ("buf", _P), ("n_sets", _I), ("n_terms", _P), ("rows", _P), ("cols", _P),
-                ("weights", _P), ("force", _P)]
+                ("weights", _P), ("force", _P), ("moment", _P), ("any_force", _P), ("n_moment", _I),
+                ("n_any_force", _I)]
 
 
 class NativePointForces:
     """``buf = 0``, then ``points.add_forces(buf, force)`` for each ``(points, force)``, in one C call.
+
+    :meth:`update` also tells whether the moment array ``moment`` and the last force array have a
+    non-zero entry (``point_load_values``' tests), and scatters only when forces alone are on.
 
     Built from the index maps of :class:`~.beam_points.AxisPoints` (its ``_f_rows``, ``_f_cols``,
     ``_f_weights``) and checked once against ``add_forces`` on random forces (bit for bit); raises
@@ -174,7 +180,7 @@ class NativePointForces:
     read at each call (kept by identity: :meth:`applies` tells whether they are still those).
     """
 
-    def __init__(self, buf: np.ndarray, sets: list[tuple[Any, np.ndarray]]) -> None:
+    def __init__(self, buf: np.ndarray, sets: list[tuple[Any, np.ndarray]], moment: np.ndarray) -> None:
         lib = native_library()
         if lib is None:
             raise ValueError("no compiled library")
@@ -195,9 +201,15 @@ class NativePointForces:
         n_terms = np.array([t[0].size for t in tables], dtype=np.int64)
         self._arrays = (ptrs, n_terms)
         addresses = {k: ctypes.addressof(v) for k, v in ptrs.items()}
+        if moment.dtype != np.float64 or not moment.flags.c_contiguous:
+            raise ValueError("a moment array that is not contiguous")
+        self.moment = moment
+        last = self.forces[-1]
         self._ctx = _ForcesCtx(n_buf=buf.size, buf=buf.ctypes.data, n_sets=len(sets),
-                               n_terms=n_terms.ctypes.data, **addresses)
+                               n_terms=n_terms.ctypes.data, moment=moment.ctypes.data, n_moment=moment.size,
+                               any_force=last.ctypes.data, n_any_force=last.size, **addresses)
         self._call = lib.beam_point_forces
+        self._update = lib.beam_point_loads
         self._address = ctypes.addressof(self._ctx)
         # checked once against the Python scatter on random forces
         saved = [f.copy() for f in self.forces]
@@ -216,10 +228,14 @@ class NativePointForces:
         if not same:
             raise ValueError("the compiled scatter differs from add_forces")
 
-    def applies(self, first: np.ndarray, second: np.ndarray) -> bool:
-        """Whether the two force arrays are those this was built for (the model's two sets)."""
+    def applies(self, first: np.ndarray, second: np.ndarray, moment: np.ndarray) -> bool:
+        """Whether the arrays are those this was built for (the model's two force sets, its moments)."""
         forces = self.forces
-        return len(forces) == 2 and first is forces[0] and second is forces[1]
+        return len(forces) == 2 and first is forces[0] and second is forces[1] and moment is self.moment
+
+    def update(self, end_moment_on: bool, end_on: bool) -> int:
+        """``moments_on | loads_on << 1`` as ``point_load_values`` finds them (then the forces scattered)."""
+        return self._update(self._address, end_moment_on, end_on)
 
     def __call__(self) -> None:
         """The scatter into ``buf``."""

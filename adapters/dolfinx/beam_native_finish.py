@@ -9,7 +9,7 @@ history into the quadrature functions: a dozen Python calls around a few microse
 :mod:`.beam_native_source`), with their coefficients gathered by index tables made once. The
 tables are checked once against dolfinx's own evaluation of each expression on a random state
 (bit for bit), or the Python path is kept. The nodal rotations ``Q_nodes = exp(psi) Q_nodes``
-stay a numpy ``matmul`` (only reads use them).
+(only reads use them) are turned in place with numpy ``matmul``'s sums.
 """
 
 from __future__ import annotations
@@ -37,7 +37,7 @@ class _FinishCtx(ctypes.Structure):
         ("g_dst", _P), ("g_src", _P), ("g_arr", _P), ("arrays", _P),
         ("n_nodes", _I), ("r_source", _P), ("R", _P), ("v", _P), ("a", _P),
         ("n_copy", _I), ("cp_dst", _P), ("cp_dst_arr", _P), ("cp_src", _P), ("cp_src_expr", _P),
-        ("dst_arrays", _P), ("w", _P),
+        ("dst_arrays", _P), ("w", _P), ("Q", _P),
     ]
 
 
@@ -170,8 +170,19 @@ class NativeEndOfStep:
             for x, s in zip(arrays, saved, strict=True):
                 x[:] = s
 
-    def __call__(self) -> None:
-        """``exp(psi)`` into the model's ``_R``, the rates turned, the history updated, ``psi = 0``."""
+    _Q: Any = None
+
+    def __call__(self, Q_nodes: np.ndarray) -> None:
+        """``exp(psi)`` into the model's ``_R``, the rates turned, the history updated, ``psi = 0``.
+
+        Then ``Q_nodes = exp(psi) Q_nodes`` in place (numpy ``matmul``'s sums; ``Q_nodes`` a
+        contiguous (n, 3, 3) array, kept by identity).
+        """
+        if Q_nodes is not self._Q:
+            if Q_nodes.shape != (self._ctx.n_nodes, 3, 3) or not Q_nodes.flags.c_contiguous:
+                raise ValueError("Q_nodes: expected a contiguous (n_nodes, 3, 3) array")
+            self._Q = Q_nodes
+            self._ctx.Q = Q_nodes.ctypes.data
         self._finish(self._address)
 
 

@@ -187,7 +187,7 @@ typedef struct {
   int64_t n_copy;
   const int64_t *cp_dst, *cp_dst_arr, *cp_src, *cp_src_expr;
   double **dst_arrays;
-  double *w;
+  double *w, *Q;
 } finish_ctx;
 
 void beam_finish_eval(finish_ctx *f, int64_t j) {
@@ -229,6 +229,16 @@ void beam_finish(finish_ctx *f) {
   for (i = 0; i < f->n_copy; ++i)
     f->dst_arrays[f->cp_dst_arr[i]][f->cp_dst[i]] = f->values[f->cp_src_expr[i]][f->cp_src[i]];
   for (i = 0; i < f->n_nodes; ++i) f->w[6 * i + 3] = f->w[6 * i + 4] = f->w[6 * i + 5] = 0.0;
+  if (f->Q) {  /* Q_nodes = R Q_nodes, in numpy matmul's order: (k=0 + k=1) + k=2 */
+    for (i = 0; i < f->n_nodes; ++i) {
+      const double *A = f->R + 9 * i;
+      double *B = f->Q + 9 * i, out[9];
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c)
+          out[3 * r + c] = (A[3 * r] * B[c] + A[3 * r + 1] * B[3 + c]) + A[3 * r + 2] * B[6 + c];
+      memcpy(B, out, sizeof out);
+    }
+  }
 }
 
 /* the point forces of BeamModel.point_load_values: buf = 0, then for each set of points (the ends,
@@ -240,7 +250,26 @@ typedef struct {
   const int64_t *n_terms;
   int64_t **rows, **cols;
   double **weights, **force;
+  const double *moment, *any_force;  /* the contact moments and forces, tested for a non-zero */
+  int64_t n_moment, n_any_force;
 } forces_ctx;
+
+static int any_nonzero(const double *x, int64_t n) {
+  for (int64_t i = 0; i < n; ++i)
+    if (x[i] != 0.0) return 1;
+  return 0;
+}
+
+void beam_point_forces(forces_ctx *f);
+
+/* point_load_values(new_solve=True): bit 0, a point moment is on; bit 1, a point load is on; the
+   forces scattered when only forces are on */
+int64_t beam_point_loads(forces_ctx *f, int64_t end_moment_on, int64_t end_on) {
+  int64_t moments = end_moment_on || any_nonzero(f->moment, f->n_moment);
+  int64_t loads = end_on || moments || any_nonzero(f->any_force, f->n_any_force);
+  if (loads && !moments) beam_point_forces(f);
+  return moments | (loads << 1);
+}
 
 void beam_point_forces(forces_ctx *f) {
   memset(f->buf, 0, (size_t)f->n_buf * sizeof(double));
