@@ -115,3 +115,20 @@ def test_native_failure_is_the_python_failure(cantilever, monkeypatch):
     assert native["error"].history == python["error"].history
     assert native["native"] >= 1
     _same(native, python)
+
+
+@pytest.mark.mpi
+def test_the_compiled_path_is_taken_on_one_rank_only(cantilever):
+    """Chosen automatically: on one rank every piece compiled; on more, the Python path (distributed beam)."""
+    from gipsy_dolfinx.beam_structure import BeamStructure
+
+    beam = BeamStructure(_spec(cantilever), MPI.COMM_WORLD, dt=DT, interface_loads="mean")
+    beam.initialize()
+    m = beam.model
+    beam.advance(DT)
+    reason = m.integrator.solver.native_reason
+    if MPI.COMM_WORLD.size == 1:
+        assert reason is None and m._native_finish and m.integrator._native_newmark is not None
+    else:
+        assert reason == "more than one rank" and m._native_finish is False and m._native_forces is False
+    beam.finalize()
