@@ -22,7 +22,9 @@ velocities over every step against the baseline (bitwise equality is reported as
 ``--ab`` (``--ab native``) compares, in one process, the beam's compiled Newton solve and Newmark
 update (:mod:`gipsy_dolfinx.beam_native`) with the Python path (``GIPSY_BEAM_NATIVE=0``): two rods
 advanced in turn under the same loads, step by step, and the largest differences of their
-positions and velocities. ``--ab forms`` compares the internal forces as UFL's derivative of the strain energy
+positions and velocities. ``--ab kernel`` compares, both compiled, the residual kernel built with
+dolfinx's default flags and with ``-O3 -march=native`` (measured: the same speed, the same bits).
+``--ab forms`` compares the internal forces as UFL's derivative of the strain energy
 (``BeamModel.energy_derivative = True``, the form before issue 18) with the written-out virtual
 work (the default): two rods advanced in turn under the same loads, step by step, so that both see
 the same machine load (wall times of separate processes on the shared machine scatter by 2x).
@@ -135,15 +137,16 @@ def _build_variant(v: str, scene, tmp: str, dt: float):
     old_env = os.environ.get("GIPSY_BEAM_NATIVE")
     os.environ["GIPSY_BEAM_NATIVE"] = "0" if v == "python" else "1"
     BeamModel.energy_derivative = v == "energy_derivative"
-    if v in ("native_O2", "native_O3"):
+    if v == "native_O3":  # read by integrators.make_solver; a class attribute for this build only
         from gipsy_dolfinx.native_kernels import residual_jit_options
 
-        BeamModel.residual_jit_options = residual_jit_options(None) if v == "native_O3" else None
+        BeamModel.residual_jit_options = residual_jit_options(None)
     try:
         rod = Assembly(scene, CASE.parent, Path(tmp)).structures[0].build(MPI.COMM_WORLD, dt)
     finally:
         BeamModel.energy_derivative = False
-        BeamModel.__dict__.get("residual_jit_options") is None or delattr(BeamModel, "residual_jit_options")
+        if "residual_jit_options" in vars(BeamModel):
+            del BeamModel.residual_jit_options
         if old_env is None:
             del os.environ["GIPSY_BEAM_NATIVE"]
         else:
