@@ -22,7 +22,10 @@ results are bitwise those of the generic classes), on arrays and vectors made at
     step rotation computed once.
 
 The beam model picks them through ``solver_class`` (see :func:`.integrators.make_solver`) and
-:meth:`.beam_model.BeamModel.initialize`.
+:meth:`.beam_model.BeamModel.initialize`. On one rank the Newton solve, the Newmark update and
+the end of step are each one compiled call where they apply (:mod:`.beam_native`,
+:mod:`.beam_native_finish`; the same numbers bit for bit; ``GIPSY_BEAM_NATIVE=0`` keeps the
+Python code of this module).
 """
 
 from __future__ import annotations
