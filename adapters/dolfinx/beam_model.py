@@ -243,8 +243,26 @@ class BeamModel:
         # every node's value from the last cell that has it (as R[nodes] = values would leave it)
         values.reshape(-1, 9).take(source, axis=0, out=self._R.reshape(-1, 9))
 
+    #: the compiled scatter of the point forces (:class:`.beam_native.NativePointForces`), or False
+    _native_forces: Any = None
+    #: the compiled end of step (:mod:`.beam_native_finish`) for the rates it was made for, or False
+    _native_finish: Any = None
+
     def finish_step(self, v: fem.Function, a: fem.Function) -> None:
-        """After a converged step: :meth:`transport_rates`, then :meth:`accept_step` (one ``exp(psi)``)."""
+        """After a converged step: :meth:`transport_rates`, then :meth:`accept_step` (one ``exp(psi)``).
+
+        Serial nonlinear runs do it in one compiled call (:mod:`.beam_native_finish`) where it applies.
+        """
+        native = self._native_finish
+        if native is None:
+            from gipsy_dolfinx.beam_native_finish import native_end_of_step
+
+            native = self._native_finish = native_end_of_step(self, v, a) or False
+        if native and native.v is v and native.a is a:
+            native(self.Q_nodes)  # exp(psi) into _R, rates turned, history updated, psi = 0, Q_nodes turned
+            self.t_prev = self.t_target
+            self._expm_cache = None
+            return
         self._eval_step_rotations()
         if self.nonlinear and self.transport_angular_rates:
             self._transport(self._R, v, a)
@@ -336,7 +354,20 @@ class BeamModel:
         The values are those that :meth:`add_point_loads` adds, bit for bit.
         """
         c = self.contact
-        if new_solve:
+        native = self._native_forces
+        if new_solve and native is None and not self._ghosts:  # the tests and scatter in one C call
+            from gipsy_dolfinx.beam_native import NativePointForces
+
+            try:
+                native = NativePointForces(self._force_local, [(self._ends, self._end_force), (c, c.force)],
+                                           c.moment)
+            except ValueError:
+                native = False
+            self._native_forces = native
+        if new_solve and native and native.applies(self._end_force, c.force, c.moment):
+            flags = native.update(self._end_moment_on, self._end_on)
+            self._moments_on, self._loads_on = bool(flags & 1), bool(flags & 2)
+        elif new_solve:
             self._moments_on = self._end_moment_on or bool(c.moment.any())
             self._loads_on = self._end_on or self._moments_on or bool(c.force.any())
             if self._loads_on and not self._moments_on:
@@ -360,6 +391,13 @@ class BeamModel:
         if self._ghosts:
             self._point_buffer.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
         return self._point_owned
+
+    def point_loads_depend_on_state(self) -> bool:
+        """Whether the point loads of the coming solve depend on ``psi`` (a point moment is on).
+
+        Valid after :meth:`point_load_values` with ``new_solve=True``.
+        """
+        return self._moments_on
 
     def has_applied_loads(self) -> bool:
         """Gravity, distributed or end loads (the loads of the energy books; contact loads excepted)."""
@@ -415,12 +453,18 @@ class BeamModel:
             )
         if self.comm.size == 1:
             self.integrator.solver.use_factor_solver(self.serial_factor_solver)
+        from gipsy_dolfinx.beam_native import native_enabled
+
+        if self.comm.size > 1 or not native_enabled():  # the compiled pieces (beam_native*): not made
+            self._native_forces = self._native_finish = False
         if self.motion and hasattr(self.integrator, "v_n"):
             self.motion.start(self.integrator.v_n, self.integrator.a_n, self.integrator.t)
         use = getattr(self.integrator.solver, "use_point_loads", None)
         if use is not None:  # the beam's solvers (beam_step): point loads without the rhs_hook
             # the prescribed values are read once only when nothing moves them (ramps, motion)
             use(self.point_load_values, fixed_bc_values=not self._bc_moving and not self.motion)
+            if hasattr(self.integrator.solver, "loads_depend_on_state"):  # the compiled solve (beam_native)
+                self.integrator.solver.loads_depend_on_state = self.point_loads_depend_on_state
 
     _dt_hint = 1.0
 
@@ -443,6 +487,8 @@ class BeamModel:
         self._all_cells = np.arange(n_cells, dtype=np.int32)
         self._updates = []
         self._update_copies: list[tuple[np.ndarray, np.ndarray]] = []
+        #: (expression index, array, its indices, the indices in the expression's values) of every copy
+        self._update_tables: list[tuple[int, np.ndarray, np.ndarray, np.ndarray]] = []
         Lam = self.forms.step_rotation(self.w)
         # exp(psi) at the nodes of every local cell (they cover every local node, ghosts included)
         e = fem.Expression(Lam, self.V.element.interpolation_points())
@@ -458,10 +504,10 @@ class BeamModel:
             return
         stiff, LQm = self.forms.updated_history(Lam)
         cell = msh.basix_cell()
-        for expr, parts, q in (
+        for j, (expr, parts, q) in enumerate((
             (stiff, ((self.Qn, range(0, 9)), (self.kn, range(9, 12))), self.q_stiff),
             (LQm, ((self.Qm, range(0, 9)),), self.q_mass),
-        ):
+        ), start=1):
             X, _ = basix.make_quadrature(cell, q)
             e = fem.Expression(expr, X)
             self._node_exprs.append(e)
@@ -476,6 +522,7 @@ class BeamModel:
                 point = np.arange(n_cells)[:, None, None] * n_pts + np.arange(n_pts)[None, :, None]
                 src_idx = (point * size + np.asarray(comps)[None, None, :]).ravel()
                 dst = f.x.array
+                self._update_tables.append((j, dst, dst_idx, src_idx))
                 if np.array_equal(dst_idx, np.arange(dst.size)):  # in the array's own order: views
                     src = values.reshape(n_cells, n_pts, size)[:, :, comps.start : comps.stop]
                     self._update_copies.append((dst.reshape(src.shape), src))
