@@ -36,7 +36,7 @@ def run(variant: str, end: float, out: Path) -> dict[str, float]:
     """One run of case 6.1 to ``end``; its figures."""
     quiet = LiggghtsEngine._log_run
     if variant.endswith("loud log"):
-        LiggghtsEngine._log_run = lambda self, lmp, n: None  # type: ignore[method-assign]
+        LiggghtsEngine._log_run = lambda self, lmp, n, quiet=False: False  # type: ignore[method-assign]
     try:
         fmt = variant.split(",")[0]
         with gc.simulate(CASE, {"time.end": end, "output.paraview": fmt}, out_dir=out) as sim:

@@ -102,7 +102,8 @@ SIGNATURES: dict[str, dict[str, tuple[list, object]]] = {
         "gh_atoms_in_box": ([c_void_p, c_char_p, _dp, _dp, c_int, _dp], c_int),
         "gh_bind_clear": ([c_void_p], None),
         "gh_bind": ([c_void_p, c_int, c_int, _dp, _dp, _dp, _dp, _dp], c_int),
-        "gh_coupled_advance": ([c_void_p, c_int, c_int, c_int, _ip, _dp, _ip, _dp], c_int),
+        "gh_coupled_advance": ([c_void_p, c_int, c_int, c_int, _ip, _dp, _ip, _dp, c_int], c_int),
+        "gh_may_run_quietly": ([c_void_p], c_int),
         "gh_coupled_timers": ([c_void_p, _dp], None),
     },
 }
@@ -531,6 +532,10 @@ class Liggghts:
                 strict=True,
             )
         )
+
+    def may_run_quietly(self) -> bool:
+        """Whether a quiet coupled advance would skip the ``run`` command now (helper/coupled_step.cpp)."""
+        return bool(self.helper.gh_may_run_quietly(self.fix))
 
     def coupled_timers(self) -> np.ndarray:
         """Seconds this rank spent in coupled advances: [surface update, LIGGGHTS' steps, load read]."""

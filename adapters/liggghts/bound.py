@@ -88,8 +88,12 @@ class BoundSurfaces:
         self._flags = None
         return slot
 
-    def advance(self, n: int, write: np.ndarray) -> None:
-        """One coupled advance of ``n`` DEM steps; ``write[slot]`` != 0: take that slot's targets."""
+    def advance(self, n: int, write: np.ndarray, quiet: bool = False) -> None:
+        """One coupled advance of ``n`` DEM steps; ``write[slot]`` != 0: take that slot's targets.
+
+        ``quiet``: run the steps without LIGGGHTS' ``run`` command where it allows (nothing
+        printed; helper/coupled_step.cpp ``quiet_run``).
+        """
         eng = self.engine
         lmp = eng._require()
         if write is not self._flags:  # the caller's flag array, checked and its address kept once
@@ -103,7 +107,7 @@ class BoundSurfaces:
             )
         else:
             flags = write
-        k = lmp.helper.gh_coupled_advance(lmp.fix, n, *self._args)
+        k = lmp.helper.gh_coupled_advance(lmp.fix, n, *self._args, int(quiet))
         if k < 0:  # a bad target: the engine's own write says what and where (nothing was changed)
             slot = int(self.bad[0])
             name, (x, v, w, _, _) = self.names[slot], self.arrays[slot]

@@ -366,8 +366,7 @@ class LiggghtsEngine:
         flows = self.flows.active
         if flows and self.flows.before(lmp, self.time, n * self.spec.dt):
             lmp.force_reneighbor()  # atoms were created or removed: new ghosts and lists at once
-        self._log_run(lmp, n)
-        b.advance(n, write)
+        b.advance(n, write, self._log_run(lmp, n, quiet=True))
         if flows:
             self.flows.after(lmp)
         self.time += n * self.spec.dt
@@ -687,7 +686,7 @@ class LiggghtsEngine:
         if remade:
             lmp.command("run 0")
 
-    def _log_run(self, lmp: Liggghts, n: int) -> None:
+    def _log_run(self, lmp: Liggghts, n: int, quiet: bool = False) -> bool:
         """Keep ``log.liggghts`` open for a run of ``n`` steps only if it reaches an output frame.
 
         LIGGGHTS prints a thermo header, two thermo lines and the loop time at every ``run``; with
@@ -695,11 +694,17 @@ class LiggghtsEngine:
         (``log none``) and reopened (``append``) only when that changes: twice per frame, never per
         step. The warnings LIGGGHTS printed meanwhile (to ``screen.txt`` only) are copied into the
         log before it reopens, so it keeps every warning in order.
+
+        ``quiet``: the caller can run the steps without the ``run`` command, printing nothing
+        (the helper's quiet run, :meth:`advance_bound`); a run that need not be logged then runs so
+        and the log stays as it is. Returns whether the run is to be quiet.
         """
         k = self.spec.log_every
         want = k <= 0 or (self.steps + n) // k > self.steps // k
+        if quiet and not want and k > 0 and lmp.may_run_quietly():
+            return True
         if want == self._logging:
-            return
+            return False
         if lmp.rank == 0:
             if want:
                 _copy_warnings(lmp.screen, self._screen_at, lmp.log)
@@ -707,6 +712,7 @@ class LiggghtsEngine:
                 self._screen_at = lmp.screen.stat().st_size  # rank 0's screen is line-buffered
         lmp.command(f"log {lmp.log} append" if want else "log none", log=False)
         self._logging = want
+        return False
 
     def _tags(self) -> np.ndarray:
         """Every particle tag that may be in the domain: the scene's, then those inserted so far."""

@@ -7,6 +7,10 @@
 // and times its three parts with steady_clock accumulators (gh_coupled_timers).
 #include "gipsy_helper.h"
 #include "input.h"
+#include "integrate.h"
+#define private public  // Output::restart_flag (read only, as gipsy_helper.h opens the others)
+#include "output.h"
+#undef private
 
 using namespace gipsy;
 
@@ -27,6 +31,35 @@ bool inside(const double *x, int n, const double *box) {
   return true;
 }
 
+// Whether a run may skip the `run` command's per-call work (quiet_run): a run was set up before,
+// and nothing writes output during a run (no dump, no restart file, thermo only at run ends).
+bool may_run_quietly(const FixGipsyCoupling *fix) {
+  const LAMMPS *lmp = fix->lmp;
+  return lmp->update->first_update != 0 && lmp->output->ndump == 0 && lmp->output->restart_flag == 0 &&
+         lmp->output->thermo_every == 0;
+}
+
+// `run n pre no post no` without what it does per call around the steps: no command parsing, no
+// thermo header and lines, no timer reset with its barrier, no loop-time report (four lines to the
+// screen file per call). The steps are the same: Integrate::run(n) with the run's step range set
+// as the command sets it, then Integrate::cleanup (the fixes' post_run). Output::next is left as
+// the last run left it, at or before the current step: no output falls due inside (checked by
+// may_run_quietly). Nothing is printed, so LIGGGHTS' log needs no closing around such runs.
+void quiet_run(FixGipsyCoupling *fix, int n) {
+  Update *update = fix->lmp->update;
+  update->whichflag = 1;
+  update->nsteps = n;
+  update->firststep = update->ntimestep;
+  update->laststep = update->ntimestep + n;
+  update->beginstep = update->firststep;
+  update->endstep = update->laststep;
+  update->integrate->run(n);
+  update->integrate->cleanup();
+  update->whichflag = 0;
+  update->firststep = update->laststep = 0;
+  update->beginstep = update->endstep = 0;
+}
+
 int count_of(const FixGipsyCoupling *fix, const Bound &b) {
   return b.kind == 0 ? fix->beams[b.index].count : fix->shells[b.index].nnodes;
 }
@@ -34,6 +67,9 @@ int count_of(const FixGipsyCoupling *fix, const Bound &b) {
 }  // namespace
 
 extern "C" {
+
+// 1 if a quiet advance (gh_coupled_advance with quiet != 0) would run quietly now, else 0.
+int gh_may_run_quietly(void *fixp) { return may_run_quietly(as_fix(fixp)) ? 1 : 0; }
 
 // Forget every binding (the caller's arrays are no longer to be used).
 void gh_bind_clear(void *fixp) { as_fix(fixp)->bound.clear(); }
@@ -61,9 +97,11 @@ int gh_bind(void *fixp, int kind, int index, const double *x, const double *v, c
 // nothing is changed, *bad is set to it and -1 returned). Then the advance runs, and every bound
 // slot's mean loads over it (the trapezoidal sums, or with end_of_step the end-of-step sums,
 // divided by the step count) go into its force / moment arrays and its work [J] into works[slot].
-// Returns the step count of the sums.
+// Returns the step count of the sums. quiet != 0: the steps run as quiet_run does when
+// may_run_quietly allows it (nothing printed), else as the `run` command (a thermo header and
+// lines and the loop time to the screen and the log).
 int gh_coupled_advance(void *fixp, int nsteps, int interpolate, int end_of_step, const int *write,
-                       const double *box, int *bad, double *works) {
+                       const double *box, int *bad, double *works, int quiet) {
   FixGipsyCoupling *fix = as_fix(fixp);
   const double t0 = FixGipsyCoupling::now();
   const int nb = int(fix->bound.size());
@@ -113,9 +151,13 @@ int gh_coupled_advance(void *fixp, int nsteps, int interpolate, int end_of_step,
     m.work = 0.0;
   }
   const double t1 = FixGipsyCoupling::now();
-  char cmd[64];
-  std::snprintf(cmd, sizeof(cmd), "run %d pre no post no", nsteps);
-  fix->lmp->input->one(cmd);
+  if (quiet && may_run_quietly(fix)) {
+    quiet_run(fix, nsteps);
+  } else {
+    char cmd[64];
+    std::snprintf(cmd, sizeof(cmd), "run %d pre no post no", nsteps);
+    fix->lmp->input->one(cmd);
+  }
   // gh_fix_end
   for (Beam &m : fix->beams) m.x_old = m.x_new;
   for (Shell &m : fix->shells) {
