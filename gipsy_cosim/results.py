@@ -53,6 +53,7 @@ from typing import Any
 import numpy as np
 
 from gipsy_cosim.errors import OutputError
+from gipsy_cosim.h5column import Column
 from gipsy_cosim.h5scales import label_axes
 from gipsy_cosim.outdir import fresh, fresh_dir, open_fresh
 from gipsy_cosim.stephistory import PER_STEP_GROUPS, StepHistory, existing_series
@@ -193,7 +194,8 @@ class ResultsWriter:
         self.n = 0
         self._pvd: dict[str, _Pvd] = {}
         self._cells: dict[str, tuple[str, np.ndarray] | None] = {}
-        self._handles: dict[str, Any] = {}
+        self._handles: dict[str, Column] = {}  # the frame datasets appended to
+        self._particles = False  # the file has /particles
         self._refs: dict[str, np.ndarray] = {}
         self.history: StepHistory | None = None  # the per-step series (gipsy_cosim.stephistory)
         self.extra_room = 0  # bytes per frame that other writers (ParaView) add after each frame
@@ -229,6 +231,8 @@ class ResultsWriter:
         self.dir.mkdir(parents=True, exist_ok=True)
         f = h5py.File(fresh(self.path), "x")  # a new file: never through a planted link
         self.h5 = f
+        self._handles = {}
+        self._particles = particles is not None
         for k, v in attrs.items():
             f.attrs[k] = v
         f.create_dataset("time", shape=(0,), maxshape=(None,), dtype="f8", chunks=(256,)).attrs["units"] = "s"
@@ -303,6 +307,8 @@ class ResultsWriter:
             raise FileNotFoundError(f"{self.path}: no results file to continue")
         f = h5py.File(self.path, "a")
         self.h5 = f
+        self._handles = {}  # made after the cut below, from the file's rows
+        self._particles = "particles" in f
         have = f["time"].shape[0]
         if have < frames:
             f.close()
@@ -333,29 +339,17 @@ class ResultsWriter:
         self.attrs_restarts = int(f.attrs.get("restarts", 0)) + 1
         f.attrs["restarts"] = self.attrs_restarts
 
-    @staticmethod
-    def _append(ds: Any, value: np.ndarray) -> None:
-        """One row more at the end of a dataset, through h5py's low-level calls.
+    def _ds(self, name: str) -> Column:
+        """The frame dataset ``name``, appended to through whole-chunk writes (:mod:`~gipsy_cosim.h5column`).
 
-        The same file as ``ds.resize(n + 1, axis=0); ds[-1] = value``, at a quarter of the cost
-        (the high-level selection machinery took ~55 us per dataset, 15 datasets per frame).
+        The same file as ``ds.resize(n + 1, axis=0); ds[-1] = value``: a hyperslab write per
+        dataset cost ~45 us (16 datasets per frame of case 6.1) and kept the rows in HDF5's chunk
+        cache for the flush to write; a direct chunk write costs a few.
         """
-        from h5py import h5s
-
-        did = ds.id
-        shape = did.shape
-        n, rest = shape[0], shape[1:]
-        did.set_extent((n + 1, *rest))
-        space = did.get_space()
-        space.select_hyperslab((n,) + (0,) * len(rest), (1, *rest))
-        data = np.ascontiguousarray(value, dtype=ds.dtype).reshape((1, *rest))
-        did.write(h5s.create_simple((1, *rest)), space, data)
-
-    def _ds(self, name: str) -> Any:
-        ds = self._handles.get(name)
-        if ds is None:
-            ds = self._handles[name] = self.h5[name]
-        return ds
+        col = self._handles.get(name)
+        if col is None:
+            col = self._handles[name] = Column(self.h5[name])
+        return col
 
     def _room(
         self, particles: dict[str, np.ndarray] | None, structures: dict[str, dict[str, np.ndarray]]
@@ -407,16 +401,17 @@ class ResultsWriter:
         energy: dict[str, float],
     ) -> None:
         ds = self._ds
-        self._append(ds("time"), t)
-        if particles is not None and "particles" in self.h5:
-            self._append(ds("particles/position"), particles["position"])
-            self._append(ds("particles/velocity"), particles["velocity"])
+        ds("time").extend([t])
+        if particles is not None and self._particles:
+            ds("particles/position").extend(np.expand_dims(particles["position"], 0))
+            ds("particles/velocity").extend(np.expand_dims(particles["velocity"], 0))
         for name, s in structures.items():
             for key in ("displacement", "velocity", "contact_force", "rotation", "load_factor"):
-                if key in s and s[key] is not None:
-                    self._append(ds(f"structures/{name}/{key}"), s[key])
+                v = s.get(key)
+                if v is not None:
+                    ds(f"structures/{name}/{key}").extend(np.expand_dims(v, 0))
         for term in ENERGY_TERMS:
-            self._append(ds(f"energy/{term}"), float(energy.get(term, np.nan)))
+            ds(f"energy/{term}").extend([float(energy.get(term, np.nan))])
         if self.history is not None:
             self.history.flush()
         self.h5.flush()

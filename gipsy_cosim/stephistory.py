@@ -20,6 +20,8 @@ from typing import Any
 
 import numpy as np
 
+from gipsy_cosim.h5column import Column
+
 __all__ = ["StepHistory", "PER_STEP_GROUPS", "existing_series"]
 
 #: Top-level groups whose datasets run along the step axis (not the frame axis).
@@ -36,7 +38,7 @@ class StepHistory:
         self.series = {"history/time": (1, "s"), "history/step": (1, "1"), **series}
         self._buf = {k: np.empty((_BLOCK, w)) for k, (w, _) in self.series.items()}
         self._rows = 0
-        self._ds: dict[str, Any] = {}  # the open datasets
+        self._ds: dict[str, Column] = {}  # the open datasets
         if "history/time" not in h5:
             self._create()
 
@@ -75,21 +77,12 @@ class StepHistory:
         m = self._rows
         if m == 0:
             return
-        from h5py import h5s
-
         for path, buf in self._buf.items():
-            # h5py's low-level calls: the high-level resize and slice assignment cost several
-            # times more, and this runs at every frame for every series
-            ds = self._ds.get(path)
-            if ds is None:
-                ds = self._ds[path] = self.h5[path]
-            did = ds.id
-            n, rest = did.shape[0], did.shape[1:]
-            did.set_extent((n + m, *rest))
-            space = did.get_space()
-            space.select_hyperslab((n,) + (0,) * len(rest), (m, *rest))
-            data = np.ascontiguousarray(buf[:m].reshape((m, *rest)), dtype=ds.dtype)
-            did.write(h5s.create_simple((m, *rest)), space, data)
+            # whole-chunk writes (gipsy_cosim.h5column): this runs at every frame for every series
+            col = self._ds.get(path)
+            if col is None:
+                col = self._ds[path] = Column(self.h5[path])
+            col.extend(buf[:m])
         self._rows = 0
 
     def cut_after(self, t: float) -> None:
@@ -99,6 +92,7 @@ class StepHistory:
         keep = int(np.searchsorted(times, t * (1 + 1e-12) + 1e-300, side="right"))
         for path in self.series:
             self.h5[path].resize(keep, axis=0)
+        self._ds = {}  # their last chunks as they are now
 
 
 def existing_series(h5: Any) -> dict[str, tuple[int, str]]:

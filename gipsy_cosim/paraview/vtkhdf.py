@@ -41,6 +41,7 @@ from typing import Any
 
 import numpy as np
 
+from gipsy_cosim.h5column import Column as _Column
 from gipsy_cosim.outdir import fresh
 
 __all__ = ["VtkhdfSeries", "VERSION", "VTK_VERTEX", "VTK_LINE", "VTK_POLY_LINE", "VTK_TRIANGLE"]
@@ -52,62 +53,6 @@ _COUNTS = ("NumberOfPoints", "NumberOfCells", "NumberOfConnectivityIds")
 _TOPOLOGY = ("Connectivity", "Offsets", "Types")
 _STEPS = ("Values", "PartOffsets", "NumberOfParts", "PointOffsets", "CellOffsets", "ConnectivityIdOffsets")
 _AHEAD = 256  # steps whose offsets are written ahead, while the part stays (see VtkhdfSeries.append)
-
-
-class _Column:
-    """A resizable chunked dataset appended to along axis 0, through whole-chunk writes.
-
-    The last (partly filled) chunk is kept in memory; an append copies its rows into it (and into
-    the next chunks it reaches) and writes each chunk it touched whole, with HDF5's direct chunk
-    write: half the cost of a hyperslab write (no selection, no conversion), and the same file.
-    The datasets have no filters, and the chunk buffer holds the file's dtype.
-    """
-
-    def __init__(self, ds: Any) -> None:
-        self.id = ds.id
-        self.dtype = ds.dtype
-        shape = self.id.shape
-        self.n, self.rest = shape[0], tuple(shape[1:])
-        self.width = int(np.prod(self.rest)) if self.rest else 1
-        self.rows = int(ds.chunks[0])
-        self._load()
-
-    def _load(self) -> None:
-        """The chunk holding row n (the next one to write), as the file has it."""
-        c0 = (self.n // self.rows) * self.rows
-        self.buf = np.zeros((self.rows, *self.rest), dtype=self.dtype)
-        if self.n > c0:
-            from h5py import h5s
-
-            k = self.n - c0
-            space = self.id.get_space()
-            space.select_hyperslab((c0,) + (0,) * len(self.rest), (k, *self.rest))
-            out = np.empty((k, *self.rest), dtype=self.dtype)
-            self.id.read(h5s.create_simple(out.shape), space, out)
-            self.buf[:k] = out
-
-    def extend(self, rows: Any) -> None:
-        a = np.ascontiguousarray(rows, dtype=self.dtype).reshape(-1, *self.rest)
-        k = a.shape[0]
-        if k == 0:
-            return
-        self.id.set_extent((self.n + k, *self.rest))
-        done, zeros = 0, (0,) * len(self.rest)
-        while done < k:
-            r = self.n + done
-            lo = r % self.rows
-            m = min(self.rows - lo, k - done)
-            self.buf[lo : lo + m] = a[done : done + m]
-            self.id.write_direct_chunk((r - lo, *zeros), self.buf.tobytes())
-            done += m
-            if lo + m == self.rows:  # the chunk is full: the next one starts empty
-                self.buf[:] = 0
-        self.n += k
-
-    def cut(self, n: int) -> None:
-        self.id.set_extent((n, *self.rest))
-        self.n = n
-        self._load()
 
 
 class VtkhdfSeries:

@@ -39,12 +39,14 @@ bool may_run_quietly(const FixGipsyCoupling *fix) {
          lmp->output->thermo_every == 0;
 }
 
-// `run n pre no post no` without what it does per call around the steps: no command parsing, no
-// thermo header and lines, no timer reset with its barrier, no loop-time report (four lines to the
-// screen file per call). The steps are the same: Integrate::run(n) with the run's step range set
-// as the command sets it, then Integrate::cleanup (the fixes' post_run). Output::next is left as
-// the last run left it, at or before the current step: no output falls due inside (checked by
-// may_run_quietly). Nothing is printed, so LIGGGHTS' log needs no closing around such runs.
+// `run n pre no post no` without what it does per call around the steps that only prints or
+// times: no command parsing and echo, no timer reset with its barrier, no loop-time report; the
+// thermo header and line of Output::setup go nowhere (screen and log unset around it: gipsy's
+// thermo is `step atoms` with lost atoms ignored, so it computes nothing and warns of nothing).
+// Output::setup itself stays: its bookkeeping of output and compute steps is part of a run (the
+// DEM-only pile of tests/coupling/test_free_run.py differs in the last bits without it). The steps
+// are the same: Integrate::run(n) with the run's step range set as the command sets it, then
+// Integrate::cleanup (the fixes' post_run). Warnings of the steps are printed as usual.
 void quiet_run(FixGipsyCoupling *fix, int n) {
   Update *update = fix->lmp->update;
   update->whichflag = 1;
@@ -53,6 +55,14 @@ void quiet_run(FixGipsyCoupling *fix, int n) {
   update->laststep = update->ntimestep + n;
   update->beginstep = update->firststep;
   update->endstep = update->laststep;
+  LAMMPS *lmp = fix->lmp;
+  FILE *screen = lmp->screen, *log = lmp->logfile;
+  lmp->screen = nullptr;  // the thermo header and line it prints
+  lmp->logfile = nullptr;
+  lmp->output->setup(0);
+  lmp->screen = screen;
+  lmp->logfile = log;
+  lmp->output->next_thermo = lmp->output->next = update->laststep + 1;  // no thermo line at the end
   update->integrate->run(n);
   update->integrate->cleanup();
   update->whichflag = 0;

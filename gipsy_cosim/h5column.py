@@ -1,0 +1,81 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""An HDF5 dataset appended to row by row through whole-chunk writes (results.h5, VTKHDF series).
+
+Appending through a hyperslab selection (``set_extent``, a file space, a selection, a memory space
+and ``H5Dwrite`` per dataset) costs tens of microseconds per dataset and row, and leaves the rows
+in HDF5's chunk cache until the file is flushed. :class:`Column` keeps the dataset's last chunk in
+memory and writes each chunk an append touched whole, with HDF5's direct chunk write
+(``H5Dwrite_chunk``): no selection, no conversion, no cache; the file is the same. Rows past the
+extent inside the last chunk are not part of the dataset (a reader never sees them).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+__all__ = ["Column"]
+
+
+class Column:
+    """A resizable chunked dataset appended to along axis 0, through whole-chunk writes.
+
+    The last (partly filled) chunk is kept in memory; an append copies its rows into it (and into
+    the next chunks it reaches) and writes each chunk it touched whole, with HDF5's direct chunk
+    write: half the cost of a hyperslab write (no selection, no conversion), and the same file.
+    The datasets have no filters, and the chunk buffer holds the file's dtype.
+    """
+
+    def __init__(self, ds: Any) -> None:
+        self.id = ds.id
+        self.dtype = ds.dtype
+        shape = self.id.shape
+        self.n, self.rest = shape[0], tuple(shape[1:])
+        self.chunk = tuple(int(c) for c in ds.chunks)
+        if any(c < r for c, r in zip(self.chunk[1:], self.rest, strict=True)):
+            raise ValueError(f"internal: chunks {self.chunk} split the rows {self.rest} of {ds.name}")
+        self.rows = self.chunk[0]
+        # the part of a chunk's row that holds data (all of it, unless a row is empty: 0 particles)
+        self._cols = tuple(slice(0, r) for r in self.rest)
+        self._load()
+
+    def _load(self) -> None:
+        """The chunk holding row n (the next one to write), as the file has it."""
+        c0 = (self.n // self.rows) * self.rows
+        self.buf = np.zeros(self.chunk, dtype=self.dtype)
+        if self.n > c0 and all(self.rest):
+            from h5py import h5s
+
+            k = self.n - c0
+            space = self.id.get_space()
+            space.select_hyperslab((c0,) + (0,) * len(self.rest), (k, *self.rest))
+            out = np.empty((k, *self.rest), dtype=self.dtype)
+            self.id.read(h5s.create_simple(out.shape), space, out)
+            self.buf[(slice(0, k), *self._cols)] = out
+
+    def extend(self, rows: Any) -> None:
+        """Append ``rows`` (k, *rest) along axis 0 (k = 0: nothing)."""
+        a = np.ascontiguousarray(rows, dtype=self.dtype)
+        a = a.reshape(a.shape[0] if a.ndim else 1, *self.rest)
+        k = a.shape[0]
+        if k == 0:
+            return
+        self.id.set_extent((self.n + k, *self.rest))
+        done, zeros = 0, (0,) * len(self.rest)
+        while done < k:
+            r = self.n + done
+            lo = r % self.rows
+            m = min(self.rows - lo, k - done)
+            self.buf[(slice(lo, lo + m), *self._cols)] = a[done : done + m]
+            self.id.write_direct_chunk((r - lo, *zeros), self.buf.tobytes())
+            done += m
+            if lo + m == self.rows:  # the chunk is full: the next one starts empty
+                self.buf[:] = 0
+        self.n += k
+
+    def cut(self, n: int) -> None:
+        """Keep the first ``n`` rows (a restart's cut)."""
+        self.id.set_extent((n, *self.rest))
+        self.n = n
+        self._load()
