@@ -66,6 +66,24 @@ class LoadRecorder(_Proxy):
         self.history.append((self.step, {k: v.copy() for k, v in self._latest.items()}))
         self._inner.advance(dt)
 
+    @property
+    def bind(self) -> Any:
+        """The inner structure's ``bind``, recording which arrays hold the loads (None: it has none)."""
+        inner = getattr(self._inner, "bind", None)
+        if not callable(inner) or not callable(getattr(self._inner, "advance_bound", None)):
+            return None
+
+        def bind(mesh: str, force: np.ndarray, moment: np.ndarray | None, *state: Any) -> None:
+            self._bound = {"contact_force": force} | ({} if moment is None else {"contact_moment": moment})
+            inner(mesh, force, moment, *state)
+
+        return bind
+
+    def advance_bound(self, dt: float) -> float:
+        """Record the bound loads of this solve, then solve through the bound arrays."""
+        self.history.append((self.step, {k: v.copy() for k, v in self._bound.items()}))
+        return self._inner.advance_bound(dt)
+
 
 class FileExchange(_Proxy):
     """A participant whose coupling fields pass through text files (the paper's earlier scheme).

@@ -64,6 +64,7 @@ import numpy as np
 
 from gipsy_cosim.acceleration import make_relaxation
 from gipsy_cosim.bound_exchange import BoundDem, can_bind
+from gipsy_cosim.bound_structure import BoundStructures
 from gipsy_cosim.errors import DivergenceError
 from gipsy_cosim.exchange import InterfaceBuffer
 from gipsy_cosim.protocol import Participant
@@ -188,6 +189,7 @@ class StaggeredCoupling:
         self._qn_key: tuple | None = None  # (solved structures, contact set) of the last iterated step
         self._force_prev: dict[str, np.ndarray] = {}  # last step's DEM load, for the linear predictor
         self._bound: BoundDem | bool | None = None  # the bound exchange (False: the DEM has none)
+        self._bound_st: BoundStructures | None = None  # the structures' bound arrays
         self._initialized = False
 
     # ------------------------------------------------------------------ set-up
@@ -275,10 +277,14 @@ class StaggeredCoupling:
             if self.time < link.loaded_until:
                 link.asleep = False
                 continue
-            at_rest = (
-                float(np.max(np.abs(buf.v1), initial=0.0)) <= self.opt.rest_velocity
-                and float(np.max(np.abs(buf.force), initial=0.0)) == 0.0
-                and float(np.max(np.abs(buf.applied_prev), initial=0.0)) == 0.0
+            # no load now or last step, and every |v| at most rest_velocity (NaN: not at rest);
+            # scalar tests on the small arrays, the cheap ones first
+            rv = self.opt.rest_velocity
+            at_rest = buf.n == 0 or (
+                not buf.force.any()
+                and not buf.applied_prev.any()
+                and bool(buf.v1.max() <= rv)
+                and bool(-buf.v1.min() <= rv)
             )
             if not at_rest:
                 link.asleep = False
@@ -305,7 +311,12 @@ class StaggeredCoupling:
     ) -> None:
         t = self.timers
         dt = self.dt if dt is None else dt
+        bound = self._bound_st
+        if bound is None or not bound.current(self):
+            bound = self._bound_st = BoundStructures(self)
         for link in active:
+            if bound.solve(self, link, forces[link.name], dt):  # one call (gipsy_cosim.bound_structure)
+                continue
             p = link.participant
             buf = self.buffers[link.name]
             with t("exchange"):
@@ -596,7 +607,11 @@ class StaggeredCoupling:
         hit = False
         for link in self.links:
             buf = self.buffers[link.name]
-            if not (np.isfinite(buf.acc_force).all() and np.isfinite(buf.x1).all()):
+            # finite: one sum each (a NaN or inf makes it non-finite; only then the full test,
+            # which also rules out an overflow of the sum of finite values)
+            if not math.isfinite(float(buf.acc_force.sum()) + float(buf.x1.sum())) and not (
+                np.isfinite(buf.acc_force).all() and np.isfinite(buf.x1).all()
+            ):
                 first, last = self.step_index + 1, self.step_index + k
                 when = (
                     f"coupling step {first} (t = {first * self.dt:.6g} s)"
@@ -619,7 +634,7 @@ class StaggeredCoupling:
                     self._force_prev[link.name] = buf.force.copy()
                 buf.force[...] = buf.acc_force
                 buf.moment[...] = buf.acc_moment
-                hit = hit or float(np.max(np.abs(buf.acc_force), initial=0.0)) != 0.0
+                hit = hit or bool(buf.acc_force.any())  # finite here: any() is "a value != 0"
             if not link.asleep:
                 link.solves += 1
         return hit

@@ -63,6 +63,13 @@ class StageTimers:
             ctx = self._stages[stage] = _Stage(self, stage)
         return ctx
 
+    def move(self, src: str, dst: str, seconds: float) -> None:
+        """Charge ``seconds`` timed as ``src`` to ``dst`` instead (a call that did both's work)."""
+        self(dst)  # known stage
+        self.seconds[src] -= seconds
+        self.seconds[dst] += seconds
+        self.calls[dst] += 1
+
     @property
     def total(self) -> float:
         """Sum of all stages [s]."""

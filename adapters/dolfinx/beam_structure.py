@@ -22,6 +22,7 @@ from mpi4py import MPI
 
 from gipsy_cosim.errors import ConfigError
 from gipsy_cosim.protocol import NodeValues, StructureNodes
+from gipsy_dolfinx.beam_bound import BoundSurface
 from gipsy_dolfinx.beam_model import BeamModel
 from gipsy_dolfinx.beam_spec import BeamSpec
 from gipsy_dolfinx.mean_loads import InterfaceLoads, impulse_weight, to_end_load
@@ -60,6 +61,7 @@ class BeamStructure:
         self.model: BeamModel | None = None
         self._reference: np.ndarray | None = None
         self._probes: dict[tuple[int, ...], Any] = {}  # AxisPoints of probed nodes, built once
+        self._bound: BoundSurface | None = None  # the manager's arrays (bind)
 
     def initialize(self) -> None:
         """Build the mesh, forms and integrator (collective, once).
@@ -87,6 +89,39 @@ class BeamStructure:
         m.set_dt(dt)
         self._take_loads(m)
         m.step()
+
+    def bind(
+        self,
+        mesh: str,
+        force: np.ndarray,
+        moment: np.ndarray | None,
+        x: np.ndarray,
+        v: np.ndarray,
+        w: np.ndarray | None,
+    ) -> None:
+        """Bind the coupling surface to the caller's arrays (:mod:`~gipsy_dolfinx.beam_bound`), kept alive by it.
+
+        :meth:`advance_bound` takes the loads from ``force`` / ``moment`` (None: none) as
+        :meth:`write` does, and puts the surface state into ``x``, ``v`` and ``w`` (None: not
+        wanted) as :meth:`read` gives it; all (n_points, 3), contiguous float64.
+        """
+        self._check_mesh(mesh)
+        self._bound = BoundSurface(self, force, moment, x, v, w)
+
+    def advance_bound(self, dt: float) -> float:
+        """:meth:`advance` with the bound loads, the surface state then in the bound arrays.
+
+        Returns the seconds spent putting the state into the arrays (the exchange's share of the call).
+        """
+        b = self._bound
+        if b is None:
+            raise ConfigError(f"beam {self.name!r}: given advance_bound() before bind(), expected bind() first")
+        m = self._ensure()
+        m.set_dt(dt)
+        m.initialize()
+        b.take_loads(m, self.interface_loads == "mean")
+        m.step()
+        return b.put_state(m)
 
     def _take_loads(self, m: BeamModel) -> None:
         """Turn the written step means into the step's end loads (``interface_loads="mean"``)."""

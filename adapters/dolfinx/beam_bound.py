@@ -1,0 +1,132 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""A beam's coupling surface bound to arrays the coupling manager owns: one call per coupling step.
+
+:meth:`BeamStructure.bind <gipsy_dolfinx.beam_structure.BeamStructure.bind>` hands the beam, once,
+the manager's load arrays (the mean force and moment of the coming step, or the end loads) and the
+arrays of the surface state it gets back (positions, velocities, spins at the coupling points).
+:meth:`~gipsy_dolfinx.beam_structure.BeamStructure.advance_bound` then does what ``write`` x 2,
+``advance`` and ``read`` x 2 or 3 do, with no validated copies, no per-call dict look-ups and no
+gathers on one rank: the loads are taken into the beam's point-load arrays, the step is solved
+and the state is interpolated straight into the manager's arrays through index maps built once.
+
+The arithmetic is that of the separate calls: the loads go through the same products and sums
+(:func:`~gipsy_dolfinx.mean_loads.to_end_load`'s, with a scratch array for its quotient); the
+interpolation sums the shape-function terms ``N_k f_k`` of each point in the element's dof order,
+as the ``einsum`` of :meth:`AxisPoints.interpolate <gipsy_dolfinx.beam_points.AxisPoints.interpolate>`
+does (the same values to the last bit on case 6.1). On several ranks the state goes through the
+gathering reads.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from gipsy_cosim.errors import ConfigError
+from gipsy_dolfinx.beam_points import AxisPoints
+from gipsy_dolfinx.mean_loads import impulse_weight
+
+__all__ = ["PointMap", "BoundSurface"]
+
+
+class PointMap:
+    """``sum_k N_k f_k`` of three components of a flat (n_blocks * 6) array, into a caller's (n, 3) array.
+
+    One process owning every point (in order) only: ``take`` of the points' dofs, one product and
+    the sum over the element's nodes into ``out``.
+    """
+
+    def __init__(self, pts: AxisPoints, first: int) -> None:
+        p, k = pts.dofs.shape
+        self.k = k
+        self.index = (6 * pts.dofs[:, :, None] + first + np.arange(3)[None, None, :]).reshape(-1)
+        self.weights = np.broadcast_to(pts.N[:, :, None], (p, k, 3)).copy()
+        self.terms = np.empty((p, k, 3))
+
+    def __call__(self, flat: np.ndarray, out: np.ndarray) -> None:
+        """Interpolate into ``out`` (n, 3)."""
+        t = self.terms
+        flat.take(self.index, out=t.reshape(-1))
+        t *= self.weights
+        np.add(t[:, 0], 0.0, out=out)  # from +0, as einsum sums (a -0.0 term gives +0.0)
+        for j in range(1, self.k):
+            out += t[:, j]
+
+
+class BoundSurface:
+    """One beam's bound arrays and the maps that fill them (see the module docstring)."""
+
+    def __init__(
+        self,
+        structure: object,
+        force: np.ndarray,
+        moment: np.ndarray | None,
+        x: np.ndarray,
+        v: np.ndarray,
+        w: np.ndarray | None,
+    ) -> None:
+        m = structure._ensure()  # type: ignore[attr-defined]
+        n = m.contact.n
+        for name, a in (("force", force), ("moment", moment), ("x", x), ("v", v), ("w", w)):
+            if a is not None and (a.dtype != np.float64 or a.shape != (n, 3) or not a.flags.c_contiguous):
+                raise ConfigError(
+                    f"{structure.name}.{name}: given an array of {a.dtype} {a.shape}, expected a "  # type: ignore[attr-defined]
+                    f"contiguous float64 array of shape ({n}, 3) to bind"
+                )
+        self.structure = structure
+        self.force, self.moment, self.x, self.v, self.w = force, moment, x, v, w
+        pts = m.contact
+        self.serial = bool(pts._serial)
+        self.disp = PointMap(pts, 0) if self.serial else None
+        self.spin = PointMap(pts, 3) if self.serial else None
+        self.reference = pts.reference
+        self.scratch = np.empty((n, 3))
+        self._gamma_of: object = None  # the integrator whose impulse weight is kept
+        self._gamma: float | None = None
+        self._arrays: tuple = (None, None, None, None)  # (w Function, its array, v Function, its array)
+
+    def take_loads(self, m: object, mean: bool) -> None:
+        """The bound loads into the beam's point loads (as ``write`` and ``_take_loads`` do)."""
+        c = m.contact  # type: ignore[attr-defined]
+        for name, src, dst in (("contact_force", self.force, c.force), ("contact_moment", self.moment, c.moment)):
+            if src is None:
+                continue
+            if not math.isfinite(float(src.sum())) and not np.all(np.isfinite(src)):
+                raise ConfigError(f"given {name} with non-finite values, expected finite values of shape {src.shape}")
+            if not mean:
+                dst[...] = src
+                continue
+            integ = m.integrator  # type: ignore[attr-defined]
+            if integ is not self._gamma_of:
+                self._gamma_of, self._gamma = integ, impulse_weight(integ)
+            g = self._gamma
+            if g is None:
+                dst[...] = src
+            else:  # to_end_load, its quotient into a scratch array
+                dst *= -(1.0 - g) / g
+                np.divide(src, g, out=self.scratch)
+                dst += self.scratch
+
+    def put_state(self, m: object) -> float:
+        """The surface state into the bound arrays; the seconds it took (the exchange's share)."""
+        t0 = time.perf_counter()
+        if not self.serial:
+            s = self.structure
+            self.x[...] = s.read(s.name, "surface_position")  # type: ignore[attr-defined]
+            self.v[...] = s.read(s.name, "surface_velocity")  # type: ignore[attr-defined]
+            if self.w is not None:
+                self.w[...] = s.read(s.name, "surface_angular_velocity")  # type: ignore[attr-defined]
+            return time.perf_counter() - t0
+        wf, vf = m.w, m.velocity_function  # type: ignore[attr-defined]
+        a = self._arrays
+        if a[0] is not wf or a[2] is not vf:  # a Function's array is its storage for its lifetime
+            a = self._arrays = (wf, wf.x.array, vf, vf.x.array)
+        assert self.disp is not None and self.spin is not None
+        self.disp(a[1], self.x)
+        self.x += self.reference  # reference + displacement, as positions_at adds them
+        self.disp(a[3], self.v)
+        if self.w is not None:
+            self.spin(a[3], self.w)
+        return time.perf_counter() - t0
