@@ -109,6 +109,9 @@ def plain_liggghts(script: str, folder: Path) -> dict[str, Any]:
     exe = shutil.which("liggghts")
     if exe is None:
         return {"skipped": "no liggghts executable on PATH"}
+    # absolute: liggghts runs in the folder, and a relative --out (the default output folder of a
+    # scene given by a relative path) named the script from the wrong place ("Cannot open input")
+    folder = Path(folder).resolve()
     folder.mkdir(parents=True, exist_ok=True)
     out: dict[str, Any] = {}
     for name, text in (("setup", script.rsplit("run ", 1)[0] + "run 0\n"), ("plain", script)):

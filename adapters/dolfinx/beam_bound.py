@@ -28,7 +28,7 @@ from gipsy_cosim.errors import ConfigError
 from gipsy_dolfinx.beam_points import AxisPoints
 from gipsy_dolfinx.mean_loads import impulse_weight
 
-__all__ = ["PointMap", "BoundSurface"]
+__all__ = ["PointMap", "SurfaceReader", "BoundSurface"]
 
 
 class PointMap:
@@ -55,6 +55,41 @@ class PointMap:
             out += t[:, j]
 
 
+class SurfaceReader:
+    """The coupling points' positions, velocities and spins into caller arrays (one rank owning them all).
+
+    What :meth:`BeamModel.positions_at <gipsy_dolfinx.beam_model.BeamModel.positions_at>`,
+    ``velocities_at`` and the spin read compute, bit for bit, with no temporaries but the terms.
+    """
+
+    def __init__(self, m: object) -> None:
+        pts = m.contact  # type: ignore[attr-defined]
+        self.disp = PointMap(pts, 0)
+        self.spin = PointMap(pts, 3)
+        self.reference = pts.reference
+        self._arrays: tuple = (None, None, None, None)  # (w Function, its array, v Function, its array)
+
+    def _views(self, m: object) -> tuple:
+        wf, vf = m.w, m.velocity_function  # type: ignore[attr-defined]
+        a = self._arrays
+        if a[0] is not wf or a[2] is not vf:  # a Function's array is its storage for its lifetime
+            a = self._arrays = (wf, wf.x.array, vf, vf.x.array)
+        return a
+
+    def position(self, m: object, out: np.ndarray) -> None:
+        """Positions [m]: reference + displacement, as positions_at adds them."""
+        self.disp(self._views(m)[1], out)
+        out += self.reference
+
+    def velocity(self, m: object, out: np.ndarray) -> None:
+        """Velocities [m/s]."""
+        self.disp(self._views(m)[3], out)
+
+    def angular_velocity(self, m: object, out: np.ndarray) -> None:
+        """Spins [rad/s]."""
+        self.spin(self._views(m)[3], out)
+
+
 class BoundSurface:
     """One beam's bound arrays and the maps that fill them (see the module docstring)."""
 
@@ -77,24 +112,22 @@ class BoundSurface:
                 )
         self.structure = structure
         self.force, self.moment, self.x, self.v, self.w = force, moment, x, v, w
-        pts = m.contact
-        self.serial = bool(pts._serial)
-        self.disp = PointMap(pts, 0) if self.serial else None
-        self.spin = PointMap(pts, 3) if self.serial else None
-        self.reference = pts.reference
+        self.reader = SurfaceReader(m) if m.contact._serial else None
         self.scratch = np.empty((n, 3))
         self._gamma_of: object = None  # the integrator whose impulse weight is kept
         self._gamma: float | None = None
-        self._arrays: tuple = (None, None, None, None)  # (w Function, its array, v Function, its array)
 
     def take_loads(self, m: object, mean: bool) -> None:
         """The bound loads into the beam's point loads (as ``write`` and ``_take_loads`` do)."""
         c = m.contact  # type: ignore[attr-defined]
-        for name, src, dst in (("contact_force", self.force, c.force), ("contact_moment", self.moment, c.moment)):
+        pairs = (("contact_force", self.force, c.force), ("contact_moment", self.moment, c.moment))
+        for name, src, dst in pairs:
             if src is None:
                 continue
             if not math.isfinite(float(src.sum())) and not np.all(np.isfinite(src)):
-                raise ConfigError(f"given {name} with non-finite values, expected finite values of shape {src.shape}")
+                raise ConfigError(
+                    f"given {name} with non-finite values, expected finite values of shape {src.shape}"
+                )
             if not mean:
                 dst[...] = src
                 continue
@@ -112,21 +145,16 @@ class BoundSurface:
     def put_state(self, m: object) -> float:
         """The surface state into the bound arrays; the seconds it took (the exchange's share)."""
         t0 = time.perf_counter()
-        if not self.serial:
+        r = self.reader
+        if r is None:  # several ranks: the gathering reads
             s = self.structure
             self.x[...] = s.read(s.name, "surface_position")  # type: ignore[attr-defined]
             self.v[...] = s.read(s.name, "surface_velocity")  # type: ignore[attr-defined]
             if self.w is not None:
                 self.w[...] = s.read(s.name, "surface_angular_velocity")  # type: ignore[attr-defined]
             return time.perf_counter() - t0
-        wf, vf = m.w, m.velocity_function  # type: ignore[attr-defined]
-        a = self._arrays
-        if a[0] is not wf or a[2] is not vf:  # a Function's array is its storage for its lifetime
-            a = self._arrays = (wf, wf.x.array, vf, vf.x.array)
-        assert self.disp is not None and self.spin is not None
-        self.disp(a[1], self.x)
-        self.x += self.reference  # reference + displacement, as positions_at adds them
-        self.disp(a[3], self.v)
+        r.position(m, self.x)
+        r.velocity(m, self.v)
         if self.w is not None:
-            self.spin(a[3], self.w)
+            r.angular_velocity(m, self.w)
         return time.perf_counter() - t0

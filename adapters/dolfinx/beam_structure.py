@@ -22,7 +22,7 @@ from mpi4py import MPI
 
 from gipsy_cosim.errors import ConfigError
 from gipsy_cosim.protocol import NodeValues, StructureNodes
-from gipsy_dolfinx.beam_bound import BoundSurface
+from gipsy_dolfinx.beam_bound import BoundSurface, SurfaceReader
 from gipsy_dolfinx.beam_model import BeamModel
 from gipsy_dolfinx.beam_spec import BeamSpec
 from gipsy_dolfinx.mean_loads import InterfaceLoads, impulse_weight, to_end_load
@@ -62,6 +62,7 @@ class BeamStructure:
         self._reference: np.ndarray | None = None
         self._probes: dict[tuple[int, ...], Any] = {}  # AxisPoints of probed nodes, built once
         self._bound: BoundSurface | None = None  # the manager's arrays (bind)
+        self._reader: SurfaceReader | bool | None = None  # reads without a gather (one rank; False: several)
 
     def initialize(self) -> None:
         """Build the mesh, forms and integrator (collective, once).
@@ -99,7 +100,7 @@ class BeamStructure:
         v: np.ndarray,
         w: np.ndarray | None,
     ) -> None:
-        """Bind the coupling surface to the caller's arrays (:mod:`~gipsy_dolfinx.beam_bound`), kept alive by it.
+        """Bind the coupling surface to arrays the caller owns and keeps (:mod:`~gipsy_dolfinx.beam_bound`).
 
         :meth:`advance_bound` takes the loads from ``force`` / ``moment`` (None: none) as
         :meth:`write` does, and puts the surface state into ``x``, ``v`` and ``w`` (None: not
@@ -115,7 +116,9 @@ class BeamStructure:
         """
         b = self._bound
         if b is None:
-            raise ConfigError(f"beam {self.name!r}: given advance_bound() before bind(), expected bind() first")
+            raise ConfigError(
+                f"beam {self.name!r}: given advance_bound() before bind(), expected bind() first"
+            )
         m = self._ensure()
         m.set_dt(dt)
         m.initialize()
@@ -140,6 +143,14 @@ class BeamStructure:
         self._check_mesh(mesh)
         m = self._ensure()
         c = m.contact
+        r = self._reader
+        if r is None:
+            r = self._reader = SurfaceReader(m) if c._serial else False
+        if r and field in _READ:
+            out = np.empty((c.n, 3))
+            {"surface_position": r.position, "surface_velocity": r.velocity,
+             "surface_angular_velocity": r.angular_velocity}[field](m, out)
+            return out
         if field == "surface_position":
             return m.positions_at(c)
         if field == "surface_velocity":

@@ -37,17 +37,33 @@ double stored_energy(int model, double hertz, double penalty, double reff, doubl
 // Powers now: contact forces on the particles, drag, moving walls (this rank's atoms) [W].
 void FixGipsyCoupling::energy_powers(double *p) {
   p[0] = p[1] = p[2] = 0.0;
-  double **f = atom->f, **v = atom->v, **torque = atom->torque, **omega = atom->omega;
-  double *rmass = atom->rmass;
-  int *mask = atom->mask;
   const int nlocal = atom->nlocal;
   const bool drag = drag_force.size() == size_t(3 * nlocal);
-  for (int i = 0; i < nlocal; i++) {
-    if (!(mask[i] & energy_groupbit)) continue;
-    double fc[3];
-    for (int k = 0; k < 3; k++) fc[k] = f[i][k] - rmass[i] * gravity[k] - (drag ? drag_force[3 * i + k] : 0.0);
-    p[0] += dot3(fc, v[i]) + dot3(torque[i], omega[i]);
-    if (drag) p[1] += dot3(&drag_force[3 * i], v[i]);
+  if (nlocal > 0) {
+    // LIGGGHTS' per-atom 3-vectors are contiguous blocks (memory->create): one base pointer each
+    // instead of a row pointer per atom. The sums are the same, term by term (x - 0.0 is x: the
+    // loop without drag leaves that term out).
+    const double *f = atom->f[0], *v = atom->v[0], *tq = atom->torque[0], *om = atom->omega[0];
+    const double *rmass = atom->rmass;
+    const int *mask = atom->mask;
+    const int bit = energy_groupbit;
+    const double g0 = gravity[0], g1 = gravity[1], g2 = gravity[2];
+    double p0 = 0.0, p1 = 0.0;
+    for (int i = 0; i < nlocal; i++) {
+      if (!(mask[i] & bit)) continue;
+      const int j = 3 * i;
+      const double m = rmass[i];
+      double fc0 = f[j] - m * g0, fc1 = f[j + 1] - m * g1, fc2 = f[j + 2] - m * g2;
+      if (drag) {
+        fc0 -= drag_force[j];
+        fc1 -= drag_force[j + 1];
+        fc2 -= drag_force[j + 2];
+      }
+      p0 += (fc0 * v[j] + fc1 * v[j + 1] + fc2 * v[j + 2]) + (tq[j] * om[j] + tq[j + 1] * om[j + 1] + tq[j + 2] * om[j + 2]);
+      if (drag) p1 += drag_force[j] * v[j] + drag_force[j + 1] * v[j + 1] + drag_force[j + 2] * v[j + 2];
+    }
+    p[0] = p0;
+    p[1] = p1;
   }
   for (const EnergyWall &w : energy_walls) {
     if (!w.moving) continue;
