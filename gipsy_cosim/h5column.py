@@ -36,6 +36,7 @@ class Column:
         if any(c < r for c, r in zip(self.chunk[1:], self.rest, strict=True)):
             raise ValueError(f"internal: chunks {self.chunk} split the rows {self.rest} of {ds.name}")
         self.rows = self.chunk[0]
+        self.width = int(np.prod(self.rest)) if self.rest else 1  # values per row
         # the part of a chunk's row that holds data (all of it, unless a row is empty: 0 particles)
         self._cols = tuple(slice(0, r) for r in self.rest)
         self._load()
@@ -57,7 +58,10 @@ class Column:
     def extend(self, rows: Any) -> None:
         """Append ``rows`` (k, *rest) along axis 0 (k = 0: nothing)."""
         a = np.ascontiguousarray(rows, dtype=self.dtype)
-        a = a.reshape(a.shape[0] if a.ndim else 1, *self.rest)
+        if self.width:
+            a = a.reshape(-1, *self.rest)
+        else:  # empty rows: their count from the leading axis, if it is there
+            a = a.reshape(a.shape[0] if a.ndim > len(self.rest) else 1, *self.rest)
         k = a.shape[0]
         if k == 0:
             return
