@@ -14,7 +14,10 @@ Variants, run in turn in one process (interleaved, ``--repeat`` times each; medi
 Prints per variant the files in the output folder, the bytes of ``paraview/``, the output stage
 [s] (results.h5 and ParaView, frames every 10 steps), the DEM stage [s] and ``log.liggghts``'s lines;
 then the two ParaView writers alone on the first run's frames, interleaved frame by frame (robust to
-the load of a shared machine, which moves whole-run timings by tens of percent).
+the load of a shared machine, which moves whole-run timings by tens of percent), and the same for
+results.h5's writer: whole-chunk appends (gipsy_cosim.h5column) against the hyperslab appends
+before them. The "loud log" variant runs every coupled advance through LIGGGHTS' ``run`` command
+with the log open (no quiet runs).
 """
 
 from __future__ import annotations
@@ -117,6 +120,74 @@ def replay(out: Path, tmp: Path) -> tuple[float, float]:
     return statistics.median(tv), statistics.median(th)
 
 
+class _Hyperslab:
+    """The frame append before gipsy_cosim.h5column: set_extent and a hyperslab write per dataset."""
+
+    def __init__(self, ds) -> None:
+        self.ds = ds
+
+    def extend(self, rows) -> None:
+        import numpy as np
+        from h5py import h5s
+
+        did = self.ds.id
+        n, rest = did.shape[0], did.shape[1:]
+        did.set_extent((n + 1, *rest))
+        space = did.get_space()
+        space.select_hyperslab((n,) + (0,) * len(rest), (1, *rest))
+        data = np.ascontiguousarray(rows, dtype=self.ds.dtype).reshape((1, *rest))
+        did.write(h5s.create_simple((1, *rest)), space, data)
+
+
+def replay_results(out: Path, tmp: Path) -> tuple[float, float]:
+    """Seconds per frame of results.h5's writer: hyperslab appends (before) and whole-chunk appends (now).
+
+    The frames of ``out/results.h5`` go through two ResultsWriters (no ParaView), alternately frame
+    by frame, each frame with its flush. Returns (before, now) medians [s].
+    """
+    import time
+
+    import h5py
+    import numpy as np
+
+    from gipsy_cosim.results import ENERGY_TERMS, ResultsWriter
+
+    class Before(ResultsWriter):
+        def _ds(self, name: str):
+            return _Hyperslab(self.h5[name])
+
+    with h5py.File(out / "results.h5", "r") as f:
+        t, x, v = f["time"][:], f["particles/position"][:], f["particles/velocity"][:]
+        ids, r = f["particles/id"][:], f["particles/radius"][:]
+        g = f["structures/rod"]
+        ref = g["reference_position"][:]
+        rod = {k: g[k][:] for k in ("displacement", "velocity", "rotation", "contact_force")}
+        energy = {k: f[f"energy/{k}"][:] for k in ENERGY_TERMS}
+    writers = {}
+    for name, cls in (("before", Before), ("now", ResultsWriter)):
+        w = writers[name] = cls(tmp / f"replay_{name}", paraview=False)
+        w.open({"gipsy_version": "bench"}, {"id": ids, "radius": r},
+               {"rod": {"reference_position": ref, "rotation": True}})
+    times: dict[str, list[float]] = {"before": [], "now": []}
+    for n in range(len(t)):
+        order = ("before", "now") if n % 2 else ("now", "before")
+        for name in order:
+            t0 = time.perf_counter()
+            writers[name].frame(float(t[n]), {"position": x[n], "velocity": v[n], "radius": r},
+                                {"rod": {k: a[n] for k, a in rod.items()}},
+                                {k: float(a[n]) for k, a in energy.items()})
+            times[name].append(time.perf_counter() - t0)
+    for w in writers.values():
+        w.close()
+    before, now = tmp / "replay_before" / "results.h5", tmp / "replay_now" / "results.h5"
+    with h5py.File(before, "r") as a, h5py.File(now, "r") as b:
+        same = all(np.array_equal(a[k][()], b[k][()], equal_nan=True)
+                   for k in ("time", "particles/position", "structures/rod/rotation", "energy/injected"))
+    if not same:
+        raise SystemExit("replay: the two writers' files differ")
+    return statistics.median(times["before"]), statistics.median(times["now"])
+
+
 def main() -> None:
     """Run the variants in turn and print their medians."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -131,6 +202,7 @@ def main() -> None:
                 got[v].append(run(v, args.end, out))
                 print(f"  {v:18s} run {k + 1}: {got[v][-1]}", flush=True)
         per_vtu, per_h5 = replay(Path(tmp) / "vtkhdf_0", Path(tmp))
+        res_before, res_now = replay_results(Path(tmp) / "vtkhdf_0", Path(tmp))
     keys = list(got[VARIANTS[0]][0])
     print(f"\ncase 6.1 to t = {args.end:g} s, medians of {args.repeat} runs")
     print(f"{'variant':20s}" + "".join(f"{k:>16s}" for k in keys))
@@ -145,6 +217,10 @@ def main() -> None:
     print(f"the writers alone, frame by frame interleaved (median per frame): vtkhdf {1e3 * per_h5:.3f} ms "
           f"against the vtu baseline {1e3 * per_vtu:.3f} ms ({per_h5 / per_vtu:.2f}x)")
     print(f"dem stage: quiet log {dem:.3f} s against the loud-log baseline {loud:.3f} s ({dem / loud:.2f}x)")
+    print(f"results.h5 writer alone, frame by frame interleaved (median per frame, flush included): "
+          f"whole-chunk "
+          f"appends {1e3 * res_now:.3f} ms against the hyperslab baseline {1e3 * res_before:.3f} ms "
+          f"({res_now / res_before:.2f}x)")
 
 
 if __name__ == "__main__":
