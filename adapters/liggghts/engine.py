@@ -344,7 +344,9 @@ class LiggghtsEngine:
         """:meth:`advance` through the bound surfaces, in one helper call.
 
         The targets of the slots with ``write[slot]`` != 0 are taken first; the loads go into the
-        bound arrays.
+        bound arrays. An advance that reaches no log frame runs quietly (the helper's quiet run:
+        LIGGGHTS' steps without the ``run`` command's per-call printing and timing), so the log
+        needs no closing around it.
         """
         lmp = self._require()
         if self._bound is None:
