@@ -37,6 +37,9 @@ class Column:
             raise ValueError(f"internal: chunks {self.chunk} split the rows {self.rest} of {ds.name}")
         self.rows = self.chunk[0]
         self.width = int(np.prod(self.rest)) if self.rest else 1  # values per row
+        self._rows_shape = (-1, *self.rest)
+        self._zeros = (0,) * len(self.rest)
+        self._full_rows = self.chunk[1:] == self.rest  # a chunk row is a dataset row
         # the part of a chunk's row that holds data (all of it, unless a row is empty: 0 particles)
         self._cols = tuple(slice(0, r) for r in self.rest)
         self._load()
@@ -57,26 +60,30 @@ class Column:
 
     def extend(self, rows: Any) -> None:
         """Append ``rows`` (k, *rest) along axis 0 (k = 0: nothing)."""
-        a = np.ascontiguousarray(rows, dtype=self.dtype)
+        a = np.asarray(rows, dtype=self.dtype)
         if self.width:
-            a = a.reshape(-1, *self.rest)
+            a = a.reshape(self._rows_shape)
         else:  # empty rows: their count from the leading axis, if it is there
             a = a.reshape(a.shape[0] if a.ndim > len(self.rest) else 1, *self.rest)
         k = a.shape[0]
         if k == 0:
             return
-        self.id.set_extent((self.n + k, *self.rest))
-        done, zeros = 0, (0,) * len(self.rest)
+        n, rows, buf = self.n, self.rows, self.buf
+        self.id.set_extent((n + k, *self.rest))
+        done = 0
         while done < k:
-            r = self.n + done
-            lo = r % self.rows
-            m = min(self.rows - lo, k - done)
-            self.buf[(slice(lo, lo + m), *self._cols)] = a[done : done + m]
-            self.id.write_direct_chunk((r - lo, *zeros), self.buf.tobytes())
+            r = n + done
+            lo = r % rows
+            m = min(rows - lo, k - done)
+            if self._full_rows:
+                buf[lo : lo + m] = a[done : done + m]
+            else:
+                buf[(slice(lo, lo + m), *self._cols)] = a[done : done + m]
+            self.id.write_direct_chunk((r - lo, *self._zeros), buf)  # the chunk's bytes, as they are
             done += m
-            if lo + m == self.rows:  # the chunk is full: the next one starts empty
-                self.buf[:] = 0
-        self.n += k
+            if lo + m == rows:  # the chunk is full: the next one starts empty
+                buf[...] = 0
+        self.n = n + k
 
     def cut(self, n: int) -> None:
         """Keep the first ``n`` rows (a restart's cut)."""
