@@ -77,33 +77,32 @@ class BoundDem:
     def advance(self, coupling: StaggeredCoupling, active: list[StructureLink], h: float, k: int) -> None:
         """The DEM stage of one coupling step (or of a multirate macro-step of k steps).
 
-        The manager's share (the chord velocities, the loads into the accumulators) is one
-        ``coupling`` block with the engine call a ``dem`` block inside it.
+        Called inside the step's ``coupling`` timer (the manager's share: the chord velocities,
+        the loads into the accumulators); the engine call is a ``dem`` block inside it.
         """
         t = coupling.timers
-        with t("coupling"):
-            self.write.fill(0)
-            span = coupling.dt * k
-            for link in active:  # the chord velocity (x1 - x0) / (k H), as the separate writes give it
-                buf = coupling.buffers[link.name]
-                vel = self.vel[link.name]
-                np.subtract(buf.x1, buf.x0, out=vel)
-                np.divide(vel, span, out=vel)
-                self.write[self.slot[link.name]] = 1
-            with t("dem"):
-                self.dem.advance_bound(h, self.write)
-            sign = coupling.sign
-            for link in coupling.links:
-                buf = coupling.buffers[link.name]
-                f = self.force[link.name]
-                mo = self.moment[link.name] if link.rotations else None
-                if sign != 1.0:
-                    buf.clear_accumulator()
-                    buf.accumulate(sign * f, None if mo is None else sign * mo, 1.0)
-                    continue
-                # the accumulator cleared and the load added (1.0 * f is f): 0.0 + f, in one operation
-                np.add(f, 0.0, out=buf.acc_force)
-                if mo is not None:
-                    np.add(mo, 0.0, out=buf.acc_moment)
-                else:
-                    buf.acc_moment.fill(0.0)
+        self.write.fill(0)
+        span = coupling.dt * k
+        for link in active:  # the chord velocity (x1 - x0) / (k H), as the separate writes give it
+            buf = coupling.buffers[link.name]
+            vel = self.vel[link.name]
+            np.subtract(buf.x1, buf.x0, out=vel)
+            np.divide(vel, span, out=vel)
+            self.write[self.slot[link.name]] = 1
+        with t("dem"):
+            self.dem.advance_bound(h, self.write)
+        sign = coupling.sign
+        for link in coupling.links:
+            buf = coupling.buffers[link.name]
+            f = self.force[link.name]
+            mo = self.moment[link.name] if link.rotations else None
+            if sign != 1.0:
+                buf.clear_accumulator()
+                buf.accumulate(sign * f, None if mo is None else sign * mo, 1.0)
+                continue
+            # the accumulator cleared and the load added (1.0 * f is f): 0.0 + f, in one operation
+            np.add(f, 0.0, out=buf.acc_force)
+            if mo is not None:
+                np.add(mo, 0.0, out=buf.acc_moment)
+            else:
+                buf.acc_moment.fill(0.0)

@@ -398,9 +398,17 @@ class StaggeredCoupling:
         ``max_steps > 1`` (and ``multirate > 1`` in the options) allows one multirate macro-step of
         k = min(max_steps, multirate) coupling steps when the reach test passes; the report's
         ``steps`` says how many steps were taken.
+
+        The whole step is timed as ``coupling`` (the manager), with the engines' calls and the
+        exchanges as their own stages inside it (exclusive): one timer around the manager's work
+        instead of one per piece of it, and nothing of it left untimed.
         """
         if not self._initialized:
             self.initialize()
+        with self.timers("coupling"):
+            return self._step(max_steps)
+
+    def _step(self, max_steps: int) -> StepReport:
         t = self.timers
         k = min(int(max_steps), self.opt.multirate)
         if k > 1:
@@ -481,11 +489,10 @@ class StaggeredCoupling:
                     n = applied[lk.name].size
                     applied[lk.name] = upd[off : off + n].reshape(-1, 3)
                     off += n
-        with t("coupling"):
-            self._commit(applied, 1)
-            if iterate:
-                new = np.concatenate([self.buffers[lk.name].force.ravel() for lk in active])
-                self._force_scale = max(self._force_scale, float(np.linalg.norm(new)))
+        self._commit(applied, 1)
+        if iterate:
+            new = np.concatenate([self.buffers[lk.name].force.ravel() for lk in active])
+            self._force_scale = max(self._force_scale, float(np.linalg.norm(new)))
         self.iterations_total += report.iterations
         self.unconverged_steps += int(not report.converged)
         self.step_index += 1
@@ -503,7 +510,8 @@ class StaggeredCoupling:
         if not self._initialized:
             self.initialize()
         if self.links:  # every structure asleep, nothing in reach for k steps: a macro-step solves none
-            return self._macro_step(k)
+            with self.timers("coupling"):
+                return self._macro_step(k)
         with self.timers("dem"):
             self.dem.advance(k * self.dt)
         self.iterations_total += k
@@ -529,10 +537,9 @@ class StaggeredCoupling:
     def _wake_or_freeze(self) -> list[StructureLink]:
         """Decide who sleeps this step; a sleeping structure's surface stays where it is, at rest.
 
-        Returns the structures to solve.
+        Returns the structures to solve. (Called inside the step's ``coupling`` timer.)
         """
-        with self.timers("coupling"):
-            self._update_sleep()
+        self._update_sleep()
         for link in self.links:
             if link.asleep:
                 buf = self.buffers[link.name]

@@ -37,6 +37,8 @@ class StepHistory:
         self.h5 = h5
         self.series = {"history/time": (1, "s"), "history/step": (1, "1"), **series}
         self._buf = {k: np.empty((_BLOCK, w)) for k, (w, _) in self.series.items()}
+        self._time, self._step = self._buf["history/time"], self._buf["history/step"]
+        self._values = [(k, b) for k, b in self._buf.items() if k not in ("history/time", "history/step")]
         self._rows = 0
         self._ds: dict[str, Column] = {}  # the open datasets
         if "history/time" not in h5:
@@ -63,11 +65,9 @@ class StepHistory:
         if self._rows == _BLOCK:
             self.flush()
         r = self._rows
-        self._buf["history/time"][r, 0] = t
-        self._buf["history/step"][r, 0] = step
-        for path, buf in self._buf.items():
-            if path in ("history/time", "history/step"):
-                continue
+        self._time[r, 0] = t
+        self._step[r, 0] = step
+        for path, buf in self._values:
             v = values.get(path)
             buf[r] = np.nan if v is None else v
         self._rows += 1
