@@ -85,6 +85,25 @@ class Column:
                 buf[...] = 0
         self.n = n + k
 
+    def append_row(self, row: Any) -> None:
+        """Append one row (``rest``-shaped, or anything with that many values): :meth:`extend` of one row.
+
+        The frame writers' path: one row per dataset and frame, into the chunk held in memory, and
+        that chunk written whole; the same bytes as :meth:`extend`, with a few Python operations
+        fewer (no loop over chunks, no reshape of the leading axis).
+        """
+        n, buf = self.n, self.buf
+        lo = n % self.rows
+        if self._full_rows:
+            buf[lo] = np.reshape(row, self.rest) if self.rest else row
+        else:
+            buf[(lo, *self._cols)] = np.reshape(row, self.rest)
+        self.id.set_extent((n + 1, *self.rest))
+        self.id.write_direct_chunk((n - lo, *self._zeros), buf)
+        self.n = n + 1
+        if lo + 1 == self.rows:  # the chunk is full: the next one starts empty
+            buf[...] = 0
+
     def cut(self, n: int) -> None:
         """Keep the first ``n`` rows (a restart's cut)."""
         self.id.set_extent((n, *self.rest))

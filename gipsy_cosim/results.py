@@ -401,17 +401,17 @@ class ResultsWriter:
         energy: dict[str, float],
     ) -> None:
         ds = self._ds
-        ds("time").extend([t])
+        ds("time").append_row(t)
         if particles is not None and self._particles:
-            ds("particles/position").extend(np.expand_dims(particles["position"], 0))
-            ds("particles/velocity").extend(np.expand_dims(particles["velocity"], 0))
+            ds("particles/position").append_row(particles["position"])
+            ds("particles/velocity").append_row(particles["velocity"])
         for name, s in structures.items():
             for key in ("displacement", "velocity", "contact_force", "rotation", "load_factor"):
                 v = s.get(key)
                 if v is not None:
-                    ds(f"structures/{name}/{key}").extend(np.expand_dims(v, 0))
+                    ds(f"structures/{name}/{key}").append_row(v)
         for term in ENERGY_TERMS:
-            ds(f"energy/{term}").extend([float(energy.get(term, np.nan))])
+            ds(f"energy/{term}").append_row(float(energy.get(term, np.nan)))
         if self.history is not None:
             self.history.flush()
         self.h5.flush()
