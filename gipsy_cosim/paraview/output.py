@@ -67,6 +67,13 @@ def _cells(kind: str, cells: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.nda
     return c.ravel(), k * np.arange(len(c) + 1, dtype=I8), np.full(len(c), vtk, dtype=np.uint8)
 
 
+def _frozen_copy(a: np.ndarray) -> np.ndarray:
+    """A read-only copy of ``a`` that owns its data."""
+    out = np.array(a)
+    out.setflags(write=False)
+    return out
+
+
 def _frame_bytes(layout: dict[str, tuple[dict, dict, int]]) -> int:
     """Bytes one frame adds at most: 8 per value, the cells, a chunk of each offset dataset per series."""
     total = 0
@@ -85,7 +92,8 @@ class _Structure:
         # its file: NAME.vtkhdf (structure_NAME.vtkhdf for a structure called particles or walls)
         self.stem = s.name if s.name not in ("particles", "walls") else f"structure_{s.name}"
         self.reference = np.asarray(n.reference_position, dtype=F8)
-        self.conn, self.offsets, self.types = _cells(*n.cells)
+        # read-only copies: the series takes them, given again, as the same cells (no comparison)
+        self.conn, self.offsets, self.types = (_frozen_copy(a) for a in _cells(*n.cells))
         k = len(self.reference)
         self.constant: dict[str, np.ndarray] = {}
         try:
@@ -129,6 +137,7 @@ class ParaviewOutput:
         self._structs: list[_Structure] = []
         self._walls: list[tuple[str, np.ndarray, np.ndarray]] = []
         self._dem: DemParaviewData | None = None
+        self._vertex_cells: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
         self.frame_bytes = 0  # at most, per frame (results.h5's room check reserves it)
 
     # ------------------------------------------------------------------ opening
@@ -221,8 +230,16 @@ class ParaviewOutput:
                 hit = fid[j] == ids
                 f[hit] = fv[j[hit]]
             data["force"] = f
-        n = len(ids)
-        s.append(t, a["position"][ok], np.arange(n), np.arange(n + 1), np.full(n, VTK_VERTEX), data)
+        s.append(t, a["position"][ok], *self._vertices(len(ids)), data)
+
+    def _vertices(self, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(connectivity, offsets, types) of ``n`` vertex cells, read-only, kept while ``n`` stays."""
+        cells = self._vertex_cells
+        if cells is None or len(cells[2]) != n:
+            cells = self._vertex_cells = (_frozen_copy(np.arange(n, dtype=I8)),
+                                          _frozen_copy(np.arange(n + 1, dtype=I8)),
+                                          _frozen_copy(np.full(n, VTK_VERTEX, dtype=np.uint8)))
+        return cells
 
     def _structure(self, t: float, st: _Structure, nodes: dict[str, Any], sim: Any) -> None:
         s = self.series[st.stem]

@@ -55,6 +55,11 @@ _STEPS = ("Values", "PartOffsets", "NumberOfParts", "PointOffsets", "CellOffsets
 _AHEAD = 256  # steps whose offsets are written ahead, while the part stays (see VtkhdfSeries.append)
 
 
+def _frozen(a: Any) -> bool:
+    """Whether ``a`` is a read-only numpy array that owns its data (its values cannot change later)."""
+    return isinstance(a, np.ndarray) and not a.flags.writeable and a.base is None
+
+
 class VtkhdfSeries:
     """One ``.vtkhdf`` file: an unstructured grid per frame (rank 0 only; see the module docstring).
 
@@ -122,6 +127,10 @@ class VtkhdfSeries:
         self._c = {name: _Column(root[name]) for name in names}
         self._ahead = {name: root["Steps/" + name] for name in _STEPS[1:]}
         self._nsteps = h5py.h5a.open(root["Steps"].id, b"NSteps")
+        self._nsteps_buf = np.zeros((), dtype=np.int64)
+        self._point_cols = [(k, self._c[f"PointData/{k}"], comps)
+                            for k, (comps, _) in self.point_fields.items()]
+        self._given: tuple[Any, ...] = (None, None, None)  # the cell arrays of the last step, if read-only
         self.steps = int(root["Steps"].attrs["NSteps"])
         self._filled = self.steps  # the step offsets are written up to here
         self._part = part
@@ -144,20 +153,25 @@ class VtkhdfSeries:
         """
         c = self._c
         pts = np.asarray(points, dtype=np.float64).reshape(-1, 3)
-        conn = np.asarray(connectivity, dtype=np.int64).ravel()
-        offs = np.asarray(offsets, dtype=np.int64).ravel()
-        typ = np.asarray(types, dtype=np.uint8).ravel()
-        n_p, n_c, n_i = pts.shape[0], typ.shape[0], conn.shape[0]
-        if offs.shape[0] != n_c + 1 or offs[0] != 0 or offs[-1] != n_i:
-            raise ValueError(f"offsets: given {offs.shape[0]} values ending at {offs[-1]}, expected "
-                             f"{n_c + 1} from 0 to {n_i}")
+        n_p = pts.shape[0]
+        last = self._part
+        # the cells given as the last step's objects (a structure's, every frame): not compared again
+        same = (last is not None and self._n_points == n_p
+                and all(a is b for a, b in zip(self._given, (connectivity, offsets, types), strict=True)))
+        if not same:
+            conn = np.asarray(connectivity, dtype=np.int64).ravel()
+            offs = np.asarray(offsets, dtype=np.int64).ravel()
+            typ = np.asarray(types, dtype=np.uint8).ravel()
+            n_c, n_i = typ.shape[0], conn.shape[0]
+            if offs.shape[0] != n_c + 1 or offs[0] != 0 or offs[-1] != n_i:
+                raise ValueError(f"offsets: given {offs.shape[0]} values ending at {offs[-1]}, expected "
+                                 f"{n_c + 1} from 0 to {n_i}")
+            same = (last is not None and self._n_points == n_p and np.array_equal(last[0], conn)
+                    and np.array_equal(last[2], typ) and np.array_equal(last[1], offs))
         p0 = c["Points"].n
         c["Points"].extend(pts)
-        for name, (comps, _) in self.point_fields.items():
-            c["PointData/" + name].extend(np.asarray(point_data[name]).reshape(n_p, comps))
-        last = self._part
-        same = (last is not None and self._n_points == n_p and np.array_equal(last[0], conn)
-                and np.array_equal(last[2], typ) and np.array_equal(last[1], offs))
+        for name, col, comps in self._point_cols:
+            col.extend(np.asarray(point_data[name]).reshape(n_p, comps))
         if not same:  # a new part: these cells, their counts and cell data
             self._part = (conn.copy(), offs.copy(), typ.copy())
             self._cells_at = (c["Types"].n, c["Connectivity"].n, c["NumberOfPoints"].n)
@@ -169,12 +183,15 @@ class VtkhdfSeries:
             for name, k in zip(_COUNTS, (n_p, n_c, n_i), strict=True):
                 c[name].extend([k])
             self._n_points = n_p
+        # identity only for arrays that cannot change in place unseen: read-only ones
+        self._given = tuple(a if _frozen(a) else None for a in (connectivity, offsets, types))
         s = self.steps
         if not same or s >= self._filled:
             self._write_ahead(s, p0, n_p)
-        c["Steps/Values"].extend([t])
+        c["Steps/Values"].append_row(t)
         self.steps += 1
-        self._nsteps.write(np.array(self.steps, dtype=np.int64))
+        self._nsteps_buf[()] = self.steps
+        self._nsteps.write(self._nsteps_buf)
         self.f.flush()
 
     def _write_ahead(self, s: int, p0: int, n_p: int) -> None:
