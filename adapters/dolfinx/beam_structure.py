@@ -24,6 +24,7 @@ from gipsy_cosim.errors import ConfigError
 from gipsy_cosim.protocol import NodeValues, StructureNodes
 from gipsy_dolfinx.beam_bound import BoundSurface, SurfaceReader
 from gipsy_dolfinx.beam_model import BeamModel
+from gipsy_dolfinx.beam_output import output_rotations
 from gipsy_dolfinx.beam_spec import BeamSpec
 from gipsy_dolfinx.mean_loads import InterfaceLoads, impulse_weight, to_end_load
 from gipsy_dolfinx.rotations import np_logm
@@ -60,6 +61,7 @@ class BeamStructure:
         self._dt = dt
         self.model: BeamModel | None = None
         self._reference: np.ndarray | None = None
+        self._chain: np.ndarray | None = None  # the segments of nodes() (built once)
         self._probes: dict[tuple[int, ...], Any] = {}  # AxisPoints of probed nodes, built once
         self._bound: BoundSurface | None = None  # the manager's arrays (bind)
         self._reader: SurfaceReader | bool | None = None  # reads without a gather (one rank; False: several)
@@ -195,8 +197,10 @@ class BeamStructure:
         v = self.read(self.name, "surface_velocity")
         assert self._reference is not None
         n = len(x)
-        cells = np.column_stack([np.arange(n - 1), np.arange(1, n)])
-        rot = m.rotations_at(m.contact)
+        cells = self._chain
+        if cells is None or len(cells) != max(n - 1, 0):
+            cells = self._chain = np.column_stack([np.arange(n - 1), np.arange(1, n)])
+        rot = output_rotations(m, m.contact)
         return StructureNodes(self._reference, x - self._reference, v, rot, ("line", cells),
                               rotation_vector=np_logm(rot),
                               load_factor=None if m.integrator is None else m.integrator.load_factor)
