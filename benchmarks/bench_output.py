@@ -44,6 +44,7 @@ def run(variant: str, end: float, out: Path) -> dict[str, float]:
         fmt = variant.split(",")[0]
         with gc.simulate(CASE, {"time.end": end, "output.paraview": fmt}, out_dir=out) as sim:
             secs = sim.run()
+            rot_old, rot_new = replay_rotations(sim)
     finally:
         LiggghtsEngine._log_run = quiet  # type: ignore[method-assign]
     files = [p for p in out.rglob("*") if p.is_file()]
@@ -56,7 +57,33 @@ def run(variant: str, end: float, out: Path) -> dict[str, float]:
         "dem [s]": secs["dem"],
         "wall [s]": secs["wall"],
         "log lines": len((out / "log.liggghts").read_text().splitlines()),
+        "rotations_at [ms]": 1e3 * rot_old,
+        "output rotations [ms]": 1e3 * rot_new,
     }
+
+
+def replay_rotations(sim) -> tuple[float, float]:
+    """Seconds of the rod's rotations at its contact points at the end of a run, old against new.
+
+    rotations_at (exp(psi) Q_nodes, then interpolated) and gipsy_dolfinx.beam_output's (Q_nodes as
+    it is after a finished step), interleaved 300 times each. Returns (rotations_at, output) medians [s].
+    """
+    import time
+
+    from gipsy_dolfinx.beam_output import output_rotations
+
+    m = sim.structures[0]._ensure()
+    pts = m.contact
+    if output_rotations(m, pts).tobytes() != m.rotations_at(pts).tobytes():
+        raise SystemExit("replay: the output rotations differ from rotations_at")
+    old, new = [], []
+    pair = ((lambda: m.rotations_at(pts), old), (lambda: output_rotations(m, pts), new))
+    for n in range(300):
+        for fn, acc in pair[:: 1 - 2 * (n % 2)]:
+            t0 = time.perf_counter()
+            fn()
+            acc.append(time.perf_counter() - t0)
+    return statistics.median(old), statistics.median(new)
 
 
 def replay(out: Path, tmp: Path) -> tuple[float, float]:
@@ -72,6 +99,7 @@ def replay(out: Path, tmp: Path) -> tuple[float, float]:
     import h5py
     import numpy as np
 
+    from gipsy_cosim.paraview.output import _frozen_copy
     from gipsy_cosim.paraview.vtkhdf import VTK_POLY_LINE, VTK_VERTEX, VtkhdfSeries
     from gipsy_cosim.results import _Pvd, write_vtu
 
@@ -91,6 +119,10 @@ def replay(out: Path, tmp: Path) -> tuple[float, float]:
     rs = VtkhdfSeries(new / "rod.vtkhdf", {"section_radius": (1, np.float64), "displacement": f3,
                                            "velocity": f3, "rotation": f3, "contact_force": f3}, {}, k)
     chain = np.column_stack([np.arange(k - 1), np.arange(1, k)])
+    m = len(ids)
+    # the cells as ParaviewOutput gives them: read-only arrays, the same objects every frame
+    p_cells = tuple(_frozen_copy(a) for a in (np.arange(m), np.arange(m + 1), np.full(m, VTK_VERTEX)))
+    r_cells = tuple(_frozen_copy(np.asarray(a)) for a in (np.arange(k), [0, k], [VTK_POLY_LINE]))
     zero = np.zeros((len(ids), 3))
     tv, th = [], []
     for n in range(len(t)):
@@ -102,10 +134,9 @@ def replay(out: Path, tmp: Path) -> tuple[float, float]:
             pvd["rod"].add(t[n], f"rod_{n:06d}.vtu")
 
         def vtkhdf(n: int = n) -> None:
-            m = len(ids)
-            ps.append(t[n], x[n], np.arange(m), np.arange(m + 1), np.full(m, VTK_VERTEX),
+            ps.append(t[n], x[n], *p_cells,
                       {"id": ids, "radius": r, "velocity": v[n], "spin": zero, "force": zero})
-            rs.append(t[n], ref + u[n], np.arange(k), [0, k], [VTK_POLY_LINE],
+            rs.append(t[n], ref + u[n], *r_cells,
                       {"section_radius": np.full(k, 0.025), "displacement": u[n], "velocity": w[n],
                        "rotation": rot[n], "contact_force": w[n]})
 
@@ -139,11 +170,14 @@ class _Hyperslab:
         did.write(h5s.create_simple((1, *rest)), space, data)
 
 
-def replay_results(out: Path, tmp: Path) -> tuple[float, float]:
-    """Seconds per frame of results.h5's writer: hyperslab appends (before) and whole-chunk appends (now).
+def replay_results(out: Path, tmp: Path) -> tuple[float, float, float]:
+    """Seconds per frame of results.h5's writer, three ways.
 
-    The frames of ``out/results.h5`` go through two ResultsWriters (no ParaView), alternately frame
-    by frame, each frame with its flush. Returns (before, now) medians [s].
+    Hyperslab appends, whole-chunk appends of one frame per chunk, and now (whole-chunk appends,
+    up to 16 frames per chunk of a small per-frame array).
+
+    The frames of ``out/results.h5`` go through three ResultsWriters (no ParaView), in turn frame
+    by frame, each frame with its flush. Returns (hyperslab, one-frame chunks, now) medians [s].
     """
     import time
 
@@ -163,14 +197,27 @@ def replay_results(out: Path, tmp: Path) -> tuple[float, float]:
         ref = g["reference_position"][:]
         rod = {k: g[k][:] for k in ("displacement", "velocity", "rotation", "contact_force")}
         energy = {k: f[f"energy/{k}"][:] for k in ENERGY_TERMS}
+    import gipsy_cosim.results as results
+
+    class OneFrameChunks(ResultsWriter):
+        """Whole-chunk appends (Column.extend), one frame per chunk of the (frame, k, 3) arrays."""
+
+        def open(self, *a, **k) -> None:
+            rows, results.frame_rows = results.frame_rows, lambda values: 1
+            try:
+                super().open(*a, **k)
+            finally:
+                results.frame_rows = rows
+
     writers = {}
-    for name, cls in (("before", Before), ("now", ResultsWriter)):
-        w = writers[name] = cls(tmp / f"replay_{name}", paraview=False)
+    names = ("before", "one-frame chunks", "now")
+    for name, cls in zip(names, (Before, OneFrameChunks, ResultsWriter), strict=True):
+        w = writers[name] = cls(tmp / f"replay_{name.replace(' ', '_')}", paraview=False)
         w.open({"gipsy_version": "bench"}, {"id": ids, "radius": r},
                {"rod": {"reference_position": ref, "rotation": True}})
-    times: dict[str, list[float]] = {"before": [], "now": []}
+    times: dict[str, list[float]] = {name: [] for name in names}
     for n in range(len(t)):
-        order = ("before", "now") if n % 2 else ("now", "before")
+        order = names[n % 3:] + names[: n % 3]
         for name in order:
             t0 = time.perf_counter()
             writers[name].frame(float(t[n]), {"position": x[n], "velocity": v[n], "radius": r},
@@ -185,7 +232,8 @@ def replay_results(out: Path, tmp: Path) -> tuple[float, float]:
                    for k in ("time", "particles/position", "structures/rod/rotation", "energy/injected"))
     if not same:
         raise SystemExit("replay: the two writers' files differ")
-    return statistics.median(times["before"]), statistics.median(times["now"])
+    return statistics.median(times["before"]), statistics.median(times["one-frame chunks"]), \
+        statistics.median(times["now"])
 
 
 def main() -> None:
@@ -202,13 +250,15 @@ def main() -> None:
                 got[v].append(run(v, args.end, out))
                 print(f"  {v:18s} run {k + 1}: {got[v][-1]}", flush=True)
         per_vtu, per_h5 = replay(Path(tmp) / "vtkhdf_0", Path(tmp))
-        res_before, res_now = replay_results(Path(tmp) / "vtkhdf_0", Path(tmp))
+        res_before, res_one, res_now = replay_results(Path(tmp) / "vtkhdf_0", Path(tmp))
     keys = list(got[VARIANTS[0]][0])
     print(f"\ncase 6.1 to t = {args.end:g} s, medians of {args.repeat} runs")
     print(f"{'variant':20s}" + "".join(f"{k:>16s}" for k in keys))
     for v in VARIANTS:
         med = [statistics.median(r[k] for r in got[v]) for k in keys]
         print(f"{v:20s}" + "".join(f"{m:16.4g}" for m in med))
+    rot_old = statistics.median(r["rotations_at [ms]"] for r in got["vtkhdf"]) / 1e3
+    rot_new = statistics.median(r["output rotations [ms]"] for r in got["vtkhdf"]) / 1e3
     base = statistics.median(r["output [s]"] for r in got["vtu"])
     new = statistics.median(r["output [s]"] for r in got["vtkhdf"])
     print(f"output stage: vtkhdf {new:.3f} s against the vtu baseline {base:.3f} s ({new / base:.2f}x)")
@@ -220,7 +270,10 @@ def main() -> None:
     print(f"results.h5 writer alone, frame by frame interleaved (median per frame, flush included): "
           f"whole-chunk "
           f"appends {1e3 * res_now:.3f} ms against the hyperslab baseline {1e3 * res_before:.3f} ms "
-          f"({res_now / res_before:.2f}x)")
+          f"({res_now / res_before:.2f}x), against one frame per chunk {1e3 * res_one:.3f} ms "
+          f"({res_now / res_one:.2f}x)")
+    print(f"the rod's output rotations per frame (interleaved, median): from Q_nodes {1e3 * rot_new:.3f} ms "
+          f"against rotations_at {1e3 * rot_old:.3f} ms ({rot_new / rot_old:.2f}x)")
 
 
 if __name__ == "__main__":

@@ -61,6 +61,18 @@ from gipsy_cosim.stephistory import PER_STEP_GROUPS, StepHistory, existing_serie
 __all__ = ["ResultsWriter", "ENERGY_TERMS", "write_vtu"]
 
 RESERVE = 256 << 10  # bytes kept free for closing results.h5 (its timings and metadata)
+FRAME_CHUNK = 16 << 10  # bytes of a chunk of a per-frame array, at most (unless one frame is more)
+
+
+def frame_rows(values: int) -> int:
+    """Frames per chunk of a per-frame array of ``values`` float64 per frame (1 to 16).
+
+    A chunk of one frame each costs a chunk allocation and an index entry per frame and array (on
+    case 6.1, 7 arrays: ~100 us a frame); 16 frames per chunk of small arrays spread that, and a
+    chunk stays at most FRAME_CHUNK bytes (a large array keeps one frame per chunk). The values
+    in the file are the same either way.
+    """
+    return int(max(1, min(16, FRAME_CHUNK // (8 * max(values, 1)))))
 
 ENERGY_TERMS = (
     "kinetic_particles",
@@ -243,7 +255,8 @@ class ResultsWriter:
             p = len(particles["id"])
             for name, unit in (("position", "m"), ("velocity", "m/s")):
                 g.create_dataset(
-                    name, shape=(0, p, 3), maxshape=(None, p, 3), dtype="f8", chunks=(1, max(p, 1), 3)
+                    name, shape=(0, p, 3), maxshape=(None, p, 3), dtype="f8",
+                    chunks=(frame_rows(3 * p), max(p, 1), 3),
                 ).attrs["units"] = unit
         sg = f.create_group("structures")
         for name, info in structures.items():
@@ -256,7 +269,7 @@ class ResultsWriter:
                 fields.append(("rotation", "rad"))
             for ds, unit in fields:
                 g.create_dataset(
-                    ds, shape=(0, k, 3), maxshape=(None, k, 3), dtype="f8", chunks=(1, k, 3)
+                    ds, shape=(0, k, 3), maxshape=(None, k, 3), dtype="f8", chunks=(frame_rows(3 * k), k, 3)
                 ).attrs["units"] = unit
             g.create_dataset(
                 "contact_force", shape=(0, 3), maxshape=(None, 3), dtype="f8", chunks=(256, 3)
@@ -364,7 +377,9 @@ class ResultsWriter:
         values = sum(np.size(p) for k, p in (particles or {}).items() if k in ("position", "velocity"))
         values += sum(np.size(v) for s in structures.values() for v in s.values())
         vtu = 25 * (values + 2 * sum(np.size(p) for p in (particles or {}).values())) if self.paraview else 0
-        need = 2 * (8 * (values + len(ENERGY_TERMS) + 1) + vtu + self.extra_room) + RESERVE
+        # a frame that starts a chunk of several frames allocates it whole: FRAME_CHUNK per array
+        chunks = FRAME_CHUNK * (2 * (particles is not None) + 3 * len(structures))
+        need = 2 * (8 * (values + len(ENERGY_TERMS) + 1) + vtu + self.extra_room + chunks) + RESERVE
         st = os.statvfs(self.dir)
         free = st.f_bavail * st.f_frsize
         if free < need:
