@@ -169,6 +169,8 @@ class _Hyperslab:
         data = np.ascontiguousarray(rows, dtype=self.ds.dtype).reshape((1, *rest))
         did.write(h5s.create_simple((1, *rest)), space, data)
 
+    append_row = extend  # one row: the writer's call now
+
 
 def replay_results(out: Path, tmp: Path) -> tuple[float, float, float]:
     """Seconds per frame of results.h5's writer, three ways.

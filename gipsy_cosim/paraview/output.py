@@ -217,20 +217,29 @@ class ParaviewOutput:
             self._walls_at(t)
 
     def _particles(self, t: float, a: dict[str, np.ndarray], forces: Any) -> None:
-        ok = np.all(np.isfinite(a["position"]), axis=1)
-        ids = np.asarray(a["id"])[ok]
-        data = {"id": ids, "radius": np.asarray(a["radius"])[ok], "velocity": a["velocity"][ok],
-                "spin": a["spin"][ok]}
+        x = a["position"]
+        ok = np.isfinite(x).all(axis=1)
+        if ok.all():  # every particle in the domain: the arrays as they are (the series copies them)
+            ids = np.asarray(a["id"])
+            data = {"id": ids, "radius": a["radius"], "velocity": a["velocity"], "spin": a["spin"]}
+        else:
+            ids = np.asarray(a["id"])[ok]
+            data = {"id": ids, "radius": np.asarray(a["radius"])[ok], "velocity": a["velocity"][ok],
+                    "spin": a["spin"][ok]}
+            x = x[ok]
         s = self.series["particles"]
         if "force" in s.point_fields:
-            f = np.full((len(ids), 3), np.nan)
-            if forces is not None and len(forces[0]):
-                fid, fv = forces
-                j = np.clip(np.searchsorted(fid, ids), 0, len(fid) - 1)
-                hit = fid[j] == ids
-                f[hit] = fv[j[hit]]
+            fid, fv = forces if forces is not None else (np.arange(0), np.zeros((0, 3)))
+            if len(fid) == len(ids) and np.array_equal(fid, ids):  # the same particles, in id order
+                f = np.asarray(fv, dtype=F8).reshape(-1, 3)
+            else:
+                f = np.full((len(ids), 3), np.nan)
+                if len(fid):
+                    j = np.clip(np.searchsorted(fid, ids), 0, len(fid) - 1)
+                    hit = fid[j] == ids
+                    f[hit] = fv[j[hit]]
             data["force"] = f
-        s.append(t, a["position"][ok], *self._vertices(len(ids)), data)
+        s.append(t, x, *self._vertices(len(ids)), data)
 
     def _vertices(self, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(connectivity, offsets, types) of ``n`` vertex cells, read-only, kept while ``n`` stays."""
