@@ -47,6 +47,7 @@ from __future__ import annotations
 
 import json
 import os
+import time
 from pathlib import Path
 from typing import Any
 
@@ -61,6 +62,7 @@ from gipsy_cosim.stephistory import PER_STEP_GROUPS, StepHistory, existing_serie
 __all__ = ["ResultsWriter", "ENERGY_TERMS", "write_vtu"]
 
 RESERVE = 256 << 10  # bytes kept free for closing results.h5 (its timings and metadata)
+ROOM_RECHECK = 0.5  # seconds between two looks at the free space, at most (see ResultsWriter._room)
 FRAME_CHUNK = 16 << 10  # bytes of a chunk of a per-frame array, at most (unless one frame is more)
 
 
@@ -211,6 +213,8 @@ class ResultsWriter:
         self._refs: dict[str, np.ndarray] = {}
         self.history: StepHistory | None = None  # the per-step series (gipsy_cosim.stephistory)
         self.extra_room = 0  # bytes per frame that other writers (ParaView) add after each frame
+        # bytes the next frames may use without a look at the disk, and until when (see _room)
+        self._spare, self._recheck = 0, 0.0
 
     @property
     def path(self) -> Path:
@@ -373,15 +377,26 @@ class ResultsWriter:
         opens); so the next frame is started only with room for it (its HDF5 rows and, with
         ParaView, its ASCII files at 25 bytes per value, twice over) and ``RESERVE`` more for
         closing the file. Raises OutputError.
+
+        The file system is asked (``statvfs``, tens of microseconds) at most every ROOM_RECHECK
+        seconds while half its surplus at the last look covers the frames since: this writer's own
+        frames cannot fill it in between; another process filling the disk meanwhile is the race a
+        look before every frame has too (a failed write is reported, the frames before kept).
         """
         values = sum(np.size(p) for k, p in (particles or {}).items() if k in ("position", "velocity"))
         values += sum(np.size(v) for s in structures.values() for v in s.values())
         vtu = 25 * (values + 2 * sum(np.size(p) for p in (particles or {}).values())) if self.paraview else 0
         # a frame that starts a chunk of several frames allocates it whole: FRAME_CHUNK per array
         chunks = FRAME_CHUNK * (2 * (particles is not None) + 3 * len(structures))
-        need = 2 * (8 * (values + len(ENERGY_TERMS) + 1) + vtu + self.extra_room + chunks) + RESERVE
+        frame = 2 * (8 * (values + len(ENERGY_TERMS) + 1) + vtu + self.extra_room + chunks)
+        need = frame + RESERVE
+        now = time.monotonic()
+        if frame <= self._spare and now < self._recheck:
+            self._spare -= frame
+            return
         st = os.statvfs(self.dir)
         free = st.f_bavail * st.f_frsize
+        self._spare, self._recheck = (free - need) // 2, now + ROOM_RECHECK
         if free < need:
             raise OutputError(
                 f"writing frame {self.n} to {self.dir}: given {free} bytes free on its file system, expected "
