@@ -149,7 +149,9 @@ class VtkhdfSeries:
 
         ``connectivity`` holds point ids local to this step; ``offsets`` (cells + 1) the start of each
         cell in it and its end; ``point_data``/``cell_data`` every field named at construction. Cells
-        equal to the last step's (and their cell data) are not written again.
+        equal to the last step's (and their cell data) are not written again; read-only arrays that
+        own their data, given again as the same objects, are taken as those cells without comparing
+        them (a structure's, every frame: do not make them writeable again and change them).
         """
         c = self._c
         pts = np.asarray(points, dtype=np.float64).reshape(-1, 3)
