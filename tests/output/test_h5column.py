@@ -51,3 +51,22 @@ def test_a_column_on_a_dataset_ending_inside_a_chunk_keeps_its_rows(tmp_path):
         col.extend(rows[9:])
     with h5py.File(tmp_path / "b.h5", "r") as f:
         assert f["d"][()].tolist() == [*rows[:7].tolist(), rows[9].tolist()]
+
+
+def test_append_row_writes_what_extend_writes(tmp_path):
+    """One row at a time (the frame writers' path) across chunk ends: the same rows as extend, exactly;
+    also scalars."""
+    rng = np.random.default_rng(5)
+    for rest, chunk in (((4, 3), (3, 4, 3)), ((), (4,))):
+        rows = rng.random((11, *rest))
+        with h5py.File(tmp_path / "a.h5", "w") as f:
+            for name in ("row", "ext"):
+                f.create_dataset(name, shape=(0, *rest), maxshape=(None, *rest), dtype="f8", chunks=chunk)
+            one, many = Column(f["row"]), Column(f["ext"])
+            for r in rows:
+                one.append_row(r if rest else float(r))
+                many.extend(r[None] if rest else [float(r)])
+            f.flush()
+            assert one.n == many.n == 11
+            a, b = f["row"][()], f["ext"][()]
+        assert a.shape == b.shape == rows.shape and a.tobytes() == b.tobytes() == rows.tobytes()
