@@ -47,6 +47,7 @@ from __future__ import annotations
 
 import json
 import os
+import time
 from pathlib import Path
 from typing import Any
 
@@ -61,6 +62,19 @@ from gipsy_cosim.stephistory import PER_STEP_GROUPS, StepHistory, existing_serie
 __all__ = ["ResultsWriter", "ENERGY_TERMS", "write_vtu"]
 
 RESERVE = 256 << 10  # bytes kept free for closing results.h5 (its timings and metadata)
+ROOM_RECHECK = 0.5  # seconds between two looks at the free space, at most (see ResultsWriter._room)
+FRAME_CHUNK = 16 << 10  # bytes of a chunk of a per-frame array, at most (unless one frame is more)
+
+
+def frame_rows(values: int) -> int:
+    """Frames per chunk of a per-frame array of ``values`` float64 per frame (1 to 16).
+
+    A chunk of one frame each costs a chunk allocation and an index entry per frame and array (on
+    case 6.1, 7 arrays: ~100 us a frame); 16 frames per chunk of small arrays spread that, and a
+    chunk stays at most FRAME_CHUNK bytes (a large array keeps one frame per chunk). The values
+    in the file are the same either way.
+    """
+    return int(max(1, min(16, FRAME_CHUNK // (8 * max(values, 1)))))
 
 ENERGY_TERMS = (
     "kinetic_particles",
@@ -199,6 +213,8 @@ class ResultsWriter:
         self._refs: dict[str, np.ndarray] = {}
         self.history: StepHistory | None = None  # the per-step series (gipsy_cosim.stephistory)
         self.extra_room = 0  # bytes per frame that other writers (ParaView) add after each frame
+        # bytes the next frames may use without a look at the disk, and until when (see _room)
+        self._spare, self._recheck = 0, 0.0
 
     @property
     def path(self) -> Path:
@@ -243,7 +259,8 @@ class ResultsWriter:
             p = len(particles["id"])
             for name, unit in (("position", "m"), ("velocity", "m/s")):
                 g.create_dataset(
-                    name, shape=(0, p, 3), maxshape=(None, p, 3), dtype="f8", chunks=(1, max(p, 1), 3)
+                    name, shape=(0, p, 3), maxshape=(None, p, 3), dtype="f8",
+                    chunks=(frame_rows(3 * p), max(p, 1), 3),
                 ).attrs["units"] = unit
         sg = f.create_group("structures")
         for name, info in structures.items():
@@ -256,7 +273,7 @@ class ResultsWriter:
                 fields.append(("rotation", "rad"))
             for ds, unit in fields:
                 g.create_dataset(
-                    ds, shape=(0, k, 3), maxshape=(None, k, 3), dtype="f8", chunks=(1, k, 3)
+                    ds, shape=(0, k, 3), maxshape=(None, k, 3), dtype="f8", chunks=(frame_rows(3 * k), k, 3)
                 ).attrs["units"] = unit
             g.create_dataset(
                 "contact_force", shape=(0, 3), maxshape=(None, 3), dtype="f8", chunks=(256, 3)
@@ -360,13 +377,26 @@ class ResultsWriter:
         opens); so the next frame is started only with room for it (its HDF5 rows and, with
         ParaView, its ASCII files at 25 bytes per value, twice over) and ``RESERVE`` more for
         closing the file. Raises OutputError.
+
+        The file system is asked (``statvfs``, tens of microseconds) at most every ROOM_RECHECK
+        seconds while half its surplus at the last look covers the frames since: this writer's own
+        frames cannot fill it in between; another process filling the disk meanwhile is the race a
+        look before every frame has too (a failed write is reported, the frames before kept).
         """
         values = sum(np.size(p) for k, p in (particles or {}).items() if k in ("position", "velocity"))
         values += sum(np.size(v) for s in structures.values() for v in s.values())
         vtu = 25 * (values + 2 * sum(np.size(p) for p in (particles or {}).values())) if self.paraview else 0
-        need = 2 * (8 * (values + len(ENERGY_TERMS) + 1) + vtu + self.extra_room) + RESERVE
+        # a frame that starts a chunk of several frames allocates it whole: FRAME_CHUNK per array
+        chunks = FRAME_CHUNK * (2 * (particles is not None) + 3 * len(structures))
+        frame = 2 * (8 * (values + len(ENERGY_TERMS) + 1) + vtu + self.extra_room + chunks)
+        need = frame + RESERVE
+        now = time.monotonic()
+        if frame <= self._spare and now < self._recheck:
+            self._spare -= frame
+            return
         st = os.statvfs(self.dir)
         free = st.f_bavail * st.f_frsize
+        self._spare, self._recheck = (free - need) // 2, now + ROOM_RECHECK
         if free < need:
             raise OutputError(
                 f"writing frame {self.n} to {self.dir}: given {free} bytes free on its file system, expected "
@@ -401,17 +431,17 @@ class ResultsWriter:
         energy: dict[str, float],
     ) -> None:
         ds = self._ds
-        ds("time").extend([t])
+        ds("time").append_row(t)
         if particles is not None and self._particles:
-            ds("particles/position").extend(np.expand_dims(particles["position"], 0))
-            ds("particles/velocity").extend(np.expand_dims(particles["velocity"], 0))
+            ds("particles/position").append_row(particles["position"])
+            ds("particles/velocity").append_row(particles["velocity"])
         for name, s in structures.items():
             for key in ("displacement", "velocity", "contact_force", "rotation", "load_factor"):
                 v = s.get(key)
                 if v is not None:
-                    ds(f"structures/{name}/{key}").extend(np.expand_dims(v, 0))
+                    ds(f"structures/{name}/{key}").append_row(v)
         for term in ENERGY_TERMS:
-            ds(f"energy/{term}").extend([float(energy.get(term, np.nan))])
+            ds(f"energy/{term}").append_row(float(energy.get(term, np.nan)))
         if self.history is not None:
             self.history.flush()
         self.h5.flush()
