@@ -26,6 +26,13 @@ Options (``--options``, default all):
 ``step-O2``       step with the residual compiled with dolfinx's default flags (``-O2``), as
                   before :mod:`gipsy_dolfinx.native_kernels`; every other option's residual is
                   compiled for this machine (``-O3 -march=native``)
+``prev``          step as it was before session 5: MUMPS' LU always, and the error estimated
+                  from this solve's rates only (no learned rates, :mod:`gipsy_dolfinx.step_test`)
+``lu``            step (with learned rates) but MUMPS' LU always (no :mod:`gipsy_dolfinx.symmetric_factor`)
+``nolearn``       step (LDL^T when symmetric) without learned rates
+
+Every option but ``prev``, ``lu`` and ``nolearn`` has the shell's defaults for these two: LDL^T
+when the Jacobian is symmetric (here it is) and learned rates.
 
 Also printed: the cost of a residual assembly, of a Jacobian assembly and of a solve with the
 kept factorization (medians of 5), the pieces a Krylov solve preconditioned by the kept
@@ -66,7 +73,13 @@ OPTIONS = {
     "blr": ("none", "step", "lu", 1e-8, 0, True),
     "refresh10": ("none", "step", "lu", None, 10, True),
     "step-O2": ("none", "step", "lu", None, 0, False),
+    "prev": ("none", "step", "lu", None, 0, True),
+    "lu": ("none", "step", "lu", None, 0, True),
+    "nolearn": ("none", "step", "lu", None, 0, True),
 }
+#: options with MUMPS' LU always (no LDL^T for a symmetric Jacobian), and without learned rates
+ALWAYS_LU = ("old", "prev", "lu")
+NO_LEARNED_RATES = ("prev", "nolearn")
 
 
 class Run:
@@ -80,7 +93,11 @@ class Run:
         self.s.initialize()
         if not native:  # dolfinx's default compile flags for the residual
             self.s.model.residual_jit_options = self.s.model.jit_options
+        if option in ALWAYS_LU:
+            self.s.model.solver_class = None  # the generic solver classes: LU
         self.s.integrator = self.s._make_integrator(DT)
+        if option in NO_LEARNED_RATES:
+            self.s.integrator.solver._step.window = 0
         if factor != "lu" or blr is not None:
             use_factorization(self.s.integrator.solver, factor, blr)
         x = self.s.coupling.reference_points

@@ -69,7 +69,7 @@ from petsc4py import PETSc
 from dolfinx import fem
 from dolfinx.fem import petsc as fem_petsc
 from gipsy_cosim.errors import DivergenceError
-from gipsy_dolfinx.step_test import StepReference, estimated_error
+from gipsy_dolfinx.step_test import StepReference
 
 __all__ = [
     "NewtonOptions",
@@ -458,13 +458,13 @@ class NewtonSolver:
         start = self.step_start if self.step_start is not None else self._backup
         step_norm = ref.norm(start)  # also sets the dw that ref.energy() measures
         applied = [h["du"] for h in history if not h.get("rejected")]
-        estimate = estimated_error(applied, ref.rate)
+        estimate = ref.estimate(applied)
         small = dnorm <= o.atol or min(dnorm, estimate) <= o.rtol * step_norm
         if not small:
             return False
         if not (energy <= o.eatol or energy <= o.etol * ref.energy()):
             return False
-        ref.converged(applied)
+        ref.converged(applied, refactored=any(h["refactored"] for h in history))
         return True
 
     def _fail(self, step, history: list[dict], reason: str) -> None:

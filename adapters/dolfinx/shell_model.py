@@ -35,6 +35,7 @@ from gipsy_dolfinx.shell_forms import local_frame, shell_forms
 from gipsy_dolfinx.shell_places import Place
 from gipsy_dolfinx.shell_rotations import NodalRotations
 from gipsy_dolfinx.shell_spec import DOF_NAMES, ShellLoad, ShellSpec
+from gipsy_dolfinx.symmetric_factor import symmetric_factor_class
 
 __all__ = ["ShellModel", "NodeDofs", "cell_size", "reference_director"]
 
@@ -117,6 +118,9 @@ class ShellModel:
     form_compiler_options: dict | None = None
     jit_options: dict | None = None
     newton_update = None
+    #: the solver classes' subclass that keeps LDL^T when the Jacobian is symmetric
+    #: (:mod:`.symmetric_factor`; ``None``: MUMPS' LU always)
+    solver_class = staticmethod(symmetric_factor_class)
 
     def __init__(
         self, spec: ShellSpec, comm=MPI.COMM_WORLD, mesh_of: ShellModel | None = None, surface=None

@@ -25,11 +25,26 @@ may be met at the first correction (the predictor was already right to within th
 
 The energy ``dw . A dw`` costs one matrix-vector product, made only once the increment test
 holds.
+
+**Learned contraction rates.** The kept factorization's corrections do not contract at one
+rate: on case 6.2's chute the rates of the corrections of a step are, in order, about 1e-5, 1e-2
+and 1e-4 (a transient of the stale factorization: the first correction removes the linear part
+of the error, the second meets the part the kept matrix gets wrong, the third is at the floor
+of round-off). An estimate from the last measured rates (1e-2) after the third correction then
+asks for a fourth, which only confirms that the third was enough. So the rates are also learned
+across steps: after ``n`` corrections the rate of the next one is predicted as the largest rate
+measured at that position in the last :attr:`StepReference.window` converged solves with the same
+factorization, scaled up by how much slower this solve's last rate is than the largest one learned
+at its position (a step that contracts worse than the recent ones is assumed to go on so). With
+no rate learned at that position in the window (a new factorization, or none of the recent solves
+went that far), :func:`estimated_error` is used, so at least one solve in ``window`` measures the
+rate again.
 """
 
 from __future__ import annotations
 
 import math
+from collections import deque
 
 from petsc4py import PETSc
 
@@ -75,6 +90,31 @@ class StepReference:
         self.last_norm = self.last_energy = 0.0  # ||dw|| and |dw . A dw| of the last evaluation
         #: the slow contraction rate of the last converged solve that measured one (None: none yet)
         self.rate: float | None = None
+        #: position j -> (solve, rate of correction j over correction j-1) of recent solves
+        self.profile: dict[int, deque] = {}
+        self.solves = 0  # converged solves so far
+
+    #: converged solves in which a rate learned at a position is used (0: never learned)
+    window: int = 20
+
+    def _learned(self, j: int) -> float | None:
+        """The largest rate learned at position ``j`` in the last :attr:`window` solves, or None."""
+        rates = self.profile.get(j)
+        if not rates:
+            return None
+        while rates and rates[0][0] <= self.solves - self.window:
+            rates.popleft()
+        return max(r for _, r in rates) if rates else None
+
+    def estimate(self, increments: list[float]) -> float:
+        """The error left after the last of ``increments``: learned rates, else :func:`estimated_error`."""
+        n = len(increments)
+        if n >= 2 and self.window > 0 and min(increments[:-1]) > 0:
+            ahead, last = self._learned(n), self._learned(n - 1)
+            if ahead is not None and last is not None and last > 0:
+                theta = ahead * max(1.0, (increments[-1] / increments[-2]) / last)
+                return theta / (1.0 - theta) * increments[-1] if theta < 1.0 else math.inf
+        return estimated_error(increments, self.rate)
 
     def norm(self, start: PETSc.Vec) -> float:
         """``max(||w - w_n||, floor * S)`` for the iterate now (after the correction)."""
@@ -88,10 +128,19 @@ class StepReference:
         self.last_energy = abs(self.dw.dot(self.Adw))
         return max(self.last_energy, self.floor**2 * self.energy_scale)
 
-    def converged(self, increments: list[float]) -> None:
-        """Book the converged step's ``||dw||``, energy and slow rate (of its ``increments``)."""
+    def converged(self, increments: list[float], refactored: bool = False) -> None:
+        """Book the converged step's ``||dw||``, energy and rates (of its ``increments``).
+
+        ``refactored``: the solve made a new factorization (the rates learned before are dropped).
+        """
         if len(increments) >= 3 and min(increments[-3:-1]) > 0:
             self.rate = max(increments[-1] / increments[-2], increments[-2] / increments[-3])
+        if refactored:
+            self.profile.clear()
+        self.solves += 1
+        for j in range(1, len(increments)):
+            if increments[j - 1] > 0:
+                self.profile.setdefault(j, deque()).append((self.solves, increments[j] / increments[j - 1]))
         self.scale = max(self.scale, self.last_norm)
         self.energy_scale = max(self.energy_scale, self.last_energy)
 
