@@ -2,10 +2,11 @@
 """Keep MUMPS' symmetric LDL^T instead of its LU when the assembled matrix is symmetric.
 
 The kept factorization of modified Newton (and the factor-once linear solver) is used for every
-back-substitution of a run; a back-substitution reads the whole factor, so its cost follows the
-factor's size. MUMPS' LDL^T (:mod:`.factorizations`) stores half of what its LU stores (6.5 M
-against 13.0 M entries for case 6.2's chute) and its back-substitution costs about 0.8 of the
-LU's (measured in ``cases/grains_on_shell/README.md``).
+back-substitution of a run (full Newton's serves one solve: it keeps MUMPS' LU, unmeasured); a
+back-substitution reads the whole factor, so its cost follows the factor's size. MUMPS' LDL^T
+(:mod:`.factorizations`) stores half of what its LU stores (6.5 M against 13.0 M entries for case
+6.2's chute) and its back-substitution costs about 0.8 of the LU's (measured in
+``cases/grains_on_shell/README.md``).
 
 Whether a matrix is symmetric is measured, not assumed: after every assembly of the Jacobian the
 relative asymmetry ``||A - A^T||_F / ||A||_F`` is computed (a transposed copy, made only when a
@@ -24,6 +25,7 @@ from __future__ import annotations
 from petsc4py import PETSc
 
 from gipsy_dolfinx.factorizations import Factorization, use_factorization
+from gipsy_dolfinx.linear import LinearSolver
 
 __all__ = ["SYMMETRY_TOLERANCE", "asymmetry", "symmetric_factor_class"]
 
@@ -58,12 +60,17 @@ def symmetric_factor_class(base: type) -> type:
 
         def assemble_jacobian(self) -> None:
             super().assemble_jacobian()
-            if self.factor_solver == "mumps":  # not when a model chose PETSc's serial LU
+            if self._keeps_factor and self.factor_solver == "mumps":  # not PETSc's serial LU
                 self._pick_factorization()
+
+        @property
+        def _keeps_factor(self) -> bool:
+            """Whether a factorization serves many solves (full Newton's serves one: not measured)."""
+            return self.options.modified or isinstance(self, LinearSolver)
 
         def restore_factorization(self, saved: dict | None) -> None:
             super().restore_factorization(saved)
-            if saved is not None and self._fresh and self.factor_solver == "mumps":  # values put back
+            if saved is not None and self._fresh and self._keeps_factor and self.factor_solver == "mumps":
                 self._pick_factorization()
 
         def _pick_factorization(self) -> None:
