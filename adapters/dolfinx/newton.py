@@ -270,6 +270,8 @@ class NewtonSolver:
         self.step_start: PETSc.Vec | None = None
         self._step = (StepReference(self.x, self.A, self.options.step_floor)
                       if self.options.reference == "step" else None)
+        if self._step is not None and not self.options.modified:
+            self._step.window = 0  # rates are learned for a kept factorization only
 
     # -- pieces -----------------------------------------------------------------------------
     def use_factor_solver(self, solver: FactorSolver) -> None:

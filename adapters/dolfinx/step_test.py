@@ -34,11 +34,13 @@ of round-off). An estimate from the last measured rates (1e-2) after the third c
 asks for a fourth, which only confirms that the third was enough. So the rates are also learned
 across steps: after ``n`` corrections the rate of the next one is predicted as the largest rate
 measured at that position in the last :attr:`StepReference.window` converged solves with the same
-factorization (full Newton, which factors at every iteration: the last solve), scaled up by how much slower this solve's last rate is than the largest one learned
-at its position (a step that contracts worse than the recent ones is assumed to go on so). With
+factorization (modified Newton only: full Newton factors at every iteration), scaled up by how
+much slower this solve's last rate is than the largest one learned at its position (a step that
+contracts worse than the recent ones is assumed to go on so). With
 no rate learned at that position in the window (a new factorization, or none of the recent solves
 went that far), :func:`estimated_error` is used, so at least one solve in ``window`` measures the
-rate again.
+rate again. What is learned is not part of a snapshot: a restored modified-Newton shell (which
+factorizes again: its factorization is not saved either) learns anew.
 """
 
 from __future__ import annotations
