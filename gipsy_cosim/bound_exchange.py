@@ -67,12 +67,26 @@ class BoundDem:
                 self.force[link.name],
                 self.moment[link.name],
             )
+        # per link, looked up once: (x1, x0, chord velocity, slot) by name, (buffer, force, moment) in order
+        self._chord = {
+            lk.name: (coupling.buffers[lk.name].x1, coupling.buffers[lk.name].x0, self.vel[lk.name],
+                      self.slot[lk.name])
+            for lk in coupling.links
+        }
+        self._loads = [
+            (coupling.buffers[lk.name], self.force[lk.name], self.moment[lk.name] if lk.rotations else None)
+            for lk in coupling.links
+        ]
 
     def current(self, coupling: StaggeredCoupling) -> bool:
         """Whether the binding is of this coupling's DEM and buffers."""
-        return self.dem is coupling.dem and all(
-            coupling.buffers[name] is buf for name, buf in self.buffers.items()
-        ) and len(self.buffers) == len(coupling.buffers)
+        if self.dem is not coupling.dem or len(self.buffers) != len(coupling.buffers):
+            return False
+        theirs = coupling.buffers
+        for name, buf in self.buffers.items():
+            if theirs.get(name) is not buf:
+                return False
+        return True
 
     def advance(self, coupling: StaggeredCoupling, active: list[StructureLink], h: float, k: int) -> None:
         """The DEM stage of one coupling step (or of a multirate macro-step of k steps).
@@ -80,29 +94,28 @@ class BoundDem:
         Called inside the step's ``coupling`` timer (the manager's share: the chord velocities,
         the loads into the accumulators); the engine call is a ``dem`` block inside it.
         """
-        t = coupling.timers
-        self.write.fill(0)
+        write = self.write
+        write.fill(0)
         span = coupling.dt * k
+        chord = self._chord
         for link in active:  # the chord velocity (x1 - x0) / (k H), as the separate writes give it
-            buf = coupling.buffers[link.name]
-            vel = self.vel[link.name]
-            np.subtract(buf.x1, buf.x0, out=vel)
+            x1, x0, vel, slot = chord[link.name]
+            np.subtract(x1, x0, out=vel)
             np.divide(vel, span, out=vel)
-            self.write[self.slot[link.name]] = 1
-        with t("dem"):
-            self.dem.advance_bound(h, self.write)
-        sign = coupling.sign
-        for link in coupling.links:
-            buf = coupling.buffers[link.name]
-            f = self.force[link.name]
-            mo = self.moment[link.name] if link.rotations else None
-            if sign != 1.0:
+            write[slot] = 1
+        with coupling.timers("dem"):
+            self.dem.advance_bound(h, write)
+        if coupling.sign != 1.0:
+            sign = coupling.sign
+            for buf, f, mo in self._loads:
                 buf.clear_accumulator()
                 buf.accumulate(sign * f, None if mo is None else sign * mo, 1.0)
-                continue
+            return
+        add = np.add
+        for buf, f, mo in self._loads:
             # the accumulator cleared and the load added (1.0 * f is f): 0.0 + f, in one operation
-            np.add(f, 0.0, out=buf.acc_force)
+            add(f, 0.0, out=buf.acc_force)
             if mo is not None:
-                np.add(mo, 0.0, out=buf.acc_moment)
+                add(mo, 0.0, out=buf.acc_moment)
             else:
                 buf.acc_moment.fill(0.0)

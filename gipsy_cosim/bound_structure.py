@@ -48,11 +48,15 @@ class BoundStructures:
 
     def current(self, coupling: StaggeredCoupling) -> bool:
         """Whether the binding is of this coupling's buffers and participants."""
-        return len(self.buffers) == len(coupling.buffers) and all(
-            coupling.buffers[lk.name] is self.buffers.get(lk.name)
-            and lk.participant is self.participants.get(lk.name)
-            for lk in coupling.links
-        )
+        theirs = coupling.buffers
+        if len(self.buffers) != len(theirs):
+            return False
+        mine, parts = self.buffers, self.participants
+        for lk in coupling.links:
+            name = lk.name
+            if theirs[name] is not mine.get(name) or lk.participant is not parts.get(name):
+                return False
+        return True
 
     def solve(self, coupling: StaggeredCoupling, link: StructureLink, force: np.ndarray, dt: float) -> bool:
         """Solve ``link``'s structure under ``force`` through its bound arrays; False if it has none."""

@@ -73,6 +73,10 @@ from gipsy_cosim.timing import StageTimers
 
 __all__ = ["CouplingOptions", "StructureLink", "StepReport", "StaggeredCoupling"]
 
+# the reductions behind ndarray.max / min / any, without their Python wrappers (the per-step tests
+# of the sleep decision and the commit run on arrays of a few points)
+_max, _min, _any, _sum = np.maximum.reduce, np.minimum.reduce, np.logical_or.reduce, np.add.reduce
+
 
 @dataclass(frozen=True)
 class CouplingOptions:
@@ -267,28 +271,36 @@ class StaggeredCoupling:
         A structure in a structure contact never sleeps: the other may strike it within a step,
         and a frozen structure would not take its share of that step's contact impulse.
         """
+        links = self.links
+        if not self.opt.sleep:
+            for link in links:
+                link.asleep = False
+            return
         reach = None
-        touching = set() if self.contact is None else {self.links[k].name for k in self.contact.members}
-        for link in self.links:
-            buf = self.buffers[link.name]
-            if not self.opt.sleep or (link.needs_first_solve and link.solves == 0) or link.name in touching:
+        touching = () if self.contact is None else {links[k].name for k in self.contact.members}
+        rv = self.opt.rest_velocity
+        now = self.time
+        buffers = self.buffers
+        for link in links:
+            if (link.needs_first_solve and link.solves == 0) or now < link.loaded_until or (
+                touching and link.name in touching
+            ):
                 link.asleep = False
                 continue
-            if self.time < link.loaded_until:
-                link.asleep = False
-                continue
+            buf = buffers[link.name]
             # no load now or last step, and every |v| at most rest_velocity (NaN: not at rest);
-            # scalar tests on the small arrays, the cheap ones first
-            rv = self.opt.rest_velocity
-            at_rest = buf.n == 0 or (
-                not buf.force.any()
-                and not buf.applied_prev.any()
-                and bool(buf.v1.max() <= rv)
-                and bool(-buf.v1.min() <= rv)
-            )
-            if not at_rest:
-                link.asleep = False
-                continue
+            # scalar reductions on the small arrays, the one that fails most often (a moving
+            # structure) first
+            if buf.n != 0:
+                v1 = buf.v1
+                if not (
+                    _max(v1, None) <= rv
+                    and -_min(v1, None) <= rv
+                    and not _any(buf.force, None)
+                    and not _any(buf.applied_prev, None)
+                ):
+                    link.asleep = False
+                    continue
             if self.dem is None:
                 link.asleep = True
                 continue
@@ -419,6 +431,8 @@ class StaggeredCoupling:
         active = self._wake_or_freeze()
         coupled = (self.dem is not None or self.contact is not None) and bool(active)
         iterate = self.opt.iterations > 1 and coupled
+        if not iterate and (not coupled or self.opt.relaxation != "constant"):
+            return self._plain_step(active)
         report = StepReport(solved={link.name: not link.asleep for link in self.links})
         applied = {name: buf.force.copy() for name, buf in self.buffers.items()}
         if iterate and self.opt.predictor == "linear":
@@ -500,6 +514,29 @@ class StaggeredCoupling:
         self.last = report
         return report
 
+    def _plain_step(self, active: list[StructureLink]) -> StepReport:
+        """The explicit staggered step (no iterations, no relaxation): what :meth:`_step` does then.
+
+        The common case, without the tests and the loop of the iterated step that cannot fire.
+        """
+        report = StepReport(solved={link.name: not link.asleep for link in self.links})
+        applied = {name: buf.force.copy() for name, buf in self.buffers.items()}
+        self._solve_structures(active, applied)
+        if self.dem is not None:
+            self._advance_dem(active)
+        if self.contact is not None:
+            with self.timers("coupling"):
+                if self.dem is None:
+                    for buf in self.buffers.values():
+                        buf.clear_accumulator()
+                self._contact_stage()
+        self._commit(applied, 1)
+        self.iterations_total += 1
+        self.step_index = i = self.step_index + 1
+        self.time = i * self.dt
+        self.last = report
+        return report
+
     def free_steps(self, k: int) -> StepReport:
         """Take k coupling steps with nothing to couple (no structure, no structure contact): one DEM advance.
 
@@ -540,12 +577,15 @@ class StaggeredCoupling:
         Returns the structures to solve. (Called inside the step's ``coupling`` timer.)
         """
         self._update_sleep()
+        active = []
         for link in self.links:
             if link.asleep:
                 buf = self.buffers[link.name]
                 buf.x1[...] = buf.x0
                 buf.v1.fill(0.0)
-        return [link for link in self.links if not link.asleep]
+            else:
+                active.append(link)
+        return active
 
     def _macro_step(self, k: int) -> StepReport:
         """One multirate macro-step of k coupling steps (no contact load, nothing within reach)."""
@@ -612,12 +652,19 @@ class StaggeredCoupling:
         Returns whether any structure now carries a contact load (a multirate macro-step's miss).
         """
         hit = False
+        opt = self.opt
+        iqn = opt.relaxation == "iqn-ils"
+        linear = opt.predictor == "linear"
+        exchanged = self.dem is not None or self.contact is not None
+        buffers = self.buffers
         for link in self.links:
-            buf = self.buffers[link.name]
+            name = link.name
+            buf = buffers[name]
+            acc = buf.acc_force
             # finite: one sum each (a NaN or inf makes it non-finite; only then the full test,
             # which also rules out an overflow of the sum of finite values)
-            if not math.isfinite(float(buf.acc_force.sum()) + float(buf.x1.sum())) and not (
-                np.isfinite(buf.acc_force).all() and np.isfinite(buf.x1).all()
+            if not math.isfinite(float(_sum(acc, None)) + float(_sum(buf.x1, None))) and not (
+                np.isfinite(acc).all() and np.isfinite(buf.x1).all()
             ):
                 first, last = self.step_index + 1, self.step_index + k
                 when = (
@@ -626,23 +673,25 @@ class StaggeredCoupling:
                     else f"coupling steps {first}..{last}"
                 )
                 raise DivergenceError(
-                    f"{when}: structure {link.name!r} got a non-finite contact force or surface position; "
+                    f"{when}: structure {name!r} got a non-finite contact force or surface position; "
                     "the last output frame is the last good state",
                     step=last,
                 )
-            if link.asleep:
-                applied[link.name] = buf.applied_prev.copy()
-            if self.opt.relaxation == "iqn-ils" and link.name in self._x_ref:
-                u = float(np.linalg.norm(buf.x1 - self._x_ref[link.name]))
+            asleep = link.asleep
+            if asleep:
+                applied[name] = buf.applied_prev.copy()
+            if iqn and name in self._x_ref:
+                u = float(np.linalg.norm(buf.x1 - self._x_ref[name]))
                 self._disp_scale = max(self._disp_scale, u)
-            buf.commit_step(applied[link.name], mean=link.mean_loads)
-            if self.dem is not None or self.contact is not None:
-                if self.opt.predictor == "linear":
-                    self._force_prev[link.name] = buf.force.copy()
-                buf.force[...] = buf.acc_force
-                buf.moment[...] = buf.acc_moment
-                hit = hit or bool(buf.acc_force.any())  # finite here: any() is "a value != 0"
-            if not link.asleep:
+            buf.commit_step(applied[name], mean=link.mean_loads)
+            if exchanged:
+                if linear:
+                    self._force_prev[name] = buf.force.copy()
+                np.copyto(buf.force, acc)
+                np.copyto(buf.moment, buf.acc_moment)
+                if not hit:
+                    hit = bool(_any(acc, None))  # finite here: any() is "a value != 0"
+            if not asleep:
                 link.solves += 1
         return hit
 

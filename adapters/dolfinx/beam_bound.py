@@ -30,6 +30,8 @@ from gipsy_dolfinx.mean_loads import impulse_weight
 
 __all__ = ["PointMap", "SurfaceReader", "BoundSurface"]
 
+_add_reduce = np.add.reduce  # (array, axis, dtype, out, keepdims, initial)
+
 
 class PointMap:
     """``sum_k N_k f_k`` of three components of a flat (n_blocks * 6) array, into a caller's (n, 3) array.
@@ -44,15 +46,18 @@ class PointMap:
         self.index = (6 * pts.dofs[:, :, None] + first + np.arange(3)[None, None, :]).reshape(-1)
         self.weights = np.broadcast_to(pts.N[:, :, None], (p, k, 3)).copy()
         self.terms = np.empty((p, k, 3))
+        self._flat = self.terms.reshape(-1)  # a view, made once
+        if k >= 8:
+            raise ValueError(f"internal: PointMap of {k} nodes per element, expected at most 7")
 
     def __call__(self, flat: np.ndarray, out: np.ndarray) -> None:
         """Interpolate into ``out`` (n, 3)."""
         t = self.terms
-        flat.take(self.index, out=t.reshape(-1))
-        t *= self.weights
-        np.add(t[:, 0], 0.0, out=out)  # from +0, as einsum sums (a -0.0 term gives +0.0)
-        for j in range(1, self.k):
-            out += t[:, j]
+        flat.take(self.index, out=self._flat)
+        np.multiply(t, self.weights, out=t)
+        # the sum over the k nodes from +0, in node order, as einsum sums (a -0.0 term gives +0.0):
+        # a reduction over fewer than 8 terms is sequential (numpy's pairwise sum starts at 8)
+        _add_reduce(t, 1, None, out, False, 0.0)
 
 
 class SurfaceReader:

@@ -46,6 +46,7 @@ class BoundSurfaces:
         self.engine = engine
         self.names: list[str] = []
         self.arrays: list[tuple[np.ndarray, ...]] = []  # kept alive while bound
+        self.slots: list[tuple] = []  # (the engine's surface, x, v, w, force, moment) by slot
         self.works = np.zeros(0)
         self.bad = np.zeros(1, dtype=np.intc)
         self._flags: np.ndarray | None = None  # the last flag array (its address is in _args)
@@ -57,7 +58,7 @@ class BoundSurfaces:
         """Drop every binding."""
         lmp = self.engine._require()
         lmp.helper.gh_bind_clear(lmp.fix)
-        self.names, self.arrays, self.works = [], [], np.zeros(0)
+        self.names, self.arrays, self.slots, self.works = [], [], [], np.zeros(0)
         self._flags = None
 
     def bind(
@@ -84,6 +85,7 @@ class BoundSurfaces:
         slot = int(lmp.helper.gh_bind(lmp.fix, 0 if beam else 1, s.index, *ptrs))
         self.names.append(mesh)
         self.arrays.append((x, v, w, force, moment))
+        self.slots.append((s, x, v, w, force, moment))
         self.works = np.zeros(len(self.names))
         self._flags = None
         return slot
@@ -116,10 +118,10 @@ class BoundSurfaces:
             if w is not None:
                 eng.write(name, "surface_angular_velocity", w)
             raise ConfigError(f"{name}: the helper refused a target that the engine accepts")
-        for slot, name in enumerate(self.names):
-            s = eng.surfaces[name]
-            x, v, w, force, moment = self.arrays[slot]
-            if flags[slot]:
+        for (s, x, v, w, force, moment), flag, dw in zip(
+            self.slots, flags.tolist(), self.works.tolist(), strict=True
+        ):
+            if flag:
                 s.x, s.v = x, v
                 if w is not None:
                     s.omega = w
@@ -127,4 +129,4 @@ class BoundSurfaces:
             s.force = force
             if moment is not None:
                 s.moment = moment
-            s.work += float(self.works[slot])
+            s.work += dw

@@ -156,6 +156,7 @@ class LiggghtsEngine:
         self.books = EnergyBooks()
         self.flows = Flows((), (), 1, {}, np.zeros(3), 0.0)  # made at initialize()
         self._bound: BoundSurfaces | None = None  # surfaces bound to the manager's arrays
+        self._steps_of: tuple[float, float, int] | None = None  # (dt, DEM step, steps) of the last advance
 
     @property
     def interpolates(self) -> bool:
@@ -389,14 +390,20 @@ class LiggghtsEngine:
 
     def _advance_steps(self, dt: float) -> int:
         """The DEM steps of an advance by ``dt``, checked (and the moving walls' reach)."""
-        n = int(round(float(dt) / self.spec.dt))
-        if n < 1 or abs(n * self.spec.dt - float(dt)) > 1e-9 * float(dt):
-            raise ConfigError(
-                f"dt: given {dt!r} s, expected a positive integer multiple of the DEM step {self.spec.dt!r} s"
-            )
-        t_end = self.time + n * self.spec.dt
+        last = self._steps_of
+        if last is not None and last[0] == dt and last[1] == self.spec.dt:  # checked once per step size
+            n = last[2]
+        else:
+            n = int(round(float(dt) / self.spec.dt))
+            if n < 1 or abs(n * self.spec.dt - float(dt)) > 1e-9 * float(dt):
+                raise ConfigError(
+                    f"dt: given {dt!r} s, expected a positive integer multiple of the DEM step "
+                    f"{self.spec.dt!r} s"
+                )
+            self._steps_of = (dt, self.spec.dt, n)
         if not self._moving:
             return n
+        t_end = self.time + n * self.spec.dt
         lo_d, hi_d = np.array(self.spec.domain.lo), np.array(self.spec.domain.hi)
         for name, lo, hi, vel in self._moving:
             lo_t, hi_t = lo + vel * t_end, hi + vel * t_end
