@@ -20,6 +20,8 @@ import numpy as np
 
 __all__ = ["InterfaceBuffer"]
 
+_any, _sum = np.logical_or.reduce, np.add.reduce
+
 
 @dataclass
 class InterfaceBuffer:
@@ -100,17 +102,19 @@ class InterfaceBuffer:
         ``(F_prev + F) / 2 . (x1 - x0)``. Moments times spins are left out (spins come only from
         friction). This is the structure side of the interface energy audit. Returns the step's work.
         """
+        # ndarray.any / sum are these reductions; called as they are, without their Python wrappers
         if mean:
-            dw = float(np.sum(applied_force * (self.x1 - self.x0))) if np.any(applied_force) else 0.0
-        elif self.applied_prev.any() or np.any(applied_force):
-            dw = float(np.sum(0.5 * (self.applied_prev + applied_force) * (self.x1 - self.x0)))
+            dw = float(_sum(applied_force * (self.x1 - self.x0), None)) if _any(applied_force, None) else 0.0
+        elif _any(self.applied_prev, None) or _any(applied_force, None):
+            dw = float(_sum(0.5 * (self.applied_prev + applied_force) * (self.x1 - self.x0), None))
         else:  # no load before or now (a structure between impacts): no work, exactly
             dw = 0.0
-        self.applied_prev[...] = applied_force
+        copy = np.copyto
+        copy(self.applied_prev, applied_force)
         self.work += dw
-        self.x0[...] = self.x1
-        self.v0[...] = self.v1
-        self.w0[...] = self.w1
+        copy(self.x0, self.x1)
+        copy(self.v0, self.v1)
+        copy(self.w0, self.w1)
         return dw
 
     @property
