@@ -25,23 +25,26 @@ class _Stage:
     Re-entrant: a stage nested in itself keeps one start per open use on the timers' stack.
     """
 
-    __slots__ = ("name", "timers")
+    __slots__ = ("name", "timers", "_stack", "_seconds", "_calls")
 
     def __init__(self, timers: StageTimers, name: str) -> None:
         self.timers = timers
         self.name = name
+        # the timers' own containers, held here (they live as long as the timers)
+        self._stack, self._seconds, self._calls = timers._stack, timers.seconds, timers.calls
 
     def __enter__(self) -> None:
-        self.timers._stack.append([_clock(), 0.0])
+        self._stack.append([_clock(), 0.0])
 
     def __exit__(self, *exc: object) -> None:
-        t = self.timers
-        start, inner = t._stack.pop()
+        stack = self._stack
+        start, inner = stack.pop()
         total = _clock() - start
-        t.seconds[self.name] += total - inner
-        t.calls[self.name] += 1
-        if t._stack:
-            t._stack[-1][1] += total
+        name = self.name
+        self._seconds[name] += total - inner
+        self._calls[name] += 1
+        if stack:
+            stack[-1][1] += total
 
 
 class StageTimers:
@@ -65,9 +68,11 @@ class StageTimers:
 
     def move(self, src: str, dst: str, seconds: float) -> None:
         """Charge ``seconds`` timed as ``src`` to ``dst`` instead (a call that did both's work)."""
-        self(dst)  # known stage
-        self.seconds[src] -= seconds
-        self.seconds[dst] += seconds
+        sec = self.seconds
+        if dst not in sec:
+            self(dst)  # a new stage
+        sec[src] -= seconds
+        sec[dst] += seconds
         self.calls[dst] += 1
 
     @property

@@ -121,29 +121,31 @@ class BoundSurface:
         self.scratch = np.empty((n, 3))
         self._gamma_of: object = None  # the integrator whose impulse weight is kept
         self._gamma: float | None = None
+        self._keep: float | None = None  # -(1 - gamma) / gamma, the factor on the last end load
 
     def take_loads(self, m: object, mean: bool) -> None:
         """The bound loads into the beam's point loads (as ``write`` and ``_take_loads`` do)."""
         c = m.contact  # type: ignore[attr-defined]
+        if mean:
+            integ = m.integrator  # type: ignore[attr-defined]
+            if integ is not self._gamma_of:
+                g = impulse_weight(integ)
+                self._gamma_of, self._gamma = integ, g
+                self._keep = None if g is None else -(1.0 - g) / g
+            g = self._gamma
         pairs = (("contact_force", self.force, c.force), ("contact_moment", self.moment, c.moment))
         for name, src, dst in pairs:
             if src is None:
                 continue
-            if not math.isfinite(float(src.sum())) and not np.all(np.isfinite(src)):
+            # finite: one sum (ndarray.sum's reduction, without its wrapper); the full test only then
+            if not math.isfinite(float(_add_reduce(src, None))) and not np.all(np.isfinite(src)):
                 raise ConfigError(
                     f"given {name} with non-finite values, expected finite values of shape {src.shape}"
                 )
-            if not mean:
-                dst[...] = src
-                continue
-            integ = m.integrator  # type: ignore[attr-defined]
-            if integ is not self._gamma_of:
-                self._gamma_of, self._gamma = integ, impulse_weight(integ)
-            g = self._gamma
-            if g is None:
-                dst[...] = src
+            if not mean or g is None:
+                np.copyto(dst, src)
             else:  # to_end_load, its quotient into a scratch array
-                dst *= -(1.0 - g) / g
+                dst *= self._keep
                 np.divide(src, g, out=self.scratch)
                 dst += self.scratch
 
