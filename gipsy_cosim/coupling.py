@@ -503,7 +503,7 @@ class StaggeredCoupling:
                     n = applied[lk.name].size
                     applied[lk.name] = upd[off : off + n].reshape(-1, 3)
                     off += n
-        self._commit(applied, 1)
+        self._commit(applied, 1, False)
         if iterate:
             new = np.concatenate([self.buffers[lk.name].force.ravel() for lk in active])
             self._force_scale = max(self._force_scale, float(np.linalg.norm(new)))
@@ -530,7 +530,7 @@ class StaggeredCoupling:
                     for buf in self.buffers.values():
                         buf.clear_accumulator()
                 self._contact_stage()
-        self._commit(applied, 1)
+        self._commit(applied, 1, False)
         self.iterations_total += 1
         self.step_index = i = self.step_index + 1
         self.time = i * self.dt
@@ -646,10 +646,11 @@ class StaggeredCoupling:
                 self.qn_resets += 1
         self._qn_key = (solved, contacts)
 
-    def _commit(self, applied: dict[str, np.ndarray], k: int) -> bool:
+    def _commit(self, applied: dict[str, np.ndarray], k: int, hit_wanted: bool = True) -> bool:
         """End the step of ``k`` coupling steps: check, book the applied loads, keep the DEM's new ones.
 
-        Returns whether any structure now carries a contact load (a multirate macro-step's miss).
+        Returns whether any structure now carries a contact load (a multirate macro-step's miss;
+        with ``hit_wanted`` False, False: a single step does not ask).
         """
         hit = False
         opt = self.opt
@@ -689,7 +690,7 @@ class StaggeredCoupling:
                     self._force_prev[name] = buf.force.copy()
                 np.copyto(buf.force, acc)
                 np.copyto(buf.moment, buf.acc_moment)
-                if not hit:
+                if hit_wanted and not hit:
                     hit = bool(_any(acc, None))  # finite here: any() is "a value != 0"
             if not asleep:
                 link.solves += 1
