@@ -32,32 +32,80 @@ __all__ = ["PointMap", "SurfaceReader", "BoundSurface"]
 
 _add_reduce = np.add.reduce  # (array, axis, dtype, out, keepdims, initial)
 
+try:  # SciPy's compiled CSR product y += A x (private module; without it, the NumPy path)
+    from scipy.sparse._sparsetools import csr_matvec as _csr_matvec
+except ImportError:  # pragma: no cover - SciPy is a dependency of the environment
+    _csr_matvec = None
+
 
 class PointMap:
     """``sum_k N_k f_k`` of three components of a flat (n_blocks * 6) array, into a caller's (n, 3) array.
 
-    One process owning every point (in order) only: ``take`` of the points' dofs, one product and
-    the sum over the element's nodes into ``out``.
+    One process owning every point (in order) only. The map is a sparse matrix, one row per point
+    and component, its k entries in the element's node order; one compiled CSR product
+    (SciPy's ``csr_matvec``, which sums ``0 + N_0 f_0 + N_1 f_1 + ...`` in the stored order) gives
+    each value as the ``einsum`` sums it. Checked once, at construction, against the NumPy path
+    (``take`` of the dofs, one product, the sum over the nodes) on values with signed zeros and
+    mixed magnitudes: a build that contracts the products and sums (FMA) or reorders them differs
+    and falls back to that path.
     """
 
     def __init__(self, pts: AxisPoints, first: int) -> None:
         p, k = pts.dofs.shape
+        if k >= 8:
+            raise ValueError(f"internal: PointMap of {k} nodes per element, expected at most 7")
         self.k = k
         self.index = (6 * pts.dofs[:, :, None] + first + np.arange(3)[None, None, :]).reshape(-1)
         self.weights = np.broadcast_to(pts.N[:, :, None], (p, k, 3)).copy()
         self.terms = np.empty((p, k, 3))
         self._flat = self.terms.reshape(-1)  # a view, made once
-        if k >= 8:
-            raise ValueError(f"internal: PointMap of {k} nodes per element, expected at most 7")
+        # the CSR form: row 3 i + c holds N[i, j] at column 6 dofs[i, j] + first + c, j in order
+        self.rows = 3 * p
+        self.indptr = np.arange(0, 3 * p * k + 1, k, dtype=np.intc)
+        self.columns = np.ascontiguousarray(
+            (6 * pts.dofs[:, None, :] + first + np.arange(3)[None, :, None]).reshape(-1), dtype=np.intc
+        )
+        self.data = np.ascontiguousarray(np.broadcast_to(pts.N[:, None, :], (p, 3, k)).reshape(-1))
+        self.size = int(self.index.max(initial=-1)) + 1  # the flat arrays must be at least this long
+        self.compiled = _csr_matvec is not None and self._same_sums()
 
-    def __call__(self, flat: np.ndarray, out: np.ndarray) -> None:
-        """Interpolate into ``out`` (n, 3)."""
+    def _numpy(self, flat: np.ndarray, out: np.ndarray) -> None:
         t = self.terms
         flat.take(self.index, out=self._flat)
         np.multiply(t, self.weights, out=t)
         # the sum over the k nodes from +0, in node order, as einsum sums (a -0.0 term gives +0.0):
         # a reduction over fewer than 8 terms is sequential (numpy's pairwise sum starts at 8)
         _add_reduce(t, 1, None, out, False, 0.0)
+
+    def _same_sums(self) -> bool:
+        """Whether the compiled product gives the NumPy path's values bit for bit (tried on a sample)."""
+        rng = np.random.default_rng(20261217)
+        a, b = np.empty((self.rows // 3, 3)), np.empty((self.rows // 3, 3))
+        for _ in range(8):
+            flat = rng.standard_normal(self.size) * 10.0 ** rng.integers(-12, 12, self.size)
+            flat[rng.random(self.size) < 0.25] = -0.0
+            self._numpy(flat, a)
+            b.fill(0.0)
+            _csr_matvec(self.rows, self.size, self.indptr, self.columns, self.data, flat, b.reshape(-1))
+            if a.tobytes() != b.tobytes():
+                return False
+        return True
+
+    def __call__(self, flat: np.ndarray, out: np.ndarray) -> None:
+        """Interpolate into ``out`` (n, 3)."""
+        if (
+            self.compiled
+            and flat.ndim == 1
+            and flat.shape[0] >= self.size
+            and out.size == self.rows
+            and flat.dtype == np.float64
+            and flat.flags.c_contiguous
+            and out.flags.c_contiguous
+        ):
+            out.fill(0.0)  # the product adds into it: 0 + N_0 f_0 + ...
+            _csr_matvec(self.rows, flat.shape[0], self.indptr, self.columns, self.data, flat, out.reshape(-1))
+            return
+        self._numpy(flat, out)
 
 
 class SurfaceReader:
