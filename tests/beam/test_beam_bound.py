@@ -86,3 +86,33 @@ def test_a_bound_advance_refuses_non_finite_loads_and_wrong_arrays(cantilever):
         b.advance_bound(1e-4)
     a.finalize()
     b.finalize()
+
+
+@pytest.mark.parametrize("points", [None, BETWEEN])
+def test_point_map_compiled_and_numpy_paths_equal_the_einsum_bitwise(cantilever, points):
+    """The CSR product and the NumPy fallback of PointMap give AxisPoints.interpolate's values exactly.
+
+    Tolerance 0: both sum ``0 + N_0 f_0 + N_1 f_1 + N_2 f_2`` in node order, as the einsum does; the
+    values have signed zeros and magnitudes over 24 decades, where another order would differ.
+    """
+    from gipsy_dolfinx.beam_bound import PointMap
+
+    kw = {} if points is None else {"coupling_points": points}
+    a, _ = _pair(cantilever(count=4, nodes=3, kind="newmark", **kw), "end")
+    pts = a.model.contact
+    pm = PointMap(pts, 0)
+    assert pm.compiled  # this environment's SciPy sums in order (else the fallback alone is used)
+    rng = np.random.default_rng(7)
+    size = a.model.w.x.array.size
+    for _ in range(20):
+        flat = rng.standard_normal(size) * 10.0 ** rng.integers(-12, 12, size)
+        flat[rng.random(size) < 0.3] = -0.0
+        want = np.einsum("pk,pkc->pc", pts.N, flat.reshape(-1, 6)[pts.dofs][:, :, 0:3])
+        got = np.empty_like(want)
+        pm(flat, got)
+        assert got.tobytes() == want.tobytes()
+        pm.compiled = False
+        pm(flat, got)
+        pm.compiled = True
+        assert got.tobytes() == want.tobytes()
+    a.finalize()
