@@ -14,6 +14,10 @@ changes once the engines are no-ops, so every step takes the same path: the rod 
 contact). Medians of the repetitions, wall time per step.
 
     docker/env.sh python3 benchmarks/bench_manager_python.py --steps 20000 --repeat 5
+
+Measured (--steps 4000 --repeat 3, three runs alternated with the code before the per-step cuts
+of the manager, the bound exchanges and the beam's point maps; load 1.8-3 on 2 cores): python only
+0.081-0.084 -> 0.051-0.052 ms per step, coupled 0.187-0.191 -> 0.152 ms.
 """
 
 from __future__ import annotations
