@@ -32,9 +32,11 @@ A folder without a manifest, or whose files do not match their hashes, is not a 
 Only the newest ``keep`` checkpoints are kept.
 
 The structures' states are split by rank the way dolfinx partitions the mesh; a restart on the same
-rank count reads each rank's file (bitwise), one on another rank count maps the beams' and
-shells' partition-free form onto the new partition (auto beams and shells: refused). The DEM and
-coupling states are global.
+rank count reads each rank's file (bitwise) when every rank holds the parts it held then (the
+manifest keeps each rank's fingerprint of them, ``partition_keys``: the partitioner may split the
+same mesh otherwise on the same rank count), and one on another rank count, or on other parts,
+maps the beams', membranes' and shells' partition-free form onto the new partition (auto beams
+and shells: refused). The DEM and coupling states are global.
 """
 
 from __future__ import annotations
@@ -187,6 +189,7 @@ def write_checkpoint(sim: Any, keep: int = 2) -> Path:
         err = f"{type(exc).__name__}: {exc}"
     errors = [e for e in comm.allgather(err) if e]
     gathered = comm.gather(files, root=0)
+    keys = comm.gather(_partition_keys(sim), root=0)
     final = root / name
     if rank == 0 and not errors:
         allfiles: dict[str, dict[str, Any]] = {}
@@ -203,6 +206,7 @@ def write_checkpoint(sim: Any, keep: int = 2) -> Path:
             "grid_frames": min(sim.writer.n, step // sim.scene.output_every + 1),
             "has_structures": bool(sim.structures),
             "structures_global": st_global is not None and bool(sim.structures),
+            "partition_keys": keys,
             "scene_yaml": sim.raw_yaml,
             "files": allfiles,
         }
@@ -267,6 +271,12 @@ def _valid(folder: Path) -> dict[str, Any] | str:
             ok = ok and (kind is bool or not isinstance(val, bool))
             if not ok or (kind is int and val < 0):
                 return f"its manifest.json has {key} = {str(val)[:40]!r}, expected a {kind.__name__}"
+        keys = manifest.get("partition_keys")  # absent in checkpoints written before it was kept
+        if keys is not None and not (
+            isinstance(keys, list) and len(keys) == manifest["ranks"]
+            and all(isinstance(d, dict) and all(isinstance(v, str) for v in d.values()) for d in keys)
+        ):
+            return f"its manifest.json has partition_keys = {str(keys)[:40]!r}, expected one mapping per rank"
         files = manifest["files"]
         if "run.npz" not in files:
             return "its manifest.json lists no run.npz"
@@ -333,6 +343,25 @@ def newest_checkpoint(out_dir: Path, comm: Any) -> tuple[Path, dict[str, Any]]:
             "--restart",
         )
     return found
+
+
+def _partition_keys(sim: Any) -> dict[str, str]:
+    """This rank's fingerprint of each structure's partition (those that can tell; not collective)."""
+    return {s.name: s.partition_key() for s in sim.structures if hasattr(s, "partition_key")}
+
+
+def _same_partition(sim: Any, manifest: dict[str, Any]) -> bool:
+    """Whether every rank holds the parts it held when the checkpoint was written (collective).
+
+    A checkpoint written before the keys were stored is taken to fit, as it was before.
+    """
+    saved = manifest.get("partition_keys")
+    ok = True
+    if saved is not None:
+        mine = _partition_keys(sim)
+        written = saved[sim.comm.rank] if sim.comm.rank < len(saved) else {}
+        ok = all(written.get(name) == key for name, key in mine.items())
+    return all(sim.comm.allgather(ok))
 
 
 def _global_structures(sim: Any, states: dict[str, Any]) -> dict[str, Any] | None:
@@ -413,6 +442,18 @@ def restore_checkpoint(sim: Any, folder: Path, manifest: dict[str, Any]) -> None
     sim.coupling.initialize()
     sim.audit.init_load_work()
     sim.particle_frame()  # fixes the particle id order of the output
+    if not repartition and manifest["has_structures"] and not _same_partition(sim, manifest):
+        # the same rank count, other parts (the partitioner placed cells otherwise): the per-rank
+        # states do not fit; the partition-free form does
+        if not manifest.get("structures_global"):
+            raise ConfigError(
+                f"checkpoint {folder}: given ranks that hold other parts of the structures' meshes "
+                "than when it was written, expected the same parts (this checkpoint has no "
+                "partition-free form to map)",
+                "--restart",
+            )
+        st_global = _read_states(folder, manifest, comm, False, True)[3]
+        repartition = True
     if repartition:  # onto this partition (the shells' meshes exist only after initialize)
         st_states = {s.name: s.local_state(st_global[s.name]) for s in sim.structures}
     for s in sim.structures:

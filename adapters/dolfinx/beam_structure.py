@@ -216,6 +216,12 @@ class BeamStructure:
         x = m.positions_at(pts)
         return NodeValues(x - self._reference[list(key)], m.velocities_at(pts), np_logm(m.rotations_at(pts)))
 
+    def partition_key(self) -> str:
+        """This rank's fingerprint of the structure's partition (:mod:`.partition_key`)."""
+        from gipsy_dolfinx.partition_key import partition_key
+
+        return partition_key(self._ensure().w.function_space)
+
     def global_state(self, state: Any) -> Any | None:
         """The partition-free form of a :meth:`save_state` snapshot (collective)."""
         from gipsy_dolfinx import beam_checkpoint

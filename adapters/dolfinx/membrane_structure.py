@@ -215,6 +215,12 @@ class MembraneStructure:
             self._reference, x - self._reference, v, None, ("triangle", self.triangles), load_factor=lam
         )
 
+    def partition_key(self) -> str:
+        """This rank's fingerprint of the structure's partition (:mod:`.partition_key`)."""
+        from gipsy_dolfinx.partition_key import partition_key
+
+        return partition_key(self._ensure().w.function_space)
+
     def global_state(self, state: Any) -> Any | None:
         """The partition-free form of a :meth:`save_state` snapshot (collective)."""
         from gipsy_dolfinx import shell_checkpoint

@@ -332,6 +332,12 @@ class ShellStructure:
         self.comm.Allreduce(MPI.IN_PLACE, out, op=MPI.SUM)
         return NodeValues(out[:, :3], out[:, 6:9], principal_rotation(out[:, 3:6]))
 
+    def partition_key(self) -> str:
+        """This rank's fingerprint of the structure's partition (:mod:`.partition_key`)."""
+        from gipsy_dolfinx.partition_key import partition_key
+
+        return partition_key(self._ensure().w.function_space)
+
     def global_state(self, state: Any) -> Any | None:
         """The partition-free form of a :meth:`save_state` snapshot (collective)."""
         from gipsy_dolfinx import shell_checkpoint
