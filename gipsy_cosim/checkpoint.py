@@ -346,7 +346,7 @@ def newest_checkpoint(out_dir: Path, comm: Any) -> tuple[Path, dict[str, Any]]:
 
 
 def _partition_keys(sim: Any) -> dict[str, str]:
-    """This rank's fingerprint of each structure's partition (those that can tell; not collective)."""
+    """The fingerprint, on this rank, of each structure's partition (those that can tell; not collective)."""
     return {s.name: s.partition_key() for s in sim.structures if hasattr(s, "partition_key")}
 
 

@@ -217,7 +217,7 @@ class BeamStructure:
         return NodeValues(x - self._reference[list(key)], m.velocities_at(pts), np_logm(m.rotations_at(pts)))
 
     def partition_key(self) -> str:
-        """This rank's fingerprint of the structure's partition (:mod:`.partition_key`)."""
+        """The fingerprint, on this rank, of the structure's partition (:mod:`.partition_key`)."""
         from gipsy_dolfinx.partition_key import partition_key
 
         return partition_key(self._ensure().w.function_space)

@@ -21,7 +21,7 @@ __all__ = ["partition_key"]
 
 
 def partition_key(V) -> str:
-    """This rank's fingerprint (hex) of the partition of function space ``V`` and its mesh."""
+    """The fingerprint (hex), on this rank, of the partition of function space ``V`` and its mesh."""
     mesh = V.mesh
     imap = V.dofmap.index_map
     n = imap.size_local + imap.num_ghosts

@@ -333,7 +333,7 @@ class ShellStructure:
         return NodeValues(out[:, :3], out[:, 6:9], principal_rotation(out[:, 3:6]))
 
     def partition_key(self) -> str:
-        """This rank's fingerprint of the structure's partition (:mod:`.partition_key`)."""
+        """The fingerprint, on this rank, of the structure's partition (:mod:`.partition_key`)."""
         from gipsy_dolfinx.partition_key import partition_key
 
         return partition_key(self._ensure().w.function_space)
