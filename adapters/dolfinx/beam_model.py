@@ -42,9 +42,10 @@ from dolfinx import fem, mesh
 from gipsy_cosim.errors import ConfigError
 from gipsy_dolfinx import rotations as rot
 from gipsy_dolfinx.beam_forms import BeamForms, quadrature_degrees
+from gipsy_dolfinx.beam_native import solver_class
 from gipsy_dolfinx.beam_points import AxisPoints, axis_mesh
 from gipsy_dolfinx.beam_spec import DOF_NAMES, BeamSpec, ramp_factor
-from gipsy_dolfinx.beam_step import BeamGeneralizedAlpha, BeamNewmark, solver_class
+from gipsy_dolfinx.beam_step import BeamGeneralizedAlpha, BeamNewmark
 from gipsy_dolfinx.integrators import Rayleigh
 from gipsy_dolfinx.load_control import make_static
 from gipsy_dolfinx.newton import NewtonOptions

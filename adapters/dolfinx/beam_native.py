@@ -29,11 +29,6 @@ The library is compiled once per source (``cc -O2 -ffp-contract=off``) into
 from __future__ import annotations
 
 import ctypes
-import hashlib
-import os
-import shutil
-import subprocess
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -41,14 +36,14 @@ import numpy as np
 from dolfinx import cpp as _cpp
 from dolfinx import fem
 from gipsy_cosim.errors import DivergenceError
-from gipsy_dolfinx.beam_native_source import SOURCE
-from gipsy_dolfinx.beam_step import BeamNewtonSolver
+from gipsy_dolfinx import beam_native_lib
+from gipsy_dolfinx.beam_native_lib import FLAGS, native_enabled, native_library
+from gipsy_dolfinx.beam_step import BeamLinearSolver, BeamNewtonSolver
+from gipsy_dolfinx.linear import LinearSolver
 from gipsy_dolfinx.newton import NewtonResult, NewtonSolver
 
-__all__ = ["BeamNativeNewtonSolver", "NativePointForces", "native_library", "native_enabled", "FLAGS"]
-
-#: compiler flags: no fused multiply-adds, so the elementwise sums are numpy's and PETSc's
-FLAGS = ["-O2", "-ffp-contract=off", "-fPIC", "-shared", "-std=c99"]
+__all__ = ["BeamNativeNewtonSolver", "NativePointForces", "solver_class", "native_library", "native_enabled",
+           "FLAGS"]
 
 _P, _I, _D = ctypes.c_void_p, ctypes.c_int64, ctypes.c_double
 _CALLBACK = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_int64)
@@ -76,73 +71,6 @@ class _Ctx(ctypes.Structure):
 
 
 _CONVERGED, _MAX_IT, _NOT_FINITE, _GREW, _CB_ERROR, _PETSC_ERROR = range(6)
-_LIB: ctypes.CDLL | None = None
-_LIB_ERROR: str | None = None
-
-
-def native_enabled() -> bool:
-    """False when ``GIPSY_BEAM_NATIVE=0`` is set (the Python path is forced)."""
-    return os.environ.get("GIPSY_BEAM_NATIVE", "1").strip() != "0"
-
-
-def _library_path(compiler: str) -> Path:
-    h = hashlib.sha256()
-    h.update(SOURCE.encode())
-    h.update(" ".join([compiler, *FLAGS]).encode())
-    cache = Path(os.environ.get("GIPSY_CACHE", Path.home() / ".cache" / "gipsy-cosim"))
-    return cache / f"gipsy_beam_native-{h.hexdigest()[:16]}.so"
-
-
-def native_library() -> ctypes.CDLL | None:
-    """The compiled library (built at the first call if the cache has none); None if it cannot be."""
-    global _LIB, _LIB_ERROR
-    if _LIB is not None or _LIB_ERROR is not None:
-        return _LIB
-    compiler = shutil.which(os.environ.get("CC", "cc")) or shutil.which("gcc")
-    if compiler is None:
-        _LIB_ERROR = "no C compiler (cc or gcc) on PATH"
-        return None
-    target = _library_path(Path(compiler).name)
-    try:
-        return _build_and_load(compiler, target)
-    except OSError as err:  # an unwritable cache, a library that does not load
-        _LIB_ERROR = f"the compiled library could not be made or loaded: {err}"
-        return None
-
-
-def _build_and_load(compiler: str, target: Path) -> ctypes.CDLL | None:
-    """Compile into ``target`` unless it is there, then load it and declare its functions."""
-    global _LIB, _LIB_ERROR
-    if not target.is_file():
-        target.parent.mkdir(parents=True, exist_ok=True)
-        src = target.with_suffix(f".{os.getpid()}.c")
-        tmp = target.with_suffix(f".{os.getpid()}.tmp")
-        src.write_text(SOURCE)
-        cmd = [compiler, *FLAGS, str(src), "-o", str(tmp), "-lm"]
-        res = subprocess.run(cmd, capture_output=True, text=True)
-        src.unlink(missing_ok=True)
-        if res.returncode != 0:
-            tmp.unlink(missing_ok=True)
-            _LIB_ERROR = f"the C source did not compile: {res.stderr[-2000:]}"
-            return None
-        os.replace(tmp, target)  # atomic: a concurrent build makes the same file
-    lib = ctypes.CDLL(str(target))
-    lib.beam_newton.argtypes = [ctypes.c_void_p]
-    lib.beam_newton.restype = ctypes.c_int
-    lib.beam_newmark.argtypes = [ctypes.c_int64, *[ctypes.c_void_p] * 5]
-    lib.beam_newmark.restype = None
-    lib.beam_point_forces.argtypes = [ctypes.c_void_p]
-    lib.beam_point_forces.restype = None
-    lib.beam_point_loads.argtypes = [ctypes.c_void_p, ctypes.c_int64, ctypes.c_int64]
-    lib.beam_point_loads.restype = ctypes.c_int64
-    lib.beam_finish.argtypes = [ctypes.c_void_p]
-    lib.beam_finish.restype = None
-    lib.beam_finish_eval.argtypes = [ctypes.c_void_p, ctypes.c_int64]
-    lib.beam_finish_eval.restype = None
-    _LIB = lib
-    return lib
-
-
 def _petsc_functions() -> tuple[int, int, int] | None:
     """Addresses of ``VecNorm``, ``VecDot``, ``MatSolve`` of the PETSc petsc4py loaded."""
     try:
@@ -290,7 +218,7 @@ class BeamNativeNewtonSolver(BeamNewtonSolver):
             return "ghost entries"
         lib = native_library()
         if lib is None:
-            return _LIB_ERROR
+            return beam_native_lib.library_error()
         petsc = _petsc_functions()
         if petsc is None:
             return "PETSc's library not found in the process"
@@ -490,3 +418,16 @@ class BeamNativeNewtonSolver(BeamNewtonSolver):
                   _GREW: f"the increment grew past {o.divergence_limit:g} x the first"}[status]
         self._fail(step, history, reason)
         raise AssertionError("unreachable")  # pragma: no cover
+
+
+def solver_class(base: type) -> type:
+    """The beam's class for a generic solver class (``make_solver``'s hook); others unchanged.
+
+    Newton: :class:`BeamNativeNewtonSolver` (the compiled solve where it applies, else
+    :class:`.beam_step.BeamNewtonSolver`'s); the linear solver: :class:`.beam_step.BeamLinearSolver`.
+    """
+    if issubclass(base, LinearSolver):
+        return BeamLinearSolver
+    if base is NewtonSolver:
+        return BeamNativeNewtonSolver
+    return base

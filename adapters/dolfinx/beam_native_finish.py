@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 import ufl
 
-from gipsy_dolfinx.beam_native import native_library
+from gipsy_dolfinx.beam_native_lib import native_library
 
 __all__ = ["NativeEndOfStep", "native_end_of_step"]
 

@@ -21,7 +21,7 @@ results are bitwise those of the generic classes), on arrays and vectors made at
     (``finish_step``: rates carried to the new frame, then the multiplicative update) with the
     step rotation computed once.
 
-The beam model picks them through ``solver_class`` (see :func:`.integrators.make_solver`) and
+The beam model picks them through :func:`.beam_native.solver_class` (see :func:`.integrators.make_solver`) and
 :meth:`.beam_model.BeamModel.initialize`. On one rank the Newton solve, the Newmark update and
 the end of step are each one compiled call where they apply (:mod:`.beam_native`,
 :mod:`.beam_native_finish`; the same numbers bit for bit; ``GIPSY_BEAM_NATIVE=0`` keeps the
@@ -42,7 +42,7 @@ from gipsy_dolfinx.integrators import GeneralizedAlpha, Newmark
 from gipsy_dolfinx.linear import LinearSolver
 from gipsy_dolfinx.newton import NewtonResult, NewtonSolver
 
-__all__ = ["BeamNewtonSolver", "BeamLinearSolver", "BeamNewmark", "BeamGeneralizedAlpha", "solver_class"]
+__all__ = ["BeamNewtonSolver", "BeamLinearSolver", "BeamNewmark", "BeamGeneralizedAlpha"]
 
 PointLoads = Callable[[bool], "np.ndarray | None"]
 
@@ -185,17 +185,6 @@ class BeamLinearSolver(_FastRhs, LinearSolver):
         self._setup_fast_rhs()
 
 
-def solver_class(base: type) -> type:
-    """The beam's class for a generic solver class (``make_solver``'s hook); others unchanged."""
-    if issubclass(base, LinearSolver):
-        return BeamLinearSolver
-    if base is NewtonSolver:
-        from gipsy_dolfinx.beam_native import BeamNativeNewtonSolver  # it builds on BeamNewtonSolver
-
-        return BeamNativeNewtonSolver  # the compiled solve where it applies, else BeamNewtonSolver's
-    return base
-
-
 class _FastDynamicStep:
     """The step of :class:`~.integrators._Dynamic` on arrays made once (see the module docstring)."""
 
@@ -206,7 +195,7 @@ class _FastDynamicStep:
         self._coef_arr = np.zeros(5)
         self._read_coefficients()
         # the update in one compiled call (the same operations; beam_native), unless the Python path is forced
-        from gipsy_dolfinx.beam_native import native_enabled, native_library
+        from gipsy_dolfinx.beam_native_lib import native_enabled, native_library
 
         lib = native_library() if native_enabled() else None
         self._native_newmark = None
