@@ -174,6 +174,32 @@ def _ptr(a: np.ndarray) -> int:
     return a.ctypes.data
 
 
+def _probe(arrays: list[np.ndarray], pack: Any) -> tuple[Any, np.ndarray]:
+    """``(pack(), starts)`` with ``arrays`` filled with distinct codes, then put back.
+
+    Array ``j``'s entry ``i`` holds ``starts[j] + i + 1`` while ``pack`` runs, so each packed value
+    names its source (:func:`_sources`).
+    """
+    saved = [a.copy() for a in arrays]
+    starts = np.concatenate([[0], np.cumsum([a.size for a in arrays], dtype=np.int64)])
+    try:
+        for a, s in zip(arrays, starts, strict=False):
+            a[:] = s + 1 + np.arange(a.size)
+        return pack(), starts
+    finally:
+        for a, s in zip(arrays, saved, strict=True):
+            a[:] = s
+
+
+def _sources(flat: np.ndarray, starts: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+    """``(index, array)`` of each value packed by :func:`_probe`; None if one is not a plain copy."""
+    code = flat.astype(np.int64) - 1
+    if not np.array_equal(code + 1, flat) or code.min(initial=0) < 0 or code.max(initial=0) >= starts[-1]:
+        return None
+    arr = np.searchsorted(starts, code, side="right") - 1
+    return code - starts[arr], arr
+
+
 class BeamNativeNewtonSolver(BeamNewtonSolver):
     """:class:`~.beam_step.BeamNewtonSolver` whose solve is one compiled call (see the module docstring).
 
@@ -291,28 +317,17 @@ class BeamNativeNewtonSolver(BeamNewtonSolver):
         arrays = [f.x.array for f in funcs]
         if any(a.dtype != np.float64 or not a.flags.c_contiguous for a in arrays):
             return None
-        saved = [a.copy() for a in arrays]
-        sizes = np.array([a.size for a in arrays], dtype=np.int64)
-        starts = np.concatenate([[0], np.cumsum(sizes)])
-        try:
-            for a, s in zip(arrays, starts, strict=False):
-                a[:] = s + 1 + np.arange(a.size)
-            packed = _cpp.fem.pack_coefficients(F)
-        finally:
-            for a, s in zip(arrays, saved, strict=True):
-                a[:] = s
+        packed, starts = _probe(arrays, lambda: _cpp.fem.pack_coefficients(F))
         if len(packed) != 1:
             return None
         (table,) = packed.values()
-        flat = np.asarray(table, dtype=np.float64).ravel()
-        code = flat.astype(np.int64) - 1
-        if not np.array_equal(code + 1, flat) or code.min(initial=0) < 0 or code.max(initial=0) >= starts[-1]:
+        found = _sources(np.asarray(table, dtype=np.float64).ravel(), starts)
+        if found is None:
             return None
-        arr = np.searchsorted(starts, code, side="right") - 1
-        src = code - starts[arr]
+        src, arr = found
         w_ptr = self._x_arr.ctypes.data
         is_w = np.array([a.ctypes.data == w_ptr for a in arrays])[arr]
-        dst = np.arange(flat.size, dtype=np.int64)
+        dst = np.arange(src.size, dtype=np.int64)
         return (np.ascontiguousarray(dst[~is_w]), np.ascontiguousarray(src[~is_w]),
                 np.ascontiguousarray(arr[~is_w]), np.ascontiguousarray(dst[is_w]),
                 np.ascontiguousarray(src[is_w]), arrays, table.shape[1])
@@ -325,22 +340,12 @@ class BeamNativeNewtonSolver(BeamNewtonSolver):
         pairs = zip(flats, values, strict=True)
         if any(f.dtype != np.float64 or not np.shares_memory(f, v) for f, v in pairs):
             return None
-        saved = [f.copy() for f in flats]
-        sizes = np.array([f.size for f in flats], dtype=np.int64)
-        starts = np.concatenate([[0], np.cumsum(sizes)])
-        try:
-            for f, s in zip(flats, starts, strict=False):
-                f[:] = s + 1 + np.arange(f.size)
-            packed = np.asarray(_cpp.fem.pack_constants(F), dtype=np.float64)
-        finally:
-            for f, s in zip(flats, saved, strict=True):
-                f[:] = s
-        code = packed.astype(np.int64) - 1
-        bad = packed.size and (code.min() < 0 or code.max() >= starts[-1])
-        if bad or not np.array_equal(code + 1, packed):
+        packed, starts = _probe(flats, lambda: np.asarray(_cpp.fem.pack_constants(F), dtype=np.float64))
+        found = _sources(packed.ravel(), starts)
+        if found is None:
             return None
-        arr = np.searchsorted(starts, code, side="right") - 1
-        return (np.ascontiguousarray(code - starts[arr]), np.ascontiguousarray(arr), flats, packed.size)
+        src, arr = found
+        return (np.ascontiguousarray(src), np.ascontiguousarray(arr), flats, packed.size)
 
     # -- the solve -------------------------------------------------------------------------
     def _callback(self, what: int) -> int:
