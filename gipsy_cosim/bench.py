@@ -79,6 +79,14 @@ class LoadRecorder(_Proxy):
 
         return bind
 
+    def record_bound_steps(self, first: int, forces: np.ndarray, moments: np.ndarray | None) -> None:
+        """Record the bound loads of a chunk's solves, from step ``first`` (gipsy_cosim.fused)."""
+        for j in range(forces.shape[0]):
+            fields = {"contact_force": forces[j].copy()}
+            if moments is not None and "contact_moment" in self._bound:
+                fields["contact_moment"] = moments[j].copy()
+            self.history.append((first + j, fields))
+
     def advance_bound(self, dt: float) -> float:
         """Record the bound loads of this solve, then solve through the bound arrays."""
         self.history.append((self.step, {k: v.copy() for k, v in self._bound.items()}))
@@ -144,10 +152,11 @@ def _coupled(scene: Scene, raw: str, out: Path, base: Path, comm: Any, steps: in
         t0, cpu0 = time.perf_counter(), time.process_time()
         c.initialize()
         refs = {link.name: c.buffers[link.name].x0.copy() for link in links}
-        for i in range(steps):
+        i = 0
+        while i < steps:  # in chunks where the step is the plain one (gipsy_cosim.fused), as gipsy run does
             for r in recorders:
                 r.step = i
-            c.step()
+            i += c.steps(steps - i)
         comm.Barrier()
         wall, cpu = time.perf_counter() - t0, time.process_time() - cpu0
         split = None

@@ -67,6 +67,7 @@ from gipsy_cosim.bound_exchange import BoundDem, can_bind
 from gipsy_cosim.bound_structure import BoundStructures
 from gipsy_cosim.errors import DivergenceError
 from gipsy_cosim.exchange import InterfaceBuffer
+from gipsy_cosim.fused import FusedSteps, fused_reason, make_fused
 from gipsy_cosim.protocol import Participant
 from gipsy_cosim.structure_contact import StructureContact
 from gipsy_cosim.timing import StageTimers
@@ -194,6 +195,8 @@ class StaggeredCoupling:
         self._force_prev: dict[str, np.ndarray] = {}  # last step's DEM load, for the linear predictor
         self._bound: BoundDem | bool | None = None  # the bound exchange (False: the DEM has none)
         self._bound_st: BoundStructures | None = None  # the structures' bound arrays
+        self.chunk: FusedSteps | bool | None = None  # the chunked step (gipsy_cosim.fused; False: never)
+        self._chunk_wait = 0  # steps to take one by one before the next try of a chunk
         self._initialized = False
 
     # ------------------------------------------------------------------ set-up
@@ -536,6 +539,31 @@ class StaggeredCoupling:
         self.time = i * self.dt
         self.last = report
         return report
+
+    def steps(self, k: int) -> int:
+        """Up to ``k`` plain staggered steps in one compiled chunk (:mod:`gipsy_cosim.fused`), else one step.
+
+        Returns the steps taken; after a chunk, ``chunk.rows`` of them (0: the one step was
+        :meth:`step`'s) with their resultant forces in ``chunk.totals``. The same states as k
+        calls of :meth:`step`, bit for bit.
+        """
+        if not self._initialized:
+            self.initialize()
+        f = self.chunk
+        if k > 1 and f is not False and self._chunk_wait <= 0:
+            if f is None or not f.current(self):
+                f = self.chunk = False if fused_reason(self) is not None else make_fused(self)
+            if f:
+                done = f.run(self, k)
+                if done:
+                    self.last = StepReport(solved={link.name: True for link in self.links})
+                    return done
+            self._chunk_wait = 16  # not now (a structure at rest, a log to open, not bound yet)
+        self._chunk_wait -= 1
+        if f:
+            f.rows = 0
+        self.step()
+        return 1
 
     def free_steps(self, k: int) -> StepReport:
         """Take k coupling steps with nothing to couple (no structure, no structure contact): one DEM advance.

@@ -453,6 +453,11 @@ class ResultsWriter:
         if self.rank == 0 and self.history is not None:
             self.history.add(t, step, values)
 
+    def steps(self, t: np.ndarray, steps: np.ndarray, values: dict[str, np.ndarray]) -> None:
+        """Rows of the per-step history at once: times (m,), step indices (m,), each series (m, width)."""
+        if self.rank == 0 and self.history is not None:
+            self.history.add_rows(t, steps, values)
+
     def set_attrs(self, path: str, attrs: dict[str, Any]) -> None:
         """Attributes of the group or dataset ``path`` (created as a group if absent)."""
         if self.rank == 0 and self.h5 is not None:

@@ -271,14 +271,23 @@ class Simulation:
         if fault is not None and i == fault[1]:
             faults.inject(self, fault[0])
         ratio = self.coupling.opt.multirate
+        rows = 0
         try:
             free = 1
             if long_runs and self._free.possible():
                 free = self._free.limit(i, n, every, checkpoint_every, fault)
+            chunk = self._chunk_limit(i, n, every, checkpoint_every) if long_runs and free == 1 else 1
             if free > 1:  # nothing to couple: one long DEM run (gipsy_cosim.free_run)
                 self._free.advance(free)
                 report = self.coupling.last
                 i += free - 1
+            elif chunk > 1:  # the plain step, k at a time in compiled code (gipsy_cosim.fused)
+                try:
+                    i += self.coupling.steps(chunk) - 1
+                finally:
+                    with self.timers("output"):
+                        rows = self._record_chunk()
+                report = self.coupling.last
             elif ratio > 1 and not self.audit.load_work:
                 k = self._macro_limit(i, ratio, every, n, checkpoint_every, fault)
                 report = self.coupling.step(k)
@@ -292,7 +301,8 @@ class Simulation:
                 self.audit.step_load_work(self.coupling.time)
         frame = i % every == 0 or i == n
         with self.timers("output"):
-            self._record_step()
+            if not rows:
+                self._record_step()
             if frame:
                 self._frame()
         if self.monitor is not None:
@@ -342,6 +352,7 @@ class Simulation:
             mode = choose_mode(False) if progress is True else (progress or "off")
             bar = Progress(n, mode if self.rank == 0 else "off", progress_every, self.progress_figures,
                            first_step=self.coupling.step_index)
+            self._chunks = callback is None
             try:
                 while self.coupling.step_index < n:
                     self.step(checkpoint_every, long_runs=True)
@@ -349,6 +360,7 @@ class Simulation:
                     if callback is not None and callback(self):
                         break
             finally:
+                self._chunks = False
                 bar.close()
         finally:
             secs = self._close_output(time.perf_counter() - t0)
@@ -389,6 +401,32 @@ class Simulation:
         if fault is not None and i < fault[1] <= last:
             last = fault[1] - 1
         return last - i + 1
+
+    #: run() sets it while no per-step callback is given: steps may then go in compiled chunks
+    _chunks = False
+
+    def _chunk_limit(self, i: int, n: int, every: int, checkpoint_every: int) -> int:
+        """Most steps a chunk from step i may take (1: none): to a frame, monitor check, checkpoint or n."""
+        c = self.coupling
+        if (not self._chunks or c.chunk is False or self._fault is not None or self.audit.load_work
+                or self.probes or c.opt.multirate > 1):
+            return 1
+        last = min(n, -(-i // every) * every)
+        for k in (checkpoint_every, getattr(self.monitor, "every", 0) if self.monitor is not None else 0):
+            if k > 0:
+                last = min(last, -(-i // k) * k)
+        return last - i + 1
+
+    def _record_chunk(self) -> int:
+        """The per-step history rows of the last chunk's steps (gipsy_cosim.fused); how many."""
+        f = self.coupling.chunk
+        m = f.rows if f else 0
+        if m:
+            steps = np.arange(f.first + 1, f.first + m + 1)
+            pairs = zip(f.links, f.totals, strict=True)
+            values = {f"history/{lk.name}/contact_force": t[:m] for lk, t in pairs}
+            self.writer.steps(steps * self.coupling.dt, steps, values)
+        return m
 
     def _model_switches(self) -> dict[str, str]:
         """``model_switch_time``: per ``model: auto`` structure, its switch time [s] (null: none)."""

@@ -72,6 +72,22 @@ class StepHistory:
             buf[r] = np.nan if v is None else v
         self._rows += 1
 
+    def add_rows(self, t: np.ndarray, steps: np.ndarray, values: dict[str, np.ndarray]) -> None:
+        """Rows at once, as :meth:`add` each: times (m,), steps (m,), each series (m, width) (none: NaN)."""
+        m, j = len(t), 0
+        while j < m:
+            if self._rows == _BLOCK:
+                self.flush()
+            r = self._rows
+            take = min(m - j, _BLOCK - r)
+            self._time[r : r + take, 0] = t[j : j + take]
+            self._step[r : r + take, 0] = steps[j : j + take]
+            for path, buf in self._values:
+                v = values.get(path)
+                buf[r : r + take] = np.nan if v is None else np.reshape(v[j : j + take], (take, -1))
+            self._rows += take
+            j += take
+
     def flush(self) -> None:
         """Append the buffered rows to the file (the caller flushes the file)."""
         m = self._rows

@@ -128,6 +128,12 @@ class BeamStructure:
         m.step()
         return b.put_state(m)
 
+    def fused_surface(self) -> Any:
+        """The bound step split for the manager's chunked step (:mod:`~gipsy_dolfinx.beam_fused`), or None."""
+        from gipsy_dolfinx.beam_fused import fused_surface
+
+        return fused_surface(self, type(self).advance is BeamStructure.advance)
+
     def _take_loads(self, m: BeamModel) -> None:
         """Turn the written step means into the step's end loads (``interface_loads="mean"``)."""
         if self._mean:

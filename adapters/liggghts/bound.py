@@ -111,13 +111,7 @@ class BoundSurfaces:
             flags = write
         k = lmp.helper.gh_coupled_advance(lmp.fix, n, *self._args, int(quiet))
         if k < 0:  # a bad target: the engine's own write says what and where (nothing was changed)
-            slot = int(self.bad[0])
-            name, (x, v, w, _, _) = self.names[slot], self.arrays[slot]
-            eng.write(name, "surface_position", x)
-            eng.write(name, "surface_velocity", v)
-            if w is not None:
-                eng.write(name, "surface_angular_velocity", w)
-            raise ConfigError(f"{name}: the helper refused a target that the engine accepts")
+            self.refused(int(self.bad[0]))
         for (s, x, v, w, force, moment), flag, dw in zip(
             self.slots, flags.tolist(), self.works.tolist(), strict=True
         ):
@@ -130,3 +124,13 @@ class BoundSurfaces:
             if moment is not None:
                 s.moment = moment
             s.work += dw
+
+    def refused(self, slot: int) -> None:
+        """Raise the error of ``slot``'s target that the helper refused (the engine's ``write`` names it)."""
+        eng = self.engine
+        name, (x, v, w, _, _) = self.names[slot], self.arrays[slot]
+        eng.write(name, "surface_position", x)
+        eng.write(name, "surface_velocity", v)
+        if w is not None:
+            eng.write(name, "surface_angular_velocity", w)
+        raise ConfigError(f"{name}: the helper refused a target that the engine accepts")

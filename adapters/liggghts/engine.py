@@ -335,6 +335,12 @@ class LiggghtsEngine:
             self._bound = BoundSurfaces(self)
         self._bound.bind(mesh, x, v, w, force, moment)
 
+    def fused_dem(self, dt: float) -> Any:
+        """The bound advance for the manager's chunked step (:mod:`~gipsy_liggghts.fused`), or None."""
+        from gipsy_liggghts.fused import fused_dem
+
+        return fused_dem(self, dt)
+
     def unbind(self) -> None:
         """Drop every binding."""
         if self._bound is not None:
