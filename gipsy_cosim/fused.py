@@ -165,6 +165,7 @@ class FusedSteps:
         ctx.links = ctypes.addressof(self._structs)
         ctx.write, ctx.work_acc, ctx.n_slots = _ptr(self.write), _ptr(self.work_acc), len(self.write)
         self._address = ctypes.addressof(ctx)
+        self.taken = 0  # coupling steps taken in chunks so far
         self.rows = 0  # per-step history rows of the last chunk (its steps done)
         self.first = 0  # the coupling step index before the last chunk
 
@@ -280,6 +281,7 @@ class FusedSteps:
         for link in self.links:
             link.asleep = False
         self.rows = done
+        self.taken += done
 
 
 def make_fused(c: StaggeredCoupling) -> FusedSteps | None:
