@@ -103,6 +103,7 @@ class FileExchange(_Proxy):
 
     bind = None  # no bound exchange: every field goes through write/read
     advance_bound = None
+    fused_dem = fused_surface = None  # nor the chunked step's (gipsy_cosim.fused)
 
     def __init__(self, inner: Any, folder: Path, rank: int) -> None:
         super().__init__(inner)

@@ -67,7 +67,7 @@ from gipsy_cosim.bound_exchange import BoundDem, can_bind
 from gipsy_cosim.bound_structure import BoundStructures
 from gipsy_cosim.errors import DivergenceError
 from gipsy_cosim.exchange import InterfaceBuffer
-from gipsy_cosim.fused import FusedSteps, fused_reason, make_fused
+from gipsy_cosim.fused import FusedSteps, make_fused
 from gipsy_cosim.protocol import Participant
 from gipsy_cosim.structure_contact import StructureContact
 from gipsy_cosim.timing import StageTimers
@@ -552,7 +552,7 @@ class StaggeredCoupling:
         f = self.chunk
         if k > 1 and f is not False and self._chunk_wait <= 0:
             if f is None or not f.current(self):
-                f = self.chunk = False if fused_reason(self) is not None else make_fused(self)
+                f = self.chunk = make_fused(self)
             if f:
                 done = f.run(self, k)
                 if done:

@@ -284,23 +284,26 @@ class FusedSteps:
         self.taken += done
 
 
-def make_fused(c: StaggeredCoupling) -> FusedSteps | None:
-    """A :class:`FusedSteps` for the coupling as it is bound now, or None where it does not apply."""
-    if fused_reason(c) is not None or c._bound is None or c._bound is False or c._bound_st is None:
-        return None
-    if not (c._bound.current(c) and c._bound_st.current(c)):
+def make_fused(c: StaggeredCoupling) -> FusedSteps | bool | None:
+    """A :class:`FusedSteps` for the coupling as it is bound now; False where it never applies, None: not yet.
+
+    None while the manager has not bound its arrays to the engines (before its first coupled step).
+    """
+    if fused_reason(c) is not None or c._bound is False:
+        return False
+    if c._bound is None or c._bound_st is None or not (c._bound.current(c) and c._bound_st.current(c)):
         return None
     lib = fused_library()
     if lib is None:
-        return None
+        return False
     surfaces = []
     for link in c.links:
         get = getattr(link.participant, "fused_surface", None)
         s = get() if callable(get) else None
         if s is None or link.name not in c._bound_st.force:
-            return None
+            return False  # a structure that cannot split its step (several ranks, model: auto)
         surfaces.append(s)
     try:
         return FusedSteps(c, lib, surfaces)
     except ValueError:
-        return None
+        return False
