@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import ctypes
 from pathlib import Path
+from typing import Any
 
 import h5py
 import numpy as np
@@ -33,7 +34,7 @@ def _datasets(path: Path) -> dict[str, np.ndarray]:
     return out
 
 
-def _run(out: Path, monkeypatch: pytest.MonkeyPatch, fused: bool, overrides: dict | None = None) -> gc.Simulation:
+def _run(out: Path, monkeypatch: pytest.MonkeyPatch, fused: bool, overrides: dict | None = None) -> Any:
     monkeypatch.setenv("GIPSY_FUSED", "1" if fused else "0")
     sim = gc.simulate(CASE, SHORT | (overrides or {}), out_dir=out)
     with sim:
