@@ -150,7 +150,6 @@ class FusedSteps:
                     raise ValueError(f"{link.name}.{k}: not a contiguous ({n}, 3) array")
                 setattr(L, k, a.ctypes.data)
             L.applied, L.chord, L.dem_force, L.dem_moment = _ptr(f), _ptr(chord), _ptr(dem_f), _ptr(dem_m)
-            L.slot = self.bound_dem.slot[link.name]
             L.load_force, L.load_moment, L.scratch = _ptr(s.load_force), _ptr(s.load_moment), _ptr(scratch)
             L.mean_in, L.keep, L.gamma = int(s.mean), s.keep, s.gamma
             for k in ("d_ptr", "d_col", "d_val", "s_ptr", "s_col", "s_val", "reference"):
@@ -165,6 +164,7 @@ class FusedSteps:
         ctx.links = ctypes.addressof(self._structs)
         ctx.write, ctx.work_acc, ctx.n_slots = _ptr(self.write), _ptr(self.work_acc), len(self.write)
         self._address = ctypes.addressof(ctx)
+        self._dem: Any = None  # the DEM's plan whose function and arrays ctx holds
         self.taken = 0  # coupling steps taken in chunks so far
         self.rows = 0  # per-step history rows of the last chunk (its steps done)
         self.first = 0  # the coupling step index before the last chunk
@@ -205,11 +205,15 @@ class FusedSteps:
             return 0
         self._capacity(k)
         ctx = self._ctx
-        ctx.dem, ctx.fix, ctx.dem_steps = dem.function, dem.fix, dem.steps
-        ctx.interpolate, ctx.end_of_step = int(dem.interpolate), int(dem.end_of_step)
-        ctx.box, ctx.bad, ctx.works = _ptr(dem.box), _ptr(dem.bad), _ptr(dem.works)
-        if dem.works.shape != self.work_acc.shape or dem.bad.dtype != np.intc:
-            return 0
+        if dem is not self._dem:  # a new plan: its function and arrays (the same one: as they were)
+            if dem.works.shape != self.work_acc.shape or dem.bad.dtype != np.intc or dem.box.shape != (6,):
+                return 0
+            ctx.dem, ctx.fix, ctx.dem_steps = dem.function, dem.fix, dem.steps
+            ctx.interpolate, ctx.end_of_step = int(dem.interpolate), int(dem.end_of_step)
+            ctx.box, ctx.bad, ctx.works = _ptr(dem.box), _ptr(dem.bad), _ptr(dem.works)
+            for L, link in zip(self._structs, self.links, strict=True):
+                L.slot = dem.slot[link.name]
+            self._dem = dem
         self.work_acc[:] = dem.work
         ctx.log_every, ctx.logging, ctx.quiet_ok = dem.log_every, int(dem.logging), int(dem.quiet_ok)
         ctx.dem_count, ctx.dem_time, ctx.dem_dt = dem.count, dem.time, dem.dt

@@ -60,7 +60,8 @@ class FusedDem:
     ``quiet_ok``: a quiet run is possible); a step that would open or close the log is left to the
     engine's Python advance. ``finish(count, time, works, flags)`` gives the engine its new step
     count, time, each slot's cumulative work and the slots whose targets were taken;
-    ``refused(slot)`` raises the error of a refused target.
+    ``refused(slot)`` raises the error of a refused target. The engine may give the same object
+    again, its state brought up to date (then its other fields are as they were).
     """
 
     function: int

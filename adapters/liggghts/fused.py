@@ -25,7 +25,11 @@ __all__ = ["fused_dem"]
 
 
 def fused_dem(engine: Any, dt: float) -> FusedDem | None:
-    """The engine's coupled advance for a chunk of coupling steps of ``dt``, or None (see the module)."""
+    """The engine's coupled advance for a chunk of coupling steps of ``dt``, or None (see the module).
+
+    Made once per binding and step size and kept on the engine; each call brings its state (step
+    count, time, log, works) up to date.
+    """
     b = engine._bound
     lmp = engine.lmp
     if (
@@ -38,8 +42,19 @@ def fused_dem(engine: Any, dt: float) -> FusedDem | None:
         or any(s.dirty for s in engine.surfaces.values())
     ):
         return None
-    n = engine._advance_steps(dt)
-    fn = ctypes.cast(lmp.helper.gh_coupled_advance, ctypes.c_void_p).value
+    plan = getattr(engine, "_fused_plan", None)
+    if plan is None or plan.keep[0] is not b or plan.keep[1] != dt or plan.works is not b.works:
+        plan = engine._fused_plan = _plan(engine, b, lmp, dt)
+    plan.logging = bool(engine._logging)
+    plan.quiet_ok = lmp.may_run_quietly()
+    plan.count = int(engine.steps)
+    plan.time = float(engine.time)
+    for i, slot in enumerate(b.slots):
+        plan.work[i] = slot[0].work
+    return plan
+
+
+def _plan(engine: Any, b: Any, lmp: Any, dt: float) -> FusedDem:
     from gipsy_liggghts.spec import LoadAverage
 
     def finish(count: int, time: float, works: np.ndarray, flags: np.ndarray) -> None:
@@ -58,22 +73,23 @@ def fused_dem(engine: Any, dt: float) -> FusedDem | None:
             s.work = work
 
     return FusedDem(
-        function=int(fn),
+        function=int(ctypes.cast(lmp.helper.gh_coupled_advance, ctypes.c_void_p).value),
         fix=int(lmp.fix),
-        steps=n,
+        steps=engine._advance_steps(dt),
         interpolate=bool(engine.spec.interpolate),
         end_of_step=engine.spec.load_average is LoadAverage.END_OF_STEP,
         box=b.box,
         bad=b.bad,
         works=b.works,
-        work=np.array([s[0].work for s in b.slots]),
+        work=np.zeros(len(b.slots)),
         slot={name: i for i, name in enumerate(b.names)},
         log_every=int(engine.spec.log_every),
         logging=bool(engine._logging),
-        quiet_ok=lmp.may_run_quietly(),
-        count=int(engine.steps),
-        time=float(engine.time),
+        quiet_ok=False,
+        count=0,
+        time=0.0,
         dt=float(engine.spec.dt),
         finish=finish,
         refused=b.refused,
+        keep=(b, dt),
     )
