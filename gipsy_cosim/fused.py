@@ -177,7 +177,9 @@ class FusedSteps:
             return False
         if not (self.bound_dem.current(c) and self.bound_st.current(c)):
             return False
-        return all(a is b for a, b in zip(c.links, self.links, strict=True))
+        return all(a is b for a, b in zip(c.links, self.links, strict=True)) and all(
+            s.current() for s in self.surfaces
+        )
 
     def _capacity(self, k: int) -> None:
         if k <= self._cap:

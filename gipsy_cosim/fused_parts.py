@@ -29,11 +29,13 @@ class FusedSurface:
     ``step()`` (the structure's own solve), and the C loop reads the state through the sparse maps:
     positions ``reference + D disp``, velocities ``D vel``, spins ``S vel`` (``D``, ``S``: CSR
     matrices of 3 n rows, each row summed from +0 in its stored order). ``arrays()`` gives the
-    current ``(disp, vel)`` flat arrays (looked up again at each chunk).
+    current ``(disp, vel)`` flat arrays (looked up again at each chunk); ``current()`` whether the
+    split is still the structure's (a new binding or model makes a new one).
     """
 
     prepare: Callable[[float], None]
     step: Callable[[], Any]
+    current: Callable[[], bool]  # whether this split is still the structure's (its binding, its model)
     arrays: Callable[[], tuple[np.ndarray, np.ndarray]]
     load_force: np.ndarray
     load_moment: np.ndarray | None

@@ -50,6 +50,7 @@ def fused_surface(structure: Any, plain: bool) -> FusedSurface | None:
     return FusedSurface(
         prepare=prepare,
         step=m.step,
+        current=lambda: structure._bound is b and structure.model is m,
         arrays=arrays,
         load_force=m.contact.force,
         load_moment=m.contact.moment if b.moment is not None else None,
