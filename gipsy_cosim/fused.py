@@ -46,6 +46,8 @@ __all__ = ["FusedSteps", "fused_reason", "make_fused"]
 
 _P, _I, _D = ctypes.c_void_p, ctypes.c_int64, ctypes.c_double
 _STEP, _DONE, _PYTHON, _DIVERGED, _DEM_BAD = range(5)
+#: most steps of one chunk (the per-step records of a chunk are kept until its end)
+MAX_CHUNK = 1024
 
 
 class _Link(ctypes.Structure):
@@ -200,6 +202,7 @@ class FusedSteps:
 
     def run(self, c: StaggeredCoupling, k: int) -> int:
         """Up to ``k`` coupling steps; the steps taken (0: the coming step must be the Python one)."""
+        k = min(int(k), MAX_CHUNK)
         dem = c.dem.fused_dem(c.dt)
         self.rows = 0
         self.first = c.step_index
