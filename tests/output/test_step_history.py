@@ -102,3 +102,26 @@ def test_scene_as_run_and_the_commit(tmp_path):
     (wt / ".git").write_text(f"gitdir: {git / 'worktrees' / 'wt'}\n")
     assert git_commit(wt / "x.py") == sha
     assert git_commit(tmp_path / "elsewhere" / "x.py") is None  # no checkout: None, nothing called
+
+
+def test_rows_at_once_are_the_rows_one_by_one(tmp_path):
+    # ResultsWriter.steps (the chunked step's rows, gipsy_cosim.fused) against step() per row,
+    # across a buffer block's end, a series left out (NaN) included: the files bit for bit
+    n = _BLOCK + 37
+    idx = np.arange(n)
+    force = np.stack([idx, np.zeros(n), -idx], axis=1) * 1.5
+    a, b = _writer(tmp_path / "a"), _writer(tmp_path / "b")
+    for i in range(n):
+        a.step(1e-3 * i, i, {"history/s/contact_force": force[i]})
+    for j in range(0, n, 300):  # chunks of 300 rows, one of them across the block's end
+        sl = slice(j, min(j + 300, n))
+        b.steps(1e-3 * idx[sl], idx[sl], {"history/s/contact_force": force[sl]})
+    for w in (a, b):
+        w.close()
+    with h5py.File(tmp_path / "a" / "results.h5", "r") as fa, \
+            h5py.File(tmp_path / "b" / "results.h5", "r") as fb:
+        for path in ("history/time", "history/step", *SERIES):
+            x, y = fa[path][()], fb[path][()]
+            assert x.shape == y.shape == ((n,) if x.ndim == 1 else (n, 3)), path
+            assert x.tobytes() == y.tobytes(), path
+        assert np.isnan(fb["probes/p/displacement"][()]).all()
