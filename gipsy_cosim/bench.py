@@ -10,7 +10,10 @@ In one process (all ranks), for ``N`` coupling steps of a scene:
    helper call per step as the coupled run (``advance_bound``, no target taken) when the engine
    has it.
 3. **structure alone**: a fresh copy of each structure, solved under the recorded load history
-   (the same loads, the same steps it was solved in the coupled run).
+   (the same loads, the same steps it was solved in the coupled run). Only the solve is timed:
+   a structure with ``split_advance`` (the beam) takes each step's loads in outside the timer,
+   so that the baseline is the engine's own work, the call the chunked step makes
+   (:mod:`gipsy_cosim.fused`), and not the Python around it.
 4. **file exchange**: the coupled run again, with every field passing through a text file on its
    way between an engine and the manager (written with ``numpy.savetxt``, read back with
    ``numpy.loadtxt``), as the paper's earlier scheme exchanged surface states and forces.
@@ -243,13 +246,20 @@ def _structures_alone(
         p = plan.build(comm, scene.time.dt)
         try:
             x0 = np.array(p.read(st.name, "surface_position"), copy=True)
+            split = getattr(p, "split_advance", None)
             total = total_cpu = 0.0
             for _, fields in histories[st.name]:
                 for field, values in fields.items():
                     p.write(st.name, field, values)
                 comm.Barrier()
-                t0, cpu0 = time.perf_counter(), time.process_time()
-                p.advance(scene.time.dt)
+                if callable(split):  # the loads taken in untimed: only the engine's own solve
+                    prepare, solve = split(scene.time.dt)
+                    prepare()
+                    t0, cpu0 = time.perf_counter(), time.process_time()
+                    solve()
+                else:
+                    t0, cpu0 = time.perf_counter(), time.process_time()
+                    p.advance(scene.time.dt)
                 total += time.perf_counter() - t0
                 total_cpu += time.process_time() - cpu0
             out[st.name] = total

@@ -15,6 +15,7 @@ acceleration, integrator time, the written contact loads).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -92,6 +93,21 @@ class BeamStructure:
         m.set_dt(dt)
         self._take_loads(m)
         m.step()
+
+    def split_advance(self, dt: float) -> tuple[Callable[[], None], Callable[[], None]]:
+        """:meth:`advance` as two calls, the loads taken in and the solve (``gipsy bench``'s structure alone).
+
+        ``prepare(); solve()`` is ``advance(dt)``; the bench times only ``solve``, the call the
+        chunked step (:mod:`gipsy_cosim.fused`) makes per step, so that the engine alone is the
+        engine's own work and not its Python wrapper.
+        """
+        m = self._ensure()
+
+        def prepare() -> None:
+            m.set_dt(dt)
+            self._take_loads(m)
+
+        return prepare, m.step
 
     def bind(
         self,
