@@ -7,15 +7,24 @@ increment is zero: ``exp(0)`` is the identity exactly (positive zeros off the di
 product ``I Q`` is ``Q`` value for value except where ``Q`` holds ``-0.0`` (``-0 + 0 = +0``) or a
 non-finite value. Without those, :func:`output_rotations` uses ``Q_nodes`` as it is: the same
 matrices, bit for bit, without an ``exp`` of every node and a matrix product per frame.
+
+:func:`output_rotations_and_vectors` gives the rotations and their rotation vectors together, for
+the frames: with the increment zero and points not at FE nodes to the bit (case 6.1's coupling
+points: shape values 1 and +-1e-16), the interpolation ``exp(sum N_k log(Q_k Q_0^T)) Q_0`` and the
+``log`` of the result in one compiled call (:mod:`.rotations_native`; equal to the numpy path to
+rounding, ~1e-16 absolute), else the numpy path (``np_logm`` of :func:`output_rotations`).
 """
 
 from __future__ import annotations
 
+import weakref
 from typing import Any
 
 import numpy as np
 
-__all__ = ["output_rotations"]
+from gipsy_dolfinx.rotations import np_logm
+
+__all__ = ["output_rotations", "output_rotations_and_vectors"]
 
 
 def _as_is(Q: np.ndarray) -> bool:
@@ -38,3 +47,41 @@ def output_rotations(model: Any, pts: Any) -> np.ndarray:
                 return pts.gather(Q[blocks].reshape(-1, 9)).reshape(pts.n, 3, 3)
             return pts.rotations(Q)
     return model.rotations_at(pts)
+
+
+_KERNELS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()  # AxisPoints -> PointRotations | None
+
+
+def _compiled(pts: Any) -> Any:
+    """The :class:`.rotations_native.PointRotations` of ``pts`` (made once, kept with it), or None."""
+    got = _KERNELS.get(pts, False)
+    if got is False:
+        from gipsy_dolfinx import rotations_native
+
+        got = None
+        if rotations_native.library() is not None:
+            n_blocks = int(pts.dofs.max()) + 1 if pts.dofs.size else 0
+            got = rotations_native.PointRotations(pts.dofs, pts.N, n_blocks)
+        _KERNELS[pts] = got
+    return got
+
+
+def output_rotations_and_vectors(model: Any, pts: Any) -> tuple[np.ndarray, np.ndarray]:
+    """(rotations (n, 3, 3), rotation vectors (n, 3), ``|psi| <= pi``) at ``pts`` (collective).
+
+    The rotations are :func:`output_rotations`' to rounding (see the module docstring).
+    """
+    if model.nonlinear and pts.node_blocks is None:
+        fn = _compiled(pts)
+        # every rank decides alone: either path gives the same values to rounding
+        if fn is not None and not model._blocks(model.w)[:, 3:].any():
+            Q = model.Q_nodes
+            if Q.shape[0] < fn.n_blocks:
+                raise ValueError(f"Q_nodes: given {Q.shape[0]} blocks, expected at least {fn.n_blocks}")
+            R, psi = fn(Q[: fn.n_blocks])
+            if pts._serial:
+                return R, psi
+            both = pts.gather(np.concatenate([R.reshape(-1, 9), psi], axis=1))
+            return both[:, :9].reshape(pts.n, 3, 3), both[:, 9:].copy()
+    R = output_rotations(model, pts)
+    return R, np_logm(R)

@@ -24,7 +24,7 @@ from gipsy_cosim.errors import ConfigError
 from gipsy_cosim.protocol import NodeValues, StructureNodes
 from gipsy_dolfinx.beam_bound import BoundSurface, SurfaceReader
 from gipsy_dolfinx.beam_model import BeamModel
-from gipsy_dolfinx.beam_output import output_rotations
+from gipsy_dolfinx.beam_output import output_rotations_and_vectors
 from gipsy_dolfinx.beam_spec import BeamSpec
 from gipsy_dolfinx.mean_loads import InterfaceLoads, impulse_weight, to_end_load
 from gipsy_dolfinx.rotations import np_logm
@@ -200,9 +200,9 @@ class BeamStructure:
         cells = self._chain
         if cells is None or len(cells) != max(n - 1, 0):
             cells = self._chain = np.column_stack([np.arange(n - 1), np.arange(1, n)])
-        rot = output_rotations(m, m.contact)
+        rot, psi = output_rotations_and_vectors(m, m.contact)
         return StructureNodes(self._reference, x - self._reference, v, rot, ("line", cells),
-                              rotation_vector=np_logm(rot),
+                              rotation_vector=psi,
                               load_factor=None if m.integrator is None else m.integrator.load_factor)
 
     def probe(self, index: np.ndarray) -> NodeValues:

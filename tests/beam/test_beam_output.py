@@ -4,7 +4,10 @@
 Case 6.1's rod (nonlinear, contact points between its FE nodes) after a few coupled steps: after a
 finished step the shortcut (``Q_nodes`` as it is) gives rotations_at's matrices bit for bit (the
 tolerance is zero: the shortcut claims identity, not closeness); with a pending increment, a
-non-finite value or a negative zero in ``Q_nodes`` it defers to rotations_at.
+non-finite value or a negative zero in ``Q_nodes`` it defers to rotations_at. The frames' compiled
+rotations and rotation vectors (output_rotations_and_vectors) equal those and their np_logm to
+1e-13 (rounding of different sums, see tests/beam/test_rotations_native.py), and with a pending
+increment are them exactly.
 """
 
 from __future__ import annotations
@@ -15,7 +18,8 @@ import numpy as np
 import pytest
 
 import gipsy_cosim as gc
-from gipsy_dolfinx.beam_output import _as_is, output_rotations
+from gipsy_dolfinx.beam_output import _as_is, output_rotations, output_rotations_and_vectors
+from gipsy_dolfinx.rotations import np_logm
 
 pytestmark = pytest.mark.engine
 
@@ -38,6 +42,10 @@ def test_output_rotations_are_rotations_at_bit_for_bit(tmp_path):
         m.Q_nodes[:] = np_expm(turn) @ Q0
         assert _as_is(m.Q_nodes)  # the shortcut is taken
         assert output_rotations(m, pts).tobytes() == m.rotations_at(pts).tobytes()
+        R, vec = output_rotations_and_vectors(m, pts)
+        ref = m.rotations_at(pts)
+        assert np.abs(R - ref).max() < 1e-13 and np.abs(vec - np_logm(ref)).max() < 1e-13
+        assert np.abs(vec).max() > 0.5  # turned: the comparison is of real rotations
         # a negative zero: defers (I Q would turn it into +0)
         m.Q_nodes[0, 0, 2] = -0.0
         assert not _as_is(m.Q_nodes)
@@ -47,6 +55,9 @@ def test_output_rotations_are_rotations_at_bit_for_bit(tmp_path):
         m._blocks(m.w)[:, 3:] = 1e-3
         try:
             assert output_rotations(m, pts).tobytes() == m.rotations_at(pts).tobytes()
+            R, vec = output_rotations_and_vectors(m, pts)
+            assert R.tobytes() == m.rotations_at(pts).tobytes()
+            assert vec.tobytes() == np_logm(R).tobytes()
         finally:
             m._blocks(m.w)[:, 3:] = 0.0
             m.Q_nodes[:] = Q0
