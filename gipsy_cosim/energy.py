@@ -65,6 +65,10 @@ class EnergyAudit:
                 if s.name in c.between and c.model == "penalty" and c.between[0] not in names:
                     k = c.stiffness
             self._penalty[s.name] = k
+        # what the scene fixes once: which NaN or zero a term without an engine's book gets
+        self._elastic, self._unloaded = self._dem_elastic(), self._dem_unloaded()
+        self._fixed = {name: (self._has_loads(st), st.damping.mass > 0 or st.damping.stiffness > 0)
+                       for name, st in self._entry.items()}
 
     # ------------------------------------------------------------------ the balance
     def __call__(self, parts: ParticleFrame | None) -> dict[str, float]:
@@ -90,20 +94,19 @@ class EnergyAudit:
                 walls.append(de["wall_work"])
             e["interface_work_dem"] = float(sum(walls)) if walls else math.nan
             e["contact"] = float(de["contact"]) if "contact" in de else self._contact_energy(a)
-            e["dissipated"] += float(de.get("dissipated", 0.0 if self._dem_elastic() else math.nan))
-            e["external_work"] += float(de.get("external_work", 0.0 if self._dem_unloaded() else math.nan))
+            e["dissipated"] += float(de.get("dissipated", 0.0 if self._elastic else math.nan))
+            e["external_work"] += float(de.get("external_work", 0.0 if self._unloaded else math.nan))
         for s in self.structures:
             se = s.energy()
-            st = self._entry[s.name]
+            loaded, has_damping = self._fixed[s.name]
             e["kinetic_structures"] += float(se.get("kinetic", math.nan))
             e["strain"] += float(se.get("strain", math.nan))
             if "external_work" in se:
                 e["external_work"] += float(se["external_work"])
             elif s.name in self.load_work:
                 e["external_work"] += self.load_work[s.name][0]
-            elif self._has_loads(st):
+            elif loaded:
                 e["external_work"] = math.nan
-            has_damping = st.damping.mass > 0 or st.damping.stiffness > 0
             e["dissipated"] += float(se.get("dissipated", math.nan if has_damping else 0.0))
         sc = self.coupling.contact
         if sc is not None:

@@ -54,7 +54,7 @@ from typing import Any
 import numpy as np
 
 from gipsy_cosim.errors import OutputError
-from gipsy_cosim.h5column import Column
+from gipsy_cosim.h5column import Column, open_uncached
 from gipsy_cosim.h5scales import label_axes
 from gipsy_cosim.outdir import fresh, fresh_dir, open_fresh
 from gipsy_cosim.stephistory import PER_STEP_GROUPS, StepHistory, existing_series
@@ -365,7 +365,7 @@ class ResultsWriter:
         """
         col = self._handles.get(name)
         if col is None:
-            col = self._handles[name] = Column(self.h5[name])
+            col = self._handles[name] = Column(open_uncached(self.h5, name))
         return col
 
     def _room(

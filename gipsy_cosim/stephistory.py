@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from gipsy_cosim.h5column import Column
+from gipsy_cosim.h5column import Column, open_uncached
 
 __all__ = ["StepHistory", "PER_STEP_GROUPS", "existing_series"]
 
@@ -81,7 +81,7 @@ class StepHistory:
             # whole-chunk writes (gipsy_cosim.h5column): this runs at every frame for every series
             col = self._ds.get(path)
             if col is None:
-                col = self._ds[path] = Column(self.h5[path])
+                col = self._ds[path] = Column(open_uncached(self.h5, path))
             col.extend(buf[:m])
         self._rows = 0
 

@@ -133,6 +133,7 @@ class BeamModel:
         self._end_on = self._end_moment_on = False  # end loads on (set with them in set_time)
         self.integrator: Any = None
         self._energy_forms: tuple | None = None
+        self._energy_sums: Any = None  # gipsy_dolfinx.scalar_forms.ScalarForms of _energy_forms
 
     # -- StructuralModel -----------------------------------------------------------------------
     def internal_form(self, state) -> ufl.Form:
@@ -559,9 +560,11 @@ class BeamModel:
         """``(kinetic, strain)`` energies [J] of the current state (collective)."""
         self.initialize()
         self._diagnostic_forms()
-        from dolfinx.fem import assemble_scalar
+        if self._energy_sums is None:  # both forms, one reduction (bit for bit assemble_scalar's)
+            from gipsy_dolfinx.scalar_forms import ScalarForms
 
-        return tuple(float(self.comm.allreduce(assemble_scalar(f), op=MPI.SUM)) for f in self._energy_forms)  # type: ignore[return-value]
+            self._energy_sums = ScalarForms(self._energy_forms, self.comm)
+        return self._energy_sums()  # type: ignore[return-value]
 
     def finalize(self) -> None:
         """Free the solver's PETSc objects (collective)."""

@@ -42,6 +42,7 @@ from typing import Any
 import numpy as np
 
 from gipsy_cosim.h5column import Column as _Column
+from gipsy_cosim.h5column import open_uncached
 from gipsy_cosim.outdir import fresh
 
 __all__ = ["VtkhdfSeries", "VERSION", "VTK_VERTEX", "VTK_LINE", "VTK_POLY_LINE", "VTK_TRIANGLE"]
@@ -124,7 +125,7 @@ class VtkhdfSeries:
         names = [*_COUNTS, *_TOPOLOGY, "Points"]
         names += [f"PointData/{k}" for k in self.point_fields] + [f"CellData/{k}" for k in self.cell_fields]
         names += ["Steps/Values"]
-        self._c = {name: _Column(root[name]) for name in names}
+        self._c = {name: _Column(open_uncached(root, name)) for name in names}
         self._ahead = {name: root["Steps/" + name] for name in _STEPS[1:]}
         self._nsteps = h5py.h5a.open(root["Steps"].id, b"NSteps")
         self._nsteps_buf = np.zeros((), dtype=np.int64)
