@@ -7,7 +7,8 @@ tolerance is zero: the shortcut claims identity, not closeness); with a pending 
 non-finite value or a negative zero in ``Q_nodes`` it defers to rotations_at. The frames' compiled
 rotations and rotation vectors (output_rotations_and_vectors) equal those and their np_logm to
 1e-13 (rounding of different sums, see tests/beam/test_rotations_native.py), and with a pending
-increment are them exactly.
+increment are them exactly. The rod's energies (one ScalarForms call) are those of assemble_scalar
+per form, bit for bit.
 """
 
 from __future__ import annotations
@@ -32,6 +33,11 @@ def test_output_rotations_are_rotations_at_bit_for_bit(tmp_path):
         m = sim.structures[0]._ensure()
         pts = m.contact
         assert m.nonlinear and pts.node_blocks is None  # the interpolating path, the one 6.1 takes
+        from dolfinx.fem import assemble_scalar
+
+        energies = m.energies()
+        assert energies == tuple(float(m.comm.allreduce(assemble_scalar(f))) for f in m._energy_forms)
+        assert min(energies) > 0  # the particle has struck: kinetic and strain energy in the rod
         psi = m._blocks(m.w)[:, 3:]
         assert not psi.any()  # a finished step
         # rotate the nodes away from the identity (a rod after impact) so that Q has no exact zeros
