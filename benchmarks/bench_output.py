@@ -17,7 +17,11 @@ then the two ParaView writers alone on the first run's frames, interleaved frame
 the load of a shared machine, which moves whole-run timings by tens of percent), and the same for
 results.h5's writer: whole-chunk appends (gipsy_cosim.h5column) against the hyperslab appends
 before them. The "loud log" variant runs every coupled advance through LIGGGHTS' ``run`` command
-with the log open (no quiet runs).
+with the log open (no quiet runs). Then each frame's pieces made cheaper in session 9, each against
+the path before it in the same process, interleaved: the rod's rotations and rotation vectors
+(compiled against numpy), its two energies (one ScalarForms call against assemble_scalar and an
+allreduce per form), and the three files' writers with rows written into chunks already in the file
+against HDF5's chunk write for every row (files compared dataset by dataset).
 """
 
 from __future__ import annotations
@@ -45,6 +49,7 @@ def run(variant: str, end: float, out: Path) -> dict[str, float]:
         with gc.simulate(CASE, {"time.end": end, "output.paraview": fmt}, out_dir=out) as sim:
             secs = sim.run()
             rot_old, rot_new = replay_rotations(sim)
+            en_old, en_new = replay_energies(sim)
     finally:
         LiggghtsEngine._log_run = quiet  # type: ignore[method-assign]
     files = [p for p in out.rglob("*") if p.is_file()]
@@ -57,27 +62,64 @@ def run(variant: str, end: float, out: Path) -> dict[str, float]:
         "dem [s]": secs["dem"],
         "wall [s]": secs["wall"],
         "log lines": len((out / "log.liggghts").read_text().splitlines()),
-        "rotations_at [ms]": 1e3 * rot_old,
-        "output rotations [ms]": 1e3 * rot_new,
+        "rotations numpy [ms]": 1e3 * rot_old,
+        "rotations compiled [ms]": 1e3 * rot_new,
+        "energies before [ms]": 1e3 * en_old,
+        "energies now [ms]": 1e3 * en_new,
     }
 
 
 def replay_rotations(sim) -> tuple[float, float]:
-    """Seconds of the rod's rotations at its contact points at the end of a run, old against new.
+    """Seconds of the rod's frame rotations and rotation vectors at the end of a run, old against new.
 
-    rotations_at (exp(psi) Q_nodes, then interpolated) and gipsy_dolfinx.beam_output's (Q_nodes as
-    it is after a finished step), interleaved 300 times each. Returns (rotations_at, output) medians [s].
+    Before: gipsy_dolfinx.beam_output.output_rotations (the numpy interpolation exp(sum N log(Q Q0^T)) Q0)
+    and np_logm of the result; now: output_rotations_and_vectors (one compiled call), interleaved 300
+    times each. Returns (before, now) medians [s]; stops if they differ by more than 1e-13.
     """
     import time
 
-    from gipsy_dolfinx.beam_output import output_rotations
+    import numpy as np
+
+    from gipsy_dolfinx.beam_output import output_rotations, output_rotations_and_vectors
+    from gipsy_dolfinx.rotations import np_logm
 
     m = sim.structures[0]._ensure()
     pts = m.contact
-    if output_rotations(m, pts).tobytes() != m.rotations_at(pts).tobytes():
-        raise SystemExit("replay: the output rotations differ from rotations_at")
+    R0 = output_rotations(m, pts)
+    R1, psi1 = output_rotations_and_vectors(m, pts)
+    if np.abs(R1 - R0).max() > 1e-13 or np.abs(psi1 - np_logm(R0)).max() > 1e-13:
+        raise SystemExit("replay: the compiled rotations differ from the numpy path")
     old, new = [], []
-    pair = ((lambda: m.rotations_at(pts), old), (lambda: output_rotations(m, pts), new))
+    pair = ((lambda: np_logm(output_rotations(m, pts)), old),
+            (lambda: output_rotations_and_vectors(m, pts), new))
+    for n in range(300):
+        for fn, acc in pair[:: 1 - 2 * (n % 2)]:
+            t0 = time.perf_counter()
+            fn()
+            acc.append(time.perf_counter() - t0)
+    return statistics.median(old), statistics.median(new)
+
+
+def replay_energies(sim) -> tuple[float, float]:
+    """Seconds of the rod's two energies at the end of a run, before against now.
+
+    Before: assemble_scalar and an allreduce per form; now: one ScalarForms call (BeamModel.energies),
+    interleaved 300 times each. Stops unless they are equal bit for bit. Returns (before, now) [s].
+    """
+    import time
+
+    from dolfinx.fem import assemble_scalar
+
+    m = sim.structures[0]._ensure()
+    m.energies()
+
+    def before() -> tuple[float, ...]:
+        return tuple(float(m.comm.allreduce(assemble_scalar(f))) for f in m._energy_forms)
+
+    if before() != m.energies():
+        raise SystemExit("replay: ScalarForms differs from assemble_scalar")
+    old, new = [], []
+    pair = ((before, old), (m.energies, new))
     for n in range(300):
         for fn, acc in pair[:: 1 - 2 * (n % 2)]:
             t0 = time.perf_counter()
@@ -238,6 +280,97 @@ def replay_results(out: Path, tmp: Path) -> tuple[float, float, float]:
         statistics.median(times["now"])
 
 
+def _datasets(f) -> list[str]:
+    """The names of every dataset in an open HDF5 file, in visiting order."""
+    import h5py
+
+    names: list[str] = []
+    f.visititems(lambda key, obj: names.append(key) if isinstance(obj, h5py.Dataset) else None)
+    return names
+
+
+def replay_direct(out: Path, tmp: Path) -> tuple[float, float]:
+    """Seconds per frame of results.h5's and the two ParaView series' writers, two ways, interleaved.
+
+    Now: rows into a chunk already in the file written as their bytes (gipsy_cosim.h5column, the
+    datasets opened without a chunk cache); before: every row through HDF5's direct chunk write (the
+    same writers with that path off). Each frame: results.h5, particles.vtkhdf, rod.vtkhdf, each
+    flushed. Stops unless the two ways' files are equal dataset by dataset. Returns (before, now) [s].
+    """
+    import time
+
+    import h5py
+    import numpy as np
+
+    import gipsy_cosim.h5column as h5column
+    from gipsy_cosim.paraview.output import _frozen_copy
+    from gipsy_cosim.paraview.vtkhdf import VTK_POLY_LINE, VTK_VERTEX, VtkhdfSeries
+    from gipsy_cosim.results import ENERGY_TERMS, ResultsWriter
+
+    with h5py.File(out / "results.h5", "r") as f:
+        t, x, v = f["time"][:], f["particles/position"][:], f["particles/velocity"][:]
+        ids, r = f["particles/id"][:], f["particles/radius"][:]
+        g = f["structures/rod"]
+        ref = g["reference_position"][:]
+        rod = {k: g[k][:] for k in ("displacement", "velocity", "rotation", "contact_force")}
+        energy = {k: f[f"energy/{k}"][:] for k in ENERGY_TERMS}
+    k, m, f3 = len(ref), len(ids), (3, np.float64)
+    p_cells = tuple(_frozen_copy(a) for a in (np.arange(m), np.arange(m + 1), np.full(m, VTK_VERTEX)))
+    r_cells = tuple(_frozen_copy(np.asarray(a)) for a in (np.arange(k), [0, k], [VTK_POLY_LINE]))
+    zero, radius = np.zeros((m, 3)), np.full(k, 0.025)
+
+    def results_frame(w: ResultsWriter, n: int) -> None:
+        w.frame(float(t[n]), {"position": x[n], "velocity": v[n], "radius": r},
+                {"rod": {key: a[n] for key, a in rod.items()}},
+                {key: float(a[n]) for key, a in energy.items()})
+
+    writers = {}
+    for name in ("before", "now"):
+        d = tmp / f"direct_{name}"
+        direct = h5column._direct_fd
+        if name == "before":
+            h5column._direct_fd = lambda ds: None  # every row through H5Dwrite_chunk
+        try:
+            w = ResultsWriter(d, paraview=False)
+            w.open({"gipsy_version": "bench"}, {"id": ids, "radius": r},
+                   {"rod": {"reference_position": ref, "rotation": True}})
+            ps = VtkhdfSeries(d / "particles.vtkhdf", {"id": (1, np.int64), "radius": (1, np.float64),
+                                                       "velocity": f3, "spin": f3, "force": f3}, {}, 1)
+            rs = VtkhdfSeries(d / "rod.vtkhdf", {"section_radius": (1, np.float64), "displacement": f3,
+                                                 "velocity": f3, "rotation": f3, "contact_force": f3}, {}, k)
+            results_frame(w, 0)
+        finally:
+            h5column._direct_fd = direct
+        writers[name] = (w, ps, rs)
+
+    def frame(name: str, n: int) -> None:
+        w, ps, rs = writers[name]
+        if n:  # frame 0 went with the writers' first frame (its columns made then)
+            results_frame(w, n)
+        ps.append(t[n], x[n], *p_cells,
+                  {"id": ids, "radius": r, "velocity": v[n], "spin": zero, "force": zero})
+        u, w_n = rod["displacement"][n], rod["velocity"][n]  # the velocities stand in for the nodal forces
+        rs.append(t[n], ref + u, *r_cells, {"section_radius": radius, "displacement": u, "velocity": w_n,
+                                            "rotation": rod["rotation"][n], "contact_force": w_n})
+
+    times: dict[str, list[float]] = {"before": [], "now": []}
+    for n in range(len(t)):
+        for name in ("before", "now") if n % 2 else ("now", "before"):
+            t0 = time.perf_counter()
+            frame(name, n)
+            times[name].append(time.perf_counter() - t0)
+    for w, ps, rs in writers.values():
+        w.close()
+        ps.close()
+        rs.close()
+    for file in ("results.h5", "particles.vtkhdf", "rod.vtkhdf"):
+        with h5py.File(tmp / "direct_before" / file, "r") as a, h5py.File(tmp / "direct_now" / file) as b:
+            names = _datasets(a)
+            if names != _datasets(b) or any(a[key][()].tobytes() != b[key][()].tobytes() for key in names):
+                raise SystemExit(f"replay: the two ways' {file} differ")
+    return statistics.median(times["before"]), statistics.median(times["now"])
+
+
 def main() -> None:
     """Run the variants in turn and print their medians."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -253,14 +386,17 @@ def main() -> None:
                 print(f"  {v:18s} run {k + 1}: {got[v][-1]}", flush=True)
         per_vtu, per_h5 = replay(Path(tmp) / "vtkhdf_0", Path(tmp))
         res_before, res_one, res_now = replay_results(Path(tmp) / "vtkhdf_0", Path(tmp))
+        dir_before, dir_now = replay_direct(Path(tmp) / "vtkhdf_0", Path(tmp))
     keys = list(got[VARIANTS[0]][0])
     print(f"\ncase 6.1 to t = {args.end:g} s, medians of {args.repeat} runs")
     print(f"{'variant':20s}" + "".join(f"{k:>16s}" for k in keys))
     for v in VARIANTS:
         med = [statistics.median(r[k] for r in got[v]) for k in keys]
         print(f"{v:20s}" + "".join(f"{m:16.4g}" for m in med))
-    rot_old = statistics.median(r["rotations_at [ms]"] for r in got["vtkhdf"]) / 1e3
-    rot_new = statistics.median(r["output rotations [ms]"] for r in got["vtkhdf"]) / 1e3
+    rot_old = statistics.median(r["rotations numpy [ms]"] for r in got["vtkhdf"]) / 1e3
+    rot_new = statistics.median(r["rotations compiled [ms]"] for r in got["vtkhdf"]) / 1e3
+    en_old = statistics.median(r["energies before [ms]"] for r in got["vtkhdf"]) / 1e3
+    en_new = statistics.median(r["energies now [ms]"] for r in got["vtkhdf"]) / 1e3
     base = statistics.median(r["output [s]"] for r in got["vtu"])
     new = statistics.median(r["output [s]"] for r in got["vtkhdf"])
     print(f"output stage: vtkhdf {new:.3f} s against the vtu baseline {base:.3f} s ({new / base:.2f}x)")
@@ -274,8 +410,13 @@ def main() -> None:
           f"appends {1e3 * res_now:.3f} ms against the hyperslab baseline {1e3 * res_before:.3f} ms "
           f"({res_now / res_before:.2f}x), against one frame per chunk {1e3 * res_one:.3f} ms "
           f"({res_now / res_one:.2f}x)")
-    print(f"the rod's output rotations per frame (interleaved, median): from Q_nodes {1e3 * rot_new:.3f} ms "
-          f"against rotations_at {1e3 * rot_old:.3f} ms ({rot_new / rot_old:.2f}x)")
+    print(f"the rod's frame rotations and rotation vectors (interleaved, median): compiled "
+          f"{1e3 * rot_new:.3f} ms against the numpy path {1e3 * rot_old:.3f} ms ({rot_new / rot_old:.2f}x)")
+    print(f"the rod's two energies (interleaved, median): one ScalarForms call {1e3 * en_new:.3f} ms against "
+          f"assemble_scalar and an allreduce each {1e3 * en_old:.3f} ms ({en_new / en_old:.2f}x)")
+    print(f"the three files' frame writers (interleaved, median per frame): rows written into chunks in the "
+          f"file {1e3 * dir_now:.3f} ms against HDF5's chunk write for every row {1e3 * dir_before:.3f} ms "
+          f"({dir_now / dir_before:.2f}x)")
 
 
 if __name__ == "__main__":

@@ -113,6 +113,12 @@ class Column:
             return
         n, rows, buf = self.n, self.rows, self.buf
         self.id.set_extent((n + k, *self.rest))
+        lo = n % rows
+        if lo and self._addr >= 0 and lo + k < rows:  # a frame's rows inside a chunk in the file whole
+            buf[lo : lo + k] = a
+            self._pwrite(buf[lo : lo + k], self._addr + lo * self._row_bytes)
+            self.n = n + k
+            return
         done = 0
         while done < k:
             r = n + done

@@ -215,6 +215,7 @@ class ResultsWriter:
         self.extra_room = 0  # bytes per frame that other writers (ParaView) add after each frame
         # bytes the next frames may use without a look at the disk, and until when (see _room)
         self._spare, self._recheck = 0, 0.0
+        self._frame_room: int | None = None  # a frame's bytes at the last look (see _room)
 
     @property
     def path(self) -> Path:
@@ -383,17 +384,18 @@ class ResultsWriter:
         frames cannot fill it in between; another process filling the disk meanwhile is the race a
         look before every frame has too (a failed write is reported, the frames before kept).
         """
+        now = time.monotonic()
+        frame = self._frame_room
+        if frame is not None and frame <= self._spare and now < self._recheck:
+            self._spare -= frame  # a frame's bytes as at the last look (the datasets fix the shapes)
+            return
         values = sum(np.size(p) for k, p in (particles or {}).items() if k in ("position", "velocity"))
         values += sum(np.size(v) for s in structures.values() for v in s.values())
         vtu = 25 * (values + 2 * sum(np.size(p) for p in (particles or {}).values())) if self.paraview else 0
         # a frame that starts a chunk of several frames allocates it whole: FRAME_CHUNK per array
         chunks = FRAME_CHUNK * (2 * (particles is not None) + 3 * len(structures))
-        frame = 2 * (8 * (values + len(ENERGY_TERMS) + 1) + vtu + self.extra_room + chunks)
+        frame = self._frame_room = 2 * (8 * (values + len(ENERGY_TERMS) + 1) + vtu + self.extra_room + chunks)
         need = frame + RESERVE
-        now = time.monotonic()
-        if frame <= self._spare and now < self._recheck:
-            self._spare -= frame
-            return
         st = os.statvfs(self.dir)
         free = st.f_bavail * st.f_frsize
         self._spare, self._recheck = (free - need) // 2, now + ROOM_RECHECK

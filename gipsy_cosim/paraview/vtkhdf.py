@@ -159,8 +159,9 @@ class VtkhdfSeries:
         n_p = pts.shape[0]
         last = self._part
         # the cells given as the last step's objects (a structure's, every frame): not compared again
-        same = (last is not None and self._n_points == n_p
-                and all(a is b for a, b in zip(self._given, (connectivity, offsets, types), strict=True)))
+        given = self._given
+        same = kept = (last is not None and self._n_points == n_p and given[0] is connectivity
+                       and given[1] is offsets and given[2] is types)
         if not same:
             conn = np.asarray(connectivity, dtype=np.int64).ravel()
             offs = np.asarray(offsets, dtype=np.int64).ravel()
@@ -186,8 +187,8 @@ class VtkhdfSeries:
             for name, k in zip(_COUNTS, (n_p, n_c, n_i), strict=True):
                 c[name].extend([k])
             self._n_points = n_p
-        # identity only for arrays that cannot change in place unseen: read-only ones
-        self._given = tuple(a if _frozen(a) else None for a in (connectivity, offsets, types))
+        if not kept:  # identity only for arrays that cannot change in place unseen: read-only ones
+            self._given = tuple(a if _frozen(a) else None for a in (connectivity, offsets, types))
         s = self.steps
         if not same or s >= self._filled:
             self._write_ahead(s, p0, n_p)
