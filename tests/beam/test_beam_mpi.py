@@ -47,6 +47,21 @@ def _dynamic(cantilever, comm, model):
     for _ in range(5):
         beam.advance(5e-3)
     out = [beam.read("rod", f) for f in ("surface_position", "surface_velocity", "surface_angular_velocity")]
+    # the frames' rotations (compiled on each rank's points, then gathered, for the nonlinear beam)
+    # are the numpy path's to rounding (tests/beam/test_rotations_native.py: 1e-13)
+    from gipsy_dolfinx.beam_output import output_rotations
+    from gipsy_dolfinx.rotations import np_logm
+
+    nodes, m = beam.nodes(), beam._ensure()
+    if m.nonlinear:  # the compiled path is the one taken (points between nodes, a finished step)
+        from gipsy_dolfinx.beam_output import _KERNELS
+
+        assert m.contact.node_blocks is None and _KERNELS.get(m.contact) is not None
+        assert m.contact._serial == (comm.size == 1)  # under mpirun: the gathered branch
+    R = output_rotations(m, m.contact)
+    assert np.abs(nodes.rotation - R).max() < 1e-13
+    assert np.abs(nodes.rotation_vector - np_logm(R)).max() < 1e-13
+    out += [nodes.rotation.reshape(-1, 9), nodes.rotation_vector]
     beam.finalize()
     return out
 
