@@ -343,6 +343,20 @@ class Liggghts:
         )
         return out
 
+    def gather_forces(self, tags: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(force (n, 3), found (n,)) by tag (copies, all ranks): :meth:`gather`'s ``f`` and ``found``.
+
+        The helper gathers and reduces only the forces and the four per-atom arrays it always fills
+        (no positions, velocities, spins, torques): the forces of an output frame.
+        """
+        tags = np.ascontiguousarray(tags, dtype=np.intc)
+        n = len(tags)
+        f, radius, rmass = np.zeros((n, 3)), np.zeros(n), np.zeros(n)
+        typ, found = np.zeros(n, np.intc), np.zeros(n, np.intc)
+        self.helper.gh_gather_atoms(self.handle, n, _ptr(tags, c_int), None, None, None, _ptr(radius),
+                                    _ptr(rmass), _ptr(typ, c_int), _ptr(found, c_int), _ptr(f), None)
+        return f, found
+
     def scatter(
         self,
         tags: np.ndarray,

@@ -508,9 +508,9 @@ class LiggghtsEngine:
         """
         lmp = self._require()
         tags = self._tags()
-        d = lmp.gather(tags, forces=True)
-        ok = d["found"] > 0
-        return tags[ok], d["f"][ok]
+        f, found = lmp.gather_forces(tags)
+        ok = found > 0
+        return tags[ok], f[ok]
 
     def wall_surfaces(self) -> list[tuple[str, np.ndarray, np.ndarray]]:
         """(name, triangles (m, 3, 3) [m] at t = 0, velocity [m/s]) of every wall, in scene order.

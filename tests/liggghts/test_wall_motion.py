@@ -75,6 +75,9 @@ def _floor_run(tmp_out, peak: float, periods: float):
         t[k] = (k + 1) * DT
         v[k] = eng.particles().velocity[0, 2]
         f[k] = eng.particle_forces()[1][0, 2] + m * G  # the contact's part of the total force
+    # the forces-only gather of the frames is the full gather's forces, bit for bit
+    full = eng._require().gather(eng._tags(), forces=True)
+    assert full["f"].tobytes() == eng.particle_forces()[1].tobytes() and full["f"].any()
     eng.finalize()
     return A, w, m, t, v, f
 
