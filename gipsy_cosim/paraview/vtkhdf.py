@@ -42,6 +42,7 @@ from typing import Any
 import numpy as np
 
 from gipsy_cosim.h5column import Column as _Column
+from gipsy_cosim.h5column import open_uncached
 from gipsy_cosim.outdir import fresh
 
 __all__ = ["VtkhdfSeries", "VERSION", "VTK_VERTEX", "VTK_LINE", "VTK_POLY_LINE", "VTK_TRIANGLE"]
@@ -124,7 +125,7 @@ class VtkhdfSeries:
         names = [*_COUNTS, *_TOPOLOGY, "Points"]
         names += [f"PointData/{k}" for k in self.point_fields] + [f"CellData/{k}" for k in self.cell_fields]
         names += ["Steps/Values"]
-        self._c = {name: _Column(root[name]) for name in names}
+        self._c = {name: _Column(open_uncached(root, name)) for name in names}
         self._ahead = {name: root["Steps/" + name] for name in _STEPS[1:]}
         self._nsteps = h5py.h5a.open(root["Steps"].id, b"NSteps")
         self._nsteps_buf = np.zeros((), dtype=np.int64)
@@ -158,8 +159,9 @@ class VtkhdfSeries:
         n_p = pts.shape[0]
         last = self._part
         # the cells given as the last step's objects (a structure's, every frame): not compared again
-        same = (last is not None and self._n_points == n_p
-                and all(a is b for a, b in zip(self._given, (connectivity, offsets, types), strict=True)))
+        given = self._given
+        same = kept = (last is not None and self._n_points == n_p and given[0] is connectivity
+                       and given[1] is offsets and given[2] is types)
         if not same:
             conn = np.asarray(connectivity, dtype=np.int64).ravel()
             offs = np.asarray(offsets, dtype=np.int64).ravel()
@@ -185,8 +187,8 @@ class VtkhdfSeries:
             for name, k in zip(_COUNTS, (n_p, n_c, n_i), strict=True):
                 c[name].extend([k])
             self._n_points = n_p
-        # identity only for arrays that cannot change in place unseen: read-only ones
-        self._given = tuple(a if _frozen(a) else None for a in (connectivity, offsets, types))
+        if not kept:  # identity only for arrays that cannot change in place unseen: read-only ones
+            self._given = tuple(a if _frozen(a) else None for a in (connectivity, offsets, types))
         s = self.steps
         if not same or s >= self._filled:
             self._write_ahead(s, p0, n_p)
