@@ -89,6 +89,8 @@ SIGNATURES: dict[str, dict[str, tuple[list, object]]] = {
         "gh_fix_timers": ([c_void_p, _dp], None),
         "gh_fix_exact_geometry": ([c_void_p, c_int], None),
         "gh_shell_geometry_check": ([c_void_p, c_int], c_double),
+        "gh_fix_activity_always": ([c_void_p, c_int], None),
+        "gh_shell_activity": ([c_void_p, c_int, _ip, _ip, _dp], None),
         "gh_energy_setup": ([c_void_p, c_char_p, _dp, c_int, c_int, _dp, _dp], None),
         "gh_energy_wall": ([c_void_p, c_char_p, c_int, c_int, c_int, c_int], c_int),
         "gh_energy_cohesion": ([c_void_p, c_int, _dp], None),
@@ -520,6 +522,19 @@ class Liggghts:
     def exact_geometry(self, exact: bool) -> None:
         """Refresh shell geometry with LIGGGHTS' own routines (True) or the helper's (False, default)."""
         self.helper.gh_fix_exact_geometry(self.fix, int(exact))
+
+    def activity_always(self, always: bool) -> None:
+        """Refresh shell edge/corner activity at every update (True) or only when it may change (False)."""
+        self.helper.gh_fix_activity_always(self.fix, int(always))
+
+    def shell_activity(self, i: int, ntri: int) -> tuple[np.ndarray, np.ndarray, int, float, float]:
+        """A shell's edge and corner activity (ntri, 3), its refresh count and last margins [rad].
+
+        As the helper holds them (``helper/activity.cpp``), the same on every rank; not collective.
+        """
+        edge, corner, out = np.zeros((ntri, 3), np.intc), np.zeros((ntri, 3), np.intc), np.zeros(3)
+        self.helper.gh_shell_activity(self.fix, i, _ptr(edge, c_int), _ptr(corner, c_int), _ptr(out))
+        return edge, corner, int(out[0]), float(out[1]), float(out[2])
 
     def timers(self) -> dict[str, float]:
         """Seconds this rank spent in the coupling fix, by part."""

@@ -2,11 +2,11 @@
 """Build the C++ helper (the files in ``helper/``) on first use and cache it outside the checkout.
 
 All the helper's sources are compiled and linked by one g++ call. The cache key is the hash of
-every source and header of the helper (names and contents), of the LIGGGHTS library file and of
-the LIGGGHTS header directory listing, so a new LIGGGHTS or a change to any helper file rebuilds
-it. Cache directory: ``$GIPSY_CACHE`` or ``~/.cache/gipsy-cosim``. Building is done by rank 0 of
-the engine's communicator (the others wait for its result); concurrent processes are serialised
-by a lock file.
+every source and header of the helper (names and contents), of the compiler flags, of the LIGGGHTS
+library file and of the LIGGGHTS header directory listing, so a new LIGGGHTS or a change to any
+helper file rebuilds it. Cache directory: ``$GIPSY_CACHE`` or ``~/.cache/gipsy-cosim``. Building
+is done by rank 0 of the engine's communicator (the others wait for its result); concurrent
+processes are serialised by a lock file.
 """
 
 from __future__ import annotations
@@ -28,6 +28,9 @@ SOURCE_DIR = Path(__file__).with_name("helper")
 HEADER_DIR = Path(os.environ.get("GIPSY_LIGGGHTS_INCLUDE", "/usr/include/liggghts"))
 _LIBDIRS = ("/usr/lib/x86_64-linux-gnu", "/usr/lib64", "/usr/lib", "/usr/local/lib")
 _HELPER: ctypes.CDLL | None = None
+# -fno-math-errno: sqrt sets no errno, so that loops over elements can use packed roots
+# (mesh_geometry.cpp); it changes no result. Part of the cache key.
+_CXXFLAGS = ("-O2", "-fPIC", "-shared", "-std=c++14", "-fno-math-errno")
 
 
 def _liggghts_library() -> Path:
@@ -94,6 +97,7 @@ def helper_path() -> Path:
     st = lib.stat()
     h.update(f"{lib}:{st.st_size}:{int(st.st_mtime)}".encode())
     h.update(" ".join(sorted(os.listdir(HEADER_DIR))).encode())
+    h.update(" ".join(_CXXFLAGS).encode())
     cache = Path(os.environ.get("GIPSY_CACHE", Path.home() / ".cache" / "gipsy-cosim"))
     return cache / f"gipsy_helper-{lib.name}-{h.hexdigest()[:16]}.so"
 
@@ -106,10 +110,7 @@ def _build(target: Path) -> None:
     tmp = target.with_suffix(f".{os.getpid()}.tmp")
     cmd = [
         "g++",
-        "-O2",
-        "-fPIC",
-        "-shared",
-        "-std=c++14",
+        *_CXXFLAGS,
         "-I",
         str(HEADER_DIR),
         *cflags,

@@ -45,7 +45,8 @@ double FixGipsyCoupling::belt_power() {
       for (int j = 0; j < np; j++) {
         const int t = fc->partner(i, j);
         if (t < 0 || t >= sh.ntri || behind(sh, i, t)) continue;
-        const double *n = &sh.normal[3 * t];
+        double n[3];
+        current_normal(sh, t, n);
         const double vn = dot3(sh.belt, n);
         double v[3] = {sh.belt[0] - vn * n[0], sh.belt[1] - vn * n[1], sh.belt[2] - vn * n[2]};
         const double mag = std::sqrt(dot3(v, v));

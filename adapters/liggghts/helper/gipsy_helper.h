@@ -15,6 +15,8 @@
 //   gipsy_helper.h       this header: the LIGGGHTS headers, the beam/shell state, the fix class
 //   fix.cpp              the fix's step hooks: structure motion, drag, load accumulation
 //   shell_mesh.cpp       a shell's LIGGGHTS mesh: nodes written, geometry, edge/corner activity
+//   mesh_geometry.cpp    a moving mesh's element geometry, LIGGGHTS' formulas, 8 elements at a time
+//   activity.cpp         whether a new shape may change the edge/corner activity (else no refresh)
 //   one_sided.cpp        one-sided faces: contacts from behind a face are taken out again
 //   contact_history.cpp  pair and wall contact histories: save, and restore at the next step
 //   fix_api.cpp          the C interface of the fix: create, register beams/shells, advance, loads
@@ -96,8 +98,16 @@ struct Shell {
   std::vector<std::vector<std::pair<int, int>>> node_elems;  // node -> (tri, local node)
   std::vector<std::vector<int>> node_nbrs;  // node -> the other ends of its edges (unique)
   std::vector<double> x_old, x_new, v, x;  // nnodes*3
-  std::vector<double> normal;            // ntri*3
+  std::vector<double> normal;            // ntri*3, at the last activity refresh (now: current_normal)
+  bool shaped = false;                   // a shape was applied to the mesh (apply_shell)
   std::vector<char> edge_active, corner_active;  // ntri*3, global
+  // the shape at the last activity refresh (activity.cpp): node positions (empty before the first),
+  // each triangle's (x1 - x0) x (x2 - x0) and 1 / its squared length, 1 / |edge|^2 of its edges
+  // (j, j+1), and how far in angle [rad] the closest dihedral and the closest pair of edge
+  // directions at a node with an active edge were from the threshold
+  std::vector<double> act_x, act_cross, act_inv_cross2, act_inv_len2;
+  double act_edge_margin = 0.0, act_corner_margin = 0.0;
+  long long refreshes = 0;  // activity refreshes done
   std::vector<double> force;             // accumulated nodal forces, nnodes*3
   std::vector<double> f_prev, f_cur;     // nodal forces at the previous / this step
   std::vector<double> force_end;         // sum of the end-of-step nodal forces
@@ -145,6 +155,7 @@ class FixGipsyCoupling : public Fix {
   int particle_groupbit = 0;
   double timers[4] = {0, 0, 0, 0};  // seconds: set nodes + geometry, activity, rebuild check, loads
   bool exact_geometry = false;  // true: LIGGGHTS' own (slower) geometry routines
+  bool always_refresh = false;  // true: refresh edge/corner activity at every update (no test)
 
   static double now() {
     return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
@@ -164,8 +175,14 @@ class FixGipsyCoupling : public Fix {
 
   // shell_mesh.cpp
   void apply_shell(Shell &sh);
-  void fast_geometry(TriMesh *m);
   void refresh_activity(Shell &sh);
+
+  // mesh_geometry.cpp
+  void fast_geometry(TriMesh *m);
+
+  // activity.cpp
+  bool activity_may_change(Shell &sh);
+  void keep_activity_reference(Shell &sh);
 
   // belts.cpp
   void add_belt(Shell &sh);
@@ -227,6 +244,22 @@ class FixGipsyCoupling : public Fix {
   void energy_step();
   void contact_energy(double *out);
 };
+
+// The unit normal of a shell's triangle t in the shape last applied to the mesh (zero before the
+// first: what the one-sided faces have always seen then), by the activity rule's formula.
+inline void current_normal(const Shell &sh, int t, double *out) {
+  if (!sh.shaped) {
+    out[0] = out[1] = out[2] = 0.0;
+    return;
+  }
+  const int *n = &sh.tri[3 * t];
+  double e1[3], e2[3], nn[3];
+  sub3(&sh.x[3 * n[1]], &sh.x[3 * n[0]], e1);
+  sub3(&sh.x[3 * n[2]], &sh.x[3 * n[0]], e2);
+  cross3(e1, e2, nn);
+  const double l = std::sqrt(dot3(nn, nn));
+  for (int k = 0; k < 3; k++) out[k] = nn[k] / l;
+}
 
 inline FixGipsyCoupling *as_fix(void *p) { return static_cast<FixGipsyCoupling *>(p); }
 inline LAMMPS *as_lmp(void *p) { return static_cast<LAMMPS *>(p); }

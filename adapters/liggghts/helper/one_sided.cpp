@@ -46,7 +46,13 @@ void FixGipsyCoupling::one_sided(Shell &sh) {
         front = known->second;
       } else {
         auto it = sh.side.find(key);
-        front = it != sh.side.end() ? it->second : char(dot3(&h[3], &sh.normal[3 * t]) >= 0.0);
+        if (it != sh.side.end()) {
+          front = it->second;
+        } else {
+          double n[3];
+          current_normal(sh, t, n);
+          front = char(dot3(&h[3], n) >= 0.0);
+        }
         sh.side_next.emplace(key, front);
       }
       if (front) continue;

@@ -1,14 +1,17 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 //
 // A shell's LIGGGHTS mesh: made deformable before the first run, its nodes and nodal velocities
-// written at each step, its element geometry recomputed (LIGGGHTS' routines, or one faster pass)
-// and its edge/corner activity refreshed by LIGGGHTS' own rule; and two checks: both geometry
-// routines compared, and the nodes read back as LIGGGHTS holds them.
+// written at each step, its element geometry recomputed (LIGGGHTS' routines, or the helper's:
+// mesh_geometry.cpp) and its edge/corner activity refreshed by LIGGGHTS' own rule when the shape
+// may have changed it (the test: activity.cpp); and two checks: both geometry routines compared,
+// and the nodes read back as LIGGGHTS holds them.
 #include "gipsy_helper.h"
 
 namespace gipsy {
 
-// write the current node positions into the mesh, refresh geometry and activity
+// Write the current node positions (and nodal velocities) into the mesh's local and ghost
+// elements, recompute their geometry (LIGGGHTS' routines, or the helper's: mesh_geometry.cpp),
+// and refresh the edge/corner activity if the shape may have changed it (activity.cpp).
 void FixGipsyCoupling::apply_shell(Shell &sh) {
   const double t0 = now();
   TriMesh *m = sh.mesh;
@@ -16,14 +19,21 @@ void FixGipsyCoupling::apply_shell(Shell &sh) {
   double ***node = m->node_.begin();
   MultiVectorContainer<double, 3, 3> *vc = m->prop().getElementProperty<MultiVectorContainer<double, 3, 3>>("v");
   double ***vel = vc ? vc->begin() : nullptr;
+  const double *x = sh.x.data(), *v = sh.v.data();
+  BoundingBox &box = m->bbox_;  // MultiNodeMesh::updateGlobalBoundingBox, fused: local elements
+  box.reset();
   for (int e = 0; e < nall; e++) {
-    const int t = m->id(e);
+    const int *n = &sh.tri[3 * m->id(e)];
     for (int j = 0; j < 3; j++) {
-      const int g = sh.tri[3 * t + j];
-      for (int k = 0; k < 3; k++) {
-        node[e][j][k] = sh.x[3 * g + k];
-        if (vel) vel[e][j][k] = sh.v[3 * g + k];
+      const double *p = &x[3 * n[j]];
+      double *q = node[e][j];
+      q[0] = p[0]; q[1] = p[1]; q[2] = p[2];
+      if (vel) {
+        const double *w = &v[3 * n[j]];
+        double *u = vel[e][j];
+        u[0] = w[0]; u[1] = w[1]; u[2] = w[2];
       }
+      if (e < nlocal) box.extendToContain(q);
     }
   }
   if (exact_geometry) {
@@ -33,10 +43,12 @@ void FixGipsyCoupling::apply_shell(Shell &sh) {
   } else {
     fast_geometry(m);
   }
+  box.extendToParallel(m->world);
   if (sh.has_belt) add_belt(sh);  // on top of the nodal velocities, at the new normals
+  sh.shaped = true;
   const double t1 = now();
   timers[0] += t1 - t0;
-  refresh_activity(sh);
+  if (activity_may_change(sh)) refresh_activity(sh);
   for (int e = 0; e < nall; e++) {
     const int t = m->id(e);
     for (int j = 0; j < 3; j++) {
@@ -47,67 +59,12 @@ void FixGipsyCoupling::apply_shell(Shell &sh) {
   timers[1] += now() - t1;
 }
 
-// The element geometry of MultiNodeMesh::updateCenterRbound and SurfaceMesh::recalc*SurfProperties
-// in one pass over raw arrays (same formulas, about 4x faster). Non-degenerate triangles only
-// (the spec refuses degenerate ones). gh_shell_geometry_check compares the two.
-void FixGipsyCoupling::fast_geometry(TriMesh *m) {
-  const int nlocal = m->sizeLocal(), nall = nlocal + m->sizeGhost();
-  double ***node = m->node_.begin();
-  double **center = m->center_.begin();
-  double *rbound = m->rBound_.begin();
-  double ***ev = m->edgeVec_.begin(), ***en = m->edgeNorm_.begin();
-  double **el = m->edgeLen_.begin(), **sn = m->surfaceNorm_.begin();
-  double *area = m->area_.begin(), *acc = m->areaAcc_.begin();
-  int *obtuse = m->obtuseAngleIndex_.begin();
-  double own = 0.0, ghost = 0.0;
-  for (int i = 0; i < nall; i++) {
-    double **x = node[i];
-    double *c = center[i];
-    for (int k = 0; k < 3; k++) c[k] = (x[0][k] + x[1][k] + x[2][k]) / 3.0;
-    double rb = 0.0;
-    for (int j = 0; j < 3; j++) {
-      double d[3];
-      sub3(c, x[j], d);
-      rb = std::max(rb, std::sqrt(dot3(d, d)));
-      sub3(x[(j + 1) % 3], x[j], ev[i][j]);
-      el[i][j] = std::sqrt(dot3(ev[i][j], ev[i][j]));
-      for (int k = 0; k < 3; k++) ev[i][j][k] /= el[i][j];
-    }
-    rbound[i] = rb;
-    double n[3];
-    cross3(ev[i][0], ev[i][1], n);
-    const double mag = std::sqrt(dot3(n, n));
-    for (int k = 0; k < 3; k++) sn[i][k] = n[k] / mag;
-    for (int j = 0; j < 3; j++) {
-      cross3(ev[i][j], sn[i], en[i][j]);
-      const double l = std::sqrt(dot3(en[i][j], en[i][j]));
-      for (int k = 0; k < 3; k++) en[i][j][k] /= l;
-    }
-    // SurfaceMesh::calcObtuseAngleIndex is called for nodes 0, 1, 2 and each call overwrites
-    // the index, so the last node decides; reproduced as is
-    obtuse[i] = dot3(ev[i][2], ev[i][1]) > 0.0 ? 2 : -1;
-    area[i] = 0.5 * mag * el[i][0] * el[i][1];
-    acc[i] = area[i] + (i > 0 ? acc[i - 1] : 0.0);
-    (i < nlocal ? own : ghost) += area[i];
-  }
-  m->areaMesh_(1) = own;
-  m->areaMesh_(2) = ghost;
-  MPI_Allreduce(&own, &m->areaMesh_(0), 1, MPI_DOUBLE, MPI_SUM, world);
-  m->updateGlobalBoundingBox();
-}
-
 // LIGGGHTS' own rule (SurfaceMesh::handleSharedEdge / handleCorner), applied to the current shape
+// over the whole shell; then the shape is kept as the reference of the next activity_may_change
+// (activity.cpp). sh.normal: the normals of this shape (until the next refresh).
 void FixGipsyCoupling::refresh_activity(Shell &sh) {
   const double curv = sh.mesh->curvature_;
-  for (int t = 0; t < sh.ntri; t++) {
-    const int *n = &sh.tri[3 * t];
-    double e1[3], e2[3], nn[3];
-    sub3(&sh.x[3 * n[1]], &sh.x[3 * n[0]], e1);
-    sub3(&sh.x[3 * n[2]], &sh.x[3 * n[0]], e2);
-    cross3(e1, e2, nn);
-    const double l = std::sqrt(dot3(nn, nn));
-    for (int k = 0; k < 3; k++) sh.normal[3 * t + k] = nn[k] / l;
-  }
+  for (int t = 0; t < sh.ntri; t++) current_normal(sh, t, &sh.normal[3 * t]);
   std::fill(sh.edge_active.begin(), sh.edge_active.end(), 1);
   for (int t = 0; t < sh.ntri; t++) {
     for (int j = 0; j < 3; j++) {
@@ -148,6 +105,7 @@ void FixGipsyCoupling::refresh_activity(Shell &sh) {
         if (std::fabs(dot3(&dirs[3 * a], &dirs[3 * b])) > curv) { colinear = true; break; }
     if (!colinear) sh.corner_active[3 * max_t + max_j] = 1;
   }
+  keep_activity_reference(sh);
 }
 
 }  // namespace gipsy
