@@ -178,7 +178,7 @@ class FixGipsyCoupling : public Fix {
   void refresh_activity(Shell &sh);
 
   // mesh_geometry.cpp
-  void fast_geometry(TriMesh *m);
+  void fast_geometry(TriMesh *m, const Shell *sh = nullptr);
 
   // activity.cpp
   bool activity_may_change(Shell &sh);

@@ -3,7 +3,8 @@
 // The element geometry of a moving LIGGGHTS triangle mesh (MultiNodeMesh::updateCenterRbound and
 // SurfaceMesh::recalcLocalSurfProperties / recalcGhostSurfProperties): centres, bounding radii,
 // edge vectors, lengths and normals, surface normals, areas, accumulated areas, obtuse-angle
-// indices and the mesh's areas, for the local and ghost elements, from the nodes LIGGGHTS holds.
+// indices and the mesh's areas, for the local and ghost elements, from the nodes LIGGGHTS holds
+// or, for a shell, from the shell's nodes, written into the mesh in the same pass.
 //
 // The same formulas in the same order of operations as LIGGGHTS', so the same bits, computed 8
 // elements at a time on arrays laid out by component, which the compiler turns into packed
@@ -79,8 +80,10 @@ __attribute__((target_clones("avx2", "default"))) void block_geometry(Block &b) 
 
 }  // namespace
 
-// Non-degenerate triangles only (the spec refuses degenerate ones).
-void FixGipsyCoupling::fast_geometry(TriMesh *m) {
+// Non-degenerate triangles only (the spec refuses degenerate ones). With a shell, its nodes and
+// nodal velocities are first written into the elements in the same pass (from sh.x, sh.v by the
+// element ids), and the bounding box of the local elements' nodes is extended (reset before).
+void FixGipsyCoupling::fast_geometry(TriMesh *m, const Shell *sh) {
   const int nlocal = m->sizeLocal(), nall = nlocal + m->sizeGhost();
   double ***node = m->node_.begin();
   double **center = m->center_.begin();
@@ -89,15 +92,40 @@ void FixGipsyCoupling::fast_geometry(TriMesh *m) {
   double **el = m->edgeLen_.begin(), **sn = m->surfaceNorm_.begin();
   double *area = m->area_.begin(), *acc = m->areaAcc_.begin();
   int *obtuse = m->obtuseAngleIndex_.begin();
+  MultiVectorContainer<double, 3, 3> *vc =
+      sh ? m->prop().getElementProperty<MultiVectorContainer<double, 3, 3>>("v") : nullptr;
+  double ***vel = vc ? vc->begin() : nullptr;
+  BoundingBox &box = m->bbox_;
   Block b;
   double own = 0.0, ghost = 0.0;
   for (int base = 0; base < nall; base += kBlock) {
     const int nb = std::min(kBlock, nall - base);
-    for (int i = 0; i < kBlock; i++) {
-      double **x = node[base + (i < nb ? i : 0)];  // a short block repeats its first element
-      for (int j = 0; j < 3; j++)
-        for (int k = 0; k < 3; k++) b.x[j][k][i] = x[j][k];
+    for (int i = 0; i < nb; i++) {
+      const int e = base + i;
+      if (sh) {
+        const int *n = &sh->tri[3 * m->id(e)];
+        for (int j = 0; j < 3; j++) {
+          const double *p = &sh->x[3 * n[j]];
+          double *q = node[e][j];
+          q[0] = b.x[j][0][i] = p[0];
+          q[1] = b.x[j][1][i] = p[1];
+          q[2] = b.x[j][2][i] = p[2];
+          if (vel) {
+            const double *w = &sh->v[3 * n[j]];
+            double *u = vel[e][j];
+            u[0] = w[0]; u[1] = w[1]; u[2] = w[2];
+          }
+          if (e < nlocal) box.extendToContain(q);
+        }
+      } else {
+        double **x = node[e];
+        for (int j = 0; j < 3; j++)
+          for (int k = 0; k < 3; k++) b.x[j][k][i] = x[j][k];
+      }
     }
+    for (int i = nb; i < kBlock; i++)  // a short block repeats its first element
+      for (int j = 0; j < 3; j++)
+        for (int k = 0; k < 3; k++) b.x[j][k][i] = b.x[j][k][0];
     block_geometry(b);
     for (int i = 0; i < nb; i++) {
       const int e = base + i;

@@ -15,33 +15,29 @@ namespace gipsy {
 void FixGipsyCoupling::apply_shell(Shell &sh) {
   const double t0 = now();
   TriMesh *m = sh.mesh;
-  const int nlocal = m->sizeLocal(), nall = nlocal + m->sizeGhost();
-  double ***node = m->node_.begin();
-  MultiVectorContainer<double, 3, 3> *vc = m->prop().getElementProperty<MultiVectorContainer<double, 3, 3>>("v");
-  double ***vel = vc ? vc->begin() : nullptr;
-  const double *x = sh.x.data(), *v = sh.v.data();
-  BoundingBox &box = m->bbox_;  // MultiNodeMesh::updateGlobalBoundingBox, fused: local elements
+  const int nall = m->sizeLocal() + m->sizeGhost();
+  BoundingBox &box = m->bbox_;  // MultiNodeMesh::updateGlobalBoundingBox: local elements' nodes
   box.reset();
-  for (int e = 0; e < nall; e++) {
-    const int *n = &sh.tri[3 * m->id(e)];
-    for (int j = 0; j < 3; j++) {
-      const double *p = &x[3 * n[j]];
-      double *q = node[e][j];
-      q[0] = p[0]; q[1] = p[1]; q[2] = p[2];
-      if (vel) {
-        const double *w = &v[3 * n[j]];
-        double *u = vel[e][j];
-        u[0] = w[0]; u[1] = w[1]; u[2] = w[2];
-      }
-      if (e < nlocal) box.extendToContain(q);
-    }
-  }
   if (exact_geometry) {
+    double ***node = m->node_.begin();
+    MultiVectorContainer<double, 3, 3> *vc = m->prop().getElementProperty<MultiVectorContainer<double, 3, 3>>("v");
+    double ***vel = vc ? vc->begin() : nullptr;
+    for (int e = 0; e < nall; e++) {
+      const int t = m->id(e);
+      for (int j = 0; j < 3; j++) {
+        const int g = sh.tri[3 * t + j];
+        for (int k = 0; k < 3; k++) {
+          node[e][j][k] = sh.x[3 * g + k];
+          if (vel) vel[e][j][k] = sh.v[3 * g + k];
+        }
+        if (e < m->sizeLocal()) box.extendToContain(node[e][j]);
+      }
+    }
     m->updateCenterRbound(0, nall);
     m->recalcLocalSurfProperties();
     m->recalcGhostSurfProperties();
   } else {
-    fast_geometry(m);
+    fast_geometry(m, &sh);  // nodes, velocities and bounding box in the same pass
   }
   box.extendToParallel(m->world);
   if (sh.has_belt) add_belt(sh);  // on top of the nodal velocities, at the new normals
