@@ -213,6 +213,7 @@ def one_run(scene_path: Path, warmup: int, steps: int, out: Path) -> dict[str, A
         shell_bytes = sum(k.bytes - b for k, (_, b) in zip(counters, b0, strict=True)) / steps
         points = {lk.name: int(len(c.buffers[lk.name].x0)) for lk in c.links}
         natoms = int(sim.dem.lmp.natoms) if hasattr(sim.dem.lmp, "natoms") else None
+        refreshes = activity_refreshes(sim.dem)
         rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0  # MiB (Linux: kB)
         per_rank = comm.gather({"rss_mib": rss, "cpu": cpu}, root=0)
     finally:
@@ -227,6 +228,22 @@ def one_run(scene_path: Path, warmup: int, steps: int, out: Path) -> dict[str, A
         "setup_s": t_build, "ranks_figures": per_rank, "points": points, "natoms": natoms,
         "shell_collectives_per_step": shell_calls, "shell_bytes_per_step_per_rank": shell_bytes,
         "buffers_bytes_per_rank": held, "substeps": scene.coupling.substeps,
+        "activity_refreshes": refreshes,
+    }
+
+
+def activity_refreshes(dem: Any) -> dict[str, int] | None:
+    """Edge/corner activity refreshes of each shell's mesh since it was made (the helper's count).
+
+    The shape moves at every DEM step: a refresh at every step would count every DEM step so far.
+    """
+    lmp, surfaces = getattr(dem, "lmp", None), getattr(dem, "surfaces", None)
+    if lmp is None or not hasattr(lmp, "shell_activity") or not surfaces:
+        return None
+    return {
+        name: lmp.shell_activity(s.index, len(s.spec.triangles))[2]
+        for name, s in surfaces.items()
+        if hasattr(s.spec, "triangles")
     }
 
 
@@ -342,7 +359,8 @@ def summary_line(f: dict[str, Any], plain: bool) -> str:
             f"{f['per_step_ms']:8.1f} ms/step (structure {s.get('structure', 0):.1f}, "
             f"dem {s.get('dem', 0):.1f}, exchange {s.get('exchange', 0):.2f}, "
             f"manager {s.get('coupling', 0):.2f}), rss {rss:.0f} MiB, "
-            f"load {f['load_before']:.1f}-{f['load_after']:.1f}")
+            f"load {f['load_before']:.1f}-{f['load_after']:.1f}"
+            + (f", activity refreshes {f['activity_refreshes']}" if f.get("activity_refreshes") else ""))
 
 
 def table(results: list[dict[str, Any]], plain: bool) -> str:
