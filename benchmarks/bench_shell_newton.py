@@ -30,6 +30,9 @@ Options (``--options``, default all):
                   from this solve's rates only (no learned rates, :mod:`gipsy_dolfinx.step_test`)
 ``lu``            step (with learned rates) but MUMPS' LU always (no :mod:`gipsy_dolfinx.symmetric_factor`)
 ``nolearn``       step (LDL^T when symmetric) without learned rates
+``field``         step with the stored rotation evaluated by the residual's kernel at every
+                  assembly, as before session 9 (:mod:`gipsy_dolfinx.shell_stored_points`)
+``amf``, ``amd``  step with MUMPS' AMF (ICNTL(7) = 2) or AMD (0) ordering instead of its default
 
 Every option but ``prev``, ``lu`` and ``nolearn`` has the shell's defaults for these two: LDL^T
 when the Jacobian is symmetric (here it is) and learned rates.
@@ -55,6 +58,7 @@ from mpi4py import MPI
 
 from gipsy_cosim.scene.loading import load_scene
 from gipsy_dolfinx.factorizations import use_factorization
+from gipsy_dolfinx.shell_model import ShellModel
 from gipsy_dolfinx.shell_plugin import shell_spec
 from gipsy_dolfinx.shell_structure import ShellStructure
 
@@ -76,7 +80,12 @@ OPTIONS = {
     "prev": ("none", "step", "lu", None, 0, True),
     "lu": ("none", "step", "lu", None, 0, True),
     "nolearn": ("none", "step", "lu", None, 0, True),
+    "amf": ("none", "step", "lu", None, 0, True),
+    "amd": ("none", "step", "lu", None, 0, True),
+    "field": ("none", "step", "lu", None, 0, True),
 }
+#: options with another MUMPS ordering (ICNTL(7)) for the kept factorization: 2 AMF, 0 AMD
+ORDERINGS = {"amf": 2, "amd": 0}
 #: options with MUMPS' LU always (no LDL^T for a symmetric Jacobian), and without learned rates
 ALWAYS_LU = ("old", "prev", "lu")
 NO_LEARNED_RATES = ("prev", "nolearn")
@@ -90,12 +99,20 @@ class Run:
         self.refresh = refresh
         self.s = ShellStructure(spec, MPI.COMM_WORLD)
         self.s.predictor, self.s.newton_reference = predictor, reference  # instance, not class
-        self.s.initialize()
+        ShellModel.stored_at_points = option != "field"  # read when the model is built, in initialize
+        try:
+            self.s.initialize()
+        finally:
+            ShellModel.stored_at_points = True
         if not native:  # dolfinx's default compile flags for the residual
             self.s.model.residual_jit_options = self.s.model.jit_options
         if option in ALWAYS_LU:
             self.s.model.solver_class = None  # the generic solver classes: LU
         self.s.integrator = self.s._make_integrator(DT)
+        if option in ORDERINGS:  # read when the solver's KSP is made (again, for LDL^T)
+            from petsc4py import PETSc
+
+            PETSc.Options()[self.s.integrator.solver.prefix + "mat_mumps_icntl_7"] = ORDERINGS[option]
         if option in NO_LEARNED_RATES:
             self.s.integrator.solver._step.window = 0
         if factor != "lu" or blr is not None:

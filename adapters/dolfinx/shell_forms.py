@@ -47,6 +47,7 @@ import ufl
 
 from gipsy_dolfinx import rotations as rot
 from gipsy_dolfinx.shell_assumed_strain import assumed_strains
+from gipsy_dolfinx.shell_stored_points import director_gradient
 
 __all__ = ["ShellForms", "shell_forms", "local_frame"]
 
@@ -80,6 +81,41 @@ def _plane_stress(e, lam_ps, mu):
     return lam_ps * ufl.tr(e) * ufl.Identity(2) + 2 * mu * e
 
 
+def _strains(Es, F, D, dD, d, dd):
+    """Green-Lagrange membrane strain, shear strain and curvature change (nonlinear model)."""
+    eps = ufl.as_matrix(
+        [[0.5 * (ufl.dot(F[a], F[b]) - (1.0 if a == b else 0.0)) for b in range(2)] for a in range(2)]
+    )
+    gam = ufl.as_vector([ufl.dot(F[a], d) - ufl.dot(Es[a], D) for a in range(2)])
+    kap = ufl.as_matrix(
+        [
+            [
+                0.5 * (ufl.dot(F[a], dd[b]) + ufl.dot(F[b], dd[a]))
+                - 0.5 * (ufl.dot(Es[a], dD[b]) + ufl.dot(Es[b], dD[a]))
+                for b in range(2)
+            ]
+            for a in range(2)
+        ]
+    )
+    return eps, gam, kap
+
+
+def _nonlinear_measures(Es, du, D, dD, Lam, theta, stored):
+    """``(eps, gam, kap, drl)`` with the stored rotation's quantities at the points (``stored``).
+
+    ``stored = (t1_n, t2_n, d_n, G)`` of :meth:`.shell_stored_points.StoredRotationPoints.terms`;
+    ``Lam = expm(theta)``, the step's rotation.
+    """
+    t1n, t2n, dn, G = stored
+    d = Lam * dn
+    F = [Ea + dua for Ea, dua in zip(Es, du, strict=True)]
+    gd = director_gradient(Lam, theta, d, G)
+    dd = [gd * Ea for Ea in Es]
+    eps, gam, kap = _strains(Es, F, D, dD, d, dd)
+    drl = 0.5 * (ufl.dot(Lam * t2n, F[0]) - ufl.dot(Lam * t1n, F[1]))
+    return eps, gam, kap, drl
+
+
 def shell_forms(
     mesh,
     q,
@@ -94,6 +130,7 @@ def shell_forms(
     locking: str = "psri",
     rotation_n=None,
     bubble: bool = False,
+    stored_points=None,
 ) -> ShellForms:
     """Build the strain energy (PSRI) and the mass of the shell.
 
@@ -118,6 +155,9 @@ def shell_forms(
             rotation and the rotation is ``expm(theta) R_n``. None: ``theta`` is the total
             rotation vector (nonlinear model only).
         bubble: the displacement is P2 + cubic bubble (for ``mitc``, whose tying expands it).
+        stored_points: with ``rotation_n``, its quantities evaluated at the quadrature points
+            once per step (:class:`.shell_stored_points.StoredRotationPoints`): the same energy,
+            a cheaper kernel (nonlinear model, ``psri``, ``reduced`` or ``full``).
     """
     t, E, nu, rho = thickness, young, poisson, density
     mu = E / (2 * (1 + nu))
@@ -163,28 +203,20 @@ def shell_forms(
         )
     else:
         Lam = rot.expm(theta, guard=1e-30, norm_squared=True)
-        if rotation_n is not None:  # incremental: the rotation is expm(theta) R_n
-            Lam = Lam * rotation_n
-        d = Lam * D
-        F = [Ea + dua for Ea, dua in zip(Es, du, strict=True)]
-        gd = ufl.grad(d)
-        dd = [gd * Ea for Ea in Es]
-        eps = ufl.as_matrix(
-            [[0.5 * (ufl.dot(F[a], F[b]) - (1.0 if a == b else 0.0)) for b in range(2)] for a in range(2)]
-        )
-        gam = ufl.as_vector([ufl.dot(F[a], d) - ufl.dot(Es[a], D) for a in range(2)])
-        kap = ufl.as_matrix(
-            [
-                [
-                    0.5 * (ufl.dot(F[a], dd[b]) + ufl.dot(F[b], dd[a]))
-                    - 0.5 * (ufl.dot(Es[a], dD[b]) + ufl.dot(Es[b], dD[a]))
-                    for b in range(2)
-                ]
-                for a in range(2)
-            ]
-        )
-        t1, t2 = Lam * e1, Lam * e2
-        drl = 0.5 * (ufl.dot(t2, F[0]) - ufl.dot(t1, F[1]))
+        if stored_points is not None:  # the measures per rule, from the stored quantities there
+            measures = {deg: _nonlinear_measures(Es, du, D, dD, Lam, theta, stored_points.terms(deg))
+                        for deg in (4, 2)}
+            eps, gam, kap, drl = measures[4]
+        else:
+            if rotation_n is not None:  # incremental: the rotation is expm(theta) R_n
+                Lam = Lam * rotation_n
+            d = Lam * D
+            F = [Ea + dua for Ea, dua in zip(Es, du, strict=True)]
+            gd = ufl.grad(d)
+            dd = [gd * Ea for Ea in Es]
+            eps, gam, kap = _strains(Es, F, D, dD, d, dd)
+            t1, t2 = Lam * e1, Lam * e2
+            drl = 0.5 * (ufl.dot(t2, F[0]) - ufl.dot(t1, F[1]))
 
     if locking == "mitc":  # tied membrane and shear strains (:mod:`.shell_assumed_strain`)
         if not linear:
@@ -201,15 +233,21 @@ def shell_forms(
         alpha = 1.0
     else:
         raise ValueError(f"given locking={locking!r}, expected mitc, psri, reduced or full")
-    psi_m = 0.5 * t * ufl.inner(_plane_stress(eps, lam_ps, mu), eps)
-    psi_b = 0.5 * t**3 / 12 * ufl.inner(_plane_stress(kap, lam_ps, mu), kap)
-    psi_s = 0.5 * (5.0 / 6.0) * mu * t * ufl.dot(gam, gam)
-    psi_d = 0.5 * drill * E * t**3 / (h * h) * drl * drl
+    def densities(eps, gam, kap, drl):
+        """The membrane, bending, shear and drilling energy densities."""
+        return (0.5 * t * ufl.inner(_plane_stress(eps, lam_ps, mu), eps),
+                0.5 * t**3 / 12 * ufl.inner(_plane_stress(kap, lam_ps, mu), kap),
+                0.5 * (5.0 / 6.0) * mu * t * ufl.dot(gam, gam),
+                0.5 * drill * E * t**3 / (h * h) * drl * drl)
 
+    psi_m, psi_b, psi_s, psi_d = densities(eps, gam, kap, drl)
     dx_f = ufl.Measure("dx", domain=mesh, metadata={"quadrature_degree": 4})
     dx_r = ufl.Measure("dx", domain=mesh, metadata={"quadrature_degree": 2})
     if locking == "mitc":  # the tied membrane strain is P1 in X: three points integrate it
         energy = (psi_b + psi_s + psi_d) * dx_f + psi_m * dx_r
+    elif not linear and stored_points is not None:  # each rule reads its own stored quantities
+        pm2, _, ps2, pd2 = densities(*measures[2])
+        energy = (psi_b + alpha * (psi_m + psi_s + psi_d)) * dx_f + (1 - alpha) * (pm2 + ps2 + pd2) * dx_r
     else:
         psi_r = psi_m + psi_s + psi_d
         energy = (psi_b + alpha * psi_r) * dx_f + (1 - alpha) * psi_r * dx_r

@@ -35,6 +35,7 @@ from gipsy_dolfinx.shell_forms import local_frame, shell_forms
 from gipsy_dolfinx.shell_places import Place
 from gipsy_dolfinx.shell_rotations import NodalRotations
 from gipsy_dolfinx.shell_spec import DOF_NAMES, ShellLoad, ShellSpec
+from gipsy_dolfinx.shell_stored_points import StoredRotationPoints
 from gipsy_dolfinx.symmetric_factor import symmetric_factor_class
 
 __all__ = ["ShellModel", "NodeDofs", "cell_size", "reference_director"]
@@ -118,6 +119,10 @@ class ShellModel:
     form_compiler_options: dict | None = None
     jit_options: dict | None = None
     newton_update = None
+    #: evaluate the stored rotation's part of the director once per step at the quadrature
+    #: points (:mod:`.shell_stored_points`: the same forms, a cheaper kernel); False: the kernel
+    #: evaluates the stored field at every assembly (the code before session 9, for comparisons)
+    stored_at_points: bool = True
     #: the solver classes' subclass that keeps LDL^T when the Jacobian is symmetric
     #: (:mod:`.symmetric_factor`; ``None``: MUMPS' LU always)
     solver_class = staticmethod(symmetric_factor_class)
@@ -175,6 +180,13 @@ class ShellModel:
         self.rotations = NodalRotations(mesh, self.nodes.table[:, 3:]) if spec.model == "nonlinear" else None
         # the energy at a placeholder state z; forms at any state come by replacement
         self._z = fem.Function(V, name="z")
+        #: the stored rotation's quantities at the quadrature points (nonlinear model; None:
+        #: the kernel evaluates the stored field itself, as before session 9)
+        self.stored_points = None
+        if self.rotations is not None and self.stored_at_points and spec.locking != "mitc":
+            self.stored_points = StoredRotationPoints(mesh, self.rotations, self.director,
+                                                      local_frame(mesh)[:2], self.residual_jit_options)
+            self.rotations.on_refresh = self.stored_points.refresh
         self.forms = shell_forms(
             mesh,
             self._z,
@@ -189,6 +201,7 @@ class ShellModel:
             bubble=spec.bubble,
             linear=spec.model != "nonlinear",  # auto: starts linear
             rotation_n=None if self.rotations is None else self.rotations.field(),
+            stored_points=self.stored_points,
         )
         R = expand_derivatives(ufl.derivative(self.forms.strain_energy, self._z, self.v))
         self._R = R

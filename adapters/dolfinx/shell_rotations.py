@@ -116,6 +116,11 @@ class NodalRotations:
         self.R_cell.x.array.reshape(-1, 9)[self._cell_dofs] = ref.reshape(-1, 9)
         phi = rot.np_logm(rel.reshape(-1, 3, 3)).reshape(-1, 6, 3)
         self.phi.x.array.reshape(-1, 3)[self._phi_dofs.ravel()] = phi.reshape(-1, 3)
+        if self.on_refresh is not None:
+            self.on_refresh()
+
+    #: called after the stored rotations changed (e.g. to evaluate them at the quadrature points)
+    on_refresh = None
 
     # ------------------------------------------------------------------ nodal values
     def matrices(self) -> np.ndarray:
