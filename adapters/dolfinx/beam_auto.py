@@ -89,6 +89,18 @@ class AutoBeamStructure(AutoSwitch, BeamStructure):
         self._take_loads(self.model)
         self.model.step()
 
+    def advance_bound(self, dt: float) -> float:
+        """:meth:`advance` through the bound arrays: the same switch test first, then the bound step.
+
+        Without it a coupled run (which binds every structure that can) never switched.
+        """
+        m = self._ensure()
+        if not self.switched:
+            m.set_dt(dt)
+            m.initialize()
+            self._switch_if_rotated()
+        return super().advance_bound(dt)
+
     def _nonlinear_model(self) -> BeamModel:
         """The nonlinear model, built (forms, solver) at the first call only."""
         if self.nonlinear is None:

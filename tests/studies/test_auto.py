@@ -173,3 +173,28 @@ def test_a_fresh_auto_beam_restores_a_snapshot(steps):
                        rtol=0, atol=1e-14)
     s.finalize()
     fresh.finalize()
+
+
+def test_a_bound_auto_beam_switches_as_its_advance_does():
+    """The bound step a coupled run takes (``bind`` + ``advance_bound``) switches as ``advance`` does.
+
+    A coupled run binds every structure that can; before session 9 the bound step of an auto beam
+    skipped the switch test, so it stayed linear however far it rotated. Same spec, same steps:
+    the switch at the same step and the same tip, bit for bit (the same operations).
+    """
+    n = 60  # the switch is at step 46 (test_a_fresh_auto_beam_restores_a_snapshot)
+    ref_tip, ref = _history("auto", 2.0, n)
+    s = AutoBeamStructure(_spec("auto", 2.0), dt=DT)
+    s.initialize()
+    npts = s.read("rod", "surface_position").shape[0]
+    force, moment = np.zeros((npts, 3)), np.zeros((npts, 3))
+    x, v, w = np.zeros((npts, 3)), np.zeros((npts, 3)), np.zeros((npts, 3))
+    s.bind("rod", force, moment, x, v, w)
+    tip = np.empty((n, 3))
+    for i in range(n):
+        s.advance_bound(DT)
+        tip[i] = x[-1]
+    assert ref.switch_step is not None and s.switched
+    assert s.switch_step == ref.switch_step
+    assert np.array_equal(tip, ref_tip)
+    s.finalize()
