@@ -202,10 +202,10 @@ class FusedSteps:
 
     def run(self, c: StaggeredCoupling, k: int) -> int:
         """Up to ``k`` coupling steps; the steps taken (0: the coming step must be the Python one)."""
+        self.rows = 0  # first: a raise below must not leave the last chunk's rows to be written again
+        self.first = c.step_index
         k = min(int(k), MAX_CHUNK)
         dem = c.dem.fused_dem(c.dt)
-        self.rows = 0
-        self.first = c.step_index
         if dem is None:
             return 0
         self._capacity(k)
@@ -302,17 +302,27 @@ def make_fused(c: StaggeredCoupling) -> FusedSteps | bool | None:
         return False
     if c._bound is None or c._bound_st is None or not (c._bound.current(c) and c._bound_st.current(c)):
         return None
-    lib = fused_library()
-    if lib is None:
-        return False
     surfaces = []
-    for link in c.links:
+    for link in c.links:  # first: the cheap refusals (several ranks, model: auto) before any build
         get = getattr(link.participant, "fused_surface", None)
         s = get() if callable(get) else None
         if s is None or link.name not in c._bound_st.force:
             return False  # a structure that cannot split its step (several ranks, model: auto)
         surfaces.append(s)
+    lib = fused_library()
+    if lib is None or not _same_layout(lib):
+        return False
     try:
         return FusedSteps(c, lib, surfaces)
     except ValueError:
         return False
+
+
+def _same_layout(lib: ctypes.CDLL) -> bool:
+    """Whether the C structs are laid out as their ctypes mirrors :class:`_Link` and :class:`_Ctx`."""
+    got = np.zeros(4, dtype=np.int64)
+    lib.fused_layout.argtypes = [_P]
+    lib.fused_layout.restype = None
+    lib.fused_layout(got.ctypes.data)
+    want = (ctypes.sizeof(_Link), ctypes.sizeof(_Ctx), _Link.totals.offset, _Ctx.mark.offset)
+    return tuple(int(v) for v in got) == want

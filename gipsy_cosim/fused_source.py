@@ -25,6 +25,7 @@ phases), exchange (the point maps), DEM (the helper call).
 
 SOURCE = r"""
 #include <math.h>
+#include <stddef.h>
 #include <stdint.h>
 #include <string.h>
 #include <time.h>
@@ -261,4 +262,12 @@ static int after(fused_ctx *c) {
 /* phase 0: before the first step of a chunk; 1: after the structures' solves (then the next step's
    phase 0). */
 int fused_step(fused_ctx *c, int64_t phase) { return phase == 0 ? before(c) : after(c); }
+
+/* the structs' layout, for the module's check against its ctypes mirrors */
+void fused_layout(int64_t *o) {
+  o[0] = (int64_t)sizeof(fused_link);
+  o[1] = (int64_t)sizeof(fused_ctx);
+  o[2] = (int64_t)offsetof(fused_link, totals);
+  o[3] = (int64_t)offsetof(fused_ctx, mark);
+}
 """

@@ -71,6 +71,8 @@ class Column:
         shape = self.id.shape
         self.n, self.rest = shape[0], tuple(shape[1:])
         self.chunk = tuple(int(c) for c in ds.chunks)
+        if self.id.get_create_plist().get_nfilters():  # a filtered chunk is stored encoded and can move
+            raise ValueError(f"internal: {ds.name} has filters; Column writes raw chunks")
         if any(c < r for c, r in zip(self.chunk[1:], self.rest, strict=True)):
             raise ValueError(f"internal: chunks {self.chunk} split the rows {self.rest} of {ds.name}")
         self.rows = self.chunk[0]

@@ -421,6 +421,8 @@ class Simulation:
         """The per-step history rows of the last chunk's steps (gipsy_cosim.fused); how many."""
         f = self.coupling.chunk
         m = f.rows if f else 0
+        if f:
+            f.rows = 0  # taken: written once, whatever raises before the next chunk sets it
         if m:
             steps = np.arange(f.first + 1, f.first + m + 1)
             pairs = zip(f.links, f.totals, strict=True)

@@ -45,9 +45,6 @@ __all__ = ["AutoBeamStructure"]
 class AutoBeamStructure(AutoSwitch, BeamStructure):
     """A beam with ``model: auto`` (see the module docstring)."""
 
-    #: its advance may switch models before solving: ``gipsy bench`` times it whole
-    split_advance = None
-
     def __init__(
         self,
         spec: BeamSpec,

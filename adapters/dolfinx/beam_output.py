@@ -21,6 +21,7 @@ import weakref
 from typing import Any
 
 import numpy as np
+from mpi4py import MPI
 
 from gipsy_dolfinx.rotations import np_logm
 
@@ -73,8 +74,10 @@ def output_rotations_and_vectors(model: Any, pts: Any) -> tuple[np.ndarray, np.n
     """
     if model.nonlinear and pts.node_blocks is None:
         fn = _compiled(pts)
-        # every rank decides alone: either path gives the same values to rounding
-        if fn is not None and not model._blocks(model.w)[:, 3:].any():
+        ok = fn is not None and not model._blocks(model.w)[:, 3:].any()
+        if not pts._serial:  # both paths gather, differently: every rank must take the same one
+            ok = bool(pts.comm.allreduce(int(ok), op=MPI.MIN))
+        if ok:
             Q = model.Q_nodes
             if Q.shape[0] < fn.n_blocks:
                 raise ValueError(f"Q_nodes: given {Q.shape[0]} blocks, expected at least {fn.n_blocks}")

@@ -101,6 +101,8 @@ class BeamStructure:
         chunked step (:mod:`gipsy_cosim.fused`) makes per step, so that the engine alone is the
         engine's own work and not its Python wrapper.
         """
+        if type(self).advance is not BeamStructure.advance:  # a subclass's advance does more: whole
+            return lambda: None, lambda: self.advance(dt)
         m = self._ensure()
 
         def prepare() -> None:

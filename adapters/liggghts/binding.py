@@ -90,7 +90,7 @@ SIGNATURES: dict[str, dict[str, tuple[list, object]]] = {
         "gh_fix_exact_geometry": ([c_void_p, c_int], None),
         "gh_shell_geometry_check": ([c_void_p, c_int], c_double),
         "gh_fix_activity_always": ([c_void_p, c_int], None),
-        "gh_shell_activity": ([c_void_p, c_int, _ip, _ip, _dp], None),
+        "gh_shell_activity": ([c_void_p, c_int, c_int, _ip, _ip, _dp], None),
         "gh_energy_setup": ([c_void_p, c_char_p, _dp, c_int, c_int, _dp, _dp], None),
         "gh_energy_wall": ([c_void_p, c_char_p, c_int, c_int, c_int, c_int], c_int),
         "gh_energy_cohesion": ([c_void_p, c_int, _dp], None),
@@ -547,7 +547,9 @@ class Liggghts:
         As the helper holds them (``helper/activity.cpp``), the same on every rank; not collective.
         """
         edge, corner, out = np.zeros((ntri, 3), np.intc), np.zeros((ntri, 3), np.intc), np.zeros(3)
-        self.helper.gh_shell_activity(self.fix, i, _ptr(edge, c_int), _ptr(corner, c_int), _ptr(out))
+        self.helper.gh_shell_activity(self.fix, i, ntri, _ptr(edge, c_int), _ptr(corner, c_int), _ptr(out))
+        if out[0] < 0:
+            raise ValueError(f"internal: given shell {i} with {ntri} triangles, not one the helper holds")
         return edge, corner, int(out[0]), float(out[1]), float(out[2])
 
     def timers(self) -> dict[str, float]:

@@ -29,8 +29,10 @@ HEADER_DIR = Path(os.environ.get("GIPSY_LIGGGHTS_INCLUDE", "/usr/include/liggght
 _LIBDIRS = ("/usr/lib/x86_64-linux-gnu", "/usr/lib64", "/usr/lib", "/usr/local/lib")
 _HELPER: ctypes.CDLL | None = None
 # -fno-math-errno: sqrt sets no errno, so that loops over elements can use packed roots
-# (mesh_geometry.cpp); it changes no result. Part of the cache key.
-_CXXFLAGS = ("-O2", "-fPIC", "-shared", "-std=c++14", "-fno-math-errno")
+# (mesh_geometry.cpp); it changes no result. -ffp-contract=off: no product fused into an FMA, so
+# that the helper's copies of LIGGGHTS' formulas keep LIGGGHTS' bits whatever the target (the AVX2
+# clone does not enable FMA today; a -march would). Part of the cache key.
+_CXXFLAGS = ("-O2", "-fPIC", "-shared", "-std=c++14", "-fno-math-errno", "-ffp-contract=off")
 
 
 def _liggghts_library() -> Path:

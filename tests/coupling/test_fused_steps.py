@@ -122,3 +122,13 @@ def test_iterated_coupling_runs_step_by_step(tmp_path, monkeypatch):
     sim = _run(tmp_path, monkeypatch, True, {"time.end": 1e-4, "coupling.iterations": 2})
     assert sim.coupling.chunk is False
     assert sim.coupling.step_index == 50
+
+
+def test_the_compiled_structs_are_laid_out_as_their_ctypes_mirrors():
+    """fused_layout (sizeof, offsetof of the last fields) against ctypes: a drift refuses the chunks."""
+    from gipsy_cosim.fused import _same_layout
+    from gipsy_cosim.fused_lib import fused_library
+
+    lib = fused_library()
+    assert lib is not None
+    assert _same_layout(lib)

@@ -141,9 +141,15 @@ void gh_fix_activity_always(void *fixp, int always) { as_fix(fixp)->always_refre
 
 // A shell's activity as the helper holds it (global, the same on every rank; not collective):
 // edge[3 t + j], corner[3 t + j] (0/1) for triangle t's edge (j, j+1) and corner j, and
-// out = [refreshes done, edge margin, corner margin] (margins in rad, see above).
-void gh_shell_activity(void *fixp, int is, int *edge, int *corner, double *out) {
-  const Shell &s = as_fix(fixp)->shells[is];
+// out = [refreshes done, edge margin, corner margin] (margins in rad, see above). The arrays hold
+// 3 ntri ints; out[0] = -1 (nothing written) if shell is or ntri is not the helper's.
+void gh_shell_activity(void *fixp, int is, int ntri, int *edge, int *corner, double *out) {
+  const auto &shells = as_fix(fixp)->shells;
+  if (is < 0 || size_t(is) >= shells.size() || ntri != shells[is].ntri) {
+    out[0] = -1.0;
+    return;
+  }
+  const Shell &s = shells[is];
   for (int k = 0; k < 3 * s.ntri; k++) {
     edge[k] = s.edge_active[k];
     corner[k] = s.corner_active[k];
