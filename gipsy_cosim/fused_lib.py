@@ -12,14 +12,11 @@ is not used (:func:`library_error` says why), and the manager keeps its Python s
 from __future__ import annotations
 
 import ctypes
-import hashlib
 import os
-import shutil
-import subprocess
-from pathlib import Path
 
 import numpy as np
 
+from gipsy_cosim.cbuild import compiled
 from gipsy_cosim.fused_source import SOURCE
 
 __all__ = ["fused_enabled", "fused_library", "library_error"]
@@ -45,32 +42,10 @@ def fused_library() -> ctypes.CDLL | None:
     global _LIB, _ERROR
     if _LIB is not None or _ERROR is not None:
         return _LIB
-    compiler = shutil.which(os.environ.get("CC", "cc")) or shutil.which("gcc")
-    if compiler is None:
-        _ERROR = "no C compiler (cc or gcc) on PATH"
-        return None
-    h = hashlib.sha256()
-    h.update(SOURCE.encode())
-    h.update(" ".join([Path(compiler).name, *FLAGS]).encode())
-    cache = Path(os.environ.get("GIPSY_CACHE", Path.home() / ".cache" / "gipsy-cosim"))
-    target = cache / f"gipsy_fused-{h.hexdigest()[:16]}.so"
     try:
-        if not target.is_file():
-            target.parent.mkdir(parents=True, exist_ok=True)
-            src = target.with_suffix(f".{os.getpid()}.c")
-            tmp = target.with_suffix(f".{os.getpid()}.tmp")
-            src.write_text(SOURCE)
-            res = subprocess.run([compiler, *FLAGS, str(src), "-o", str(tmp), "-lm"], capture_output=True,
-                                 text=True)
-            src.unlink(missing_ok=True)
-            if res.returncode != 0:
-                tmp.unlink(missing_ok=True)
-                _ERROR = f"the C source did not compile: {res.stderr[-2000:]}"
-                return None
-            os.replace(tmp, target)  # atomic: a concurrent build makes the same file
-        lib = ctypes.CDLL(str(target))
-    except OSError as err:  # an unwritable cache, a library that does not load
-        _ERROR = f"the compiled library could not be made or loaded: {err}"
+        lib = compiled("fused", SOURCE, FLAGS)
+    except OSError as err:  # no compiler, a compile error, an unwritable cache, a library that does not load
+        _ERROR = str(err)
         return None
     lib.fused_step.argtypes = [ctypes.c_void_p, ctypes.c_int64]
     lib.fused_step.restype = ctypes.c_int

@@ -29,13 +29,11 @@ SciPy's ``expm``/``logm`` and the numpy path. The library is compiled with ``cc`
 from __future__ import annotations
 
 import ctypes
-import hashlib
 import os
-import shutil
-import subprocess
-from pathlib import Path
 
 import numpy as np
+
+from gipsy_cosim.cbuild import compiled
 
 __all__ = ["SOURCE", "library", "PointRotations", "point_rotations", "expm", "logm"]
 
@@ -125,22 +123,8 @@ _LIB: ctypes.CDLL | None = None
 _TRIED = False
 
 
-def _build(compiler: str) -> ctypes.CDLL:
-    h = hashlib.sha256((SOURCE + " ".join([Path(compiler).name, *FLAGS])).encode())
-    cache = Path(os.environ.get("GIPSY_CACHE", Path.home() / ".cache" / "gipsy-cosim"))
-    target = cache / f"gipsy_rotations-{h.hexdigest()[:16]}.so"
-    if not target.is_file():
-        target.parent.mkdir(parents=True, exist_ok=True)
-        src, tmp = target.with_suffix(f".{os.getpid()}.c"), target.with_suffix(f".{os.getpid()}.tmp")
-        src.write_text(SOURCE)
-        cmd = [compiler, *FLAGS, str(src), "-o", str(tmp), "-lm"]
-        res = subprocess.run(cmd, capture_output=True, text=True)
-        src.unlink(missing_ok=True)
-        if res.returncode != 0:
-            tmp.unlink(missing_ok=True)
-            raise OSError(f"the C source did not compile: {res.stderr[-2000:]}")
-        os.replace(tmp, target)  # atomic: a concurrent build makes the same file
-    lib = ctypes.CDLL(str(target))
+def _build() -> ctypes.CDLL:
+    lib = compiled("rotations", SOURCE, FLAGS)
     P, I64 = ctypes.c_void_p, ctypes.c_int64
     lib.rot_expm.argtypes = [I64, P, P]
     lib.rot_logm.argtypes = [I64, P, P]
@@ -158,11 +142,10 @@ def library() -> ctypes.CDLL | None:
     global _LIB, _TRIED
     if not _TRIED:
         _TRIED = True
-        compiler = shutil.which(os.environ.get("CC", "cc")) or shutil.which("gcc")
-        if compiler is not None and os.environ.get("GIPSY_BEAM_NATIVE", "1").strip() != "0":
+        if os.environ.get("GIPSY_BEAM_NATIVE", "1").strip() != "0":
             try:
-                _LIB = _build(compiler)
-            except OSError:
+                _LIB = _build()
+            except OSError:  # no compiler, a compile error, an unwritable cache
                 _LIB = None
     return _LIB
 
